@@ -1,0 +1,32 @@
+# Executables. `cutpoint` is main.cpp plus every cmd_*.cpp (each registers a
+# subcommand); commands that render need the ui library and are left out
+# when the studio is not built.
+file(GLOB CUTPOINT_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+if(NOT TARGET cutpoint_scene)
+  list(FILTER CUTPOINT_COMMANDS EXCLUDE REGEX "cmd_render\\.cpp$")
+endif()
+add_executable(cutpoint main.cpp ${CUTPOINT_COMMANDS})
+target_include_directories(cutpoint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cutpoint PRIVATE cutpoint_core CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+if(TARGET cutpoint_synth)
+  target_link_libraries(cutpoint PRIVATE cutpoint_synth)
+endif()
+if(TARGET cutpoint_scene)
+  target_link_libraries(cutpoint PRIVATE cutpoint_scene)
+endif()
+
+if(TARGET cutpoint_studio_lib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio_main.cpp)
+  add_executable(cutpoint-studio studio_main.cpp)
+  target_link_libraries(cutpoint-studio PRIVATE cutpoint_studio_lib CLI11::CLI11)
+endif()
+
+if(CUTPOINT_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_detect.cpp)
+  find_package(benchmark REQUIRED)
+  find_package(PCL 1.12 REQUIRED COMPONENTS common filters search segmentation)
+  add_executable(bench_detect bench_detect.cpp)
+  target_include_directories(bench_detect PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(bench_detect PRIVATE cutpoint_core benchmark::benchmark ${PCL_LIBRARIES})
+  if(TARGET cutpoint_synth)
+    target_link_libraries(bench_detect PRIVATE cutpoint_synth)
+  endif()
+endif()

@@ -1,0 +1,60 @@
+// Every knob of the method, in one plain struct with defaults (KISS-ICP
+// style). Loadable from / savable to JSON; unknown keys are an error so a
+// typo in a config file never silently falls back to a default.
+#pragma once
+#include <Eigen/Core>
+#include <string>
+
+namespace cutpoint {
+
+struct DetectorConfig {
+  // --- Step 1: voxelization (metres). Sparse is a fraction of a fruit so a
+  // cherry tomato (r >= 10 mm) still covers several voxels; dense is below the
+  // thinnest peduncle (3 mm) so it survives as its own voxel chain.
+  float sparse_voxel_size = 0.012f;
+  float dense_voxel_size = 0.003f;
+  int min_points_per_sparse_voxel = 2;  // voxels with fewer points are noise
+  int min_points_per_dense_voxel = 2;   // drops isolated flying pixels
+
+  // --- Step 2: colour classification and tomato clusters.
+  std::string svm_file = "svm.yml";  // relative paths resolve against assets/
+  int colour_lut_bits = 5;           // SVM decisions cached on a 2^bits RGB grid; 0 = exact
+  int min_cluster_voxels = 4;        // sparse voxels; smaller clusters are dropped
+
+  // --- Step 3: upward expansion on dense voxels.
+  Eigen::Vector3f up{0.f, -1.f, 0.f};  // against gravity, camera frame
+  float max_growth_height = 0.08f;     // above the fruit top
+  float max_growth_radius = 0.08f;     // horizontal distance from the fruit top
+  float growth_floor_below_top = 0.003f;  // grown voxels stay above top - this
+
+  // --- Step 4: slicing and the directed acyclic graph.
+  float slice_thickness = 0.0f;        // 0 = the dense voxel size
+  float end_effector_angle_deg = 0.f;  // rotates the search directions about the view axis
+  bool search_vertical = true;
+  bool search_horizontal = true;       // both signs of the horizontal axis
+
+  // --- Step 5: paths, Mahalanobis distance, hill climbing.
+  std::string stats_file = "stats.json";
+  int max_paths = 2000;                 // enumeration cap per direction
+  int hill_climb_window = 2;            // half-width of the random local window
+  int hill_climb_restarts = 16;
+  unsigned seed = 1;
+  float peduncle_max_mahalanobis = 9.21f;  // chi-square, 2 dof, 99 %
+  float stem_min_width_sigmas = 3.0f;      // wider than mu_w + k sigma_w = stem
+
+  float effectiveSliceThickness() const {
+    return slice_thickness > 0.f ? slice_thickness : dense_voxel_size;
+  }
+};
+
+// Throws InputError naming `file` on unreadable JSON, unknown keys, wrong
+// types or invalid values. Keys absent from the file keep their defaults.
+DetectorConfig loadConfig(const std::string& file);
+DetectorConfig configFromJsonText(const std::string& text, const std::string& origin,
+                                  const DetectorConfig& base = {});
+std::string configToJsonText(const DetectorConfig& config);
+void saveConfig(const DetectorConfig& config, const std::string& file);  // atomic
+// Throws InputError(origin, ...) if a value is out of range.
+void validateConfig(const DetectorConfig& config, const std::string& origin);
+
+}  // namespace cutpoint

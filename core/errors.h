@@ -1,0 +1,21 @@
+// One error type for every bad input: it names the file and the problem so
+// the command line can print exactly one clear line and exit non-zero.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace cutpoint {
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& file, const std::string& problem)
+      : std::runtime_error(file + ": " + problem), file_(file), problem_(problem) {}
+  const std::string& file() const { return file_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string file_;
+  std::string problem_;
+};
+
+}  // namespace cutpoint

@@ -1,0 +1,45 @@
+// Step 4 (paper 3.4): slice voxels by planes perpendicular to a search
+// direction, split each slice into connected components (the nodes), and link
+// nodes of consecutive slices whose voxels touch, from low to high slices.
+#pragma once
+#include <Eigen/Core>
+#include <utility>
+#include <vector>
+
+#include "voxel_grid.h"
+
+namespace cutpoint {
+
+struct SliceNode {
+  int slice = 0;
+  std::vector<int> voxels;  // dense voxel ids
+  Eigen::Vector3f center = Eigen::Vector3f::Zero();  // mean of the voxel centroids
+  float width = 0.f;        // w(n): extent along the width axis (in the slicing plane)
+  float distance = 0.f;     // d(n): |center - fruit top|
+  double mahalanobis = 0.;  // D(n), eq. (1)
+};
+
+struct SliceGraph {
+  Eigen::Vector3f axis = Eigen::Vector3f::Zero();        // search direction (unit)
+  Eigen::Vector3f width_axis = Eigen::Vector3f::Zero();  // in the slicing plane, across the view
+  float thickness = 0.f;
+  int slice_count = 0;
+  std::vector<int> voxel_slice;  // slice of each input voxel (same order as the input)
+  std::vector<SliceNode> nodes;  // ordered by slice
+  std::vector<std::pair<int, int>> edges;  // (from lower slice, to next slice)
+  std::vector<std::vector<int>> children;  // adjacency of `edges`
+  std::vector<int> parent_count;
+};
+
+// `voxels` are dense ids; `view_axis` is the camera's viewing direction, used
+// to pick the in-plane width axis perpendicular to it.
+SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxels,
+                           const Eigen::Vector3f& axis, const Eigen::Vector3f& view_axis,
+                           float thickness);
+
+// Fills width, distance and D of every node. Width is measured on the node's
+// points (not voxel counts) so it is not quantized to the voxel size.
+void measureNodes(SliceGraph& graph, const VoxelGrid& dense, const Cloud& cloud,
+                  const Eigen::Vector3f& fruit_top, const struct PeduncleStats& stats);
+
+}  // namespace cutpoint
