@@ -1,0 +1,224 @@
+// PCD loading: our header check (counts, sizes, truncation), then PCL's
+// reader for the data (ascii, binary, binary_compressed), then conversion of
+// the fields SPEC allows (x y z; rgb | rgba packed as float or uint32 bits |
+// separate r g b; optional label) into a Cloud.
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cloud_io.h"
+#include "cloud_io_detail.h"
+#include "errors.h"
+
+namespace cutpoint {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct PcdHeader {
+  std::vector<std::string> fields;
+  std::vector<int> sizes, counts;
+  std::vector<char> types;
+  unsigned long long width = 0, height = 0, points = 0;
+  bool has_points = false;
+  std::string data;
+  std::size_t data_offset = 0;
+  std::size_t pointStep() const {
+    std::size_t s = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) s += static_cast<std::size_t>(sizes[i]) * counts[i];
+    return s;
+  }
+};
+
+unsigned long long parseCount(const std::string& token, const std::string& file, const std::string& key) {
+  if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos || token.size() > 18)
+    throw InputError(file, "header " + key + " is not a valid count: '" + token + "'");
+  return std::stoull(token);
+}
+
+PcdHeader readPcdHeader(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, "cannot open for reading");
+  PcdHeader h;
+  std::string line;
+  std::size_t offset = 0;
+  bool have_data = false;
+  for (int lines = 0; lines < 64 && std::getline(in, line); ++lines) {
+    offset += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::string key;
+    ss >> key;
+    std::vector<std::string> values;
+    for (std::string v; ss >> v;) values.push_back(v);
+    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "FIELDS") h.fields = values;
+    else if (key == "SIZE") for (auto& v : values) h.sizes.push_back(static_cast<int>(parseCount(v, file, key)));
+    else if (key == "TYPE") for (auto& v : values) h.types.push_back(v.size() == 1 ? v[0] : '?');
+    else if (key == "COUNT") for (auto& v : values) h.counts.push_back(static_cast<int>(parseCount(v, file, key)));
+    else if (key == "WIDTH" && values.size() == 1) h.width = parseCount(values[0], file, key);
+    else if (key == "HEIGHT" && values.size() == 1) h.height = parseCount(values[0], file, key);
+    else if (key == "POINTS" && values.size() == 1) { h.points = parseCount(values[0], file, key); h.has_points = true; }
+    else if (key == "DATA" && values.size() == 1) { h.data = values[0]; have_data = true; break; }
+    else throw InputError(file, "not a PCD file (unexpected header line '" + line.substr(0, 40) + "')");
+  }
+  if (!have_data) throw InputError(file, "not a PCD file (no DATA line in the header)");
+  h.data_offset = offset;
+  if (h.fields.empty()) throw InputError(file, "PCD header has no FIELDS");
+  if (h.counts.empty()) h.counts.assign(h.fields.size(), 1);
+  if (h.sizes.size() != h.fields.size() || h.types.size() != h.fields.size() || h.counts.size() != h.fields.size())
+    throw InputError(file, "PCD header FIELDS, SIZE, TYPE and COUNT disagree in length");
+  for (std::size_t i = 0; i < h.fields.size(); ++i) {
+    const int s = h.sizes[i];
+    const char t = h.types[i];
+    if ((t != 'I' && t != 'U' && t != 'F') || (s != 1 && s != 2 && s != 4 && s != 8) || (t == 'F' && s < 4) ||
+        h.counts[i] < 1 || h.counts[i] > 1024)
+      throw InputError(file, "PCD field '" + h.fields[i] + "' has an invalid SIZE/TYPE/COUNT");
+  }
+  if (h.height == 0) h.height = 1;
+  if (h.width > detail::kMaxPoints || h.height > detail::kMaxPoints || h.width * h.height > detail::kMaxPoints)
+    throw InputError(file, "PCD header claims an absurd size (" + std::to_string(h.width) + " x " +
+                               std::to_string(h.height) + ")");
+  if (!h.has_points) h.points = h.width * h.height;
+  if (h.points != h.width * h.height)
+    throw InputError(file, "PCD header POINTS " + std::to_string(h.points) + " != WIDTH x HEIGHT " +
+                               std::to_string(h.width * h.height));
+  if (h.points == 0) throw InputError(file, "has zero valid points (the header declares no points)");
+  return h;
+}
+
+void checkPcdData(const PcdHeader& h, const std::string& file) {
+  const auto file_size = fs::file_size(file);
+  const auto available = file_size > h.data_offset ? file_size - h.data_offset : 0;
+  const unsigned long long need = h.points * h.pointStep();
+  if (h.data == "binary") {
+    if (available < need)
+      throw InputError(file, "truncated: the header declares " + std::to_string(h.points) + " points (" +
+                                 std::to_string(need) + " bytes) but only " + std::to_string(available) +
+                                 " bytes of data follow");
+  } else if (h.data == "binary_compressed") {
+    std::ifstream in(file, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(h.data_offset));
+    std::uint32_t sizes[2] = {0, 0};
+    in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
+    if (!in || available < 8) throw InputError(file, "truncated: no compressed data block");
+    if (sizes[1] != need)
+      throw InputError(file, "the header declares " + std::to_string(h.points) + " points (" + std::to_string(need) +
+                                 " bytes) but the compressed block unpacks to " + std::to_string(sizes[1]) + " bytes");
+    if (sizes[0] > available - 8)
+      throw InputError(file, "truncated: compressed block of " + std::to_string(sizes[0]) + " bytes, only " +
+                                 std::to_string(available - 8) + " present");
+  } else if (h.data == "ascii") {
+    std::ifstream in(file, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(h.data_offset));
+    unsigned long long rows = 0;
+    for (std::string line; rows < h.points && std::getline(in, line);)
+      if (line.find_first_not_of(" \t\r") != std::string::npos) ++rows;
+    if (rows < h.points)
+      throw InputError(file, "truncated: the header declares " + std::to_string(h.points) + " points but only " +
+                                 std::to_string(rows) + " data lines follow");
+  } else {
+    throw InputError(file, "unknown PCD DATA encoding '" + h.data + "' (expected ascii, binary or binary_compressed)");
+  }
+}
+
+double readScalar(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::UINT8: return *p;
+    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    default: return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob, const char* name) {
+  for (const auto& f : blob.fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::uint8_t toByte(double v) {
+  if (!std::isfinite(v)) return 0;
+  return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+}
+
+}  // namespace
+
+Cloud loadPcd(const std::string& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file");
+  const PcdHeader header = readPcdHeader(file);
+  checkPcdData(header, file);
+
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // errors come back as InputError instead
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  pcl::PCDReader reader;
+  int status = -1;
+  try {
+    status = reader.read(file, blob, origin, orientation, version);
+  } catch (const std::exception& e) {
+    throw InputError(file, std::string("PCL could not read it: ") + e.what());
+  }
+  if (status < 0) throw InputError(file, "PCL could not read the point data (corrupt or truncated)");
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (n != header.points || blob.data.size() < n * blob.point_step)
+    throw InputError(file, "point data does not match the header");
+
+  const auto *fx = findField(blob, "x"), *fy = findField(blob, "y"), *fz = findField(blob, "z");
+  if (!fx || !fy || !fz) throw InputError(file, "no x y z fields");
+  const pcl::PCLPointField* frgb = findField(blob, "rgb");
+  if (!frgb) frgb = findField(blob, "rgba");
+  const auto *fr = findField(blob, "r"), *fg = findField(blob, "g"), *fb = findField(blob, "b");
+  if (!frgb && !(fr && fg && fb)) throw InputError(file, "no colour (need an rgb or rgba field, or r g b fields)");
+  if (frgb && frgb->datatype != pcl::PCLPointField::FLOAT32 && frgb->datatype != pcl::PCLPointField::UINT32 &&
+      frgb->datatype != pcl::PCLPointField::INT32)
+    throw InputError(file, "packed colour field must be 4 bytes (float or uint32)");
+  const pcl::PCLPointField* flabel = findField(blob, "label");
+
+  Cloud cloud;
+  cloud.source = file;
+  cloud.width = static_cast<int>(blob.width);
+  cloud.height = static_cast<int>(blob.height);
+  cloud.points.resize(n);
+  cloud.colors.resize(n);
+  if (flabel) cloud.labels.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = blob.data.data() + i * blob.point_step;
+    cloud.points[i] = Eigen::Vector3f(static_cast<float>(readScalar(p + fx->offset, fx->datatype)),
+                                      static_cast<float>(readScalar(p + fy->offset, fy->datatype)),
+                                      static_cast<float>(readScalar(p + fz->offset, fz->datatype)));
+    if (frgb) {
+      std::uint32_t bits;
+      std::memcpy(&bits, p + frgb->offset, 4);
+      cloud.colors[i] = {static_cast<std::uint8_t>((bits >> 16) & 0xff), static_cast<std::uint8_t>((bits >> 8) & 0xff),
+                         static_cast<std::uint8_t>(bits & 0xff)};
+    } else {
+      cloud.colors[i] = {toByte(readScalar(p + fr->offset, fr->datatype)),
+                         toByte(readScalar(p + fg->offset, fg->datatype)),
+                         toByte(readScalar(p + fb->offset, fb->datatype))};
+    }
+    if (flabel) {
+      const double l = readScalar(p + flabel->offset, flabel->datatype);
+      cloud.labels[i] = std::isfinite(l) && l >= 0 && l <= 65535 ? static_cast<std::uint16_t>(l) : 0;
+    }
+  }
+  detail::checkLoadedCloud(cloud, file);
+  return cloud;
+}
+
+}  // namespace cutpoint
