@@ -1,0 +1,333 @@
+// Scoring (core/evaluation.h) against hand-placed predictions on hand-built
+// ground truth, the report files parsed back, and `cutpoint eval` end to end.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "atomic_file.h"
+#include "errors.h"
+#include "evaluation.h"
+#include "ground_truth.h"
+
+namespace fs = std::filesystem;
+using namespace cutpoint;
+using Eigen::Vector3d;
+
+namespace {
+
+// A peduncle from the fruit top (x0, 0, 0.4) rising 20 mm (up = -y) while
+// leaning 14 mm towards a vertical stem at x0 + 20 mm (radius 6 mm), so its
+// stem end touches the stem's surface. Centerline sampled every 1/20.
+GroundTruthTarget makeTarget(int id, double x0, const std::string& bin) {
+  GroundTruthTarget t;
+  t.id = id;
+  t.bin = bin;
+  t.peduncle_radius_m = 0.002;
+  const Vector3d a(x0, 0, 0.4), b(x0 + 0.014, -0.020, 0.4);
+  for (int i = 0; i <= 20; ++i) t.peduncle_centerline.push_back(a + (b - a) * (i / 20.0));
+  t.peduncle_length_m = (b - a).norm();
+  t.cutting_point = (a + b) / 2;
+  t.fruit_top = a;
+  t.fruit_center = a + Vector3d(0, 0.02, 0);
+  t.fruit_radius_m = 0.02;
+  t.stem_axis = {Vector3d(x0 + 0.020, -0.2, 0.4), Vector3d(x0 + 0.020, 0.2, 0.4)};
+  t.stem_radius_m = 0.006;
+  return t;
+}
+
+GroundTruth oneTarget(const std::string& bin = "medium") {
+  GroundTruth gt;
+  gt.targets.push_back(makeTarget(0, 0.0, bin));
+  return gt;
+}
+
+// Point at fraction f of the centerline, moved `offset` metres along +z
+// (towards/away from the camera, perpendicular to the peduncle and stem).
+Vector3d along(const GroundTruthTarget& t, double f, double offset = 0) {
+  const Vector3d a = t.peduncle_centerline.front(), b = t.peduncle_centerline.back();
+  return a + (b - a) * f + Vector3d(0, 0, offset);
+}
+
+fs::path freshDir(const std::string& name) {
+  fs::path dir = fs::temp_directory_path() / ("cutpoint_test_eval_" + std::to_string(getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void writeText(const fs::path& file, const std::string& text) {
+  std::ofstream(file) << text;
+}
+
+std::string predictionJson(const std::vector<Vector3d>& points) {
+  nlohmann::json targets = nlohmann::json::array();
+  for (const auto& p : points) targets.push_back({{"cutting_point", {p.x(), p.y(), p.z()}}, {"direction", "vertical"}});
+  return nlohmann::json{{"input", "x.pcd"}, {"targets", targets}, {"rejected", nlohmann::json::array()}}.dump();
+}
+
+// CSV "metric,short,medium,long,all" back into metric -> 4 cells.
+std::map<std::string, std::vector<std::string>> parseCsv(const std::string& text) {
+  std::map<std::string, std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "metric,short,medium,long,all");
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream ls(line);
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    EXPECT_EQ(cells.size(), 5u) << line;
+    rows[cells[0]] = std::vector<std::string>(cells.begin() + 1, cells.end());
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(Polyline, ProjectionGivesDistanceAndArcFraction) {
+  const std::vector<Vector3d> line{{0, 0, 0}, {0.01, 0, 0}, {0.01, 0.03, 0}};
+  const PolylineProjection mid = projectOntoPolyline(line, Vector3d(0.013, 0.01, 0));
+  EXPECT_NEAR(mid.distance, 0.003, 1e-12);
+  EXPECT_NEAR(mid.length, 0.04, 1e-12);
+  EXPECT_NEAR(mid.arc, 0.02, 1e-12);
+  EXPECT_NEAR(mid.fraction(), 0.5, 1e-12);
+  // Beyond the first vertex the nearest point is the vertex itself.
+  const PolylineProjection before = projectOntoPolyline(line, Vector3d(-0.004, 0.003, 0));
+  EXPECT_NEAR(before.distance, 0.005, 1e-12);
+  EXPECT_NEAR(before.fraction(), 0.0, 1e-12);
+  EXPECT_NEAR(distanceToSegment(Vector3d(0, -1, 0), Vector3d(0, 1, 0), Vector3d(0.02, 0.5, 0)), 0.02, 1e-12);
+}
+
+TEST(Scoring, PointOnPeduncleAtHalfLengthCounts) {
+  const GroundTruth gt = oneTarget();
+  const SceneScore s = scoreScene(gt, {along(gt.targets[0], 0.5, 0.005)});  // 5 mm < 2 + 4 mm
+  ASSERT_EQ(s.points.size(), 1u);
+  EXPECT_EQ(s.points[0].outcome, PointOutcome::Hit);
+  EXPECT_EQ(s.points[0].target, 0);
+  EXPECT_NEAR(s.points[0].distance_m, 0.005, 1e-9);
+  EXPECT_NEAR(s.points[0].fraction, 0.5, 1e-9);
+  EXPECT_EQ(s.detected(), 1);
+}
+
+TEST(Scoring, PointJustOutsideThePeduncleToleranceIsAFalsePositive) {
+  const GroundTruth gt = oneTarget();
+  const SceneScore s = scoreScene(gt, {along(gt.targets[0], 0.5, 0.0065)});  // 6.5 mm > 6 mm
+  EXPECT_EQ(s.points[0].outcome, PointOutcome::FalsePositive);
+  EXPECT_EQ(s.detected(), 0);
+}
+
+TEST(Scoring, PointsNearTheEndsOfTheCenterlineDoNotCount) {
+  const GroundTruth gt = oneTarget();
+  // 5 %: on the peduncle, far from the stem (the fruit end): a false positive.
+  const SceneScore low = scoreScene(gt, {along(gt.targets[0], 0.05)});
+  EXPECT_EQ(low.points[0].outcome, PointOutcome::FalsePositive);
+  EXPECT_EQ(low.detected(), 0);
+  // 95 %: on the peduncle where it meets the stem: a stem cut, not a detection.
+  const SceneScore high = scoreScene(gt, {along(gt.targets[0], 0.95)});
+  EXPECT_EQ(high.points[0].outcome, PointOutcome::StemCut);
+  EXPECT_EQ(high.detected(), 0);
+  // Inside the window near its ends, away from the stem: 16 % counts.
+  EXPECT_EQ(scoreScene(gt, {along(gt.targets[0], 0.16)}).detected(), 1);
+}
+
+TEST(Scoring, PointNearBothPeduncleAndStemIsAStemCut) {
+  const GroundTruth gt = oneTarget();
+  // 84 % is inside the peduncle window but 8.2 mm from the stem axis (< 6 + 3 mm).
+  const Vector3d p = along(gt.targets[0], 0.84);
+  ASSERT_LT(projectOntoPolyline(gt.targets[0].peduncle_centerline, p).distance, 1e-9);
+  const SceneScore s = scoreScene(gt, {p});
+  EXPECT_EQ(s.points[0].outcome, PointOutcome::StemCut);
+  EXPECT_NEAR(s.points[0].distance_m, 0.020 - 0.014 * 0.84, 1e-9);
+  EXPECT_EQ(s.detected(), 0);
+}
+
+TEST(Scoring, PointOnTheStemIsAStemCutAndPointInTheAirAFalsePositive) {
+  const GroundTruth gt = oneTarget();
+  const SceneScore s = scoreScene(gt, {Vector3d(0.022, -0.05, 0.4), Vector3d(0.1, 0.1, 0.5)});
+  EXPECT_EQ(s.points[0].outcome, PointOutcome::StemCut);
+  EXPECT_EQ(s.points[0].target, 0);
+  EXPECT_NEAR(s.points[0].distance_m, 0.002, 1e-9);
+  EXPECT_EQ(s.points[1].outcome, PointOutcome::FalsePositive);
+  EXPECT_EQ(s.points[1].target, -1);
+  EXPECT_EQ(s.count(PointOutcome::StemCut), 1);
+  EXPECT_EQ(s.count(PointOutcome::FalsePositive), 1);
+  EXPECT_EQ(s.detected(), 0);
+}
+
+TEST(Scoring, SecondHitOnTheSameTargetIsADuplicateNotAFalsePositive) {
+  const GroundTruth gt = oneTarget();
+  const SceneScore s = scoreScene(gt, {along(gt.targets[0], 0.4), along(gt.targets[0], 0.6)});
+  EXPECT_EQ(s.points[0].outcome, PointOutcome::Hit);
+  EXPECT_EQ(s.points[1].outcome, PointOutcome::Duplicate);
+  EXPECT_EQ(s.count(PointOutcome::FalsePositive), 0);
+  EXPECT_EQ(s.detected(), 1);
+}
+
+TEST(Scoring, APointMatchingTwoPeduncleGoesToTheNearest) {
+  GroundTruth gt;
+  gt.targets.push_back(makeTarget(0, 0.0, "short"));
+  gt.targets.push_back(makeTarget(1, 0.004, "long"));  // 4 mm to the right, its own stem further right
+  gt.targets[0].stem_axis = gt.targets[1].stem_axis;  // one shared stem, far from both midpoints
+  const Vector3d p = along(gt.targets[1], 0.5) + Vector3d(-0.0015, 0, 0);  // 1.5 mm from t1, 2.5 mm from t0
+  const SceneScore s = scoreScene(gt, {p});
+  EXPECT_EQ(s.points[0].outcome, PointOutcome::Hit);
+  EXPECT_EQ(s.points[0].target, 1);
+  EXPECT_EQ(s.target_detected, (std::vector<bool>{false, true}));
+}
+
+TEST(Scoring, TargetWithoutStemAxisHasNoStemCuts) {
+  GroundTruth gt = oneTarget();
+  gt.targets[0].stem_axis = {Vector3d::Zero(), Vector3d::Zero()};
+  gt.targets[0].stem_radius_m = 0;
+  EXPECT_EQ(scoreScene(gt, {Vector3d(0.0, 0.0, 0.0)}).points[0].outcome, PointOutcome::FalsePositive);
+  EXPECT_EQ(scoreScene(gt, {along(gt.targets[0], 0.95)}).points[0].outcome, PointOutcome::FalsePositive);
+}
+
+class Tally : public ::testing::Test {
+ protected:
+  // short: 2 targets, 1 detected (+1 stem cut); medium: 1 target, 0 detected
+  // (prediction file missing); long: 1 target, detected (+ a false positive
+  // and a duplicate); one target with a length outside every bin.
+  void SetUp() override {
+    GroundTruth shorts;
+    shorts.targets = {makeTarget(0, 0.0, "short"), makeTarget(1, 0.1, "short")};
+    SceneScore a = scoreScene(shorts, {along(shorts.targets[0], 0.5), Vector3d(0.12, -0.1, 0.4)});
+    a.name = "a";
+    SceneScore b = scoreScene(oneTarget("medium"), {});
+    b.name = "b";
+    b.prediction_missing = true;
+    b.prediction_file = "pred/b.json";
+    const GroundTruth longs = oneTarget("long");
+    SceneScore c = scoreScene(longs, {along(longs.targets[0], 0.3), along(longs.targets[0], 0.7),
+                                      Vector3d(-0.1, 0, 0.4)});
+    c.name = "c";
+    SceneScore d = scoreScene(oneTarget(""), {});
+    d.name = "d";
+    report = tallyScenes({a, b, c, d}, MatchRules{}, "hand-placed");
+  }
+  EvalReport report;
+};
+
+TEST_F(Tally, CountsPerBinAndTotals) {
+  const auto& bins = report.bins;
+  EXPECT_EQ(bins[0].samples, 2);
+  EXPECT_EQ(bins[0].detected, 1);
+  EXPECT_EQ(bins[0].stem_cuts, 1);
+  EXPECT_EQ(bins[1].samples, 1);
+  EXPECT_EQ(bins[1].detected, 0);
+  EXPECT_EQ(bins[2].samples, 1);
+  EXPECT_EQ(bins[2].detected, 1);
+  EXPECT_EQ(bins[2].stem_cuts, 0);
+  EXPECT_EQ(bins[3].samples, 5);  // the unbinned target counts in "all" only
+  EXPECT_EQ(bins[3].detected, 2);
+  EXPECT_DOUBLE_EQ(bins[3].percent(), 40.0);
+  EXPECT_EQ(report.stem_cuts, 1);
+  EXPECT_EQ(report.false_positives, 1);
+  EXPECT_EQ(report.duplicates, 1);
+  EXPECT_EQ(report.reported_points, 5);
+  EXPECT_EQ(report.missing_predictions, 1);
+}
+
+TEST_F(Tally, CsvAndMarkdownFilesReadBack) {
+  const fs::path dir = freshDir("report");
+  writeReportCsv(report, (dir / "t1.csv").string());
+  writeReportMarkdown(report, (dir / "t1.md").string());
+  auto rows = parseCsv(readFileText((dir / "t1.csv").string()));
+  EXPECT_EQ(rows["samples"], (std::vector<std::string>{"2", "1", "1", "5"}));
+  EXPECT_EQ(rows["detected"], (std::vector<std::string>{"1", "0", "1", "2"}));
+  EXPECT_EQ(rows["detected_pct"], (std::vector<std::string>{"50.00", "0.00", "100.00", "40.00"}));
+  EXPECT_EQ(rows["stem_cuts"], (std::vector<std::string>{"1", "0", "0", "1"}));
+  EXPECT_EQ(rows["false_positives"][3], "1");
+  EXPECT_EQ(rows["duplicates"][3], "1");
+  EXPECT_EQ(rows["reported_points"][3], "5");
+  EXPECT_EQ(rows["missing_predictions"][3], "1");
+  EXPECT_EQ(rows["scenes"][3], "4");
+
+  const std::string md = readFileText((dir / "t1.md").string());
+  EXPECT_NE(md.find("| Number of samples | 2 | 1 | 1 | 5 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Detected | 1 | 0 | 1 | 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Detected [%] | 50.0 | 0.0 | 100.0 | 40.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("- Stem cuts: 1"), std::string::npos);
+  EXPECT_NE(md.find("- False positives: 1"), std::string::npos);
+  EXPECT_NE(md.find("| b | 1 | 0 | 0 | 0 | no prediction file |"), std::string::npos) << md;
+  EXPECT_NE(md.find("stem cut"), std::string::npos);  // the legend says how overlaps count
+  // No temp files left beside the outputs.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+}
+
+TEST_F(Tally, TextListsOnlyNotableScenesUnlessAskedForAll) {
+  const std::string text = reportText(report);
+  EXPECT_NE(text.find("Number of samples"), std::string::npos);
+  EXPECT_NE(text.find("  a: 1/2 detected"), std::string::npos) << text;
+  EXPECT_NE(text.find("  b: 0/1 detected, no prediction file pred/b.json"), std::string::npos) << text;
+  EXPECT_NE(text.find("Legend:"), std::string::npos);
+  EXPECT_NE(text.find("  c: 1/1 detected; hit t0 (long)"), std::string::npos) << text;  // has a false positive
+
+  const GroundTruth gt = oneTarget();
+  SceneScore clean = scoreScene(gt, {along(gt.targets[0], 0.5)});
+  clean.name = "clean";
+  const EvalReport one = tallyScenes({clean}, MatchRules{}, "clean");
+  EXPECT_EQ(reportText(one).find("clean: "), std::string::npos);
+  EXPECT_NE(reportText(one, true).find("  clean: 1/1 detected; hit t0 (medium) 0.0 mm, 50 %"), std::string::npos)
+      << reportText(one, true);
+}
+
+TEST(EvalFiles, BadPredictionFilesNameTheFile) {
+  const fs::path dir = freshDir("badpred");
+  const std::map<std::string, std::string> bad{
+      {"notjson.json", "{not json"},
+      {"array.json", "[1, 2]"},
+      {"notargets.json", "{\"input\": \"x\"}"},
+      {"shortpoint.json", "{\"targets\": [{\"cutting_point\": [1, 2]}]}"},
+      {"stringpoint.json", "{\"targets\": [{\"cutting_point\": [1, \"a\", 2]}]}"},
+      {"nopoint.json", "{\"targets\": [{\"direction\": \"vertical\"}]}"},
+  };
+  for (const auto& [name, text] : bad) {
+    const std::string file = (dir / name).string();
+    writeText(file, text);
+    try {
+      loadPredictedPoints(file);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), file);
+    }
+  }
+  EXPECT_THROW(loadPredictedPoints((dir / "absent.json").string()), InputError);
+  writeText(dir / "good.json", predictionJson({Vector3d(1, 2, 3)}));
+  const auto points = loadPredictedPoints((dir / "good.json").string());
+  ASSERT_EQ(points.size(), 1u);
+  EXPECT_EQ(points[0], Vector3d(1, 2, 3));
+}
+
+TEST(EvalFiles, BadGroundTruthFolderOrFileNamesIt) {
+  const fs::path dir = freshDir("badgt");
+  try {
+    loadEvalScenes(dir.string());
+    ADD_FAILURE() << "empty folder accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), dir.string());
+  }
+  GroundTruth gt = oneTarget();
+  gt.cloud = "scene_a.pcd";
+  saveGroundTruth(gt, (dir / "scene_a.gt.json").string());
+  writeText(dir / "scene_b.gt.json", "{\"targets\": [{\"id\": 3}]}");
+  try {
+    loadEvalScenes(dir.string());
+    ADD_FAILURE() << "bad gt accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), (dir / "scene_b.gt.json").string());
+  }
+  fs::remove(dir / "scene_b.gt.json");
+  const auto scenes = loadEvalScenes(dir.string());
+  ASSERT_EQ(scenes.size(), 1u);
+  EXPECT_EQ(scenes[0].name, "scene_a");
+  EXPECT_EQ(scenes[0].cloud_file, (dir / "scene_a.pcd").string());
+}
