@@ -146,7 +146,11 @@ Capture loadManifest(const std::string& file) {
   };
   const std::string color = path("color"), depth = path("depth"), intr = path("intrinsics");
   Capture capture;
-  capture.cloud = loadRgbd(color, depth, loadIntrinsics(intr), intr);
+  try {
+    capture.cloud = loadRgbd(color, depth, loadIntrinsics(intr), intr);
+  } catch (const InputError& e) {
+    throw InputError(file, std::string("cannot load its RGB-D pair: ") + e.what());
+  }
   capture.cloud.source = file;
   if (auto it = j.find("up"); it != j.end()) {
     if (!it->is_array() || it->size() != 3 || !(*it)[0].is_number() || !(*it)[1].is_number() ||

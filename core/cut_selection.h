@@ -19,7 +19,7 @@ struct PathSet {
   int longest_length = 0;        // nodes on a longest path
   bool truncated = false;        // enumeration hit the cap
   std::vector<std::vector<int>> paths;  // enumerated longest paths (node ids, low to high)
-  int dropped_short = 0;         // maximal paths seen that end before the top slice
+  double dropped_short = 0;      // source-to-sink paths that end before the top slice (DP)
 };
 
 // Longest paths within each weakly connected part of the graph: a path must
@@ -42,20 +42,32 @@ struct HillClimbResult {
 HillClimbResult hillClimbFirstMinimum(const std::vector<double>& values, int window, int restarts,
                                       std::uint32_t seed);
 
-enum class NodeRole : std::uint8_t { Other = 0, Peduncle = 1, Stem = 2 };
+// Fruit: holds a tomato-coloured dense voxel. Stem: wider than any peduncle
+// (w > mu_w + k sigma_w). Peduncle: D(n) within the chi-square bound.
+enum class NodeRole : std::uint8_t { Other = 0, Peduncle = 1, Stem = 2, Fruit = 3 };
+const char* roleName(NodeRole role);
 
+// A cut only makes sense where it separates the fruit from the stem, so on
+// each path the search runs over the stretch between a fruit node and the
+// next stem node (either order along the path), starting from the fruit
+// side. This is how we read the paper's "the path must continue from the
+// peduncle node to the stem node"; it also keeps the horizontal search off
+// calyx sepals and the fruit-top cap, which slice into thin, near nodes.
 struct PathChoice {
   int path = -1;           // index into PathSet::paths
-  int position = -1;       // position on that path
+  int position = -1;       // position of the chosen node on that path
   int node = -1;           // node id
   double mahalanobis = 0;
   bool accepted = false;
   std::string reason;      // why it was rejected (empty when accepted)
-  std::vector<int> local_minima;  // positions on the chosen path
+  int segment_begin = -1, segment_end = -1;  // the fruit-to-stem stretch (positions, inclusive)
+  std::vector<int> local_minima;             // positions on the chosen path
 };
 
-NodeRole classifyNode(const SliceNode& node, const PeduncleStats& stats, const DetectorConfig& c);
-PathChoice choosePathNode(const SliceGraph& graph, const PathSet& paths, const PeduncleStats& stats,
+// `node_is_fruit[n]`: node n holds a tomato-coloured dense voxel.
+std::vector<NodeRole> classifyNodes(const SliceGraph& graph, const std::vector<std::uint8_t>& node_is_fruit,
+                                    const PeduncleStats& stats, const DetectorConfig& config);
+PathChoice choosePathNode(const SliceGraph& graph, const PathSet& paths, const std::vector<NodeRole>& roles,
                           const DetectorConfig& config, std::uint32_t seed);
 
 }  // namespace cutpoint

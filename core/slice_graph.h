@@ -24,9 +24,11 @@ struct SliceGraph {
   Eigen::Vector3f width_axis = Eigen::Vector3f::Zero();  // in the slicing plane, across the view
   float thickness = 0.f;
   int slice_count = 0;
-  std::vector<int> voxel_slice;  // slice of each input voxel (same order as the input)
+  std::vector<int> voxels;       // the dense voxels sliced (the input)
+  std::vector<int> voxel_slice;  // slice of each of `voxels`
+  std::vector<int> voxel_node;   // node of each of `voxels`
   std::vector<SliceNode> nodes;  // ordered by slice
-  std::vector<std::pair<int, int>> edges;  // (from lower slice, to next slice)
+  std::vector<std::pair<int, int>> edges;  // (lower slice, higher slice); touching voxels
   std::vector<std::vector<int>> children;  // adjacency of `edges`
   std::vector<int> parent_count;
 };

@@ -22,9 +22,10 @@ std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColourMode
 // Region growing from every unvisited tomato voxel, in index order (the paper
 // picks seeds at random; the result is the same partition either way).
 // `voxel_cluster` gets each voxel's cluster index or -1.
+// The fruit top is found on points whose own colour `model` calls tomato.
 std::vector<TomatoCluster> growTomatoClusters(const Cloud& cloud, const VoxelGrid& grid,
                                               const std::vector<std::uint8_t>& is_tomato,
-                                              const Eigen::Vector3f& up, int min_cluster_voxels,
-                                              std::vector<int>* voxel_cluster);
+                                              const ColourModel& model, const Eigen::Vector3f& up,
+                                              int min_cluster_voxels, std::vector<int>* voxel_cluster);
 
 }  // namespace cutpoint

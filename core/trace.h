@@ -56,6 +56,7 @@ struct Trace {
   std::vector<int> sparse_cluster;             // cluster per sparse voxel, -1 none
   std::vector<TomatoCluster> clusters;
   VoxelGrid dense;  // only where expansion can reach (around the clusters)
+  std::vector<std::uint8_t> dense_is_tomato;  // SVM label per dense voxel
   std::vector<TargetTrace> targets;  // one per cluster, same order
   StageTimings timings;
 };

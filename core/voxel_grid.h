@@ -58,6 +58,16 @@ class VoxelGrid {
   static constexpr int kCoordLimit = 1 << 20;
 
  private:
+  // libstdc++ hashes integers to themselves; the map's power-of-two buckets
+  // would then see only the low (z) bits of a packed key, so mix them.
+  struct KeyHash {
+    std::size_t operator()(std::uint64_t k) const {
+      k ^= k >> 33;
+      k *= 0xff51afd7ed558ccdULL;
+      k ^= k >> 33;
+      return static_cast<std::size_t>(k);
+    }
+  };
   static std::uint64_t pack(const Eigen::Vector3i& c);
   float size_ = 0.f;
   std::vector<Eigen::Vector3i> coords_;
@@ -65,7 +75,7 @@ class VoxelGrid {
   std::vector<Rgb> colors_;
   std::vector<int> offsets_{0};  // CSR into indices_
   std::vector<int> indices_;
-  tsl::robin_map<std::uint64_t, int> lookup_;
+  tsl::robin_map<std::uint64_t, int, KeyHash> lookup_;
   std::size_t skipped_ = 0;
 };
 

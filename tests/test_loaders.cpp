@@ -1,0 +1,230 @@
+// Loaders: every SPEC format, and every bad input SPEC names gives a clear
+// InputError naming the file, never a crash.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cloud_io.h"
+#include "cloud_writer.h"
+#include "errors.h"
+
+using namespace cutpoint;
+namespace fs = std::filesystem;
+
+namespace {
+
+class LoaderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("cutpoint_loaders_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& bytes) {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  }
+  // Expects loadCapture to throw an InputError that names the file and says `fragment`.
+  void expectError(const std::string& file, const std::string& fragment) {
+    try {
+      loadCapture(file);
+      ADD_FAILURE() << file << " loaded but should not";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), file);
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
+  fs::path dir_;
+};
+
+std::string pcdHeader(const std::string& fields, const std::string& size, const std::string& type, int w, int h,
+                      const std::string& data, long long points = -1) {
+  std::ostringstream s;
+  s << "# .PCD v0.7\nVERSION 0.7\nFIELDS " << fields << "\nSIZE " << size << "\nTYPE " << type << "\nCOUNT";
+  std::istringstream f(fields);
+  for (std::string x; f >> x;) s << " 1";
+  s << "\nWIDTH " << w << "\nHEIGHT " << h << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << (points < 0 ? static_cast<long long>(w) * h : points)
+    << "\nDATA " << data << "\n";
+  return s.str();
+}
+
+template <class T>
+void put(std::string& s, T v) {
+  s.append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+
+}  // namespace
+
+TEST_F(LoaderTest, PcdAsciiPackedFloatRgb) {
+  std::uint32_t bits = 0x00C81E19;  // (200, 30, 25)
+  float packed;
+  std::memcpy(&packed, &bits, 4);
+  std::ostringstream body;
+  body.precision(10);
+  body << "0.1 0.2 0.5 " << packed << "\n-0.1 0 0.6 " << packed << "\n";
+  const auto f = write("a.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 2, 1, "ascii") + body.str());
+  const Cloud c = loadCapture(f).cloud;
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_FLOAT_EQ(c.points[0].y(), 0.2f);
+  EXPECT_EQ(c.colors[1], (Rgb{200, 30, 25}));
+}
+
+TEST_F(LoaderTest, PcdBinaryOrganizedWithNaNAndUintRgbaAndExtraFields) {
+  std::string body;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < 6; ++i) {
+    const bool missing = i == 2;
+    put<float>(body, missing ? nan : 0.01f * i);
+    put<float>(body, missing ? nan : 0.f);
+    put<float>(body, missing ? nan : 0.5f);
+    put<float>(body, 0.f);                       // normal_x, ignored
+    put<std::uint32_t>(body, 0xFF0A141Eu + i);   // rgba: alpha in the top byte
+    put<std::uint32_t>(body, 7);                 // label
+  }
+  const auto f = write("b.pcd", pcdHeader("x y z normal_x rgba label", "4 4 4 4 4 4", "F F F F U U", 3, 2, "binary") + body);
+  const Cloud c = loadCapture(f).cloud;
+  EXPECT_EQ(c.width, 3);
+  EXPECT_EQ(c.height, 2);
+  EXPECT_TRUE(c.organized());
+  EXPECT_FALSE(c.points[2].allFinite());
+  EXPECT_EQ(c.countFinite(), 5u);
+  EXPECT_EQ(c.colors[1], (Rgb{10, 20, 31}));
+  ASSERT_EQ(c.labels.size(), 6u);
+  EXPECT_EQ(c.labels[4], 7);
+}
+
+TEST_F(LoaderTest, PcdSeparateRgbFields) {
+  std::string body;
+  put<float>(body, 0.f);
+  put<float>(body, 0.f);
+  put<float>(body, 1.f);
+  body += std::string{char(1), char(2), char(3)};
+  const auto f = write("c.pcd", pcdHeader("x y z r g b", "4 4 4 1 1 1", "F F F U U U", 1, 1, "binary") + body);
+  EXPECT_EQ(loadCapture(f).cloud.colors[0], (Rgb{1, 2, 3}));
+}
+
+TEST_F(LoaderTest, PcdBinaryCompressedRoundTrip) {
+  Cloud c;
+  c.width = 4;
+  c.height = 3;
+  for (int i = 0; i < 12; ++i) {
+    c.points.emplace_back(0.01f * i, -0.02f * i, 0.4f + 0.001f * i);
+    c.colors.push_back({static_cast<std::uint8_t>(i * 20), 5, 250});
+  }
+  c.points[5] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  const std::string f = (dir_ / "d.pcd").string();
+  writePcd(c, f, CloudFormat::PcdCompressed);
+  const Cloud back = loadCapture(f).cloud;
+  ASSERT_EQ(back.size(), 12u);
+  EXPECT_EQ(back.height, 3);
+  EXPECT_FALSE(back.points[5].allFinite());
+  EXPECT_FLOAT_EQ(back.points[7].z(), c.points[7].z());
+  EXPECT_EQ(back.colors[11], c.colors[11]);
+}
+
+TEST_F(LoaderTest, PlyAsciiAndBinaryWithDoubles) {
+  const auto a = write("a.ply",
+                       "ply\nformat ascii 1.0\ncomment hi\nelement vertex 2\nproperty float x\nproperty float y\n"
+                       "property float z\nproperty float nx\nproperty uchar red\nproperty uchar green\n"
+                       "property uchar blue\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n"
+                       "0.1 0.2 0.3 0 10 20 30\n0.4 0.5 0.6 0 40 50 60\n");
+  const Cloud ca = loadCapture(a).cloud;
+  ASSERT_EQ(ca.size(), 2u);
+  EXPECT_FLOAT_EQ(ca.points[1].x(), 0.4f);
+  EXPECT_EQ(ca.colors[1], (Rgb{40, 50, 60}));
+
+  std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+                  "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  for (int i = 0; i < 2; ++i) {
+    put<double>(b, 0.25 * i);
+    put<double>(b, -0.5);
+    put<double>(b, 1.0);
+    b += std::string{char(9), char(8), char(7)};
+  }
+  const Cloud cb = loadCapture(write("b.ply", b)).cloud;
+  ASSERT_EQ(cb.size(), 2u);
+  EXPECT_FLOAT_EQ(cb.points[1].x(), 0.25f);
+  EXPECT_EQ(cb.colors[0], (Rgb{9, 8, 7}));
+}
+
+TEST_F(LoaderTest, RgbdPairAndManifest) {
+  cv::Mat color(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));  // BGR
+  cv::Mat depth(2, 3, CV_16UC1, cv::Scalar(500));
+  depth.at<std::uint16_t>(1, 2) = 0;  // no return
+  cv::imwrite((dir_ / "color.png").string(), color);
+  cv::imwrite((dir_ / "depth.png").string(), depth);
+  write("intr.json", R"({"width": 3, "height": 2, "fx": 100, "fy": 100, "cx": 1, "cy": 0.5, "depth_scale": 0.001})");
+  const auto m = write("x.rgbd.json", R"({"color": "color.png", "depth": "depth.png", "intrinsics": "intr.json", "up": [-1, 0, 0]})");
+  const Capture cap = loadCapture(m);
+  EXPECT_EQ(cap.cloud.width, 3);
+  EXPECT_EQ(cap.cloud.height, 2);
+  ASSERT_TRUE(cap.up.has_value());
+  EXPECT_FLOAT_EQ(cap.up->x(), -1.f);
+  EXPECT_FLOAT_EQ(cap.cloud.points[0].z(), 0.5f);
+  EXPECT_NEAR(cap.cloud.points[0].x(), (0 - 1) * 0.5 / 100, 1e-7);
+  EXPECT_FALSE(cap.cloud.points[5].allFinite());
+  EXPECT_EQ(cap.cloud.colors[0], (Rgb{30, 20, 10}));
+  EXPECT_EQ(captureStem(m), "x");
+}
+
+TEST_F(LoaderTest, BadInputsGiveClearErrors) {
+  const std::string body(3 * 16, '\0');
+  expectError((dir_ / "missing.pcd").string(), "no such file");
+  expectError(write("magic.pcd", "hello world\n"), "not a PCD file");
+  expectError(write("magic.ply", "plx\nformat ascii 1.0\n"), "not a PLY file");
+  // Truncated binary data.
+  expectError(write("trunc.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 3, 1, "binary") + body.substr(0, 20)),
+              "truncated");
+  // A header that lies about the point count.
+  expectError(write("lie.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 3, 1, "binary", 5) + body), "POINTS");
+  expectError(write("lie2.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1000000, 1, "binary") + body), "truncated");
+  expectError(write("lie.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+                               "property float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+                               "property uchar blue\nend_header\n" + std::string(30, '\0')),
+              "truncated");
+  expectError(write("ascii_short.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 3, 1, "ascii") + "0 0 1 0\n"),
+              "truncated");
+  // No colour.
+  expectError(write("nocolour.pcd", pcdHeader("x y z", "4 4 4", "F F F", 1, 1, "ascii") + "0 0 1\n"), "no colour");
+  expectError(write("nocolour.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                                    "property float z\nend_header\n0 0 1\n"),
+              "no colour");
+  // All NaN, and infinite coordinates.
+  expectError(write("nan.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 2, 1, "ascii") + "nan nan nan 0\nnan nan nan 0\n"),
+              "zero valid points");
+  expectError(write("inf.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1, 1, "ascii") + "inf 0 1 0\n"), "infinite");
+  // Absurd sizes and unsupported encodings.
+  expectError(write("huge.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 2000000000, 2, "binary")), "absurd");
+  expectError(write("enc.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1, 1, "lzma") + body), "encoding");
+  expectError(write("be.ply", "ply\nformat binary_big_endian 1.0\nelement vertex 1\nend_header\n"), "not supported");
+  // RGB-D: a manifest whose files are missing, or whose depth is 8-bit.
+  expectError(write("m.rgbd.json", R"({"color": "nope.png", "depth": "nope.png", "intrinsics": "nope.json"})"), "nope");
+  expectError(write("notjson.rgbd.json", "{not json"), "not valid JSON");
+  EXPECT_THROW(loadIntrinsics(write("i.json", R"({"width": 3, "height": 2, "fx": -1, "fy": 1, "cx": 0, "cy": 0})")), InputError);
+  cv::imwrite((dir_ / "c8.png").string(), cv::Mat(2, 2, CV_8UC3, cv::Scalar(1, 2, 3)));
+  write("i2.json", R"({"width": 2, "height": 2, "fx": 1, "fy": 1, "cx": 0, "cy": 0})");
+  try {
+    loadRgbd((dir_ / "c8.png").string(), (dir_ / "c8.png").string(), loadIntrinsics((dir_ / "i2.json").string()));
+    ADD_FAILURE() << "8-bit colour accepted as depth";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("16-bit"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(LoaderTest, ListsCapturesInAFolderSorted) {
+  write("b.pcd", "x");
+  write("a.ply", "x");
+  write("c.rgbd.json", "x");
+  write("notes.txt", "x");
+  write("d.gt.json", "x");
+  const auto files = listCaptures(dir_.string());
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(fs::path(files[0]).filename(), "a.ply");
+  EXPECT_EQ(fs::path(files[2]).filename(), "c.rgbd.json");
+  EXPECT_THROW(listCaptures((dir_ / "nope").string()), InputError);
+}

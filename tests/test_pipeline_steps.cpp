@@ -1,0 +1,291 @@
+// Unit tests of the five steps on small clouds built here.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <set>
+
+#include "cut_selection.h"
+#include "expansion.h"
+#include "peduncle_stats.h"
+#include "slice_graph.h"
+#include "synthetic_shapes.h"
+#include "tomato_clusters.h"
+#include "voxel_grid.h"
+
+using namespace cutpoint;
+using namespace cutpoint::testing;
+
+namespace {
+
+// One point at the centre of each voxel of an n x n x n block of size s.
+Cloud block(int n, float s, const Rgb& rgb = kGreen) {
+  Cloud c;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        c.points.emplace_back((x + 0.5f) * s, (y + 0.5f) * s, (z + 0.5f) * s);
+        c.colors.push_back(rgb);
+      }
+  finish(c);
+  return c;
+}
+
+}  // namespace
+
+TEST(VoxelGrid, CountsAdjacencyAndColour) {
+  const float s = 0.01f;
+  Cloud c = block(3, s);
+  c.colors[0] = {0, 0, 0};
+  c.points.push_back(c.points[0]);  // a second point in voxel (0,0,0), white
+  c.colors.push_back({255, 255, 255});
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, s, 1);
+  ASSERT_EQ(g.size(), 27);
+  const int centre = g.find({1, 1, 1});
+  const int corner = g.find({0, 0, 0});
+  ASSERT_GE(centre, 0);
+  ASSERT_GE(corner, 0);
+  EXPECT_EQ(g.neighbours(centre).size(), 26u);
+  EXPECT_EQ(g.neighbours(corner).size(), 7u);
+  EXPECT_EQ(g.pointCount(corner), 2);
+  EXPECT_EQ(g.meanColor(corner), (Rgb{128, 128, 128}));  // mean of black and white, rounded
+  EXPECT_EQ(g.find({3, 0, 0}), -1);
+  EXPECT_EQ(g.findPoint(Eigen::Vector3f(0.015f, 0.015f, 0.015f)), centre);
+  // Points of a voxel are exactly the ones inside it.
+  std::set<int> pts(g.pointsBegin(corner), g.pointsEnd(corner));
+  EXPECT_EQ(pts, (std::set<int>{0, 27}));
+}
+
+TEST(VoxelGrid, MinPointsNaNAndNegativeCoordinates) {
+  Cloud c;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  c.points = {{-0.001f, -0.001f, 0.5f}, {-0.002f, -0.0005f, 0.5f}, {0.004f, 0.f, 0.5f}, {nan, nan, nan}, {1e30f, 0, 0}};
+  c.colors.assign(c.points.size(), kGreen);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.003f, 2);
+  ASSERT_EQ(g.size(), 1);  // the lone point at x = 4 mm is dropped, NaN ignored
+  EXPECT_EQ(g.coord(0), Eigen::Vector3i(-1, -1, 166));
+  EXPECT_EQ(g.skippedPoints(), 1u);  // 1e30 does not fit a voxel coordinate
+}
+
+TEST(VoxelGrid, DenseVoxelsLieInsideTheirSparseVoxel) {
+  Cloud c = block(12, 0.003f);  // 36 mm cube sampled at 3 mm
+  const VoxelGrid sparse = VoxelGrid::build(c, 0.012f, 1);
+  const VoxelGrid dense = VoxelGrid::build(c, 0.003f, 1);
+  ASSERT_EQ(sparse.size(), 27);
+  ASSERT_EQ(dense.size(), 12 * 12 * 12);
+  std::set<int> seen;
+  for (int s = 0; s < sparse.size(); ++s) {
+    const auto inside = denseVoxelsOfCluster(sparse, dense, {s});
+    EXPECT_EQ(inside.size(), 64u);
+    for (int d : inside) {
+      EXPECT_EQ(sparse.findPoint(dense.center(d)), s);
+      seen.insert(d);
+    }
+  }
+  EXPECT_EQ(static_cast<int>(seen.size()), dense.size());  // a partition
+}
+
+TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {
+  const ColourModel model = trainedRedModel();
+  Cloud c;
+  addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
+  addSphere(c, {0.1f, 0.f, 0.5f}, 0.02f, kRed);
+  addSphere(c, {-0.1f, 0.f, 0.5f}, 0.02f, kGreen);  // unripe: not tomato
+  addSphere(c, {0.f, 0.1f, 0.5f}, 0.003f, kRed);     // a red speck: too small
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.012f, 1);
+  const auto labels = classifyVoxels(g, model);
+  std::vector<int> owner;
+  const auto clusters = growTomatoClusters(c, g, labels, model, Eigen::Vector3f(0, -1, 0), 3, &owner);
+  ASSERT_EQ(clusters.size(), 2u);
+  // Each cluster's fruit top is its sphere's top (y down, so top = min y).
+  for (const auto& cl : clusters) {
+    EXPECT_NEAR(cl.fruit_top.y(), -0.02f, 0.0015f);
+    EXPECT_TRUE(std::abs(cl.centroid.x()) < 0.01f || std::abs(cl.centroid.x() - 0.1f) < 0.01f);
+  }
+  EXPECT_NE(clusters[0].centroid.x() < 0.05f, clusters[1].centroid.x() < 0.05f);
+  for (int v = 0; v < g.size(); ++v)
+    if (owner[v] >= 0) EXPECT_TRUE(labels[v]);
+}
+
+TEST(TomatoClusters, TouchingSpheresMergeIntoOneTruss) {
+  const ColourModel model = trainedRedModel();
+  Cloud c;
+  addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
+  addSphere(c, {0.038f, 0.01f, 0.5f}, 0.02f, kRed);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.012f, 1);
+  const auto clusters = growTomatoClusters(c, g, classifyVoxels(g, model), model, {0, -1, 0}, 3, nullptr);
+  EXPECT_EQ(clusters.size(), 1u);
+}
+
+TEST(Expansion, GrowsUpTheStemAndNeverBelowTheFruitTop) {
+  DetectorConfig config;
+  Cloud c;
+  const Eigen::Vector3f up(0, -1, 0);
+  addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
+  addTube(c, {0.f, -0.02f, 0.5f}, {0.f, -0.045f, 0.5f}, 0.002f, kGreen);          // peduncle
+  addTube(c, {0.02f, 0.06f, 0.5f}, {0.02f, -0.2f, 0.5f}, 0.006f, kGreen);         // stem beside, far above and below
+  addTube(c, {0.f, -0.045f, 0.5f}, {0.014f, -0.045f, 0.5f}, 0.002f, kGreen);      // peduncle joins stem
+  addTube(c, {-0.03f, 0.0f, 0.5f}, {-0.03f, 0.05f, 0.5f}, 0.003f, kGreen);        // hangs below, touches nothing above
+  finish(c);
+  const VoxelGrid dense = VoxelGrid::build(c, 0.003f, 1);
+  const Eigen::Vector3f top(0.f, -0.02f, 0.5f);
+  std::vector<int> seeds;
+  for (int v = 0; v < dense.size(); ++v)
+    if ((dense.center(v) - Eigen::Vector3f(0, 0, 0.5f)).norm() < 0.022f) seeds.push_back(v);
+  const Expansion e = expandUpward(dense, seeds, top, up, config);
+  ASSERT_GT(e.voxels.size(), seeds.size());
+  EXPECT_EQ(e.cluster_voxel_count, static_cast<int>(seeds.size()));
+  float highest = 0;
+  bool reached_stem = false;
+  for (std::size_t i = e.cluster_voxel_count; i < e.voxels.size(); ++i) {
+    const Eigen::Vector3f p = dense.center(e.voxels[i]);
+    const float h = (p - top).dot(up);
+    EXPECT_GE(h, -config.growth_floor_below_top - 1e-6f) << "grown voxel below the fruit top";
+    EXPECT_LE(h, config.max_growth_height + 1e-6f);
+    highest = std::max(highest, h);
+    if (std::abs(p.x() - 0.02f) < 0.008f && h > 0.05f) reached_stem = true;
+  }
+  EXPECT_TRUE(reached_stem);
+  EXPECT_GT(highest, config.max_growth_height - 0.004f);  // up the stem to the height bound
+}
+
+TEST(SliceGraph, YShapedTubeBranches) {
+  Cloud c;
+  // Trunk from y = 0 up to y = -0.03 (up is -y), then two arms apart.
+  addTube(c, {0.f, 0.f, 0.5f}, {0.f, -0.03f, 0.5f}, 0.002f, kGreen);
+  addTube(c, {0.f, -0.03f, 0.5f}, {-0.03f, -0.06f, 0.5f}, 0.002f, kGreen);
+  addTube(c, {0.f, -0.03f, 0.5f}, {0.03f, -0.06f, 0.5f}, 0.002f, kGreen);
+  finish(c);
+  const VoxelGrid dense = VoxelGrid::build(c, 0.003f, 1);
+  std::vector<int> all(dense.size());
+  for (int v = 0; v < dense.size(); ++v) all[v] = v;
+  const SliceGraph g = buildSliceGraph(dense, all, {0, -1, 0}, {0, 0, 1}, 0.003f);
+  ASSERT_GT(g.slice_count, 15);
+  int branching = 0;
+  for (std::size_t n = 0; n < g.nodes.size(); ++n) {
+    if (g.children[n].size() == 2) ++branching;
+    for (int ch : g.children[n]) EXPECT_GT(g.nodes[ch].slice, g.nodes[n].slice);
+  }
+  EXPECT_GE(branching, 1);
+  // The top slices hold two separate nodes (the arms).
+  int top_nodes = 0;
+  for (const auto& n : g.nodes) top_nodes += n.slice == g.slice_count - 1;
+  EXPECT_EQ(top_nodes, 2);
+  const PathSet paths = enumerateLongestPaths(g, 100);
+  EXPECT_EQ(paths.paths.size(), 2u);
+  EXPECT_EQ(paths.longest_paths, 2.0);
+}
+
+namespace {
+
+// A graph given by its slices and edges, for path tests.
+SliceGraph handGraph(const std::vector<int>& slices, const std::vector<std::pair<int, int>>& edges) {
+  SliceGraph g;
+  for (int s : slices) {
+    SliceNode n;
+    n.slice = s;
+    g.nodes.push_back(n);
+    g.slice_count = std::max(g.slice_count, s + 1);
+  }
+  g.edges = edges;
+  g.children.assign(slices.size(), {});
+  g.parent_count.assign(slices.size(), 0);
+  for (auto [a, b] : edges) {
+    g.children[a].push_back(b);
+    ++g.parent_count[b];
+  }
+  return g;
+}
+
+void allPaths(const SliceGraph& g, int u, std::vector<int>& path, std::vector<std::vector<int>>& out) {
+  path.push_back(u);
+  if (g.children[u].empty()) out.push_back(path);
+  for (int c : g.children[u]) allPaths(g, c, path, out);
+  path.pop_back();
+}
+
+}  // namespace
+
+TEST(Paths, BacktrackingFindsEveryLongestPathAndDropsCalyxTips) {
+  //      slice: 0   1     2     3
+  //      nodes: 0 -> 1 -> 3 -> 5
+  //               \-> 2 -> 4 -> 5      (diamond: two full paths through 1/2..)
+  //                   2 -> 6 (slice 2, dead end: a calyx tip)
+  //             7 -> 2                  (second source)
+  const SliceGraph g = handGraph({0, 1, 1, 2, 2, 3, 2, 0},
+                                 {{0, 1}, {0, 2}, {1, 3}, {2, 4}, {2, 3}, {3, 5}, {4, 5}, {2, 6}, {7, 2}});
+  const PathSet ps = enumerateLongestPaths(g, 100);
+  // Brute force: every source-to-sink path, keep those ending on slice 3.
+  std::vector<std::vector<int>> brute, path_buf;
+  std::vector<int> buf;
+  for (int s : {0, 7}) allPaths(g, s, buf, path_buf);
+  for (auto& p : path_buf)
+    if (g.nodes[p.back()].slice == 3) brute.push_back(p);
+  auto sorted = ps.paths;
+  std::sort(sorted.begin(), sorted.end());
+  std::sort(brute.begin(), brute.end());
+  EXPECT_EQ(sorted, brute);
+  EXPECT_EQ(ps.paths.size(), 5u);  // 0-1-3-5, 0-2-4-5, 0-2-3-5, 7-2-4-5, 7-2-3-5
+  EXPECT_EQ(ps.total_paths, static_cast<double>(path_buf.size()));
+  EXPECT_EQ(ps.dropped_short, 2.0);  // 0-2-6 and 7-2-6 end at a tip
+  EXPECT_EQ(ps.longest_length, 4);
+  EXPECT_FALSE(ps.truncated);
+}
+
+TEST(Paths, CapHoldsOnADenseLattice) {
+  // 12 slices of 10 nodes, every node linked to every node of the next
+  // slice: 10^12 paths.
+  const int layers = 12, width = 10;
+  std::vector<int> slices;
+  std::vector<std::pair<int, int>> edges;
+  for (int l = 0; l < layers; ++l)
+    for (int k = 0; k < width; ++k) slices.push_back(l);
+  for (int l = 0; l + 1 < layers; ++l)
+    for (int a = 0; a < width; ++a)
+      for (int b = 0; b < width; ++b) edges.emplace_back(l * width + a, (l + 1) * width + b);
+  const SliceGraph g = handGraph(slices, edges);
+  const PathSet ps = enumerateLongestPaths(g, 500);
+  EXPECT_TRUE(ps.truncated);
+  EXPECT_EQ(ps.paths.size(), 500u);
+  EXPECT_DOUBLE_EQ(ps.longest_paths, 1e12);
+  for (const auto& p : ps.paths) EXPECT_EQ(p.size(), static_cast<std::size_t>(layers));
+}
+
+TEST(Mahalanobis, MatchesHandComputedValues) {
+  PeduncleStats s;
+  s.mu_w = 0.0045;
+  s.sigma_w = 0.001;
+  s.mu_d = 0.013;
+  s.sigma_d = 0.004;
+  EXPECT_NEAR(mahalanobis(s, 0.0045, 0.013), 0.0, 1e-12);
+  EXPECT_NEAR(mahalanobis(s, 0.0065, 0.013), 4.0, 1e-9);   // two sigma in w
+  EXPECT_NEAR(mahalanobis(s, 0.0065, 0.005), 8.0, 1e-9);   // plus two sigma in d
+  EXPECT_NEAR(mahalanobis(s, 0.0035, 0.019), 1.0 + 2.25, 1e-9);
+}
+
+TEST(HillClimb, FindsTheFirstLocalMinimumOfAKnownSequence) {
+  const std::vector<double> v{9, 7, 4, 5, 6, 2, 1, 3, 8};  // minima at 2 (value 4) and 6 (value 1)
+  EXPECT_EQ(firstLocalMinimum(v), 2);
+  const HillClimbResult r = hillClimbFirstMinimum(v, 1, 32, 42);
+  EXPECT_EQ(r.position, 2);
+  EXPECT_EQ(r.local_minima, (std::vector<int>{2, 6}));
+  // Same seed, same answer; a single restart from a start beyond the first
+  // basin finds the later minimum, so restarts matter.
+  EXPECT_EQ(hillClimbFirstMinimum(v, 1, 32, 42).local_minima, r.local_minima);
+  bool some_seed_finds_only_the_second = false;
+  for (std::uint32_t seed = 0; seed < 50; ++seed) {
+    const auto single = hillClimbFirstMinimum(v, 1, 1, seed);
+    ASSERT_EQ(single.local_minima.size(), 1u);
+    EXPECT_TRUE(single.position == 2 || single.position == 6);
+    some_seed_finds_only_the_second |= single.position == 6;
+  }
+  EXPECT_TRUE(some_seed_finds_only_the_second);
+  // A wider window steps over the shallow first dip (the paper's "consecutive
+  // local values"): with window 3 the search sees past index 3.
+  EXPECT_EQ(firstLocalMinimum({3, 2, 1}), 2);
+  EXPECT_EQ(firstLocalMinimum({1, 2, 3}), 0);
+}
