@@ -331,3 +331,77 @@ TEST(EvalFiles, BadGroundTruthFolderOrFileNamesIt) {
   EXPECT_EQ(scenes[0].name, "scene_a");
   EXPECT_EQ(scenes[0].cloud_file, (dir / "scene_a.pcd").string());
 }
+
+namespace {
+
+struct RunResult {
+  int status = -1;
+  std::string out, err;
+};
+
+RunResult runCutpoint(const std::string& args, const fs::path& scratch) {
+  const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
+  const std::string cmd = std::string(CUTPOINT_BIN_DIR "/cutpoint ") + args + " >" + out.string() + " 2>" + err.string();
+  const int raw = std::system(cmd.c_str());
+  RunResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = readFileText(out.string());
+  r.err = readFileText(err.string());
+  return r;
+}
+
+bool haveBinary() { return fs::exists(CUTPOINT_BIN_DIR "/cutpoint"); }
+
+}  // namespace
+
+// Four hand-built scenes, predictions placed by hand: a hit (short), a stem
+// cut plus a point in the air (medium), a point at 95 % of the peduncle
+// (long, no detection), and a scene with no prediction file (long).
+TEST(EvalCommand, ScoresAPredictionFolder) {
+  if (!haveBinary()) GTEST_SKIP() << "build the cutpoint binary first: " CUTPOINT_BIN_DIR "/cutpoint";
+  const fs::path root = freshDir("cmd"), gt_dir = root / "gt", pred = root / "pred";
+  fs::create_directories(gt_dir);
+  fs::create_directories(pred);
+  const std::vector<std::string> bins{"short", "medium", "long", "long"};
+  for (int i = 0; i < 4; ++i) {
+    GroundTruth gt = oneTarget(bins[i]);
+    gt.cloud = "scene_" + std::to_string(i) + ".pcd";
+    saveGroundTruth(gt, (gt_dir / ("scene_" + std::to_string(i) + ".gt.json")).string());
+  }
+  const GroundTruthTarget t = makeTarget(0, 0.0, "");
+  writeText(pred / "scene_0.json", predictionJson({along(t, 0.5, 0.002)}));
+  writeText(pred / "scene_1.json", predictionJson({Vector3d(0.02, -0.1, 0.4), Vector3d(0, -0.2, 0.3)}));
+  writeText(pred / "scene_2.json", predictionJson({along(t, 0.95, 0.0)}));
+
+  const fs::path csv = root / "t1.csv", md = root / "t1.md";
+  const RunResult r = runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " +
+                                      csv.string() + " --md " + md.string(),
+                                  root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto rows = parseCsv(readFileText(csv.string()));
+  EXPECT_EQ(rows["samples"], (std::vector<std::string>{"1", "1", "2", "4"}));
+  EXPECT_EQ(rows["detected"], (std::vector<std::string>{"1", "0", "0", "1"}));
+  EXPECT_EQ(rows["stem_cuts"], (std::vector<std::string>{"0", "1", "1", "2"}));
+  EXPECT_EQ(rows["false_positives"][3], "1");
+  EXPECT_EQ(rows["missing_predictions"][3], "1");
+  EXPECT_NE(r.out.find("Number of samples"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("scene_3: 0/1 detected, no prediction file"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("scene_3.json"), std::string::npos) << r.err;  // the missing file is reported
+  EXPECT_NE(readFileText(md.string()).find("| Detected | 1 | 0 | 0 | 1 |"), std::string::npos);
+
+  // A broken prediction file: one line naming it, non-zero exit, no report written.
+  writeText(pred / "scene_3.json", "{\"targets\": [{\"cutting_point\": [0, 0]}]}");
+  fs::remove(csv);
+  const RunResult bad = runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string(), root);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find((pred / "scene_3.json").string()), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(csv));
+
+  // Neither --pred nor --run, or both: a usage error.
+  EXPECT_NE(runCutpoint("eval " + gt_dir.string(), root).status, 0);
+  EXPECT_NE(runCutpoint("eval " + gt_dir.string() + " --run --pred " + pred.string(), root).status, 0);
+  // A ground-truth folder that does not exist is named.
+  const RunResult nogt = runCutpoint("eval " + (root / "nope").string() + " --pred " + pred.string(), root);
+  EXPECT_NE(nogt.status, 0);
+  EXPECT_NE(nogt.err.find((root / "nope").string()), std::string::npos) << nogt.err;
+}
