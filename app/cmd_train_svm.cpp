@@ -1,0 +1,130 @@
+// `cutpoint train-svm DATASET... --out FILE [--folds K] [--max-samples N]
+// [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/colour_samples.h),
+// reports k-fold accuracy and the confusion matrix, trains the RGB SVM on all
+// of them and writes the OpenCV model the detector reads (SPEC "Colour model").
+#include <array>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "colour_model.h"
+#include "colour_samples.h"
+#include "colour_validation.h"
+#include "command.h"
+
+namespace cutpoint::app {
+namespace {
+
+struct TrainSvmOptions {
+  std::vector<std::string> datasets;
+  std::string out;
+  int folds = 5;
+  std::size_t max_samples = 6000;  // both classes together; SVM training is O(n^2)
+  std::uint64_t seed = 1;
+  SvmTrainParams svm;
+  GatherOptions gather;
+  bool verbose = false;
+};
+
+std::string percent(double x) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2) << 100.0 * x << " %";
+  return o.str();
+}
+
+int runTrainSvm(TrainSvmOptions o) {
+  o.gather.seed = o.seed;
+  const GatheredSamples gathered = gatherColourSamples(o.datasets, o.gather);
+  std::size_t tomato = 0;
+  for (const auto& s : gathered.samples) tomato += s.tomato ? 1 : 0;
+  std::cout << "Gathered " << gathered.samples.size() << " colour samples (" << tomato << " tomato, "
+            << gathered.samples.size() - tomato << " background) from " << gathered.sources.size()
+            << " sources\n";
+  if (o.verbose) {
+    for (const auto& s : gathered.sources)
+      std::cout << "  " << s.file << " [" << s.kind << "]: " << s.tomato << " tomato, " << s.background
+                << " background\n";
+    for (const auto& n : gathered.notes) std::cout << "  skipped " << n << "\n";
+  }
+  // Balanced: half of the budget per class, so a frame that is 95 % leaves
+  // does not teach the SVM to answer "background" everywhere.
+  const std::vector<ColourSample> samples = subsamplePerClass(gathered.samples, o.max_samples / 2, o.seed);
+  std::size_t used_tomato = 0;
+  for (const auto& s : samples) used_tomato += s.tomato ? 1 : 0;
+  std::cout << "Training on " << samples.size() << " (" << used_tomato << " tomato, "
+            << samples.size() - used_tomato << " background; seed " << o.seed << "), C = " << o.svm.c
+            << ", gamma = " << o.svm.gamma << "\n";
+
+  const CrossValidation cv = crossValidate(samples, o.svm, o.folds, o.seed);
+  std::cout << o.folds << "-fold cross-validation: accuracy " << percent(cv.confusion.accuracy()) << " (folds:";
+  for (double a : cv.fold_accuracy) std::cout << " " << percent(a);
+  std::cout << ")\n" << confusionText(cv.confusion);
+
+  const ColourModel model = ColourModel::train(samples, o.svm, 0);
+  const ConfusionMatrix all = scoreColourModel(model, gathered.samples);
+  std::cout << "Final model on all " << gathered.samples.size() << " gathered samples (not held out):\n"
+            << confusionText(all);
+  model.save(o.out);
+  std::cout << "Wrote " << o.out << "\n";
+  return 0;
+}
+
+std::vector<int> parseLabelList(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    std::size_t used = 0;
+    int v = -1;
+    try {
+      v = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || v < 0 || v > 65535)
+      throw CLI::ValidationError("label list", "'" + item + "' is not a label number 0..65535");
+    out.push_back(v);
+  }
+  return out;
+}
+
+const CommandRegistrar kRegistrar("train-svm", 61, [](CLI::App& root, int& exit_code) {
+  auto o = std::make_shared<TrainSvmOptions>();
+  auto lists = std::make_shared<std::array<std::string, 4>>(
+      std::array<std::string, 4>{"2", "", "2", ""});
+  CLI::App* cmd = root.add_subcommand("train-svm", "Train the RGB colour SVM from labelled colour samples");
+  cmd->add_option("DATASET", o->datasets,
+                  "Folders (recursive), *.labels.json, labelled clouds, or colour images with a label image")
+      ->required();
+  cmd->add_option("--out", o->out, "OpenCV SVM model to write (YAML/XML)")->required();
+  cmd->add_option("--folds", o->folds, "Cross-validation folds")->check(CLI::Range(2, 100))->capture_default_str();
+  cmd->add_option("--max-samples", o->max_samples, "Training samples, split evenly between the classes")
+      ->check(CLI::Range(std::size_t{4}, std::size_t{1000000}))
+      ->capture_default_str();
+  cmd->add_option("--max-per-source", o->gather.max_per_source_per_class,
+                  "Samples kept per class from each file before balancing (0 = all)")
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of every random draw")->capture_default_str();
+  cmd->add_option("--c", o->svm.c, "SVM soft-margin penalty C")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--gamma", o->svm.gamma, "RBF kernel gamma, in (0..255 RGB)^-2")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--tomato-labels", (*lists)[0], "Per-point cloud labels that are tomato (comma list)")
+      ->capture_default_str();
+  cmd->add_option("--skip-labels", (*lists)[1], "Per-point cloud labels used as neither class");
+  cmd->add_option("--image-tomato-labels", (*lists)[2], "label.png values that are tomato")->capture_default_str();
+  cmd->add_option("--image-skip-labels", (*lists)[3], "label.png values used as neither class");
+  cmd->add_flag("-v,--verbose", o->verbose, "List every source and every skipped input");
+  cmd->callback([o, lists, &exit_code] {
+    o->gather.point_classes.tomato = parseLabelList((*lists)[0]);
+    o->gather.point_classes.skip = parseLabelList((*lists)[1]);
+    o->gather.image_classes.tomato = parseLabelList((*lists)[2]);
+    o->gather.image_classes.skip = parseLabelList((*lists)[3]);
+    exit_code = runTrainSvm(*o);
+  });
+});
+
+}  // namespace
+}  // namespace cutpoint::app
