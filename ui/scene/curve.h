@@ -24,6 +24,7 @@ struct CurveData {
   std::vector<double> distance_mm;  // d(n)
   std::vector<int> local_minima;    // positions on the path
   int chosen = -1;                  // position of the chosen node, -1 if none
+  int segment_begin = -1, segment_end = -1;  // the fruit-to-stem stretch searched (positions)
   double mu_w_mm = 0, sigma_w_mm = 0, mu_d_mm = 0, sigma_d_mm = 0;
   double max_mahalanobis = 0;       // the peduncle threshold of the config
   bool accepted = false;

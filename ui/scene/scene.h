@@ -6,6 +6,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,10 @@ struct Scene {
   // Front camera fits this many of the raw points (a quantile) so a few flying
   // pixels do not shrink the view; 1 = all.
   float front_fit_quantile = 0.995f;
+  // Scenes not seen from the sensor (the RGB scatter) make the front preset
+  // look along this direction (view-up = `up`) instead of from the origin.
+  std::optional<Eigen::Vector3f> front_direction;
+  bool lighting = true;  // false: flat colours (tests compare exact pixels)
 
   Structure& add(Structure structure);  // replaces a structure of the same name
   Structure* find(const std::string& name);

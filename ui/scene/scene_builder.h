@@ -17,7 +17,7 @@
 //             "slice_planes" translucent square Discs, every k-th slicing plane
 //             "search_axis"  Lines: the search direction from the fruit top
 //   dag       "dag_voxels"   faint Cubes of the graph's voxels (dag_voxel_opacity)
-//             "dag_nodes"    Spheres at node centres, by role or by D (pick: Node)
+//             "dag_nodes"    Spheres at node centres, by role (palette::role) or by D (pick: Node)
 //             "dag_edges"    Lines, one per edge
 //   paths     "paths"        Lines: the enumerated longest paths (pick: Path)
 //             "kept_path"    Lines: the path the choice was made on, highlighted
@@ -111,7 +111,7 @@ Color cluster(int index);      // qualitative, cycles
 Color slice(int slice_index);  // cycles so neighbouring slices differ
 Color tomato();                // SVM label 1
 Color notTomato();
-Color role(int node_role);     // NodeRole: Other / Peduncle / Stem
+Color role(int node_role);     // NodeRole: Other grey / Peduncle green / Stem brown / Fruit red
 Color mahalanobis(double d, double max_d);  // blue (0) .. red (>= max_d)
 Color grown(const Color& cluster_colour);
 Color keptPath();
@@ -121,6 +121,7 @@ Color cutPlane();
 Color cutMarker();
 Color selection();
 Color groundTruth();
+Color contrast(const Color& background);  // black on light, white on dark
 }  // namespace palette
 
 }  // namespace cutpoint::scene

@@ -1,0 +1,32 @@
+# GUI and render tests: every tests/ui/test_*.cpp is one GoogleTest
+# executable linked to the scene library; test_studio_*.cpp also link the
+# studio library (and are skipped when it is not built). They need an X
+# display: without one, run_headless.sh runs them under
+# `xvfb-run -a -s "-screen 0 1920x1080x24"`.
+if(NOT TARGET cutpoint_scene)
+  return()
+endif()
+file(GLOB CUTPOINT_UI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${CUTPOINT_UI_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  if(name MATCHES "^test_studio_" AND NOT TARGET cutpoint_studio_lib)
+    continue()
+  endif()
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_link_libraries(${name} PRIVATE cutpoint_scene cutpoint_core GTest::gtest GTest::gtest_main
+                                        nlohmann_json::nlohmann_json)
+  if(name MATCHES "^test_studio_")
+    target_link_libraries(${name} PRIVATE cutpoint_studio_lib)
+  endif()
+  if(TARGET cutpoint_synth)
+    target_link_libraries(${name} PRIVATE cutpoint_synth)
+  endif()
+  target_compile_definitions(${name} PRIVATE
+    CUTPOINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    CUTPOINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    CUTPOINT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  set_target_properties(${name} PROPERTIES
+    CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_headless.sh)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ui)
+endforeach()

@@ -1,0 +1,27 @@
+// Internal: one function per step-bar layer, each returning the structures
+// that layer draws (names documented in scene_builder.h).
+#pragma once
+#include <vector>
+
+#include "scene_builder.h"
+
+namespace cutpoint {
+struct Trace;
+}
+
+namespace cutpoint::scene::layers {
+
+// Targets the options show: all, or the one selected.
+std::vector<int> shownTargets(const Trace& trace, const SceneOptions& options);
+
+Structure rawCloud(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> svm(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> sparse(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> expanded(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> slices(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> dag(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> paths(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> cut(const Trace& trace, const SceneOptions& options);
+
+}  // namespace cutpoint::scene::layers
