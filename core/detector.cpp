@@ -105,7 +105,7 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
       if ((t.dense.center(v) - cluster.fruit_top).dot(t.up) >= -config_.growth_floor_below_top) graph_voxels.push_back(v);
     t.timings.expand += clock.lap();
 
-    for (std::size_t di = 0; di < directions.size(); ++di) {
+    for (std::size_t di = 0; di < directions.size() && !graph_voxels.empty(); ++di) {
       DirectionTrace d;
       d.name = directions[di].name;
       // Step 4.
@@ -143,7 +143,9 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
       target.width = node.width;
       target.distance = node.distance;
     } else {
-      target.reason = target.cluster_dense_voxels.empty() ? "cluster has no dense voxels" : combineReasons(target.directions);
+      target.reason = target.cluster_dense_voxels.empty() ? "cluster has no dense voxels (too few points per dense voxel)"
+                      : graph_voxels.empty()          ? "no dense voxels at or above the fruit top to slice"
+                                                      : combineReasons(target.directions);
     }
     t.targets.push_back(std::move(target));
   }

@@ -8,6 +8,13 @@ namespace {
 constexpr int kBits = 21;
 constexpr std::int64_t kBias = VoxelGrid::kCoordLimit;
 
+// floor() without a libm call: baseline x86-64 has no SSE4.1 rounding, and
+// this runs three times per point. Callers keep |x| < 2^20, so int is safe.
+inline int fastFloor(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
+
 bool inRange(const Eigen::Vector3i& c) {
   return (c.array() >= -VoxelGrid::kCoordLimit).all() && (c.array() < VoxelGrid::kCoordLimit).all();
 }
@@ -21,7 +28,7 @@ std::uint64_t VoxelGrid::pack(const Eigen::Vector3i& c) {
 Eigen::Vector3i VoxelGrid::coordOf(const Eigen::Vector3f& p) const {
   const float inv = 1.f / size_;
   return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inv)), static_cast<int>(std::floor(p.y() * inv)),
-                         static_cast<int>(std::floor(p.z() * inv)));
+                         static_cast<int>(std::floor(p.z() * inv)));  // any range: find() rejects what is out of it
 }
 
 int VoxelGrid::find(const Eigen::Vector3i& c) const {
@@ -51,15 +58,23 @@ VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
   const float limit = static_cast<float>(kCoordLimit);
   const std::size_t n = point_subset ? point_subset->size() : cloud.points.size();
 
-  // Pass 1: provisional voxel of every point. Consecutive points of an
-  // organized cloud usually share a voxel, so the last key is cached.
+  // Pass 1: provisional voxel of every point. The map outgrows the cache on
+  // big frames, and depth noise makes neighbouring pixels hop between
+  // voxels, so a small direct-mapped cache of recent keys sits in front of
+  // it and answers most look-ups from L1.
+  constexpr std::size_t kCacheSize = 1024;
+  struct CacheEntry {
+    std::uint64_t key = ~0ULL;
+    int id = -1;
+  };
+  std::vector<CacheEntry> cache(kCacheSize);
+  CacheEntry last;
   tsl::robin_map<std::uint64_t, int, KeyHash> provisional;
-  provisional.reserve(n / 8 + 16);
+  provisional.reserve(n / 64 + 16);
   std::vector<Eigen::Vector3i> coords;
   std::vector<int> point_voxel(n, -1);
   std::vector<int> counts;
-  std::uint64_t last_key = ~0ULL;
-  int last_id = -1;
+  const KeyHash hash;
   for (std::size_t k = 0; k < n; ++k) {
     const int i = point_subset ? (*point_subset)[k] : static_cast<int>(k);
     const Eigen::Vector3f& p = cloud.points[i];
@@ -69,20 +84,22 @@ VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
       ++grid.skipped_;
       continue;
     }
-    const Eigen::Vector3i c(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
-                            static_cast<int>(std::floor(q.z())));
+    const Eigen::Vector3i c(fastFloor(q.x()), fastFloor(q.y()), fastFloor(q.z()));
     const std::uint64_t key = pack(c);
-    if (key != last_key) {
-      auto [it, inserted] = provisional.try_emplace(key, static_cast<int>(coords.size()));
-      if (inserted) {
-        coords.push_back(c);
-        counts.push_back(0);
+    if (key != last.key) {
+      CacheEntry& slot = cache[hash(key) & (kCacheSize - 1)];
+      if (slot.key != key) {
+        auto [it, inserted] = provisional.try_emplace(key, static_cast<int>(coords.size()));
+        if (inserted) {
+          coords.push_back(c);
+          counts.push_back(0);
+        }
+        slot = {key, it->second};
       }
-      last_key = key;
-      last_id = it->second;
+      last = slot;
     }
-    point_voxel[k] = last_id;
-    ++counts[last_id];
+    point_voxel[k] = last.id;
+    ++counts[last.id];
   }
 
   // Pass 2: keep voxels with enough points, in first-seen order.

@@ -1,0 +1,88 @@
+// Config and statistics files: round trip, defaults, and clear errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "config.h"
+#include "errors.h"
+#include "peduncle_stats.h"
+
+using namespace cutpoint;
+namespace fs = std::filesystem;
+
+namespace {
+std::string tempFile(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("cutpoint_cfg_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+void expectError(const std::string& text, const std::string& fragment) {
+  try {
+    configFromJsonText(text, "cfg.json");
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "cfg.json");
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+}  // namespace
+
+TEST(Config, RoundTripsEveryKnob) {
+  DetectorConfig c;
+  c.sparse_voxel_size = 0.02f;
+  c.dense_voxel_size = 0.004f;
+  c.up = Eigen::Vector3f(-1, 0, 0);
+  c.slice_thickness = 0.005f;
+  c.end_effector_angle_deg = 15.f;
+  c.search_horizontal = false;
+  c.seed = 99;
+  c.svm_file = "other.yml";
+  c.max_paths = 17;
+  const std::string f = tempFile("rt.json", "");
+  saveConfig(c, f);
+  const DetectorConfig back = loadConfig(f);
+  EXPECT_EQ(configToJsonText(back), configToJsonText(c));
+  EXPECT_FLOAT_EQ(back.effectiveSliceThickness(), 0.005f);
+  EXPECT_FLOAT_EQ(DetectorConfig{}.effectiveSliceThickness(), DetectorConfig{}.dense_voxel_size);
+  fs::remove(f);
+}
+
+TEST(Config, AbsentKeysKeepDefaultsAndUpIsNormalized) {
+  const DetectorConfig c = configFromJsonText(R"({"up": [0, -2, 0], "seed": 5})", "cfg.json");
+  EXPECT_FLOAT_EQ(c.up.y(), -1.f);
+  EXPECT_EQ(c.seed, 5u);
+  EXPECT_FLOAT_EQ(c.sparse_voxel_size, DetectorConfig{}.sparse_voxel_size);
+}
+
+TEST(Config, RejectsBadFiles) {
+  expectError("{nope", "not valid JSON");
+  expectError("[1, 2]", "JSON object");
+  expectError(R"({"sparse_voxel_siz": 0.01})", "unknown config key 'sparse_voxel_siz'");
+  expectError(R"({"dense_voxel_size": 0})", "positive");
+  expectError(R"({"dense_voxel_size": -0.003})", "positive");
+  expectError(R"({"sparse_voxel_size": "big"})", "wrong type");
+  expectError(R"({"dense_voxel_size": 0.05})", "must not exceed");
+  expectError(R"({"up": [0, 0]})", "3 numbers");
+  expectError(R"({"up": [0, 0, 0]})", "non-zero");
+  expectError(R"({"max_paths": 0})", "at least 1");
+  expectError(R"({"seed": -3})", "negative");
+  expectError(R"({"search_vertical": false, "search_horizontal": false})", "direction");
+  EXPECT_THROW(loadConfig("/nonexistent/cfg.json"), InputError);
+}
+
+TEST(Stats, LoadsSpecFileAndRejectsNonsense) {
+  const std::string ok = tempFile("s.json", R"({"mu_w": 0.0045, "sigma_w": 0.001, "mu_d": 0.012, "sigma_d": 0.005, "samples": 3})");
+  const PeduncleStats s = loadStats(ok);
+  EXPECT_DOUBLE_EQ(s.mu_d, 0.012);
+  EXPECT_EQ(s.samples, 3);
+  for (const char* bad : {R"({"mu_w": 0.0045, "sigma_w": 0, "mu_d": 0.012, "sigma_d": 0.005})",
+                          R"({"mu_w": 4.5, "sigma_w": 1, "mu_d": 12, "sigma_d": 5})",
+                          R"({"mu_w": 0.0045, "sigma_w": 0.001, "mu_d": 0.012})", "[]"}) {
+    const std::string f = tempFile("bad.json", bad);
+    EXPECT_THROW(loadStats(f), InputError) << bad;
+  }
+  // The shipped defaults load.
+  EXPECT_NO_THROW(loadStats(std::string(CUTPOINT_SOURCE_DIR) + "/assets/stats.json"));
+  fs::remove(ok);
+}
