@@ -54,8 +54,10 @@ std::string pointSummary(const SceneScore& s, const PointScore& p) {
   if (p.target >= 0) o << " t" << p.target << " (" << s.target_bins[p.target] << ")";
   if (p.outcome == PointOutcome::Hit || p.outcome == PointOutcome::Duplicate)
     o << " " << fixed(p.distance_m * 1000, 1) << " mm, " << fixed(p.fraction * 100, 0) << " %";
-  else if (p.outcome == PointOutcome::StemCut)
+  else if (p.outcome == PointOutcome::StemCut) {
     o << " " << fixed(p.distance_m * 1000, 1) << " mm from the axis";
+    if (p.peduncle_target >= 0) o << ", also on t" << p.peduncle_target << "'s peduncle";
+  }
   return o.str();
 }
 
@@ -136,40 +138,88 @@ int SceneScore::count(PointOutcome outcome) const {
                                         [&](const PointScore& p) { return p.outcome == outcome; }));
 }
 
+namespace {
+
+double polylineLength(const std::vector<Eigen::Vector3d>& line) {
+  double length = 0;
+  for (std::size_t k = 1; k < line.size(); ++k) length += (line[k] - line[k - 1]).norm();
+  return length;
+}
+
+// The target whose stem tolerance `p` is deepest inside, or -1; `distance`
+// gets the distance to that stem axis.
+int stemCutOwner(const GroundTruth& gt, const Eigen::Vector3d& p, const MatchRules& rules, double* distance) {
+  int owner = -1;
+  double best_excess = 0;
+  for (int i = 0; i < static_cast<int>(gt.targets.size()); ++i) {
+    const auto& t = gt.targets[i];
+    if (t.stem_radius_m <= 0 && t.stem_axis.first == t.stem_axis.second) continue;  // no stem given
+    const double d = distanceToSegment(t.stem_axis.first, t.stem_axis.second, p);
+    const double excess = d - (t.stem_radius_m + rules.stem_margin_m);
+    if (excess <= 0 && (owner < 0 || excess < best_excess)) {
+      owner = i;
+      best_excess = excess;
+      if (distance) *distance = d;
+    }
+  }
+  return owner;
+}
+
+// The target whose centerline `p` matches (nearest first), or -1.
+int peduncleMatch(const GroundTruth& gt, const Eigen::Vector3d& p, const MatchRules& rules, double* distance,
+                  double* fraction) {
+  int match = -1;
+  for (int i = 0; i < static_cast<int>(gt.targets.size()); ++i) {
+    const auto& t = gt.targets[i];
+    const PolylineProjection proj = projectOntoPolyline(t.peduncle_centerline, p);
+    const double f = proj.fraction();
+    if (proj.distance > t.peduncle_radius_m + rules.peduncle_margin_m) continue;
+    if (f < rules.min_fraction || f > rules.max_fraction) continue;
+    if (match < 0 || proj.distance < *distance) {
+      match = i;
+      *distance = proj.distance;
+      *fraction = f;
+    }
+  }
+  return match;
+}
+
+}  // namespace
+
 SceneScore scoreScene(const GroundTruth& gt, const std::vector<Eigen::Vector3d>& points, const MatchRules& rules) {
   SceneScore s;
   const int n = static_cast<int>(gt.targets.size());
   s.target_detected.assign(n, false);
-  for (const auto& t : gt.targets) s.target_bins.push_back(t.bin);
+  for (const auto& t : gt.targets) {
+    s.target_bins.push_back(t.bin);
+    s.target_gt_cut_is_stem_cut.push_back(stemCutOwner(gt, t.cutting_point, rules, nullptr) >= 0);
+    const double length = polylineLength(t.peduncle_centerline);
+    bool clear = false;
+    double arc = 0;
+    for (std::size_t k = 0; k < t.peduncle_centerline.size() && !clear; ++k) {
+      if (k > 0) arc += (t.peduncle_centerline[k] - t.peduncle_centerline[k - 1]).norm();
+      const double f = length > 0 ? arc / length : 0;
+      clear = f >= rules.min_fraction && f <= rules.max_fraction &&
+              stemCutOwner(gt, t.peduncle_centerline[k], rules, nullptr) < 0;
+    }
+    s.target_undetectable.push_back(!clear);
+  }
   for (const Eigen::Vector3d& p : points) {
     PointScore ps;
     ps.point = p;
-    // Rule 1: the nearest stem within its tolerance makes a stem cut.
-    double stem_excess = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < n; ++i) {
-      const auto& t = gt.targets[i];
-      if (t.stem_radius_m <= 0 && t.stem_axis.first == t.stem_axis.second) continue;  // no stem given
-      const double d = distanceToSegment(t.stem_axis.first, t.stem_axis.second, p);
-      const double excess = d - (t.stem_radius_m + rules.stem_margin_m);
-      if (excess <= 0 && excess < stem_excess) {
-        stem_excess = excess;
-        ps = {p, PointOutcome::StemCut, i, d, 0};
-      }
-    }
-    if (ps.outcome != PointOutcome::StemCut) {
-      // Rule 2: the nearest matching centerline gets the hit.
-      for (int i = 0; i < n; ++i) {
-        const auto& t = gt.targets[i];
-        const PolylineProjection proj = projectOntoPolyline(t.peduncle_centerline, p);
-        const double f = proj.fraction();
-        if (proj.distance > t.peduncle_radius_m + rules.peduncle_margin_m) continue;
-        if (f < rules.min_fraction || f > rules.max_fraction) continue;
-        if (ps.target < 0 || proj.distance < ps.distance_m) ps = {p, PointOutcome::Hit, i, proj.distance, f};
-      }
-      if (ps.target >= 0) {
-        if (s.target_detected[ps.target]) ps.outcome = PointOutcome::Duplicate;
-        s.target_detected[ps.target] = true;
-      }
+    double distance = 0, fraction = 0;
+    const int match = peduncleMatch(gt, p, rules, &distance, &fraction);
+    // Rule 1: a stem cut wins over everything.
+    if (const int owner = stemCutOwner(gt, p, rules, &ps.distance_m); owner >= 0) {
+      ps.outcome = PointOutcome::StemCut;
+      ps.target = owner;
+      ps.peduncle_target = match;
+    } else if (match >= 0) {  // rule 2
+      ps.outcome = s.target_detected[match] ? PointOutcome::Duplicate : PointOutcome::Hit;
+      ps.target = match;
+      ps.distance_m = distance;
+      ps.fraction = fraction;
+      s.target_detected[match] = true;
     }
     s.points.push_back(ps);
   }
@@ -196,11 +246,16 @@ EvalReport tallyScenes(std::vector<SceneScore> scenes, const MatchRules& rules, 
         ++r.stem_cuts;
         ++all.stem_cuts;
         if (const int b = binIndex(s.target_bins[p.target]); b >= 0) ++r.bins[b].stem_cuts;
+        if (p.peduncle_target >= 0) ++r.stem_cuts_on_peduncle;
       }
       if (p.outcome == PointOutcome::FalsePositive) ++r.false_positives;
       if (p.outcome == PointOutcome::Duplicate) ++r.duplicates;
     }
     if (s.prediction_missing) ++r.missing_predictions;
+    for (std::size_t i = 0; i < s.target_bins.size(); ++i) {
+      if (i < s.target_gt_cut_is_stem_cut.size() && s.target_gt_cut_is_stem_cut[i]) ++r.gt_cuts_are_stem_cuts;
+      if (i < s.target_undetectable.size() && s.target_undetectable[i]) ++r.gt_undetectable;
+    }
   }
   r.scenes = std::move(scenes);
   return r;
@@ -228,6 +283,9 @@ std::string reportText(const EvalReport& r, bool all_scenes) {
   o << "Stem cuts: " << r.stem_cuts << "   False positives: " << r.false_positives
     << "   Duplicate hits: " << r.duplicates << "   Reported points: " << r.reported_points
     << "   Missing prediction files: " << r.missing_predictions << "\n";
+  o << "Stem cuts also inside a peduncle's window: " << r.stem_cuts_on_peduncle
+    << "   Ground truth: cutting points that are stem cuts: " << r.gt_cuts_are_stem_cuts
+    << ", undetectable targets: " << r.gt_undetectable << "\n";
   o << "Legend: " << legend(r.rules) << "\n";
   bool header = false;
   for (const SceneScore& s : r.scenes) {
@@ -259,6 +317,9 @@ std::string reportCsv(const EvalReport& r) {
   total("duplicates", r.duplicates);
   total("reported_points", r.reported_points);
   total("missing_predictions", r.missing_predictions);
+  total("stem_cuts_on_peduncle", r.stem_cuts_on_peduncle);
+  total("gt_cuts_are_stem_cuts", r.gt_cuts_are_stem_cuts);
+  total("gt_undetectable", r.gt_undetectable);
   total("scenes", static_cast<long>(r.scenes.size()));
   return o.str();
 }
@@ -280,7 +341,10 @@ std::string reportMarkdown(const EvalReport& r) {
   o << "\n- Scenes: " << r.scenes.size() << "\n- Stem cuts: " << r.stem_cuts
     << "\n- False positives: " << r.false_positives << "\n- Duplicate hits: " << r.duplicates
     << "\n- Reported points: " << r.reported_points
-    << "\n- Missing prediction files: " << r.missing_predictions << "\n\n"
+    << "\n- Missing prediction files: " << r.missing_predictions
+    << "\n- Stem cuts also inside a peduncle's window: " << r.stem_cuts_on_peduncle
+    << "\n- Ground-truth cutting points that are stem cuts: " << r.gt_cuts_are_stem_cuts
+    << "\n- Undetectable targets (no window point clear of the stems): " << r.gt_undetectable << "\n\n"
     << legend(r.rules) << "\n\n";
   o << "| Scene | Targets | Detected | Stem cuts | False positives | Points |\n"
        "|---|---:|---:|---:|---:|---|\n";

@@ -17,7 +17,9 @@
 //  3. False positive: anything else.
 // Targets count in their Table 1 bin ("short", "medium", "long") and in
 // "all"; a target with another or no bin counts in "all" only. A stem cut is
-// listed under the bin of the target whose stem axis is nearest.
+// listed under the bin of the target whose stem tolerance it is deepest in.
+// The report also checks the ground truth against these rules: targets whose
+// own cutting_point is a stem cut, and targets no point can detect.
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -59,6 +61,7 @@ struct PointScore {
   int target = -1;        // index into the scene's targets: hit/duplicate target, or stem owner
   double distance_m = 0;  // to that target's centerline (hit) or stem axis (stem cut)
   double fraction = 0;    // projection along the centerline (hits only)
+  int peduncle_target = -1;  // stem cuts: the target it would have hit otherwise, or -1
 };
 
 struct SceneScore {
@@ -68,6 +71,10 @@ struct SceneScore {
   bool prediction_missing = false;
   std::vector<std::string> target_bins;
   std::vector<bool> target_detected;
+  // Checks of the ground truth against the rules: the target's own
+  // cutting_point scores as a stem cut / no centerline vertex inside the
+  // window is clear of every stem tolerance (no point can detect it).
+  std::vector<bool> target_gt_cut_is_stem_cut, target_undetectable;
   std::vector<PointScore> points;
   int detected() const;
   int count(PointOutcome outcome) const;
@@ -87,6 +94,8 @@ struct EvalReport {
   static constexpr std::array<const char*, 4> kBins{"short", "medium", "long", "all"};
   std::array<BinTally, 4> bins;  // in kBins order
   int stem_cuts = 0, false_positives = 0, duplicates = 0, reported_points = 0;
+  int stem_cuts_on_peduncle = 0;  // stem cuts that were also inside a peduncle's window
+  int gt_cuts_are_stem_cuts = 0, gt_undetectable = 0;  // targets failing the ground-truth checks
   int missing_predictions = 0;
   std::vector<SceneScore> scenes;
 };
@@ -99,7 +108,8 @@ EvalReport tallyScenes(std::vector<SceneScore> scenes, const MatchRules& rules, 
 std::string reportText(const EvalReport& report, bool all_scenes = false);
 // Rows metric,short,medium,long,all: samples, detected, detected_pct,
 // stem_cuts, then false_positives, duplicates, reported_points,
-// missing_predictions, scenes (in the "all" column only).
+// missing_predictions, stem_cuts_on_peduncle, gt_cuts_are_stem_cuts,
+// gt_undetectable, scenes (in the "all" column only).
 std::string reportCsv(const EvalReport& report);
 std::string reportMarkdown(const EvalReport& report);  // Table 1, counts, legend, every scene
 void writeReportCsv(const EvalReport& report, const std::string& file);       // atomic

@@ -146,7 +146,34 @@ TEST(Scoring, PointNearBothPeduncleAndStemIsAStemCut) {
   const SceneScore s = scoreScene(gt, {p});
   EXPECT_EQ(s.points[0].outcome, PointOutcome::StemCut);
   EXPECT_NEAR(s.points[0].distance_m, 0.020 - 0.014 * 0.84, 1e-9);
+  EXPECT_EQ(s.points[0].peduncle_target, 0);  // recorded, but it detects nothing
   EXPECT_EQ(s.detected(), 0);
+  EXPECT_EQ(tallyScenes({s}, MatchRules{}, "x").stem_cuts_on_peduncle, 1);
+  // A stem cut away from any peduncle is not "on a peduncle".
+  EXPECT_EQ(scoreScene(gt, {Vector3d(0.02, -0.1, 0.4)}).points[0].peduncle_target, -1);
+}
+
+TEST(Scoring, GroundTruthIsCheckedAgainstTheRules) {
+  GroundTruth gt = oneTarget();
+  SceneScore s = scoreScene(gt, {});
+  EXPECT_EQ(s.target_gt_cut_is_stem_cut, (std::vector<bool>{false}));  // its midpoint is 13 mm from the axis
+  EXPECT_EQ(s.target_undetectable, (std::vector<bool>{false}));
+  // A stem axis along the whole peduncle: its cut and every window point are stem cuts.
+  gt.targets[0].stem_axis = {gt.targets[0].peduncle_centerline.front(), gt.targets[0].peduncle_centerline.back()};
+  s = scoreScene(gt, {});
+  EXPECT_EQ(s.target_gt_cut_is_stem_cut, (std::vector<bool>{true}));
+  EXPECT_EQ(s.target_undetectable, (std::vector<bool>{true}));
+  const EvalReport r = tallyScenes({s}, MatchRules{}, "x");
+  EXPECT_EQ(r.gt_cuts_are_stem_cuts, 1);
+  EXPECT_EQ(r.gt_undetectable, 1);
+  // Stem only beside the upper half (from 70 % on within tolerance): the cut
+  // at 50 % is clear, so it is detectable.
+  gt = oneTarget();
+  const Vector3d at60 = along(gt.targets[0], 0.6);
+  gt.targets[0].stem_axis = {at60 + Vector3d(0.0095, 0, 0), at60 + Vector3d(0.0095, -0.2, 0)};
+  s = scoreScene(gt, {});
+  EXPECT_EQ(s.target_gt_cut_is_stem_cut, (std::vector<bool>{false}));
+  EXPECT_EQ(s.target_undetectable, (std::vector<bool>{false}));
 }
 
 TEST(Scoring, PointOnTheStemIsAStemCutAndPointInTheAirAFalsePositive) {
@@ -249,6 +276,9 @@ TEST_F(Tally, CsvAndMarkdownFilesReadBack) {
   EXPECT_EQ(rows["duplicates"][3], "1");
   EXPECT_EQ(rows["reported_points"][3], "5");
   EXPECT_EQ(rows["missing_predictions"][3], "1");
+  EXPECT_EQ(rows["stem_cuts_on_peduncle"][3], "0");
+  EXPECT_EQ(rows["gt_cuts_are_stem_cuts"][3], "0");
+  EXPECT_EQ(rows["gt_undetectable"][3], "0");
   EXPECT_EQ(rows["scenes"][3], "4");
 
   const std::string md = readFileText((dir / "t1.md").string());
@@ -404,4 +434,104 @@ TEST(EvalCommand, ScoresAPredictionFolder) {
   const RunResult nogt = runCutpoint("eval " + (root / "nope").string() + " --pred " + pred.string(), root);
   EXPECT_NE(nogt.status, 0);
   EXPECT_NE(nogt.err.find((root / "nope").string()), std::string::npos) << nogt.err;
+}
+
+namespace {
+
+// A point on the centerline inside the window and clear of every stem
+// tolerance (the one farthest from the stems), so it must score as a hit.
+Vector3d clearWindowPoint(const GroundTruth& gt, const GroundTruthTarget& t) {
+  Vector3d best = t.cutting_point;
+  double best_clearance = -1;
+  double length = 0;
+  for (std::size_t k = 1; k < t.peduncle_centerline.size(); ++k)
+    length += (t.peduncle_centerline[k] - t.peduncle_centerline[k - 1]).norm();
+  double arc = 0;
+  for (std::size_t k = 0; k < t.peduncle_centerline.size(); ++k) {
+    if (k > 0) arc += (t.peduncle_centerline[k] - t.peduncle_centerline[k - 1]).norm();
+    if (arc < 0.2 * length || arc > 0.8 * length) continue;
+    double clearance = 1e9;
+    for (const auto& u : gt.targets)
+      clearance = std::min(clearance, distanceToSegment(u.stem_axis.first, u.stem_axis.second, t.peduncle_centerline[k]) -
+                                          u.stem_radius_m - 0.003);
+    if (clearance > best_clearance) {
+      best_clearance = clearance;
+      best = t.peduncle_centerline[k];
+    }
+  }
+  return best;
+}
+
+Vector3d atFraction(const GroundTruthTarget& t, double f) {
+  double length = 0;
+  for (std::size_t k = 1; k < t.peduncle_centerline.size(); ++k)
+    length += (t.peduncle_centerline[k] - t.peduncle_centerline[k - 1]).norm();
+  double arc = 0;
+  for (std::size_t k = 1; k < t.peduncle_centerline.size(); ++k) {
+    const Vector3d a = t.peduncle_centerline[k - 1], b = t.peduncle_centerline[k];
+    const double seg = (b - a).norm();
+    if (arc + seg >= f * length) return a + (b - a) * ((f * length - arc) / seg);
+    arc += seg;
+  }
+  return t.peduncle_centerline.back();
+}
+
+}  // namespace
+
+// Generated scenes (`cutpoint generate`), predictions placed by hand from
+// their ground truth: scene 0 a clear point on every peduncle, scene 1 a point
+// on every target's stem axis, scene 2 one point 30 cm behind the fruit,
+// scene 3 points at 5 % and 95 % of every peduncle.
+TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
+  if (!haveBinary()) GTEST_SKIP() << "build the cutpoint binary first: " CUTPOINT_BIN_DIR "/cutpoint";
+  const fs::path root = freshDir("generated"), gt_dir = root / "gt", pred = root / "pred";
+  fs::create_directories(pred);
+  const RunResult gen = runCutpoint("generate --out " + gt_dir.string() + " --count 4 --seed 7 --quiet", root);
+  if (gen.status != 0 && gen.err.find("generate") != std::string::npos && !fs::exists(gt_dir / "scene_000.gt.json"))
+    GTEST_SKIP() << "this build has no `cutpoint generate`: " << gen.err;
+  ASSERT_EQ(gen.status, 0) << gen.err;
+  const auto scenes = loadEvalScenes(gt_dir.string());
+  ASSERT_EQ(scenes.size(), 4u);
+  std::map<std::string, int> targets_per_bin, hits_per_bin;
+  int stem_points = 0, end_points = 0, all_targets = 0;
+  std::vector<Vector3d> points[4];
+  for (int i = 0; i < 4; ++i) {
+    const GroundTruth& gt = scenes[i].gt;
+    for (const auto& t : gt.targets) {
+      ++targets_per_bin[t.bin];
+      ++all_targets;
+      if (i == 0) {
+        points[0].push_back(clearWindowPoint(gt, t));
+        ++hits_per_bin[t.bin];
+      }
+      if (i == 1) points[1].push_back((t.stem_axis.first + t.stem_axis.second) / 2);
+      if (i == 3) {
+        points[3].push_back(atFraction(t, 0.05));
+        points[3].push_back(atFraction(t, 0.95));
+      }
+    }
+    if (i == 2) points[2].push_back(gt.targets.at(0).fruit_center + Vector3d(0, 0, 0.3));
+    writeText(pred / (scenes[i].name + ".json"), predictionJson(points[i]));
+  }
+  stem_points = static_cast<int>(points[1].size());
+  end_points = static_cast<int>(points[3].size());
+
+  const fs::path csv = root / "t1.csv";
+  const RunResult r = runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string(), root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto rows = parseCsv(readFileText(csv.string()));
+  const std::vector<std::string> bins{"short", "medium", "long"};
+  for (int b = 0; b < 3; ++b) {
+    EXPECT_EQ(rows["samples"][b], std::to_string(targets_per_bin[bins[b]])) << bins[b];
+    EXPECT_EQ(rows["detected"][b], std::to_string(hits_per_bin[bins[b]])) << bins[b];
+  }
+  EXPECT_EQ(rows["samples"][3], std::to_string(all_targets));
+  const int stem_cuts = std::stoi(rows["stem_cuts"][3]), fps = std::stoi(rows["false_positives"][3]);
+  // Every stem point is a stem cut; the air point a false positive; the
+  // points near the ends detect nothing (each is a stem cut or a false positive).
+  EXPECT_GE(stem_cuts, stem_points);
+  EXPECT_GE(fps, 1);
+  EXPECT_EQ(stem_cuts + fps, stem_points + 1 + end_points);
+  EXPECT_EQ(rows["duplicates"][3], "0");
+  EXPECT_EQ(rows["reported_points"][3], std::to_string(static_cast<int>(points[0].size()) + stem_points + 1 + end_points));
 }
