@@ -1,0 +1,39 @@
+#include "image.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "atomic_file.h"
+#include "errors.h"
+
+namespace cutpoint::studio {
+
+RgbImage fromGlRgba(int width, int height, const std::vector<std::uint8_t>& rgba) {
+  RgbImage image;
+  image.width = width;
+  image.height = height;
+  image.pixels.resize(static_cast<std::size_t>(width) * height * 3);
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* src = rgba.data() + static_cast<std::size_t>(height - 1 - y) * width * 4;
+    std::uint8_t* dst = image.pixels.data() + static_cast<std::size_t>(y) * width * 3;
+    for (int x = 0; x < width; ++x) {
+      dst[3 * x] = src[4 * x];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
+  }
+  return image;
+}
+
+void savePng(const RgbImage& image, const std::string& file) {
+  if (image.empty()) throw InputError(file, "nothing to save: the image is empty");
+  const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.pixels.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", bgr, png)) throw InputError(file, "PNG encoding failed");
+  writeFileAtomic(file, std::string(png.begin(), png.end()));
+}
+
+}  // namespace cutpoint::studio

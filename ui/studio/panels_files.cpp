@@ -1,0 +1,121 @@
+// The Files panel: open by path, recent files, a small file browser, and the
+// dataset list of an opened folder with each capture's status.
+#include <algorithm>
+#include <filesystem>
+
+#include "cloud_io.h"
+#include "panel_util.h"
+
+namespace cutpoint::studio {
+namespace fs = std::filesystem;
+
+namespace {
+const char* statusText(const DatasetEntry& e, char* buf, std::size_t n) {
+  switch (e.status) {
+    case CaptureStatus::NotRun: return "not run";
+    case CaptureStatus::Running: return "running";
+    case CaptureStatus::Error: return "error";
+    case CaptureStatus::Done: std::snprintf(buf, n, "%d/%d cut", e.accepted, e.targets); return buf;
+  }
+  return "";
+}
+ImVec4 statusColour(const DatasetEntry& e) {
+  switch (e.status) {
+    case CaptureStatus::Done: return e.accepted > 0 ? ImVec4(0.5f, 0.9f, 0.5f, 1) : ImVec4(0.9f, 0.8f, 0.4f, 1);
+    case CaptureStatus::Error: return ImVec4(1.f, 0.45f, 0.4f, 1);
+    case CaptureStatus::Running: return ImVec4(0.6f, 0.8f, 1.f, 1);
+    default: return ImVec4(0.6f, 0.6f, 0.6f, 1);
+  }
+}
+}  // namespace
+
+void StudioApp::drawFilesPanel() {
+  Rect r = left_rect_;
+  r.h = left_rect_.h * 0.36f;
+  placeNextWindow(r, relayout_);
+  ImGui::Begin("Files");
+
+  ImGui::SetNextItemWidth(-60);
+  const bool enter = ImGui::InputTextWithHint("##path", "capture file or folder", path_input_, sizeof path_input_,
+                                              ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if ((ImGui::Button("Open") || enter) && path_input_[0]) open(path_input_);
+
+  if (!dataset_.empty() && ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::TextDisabled("%s (%zu)", fs::path(dataset_folder_).filename().c_str(), dataset_.size());
+    ImGui::SameLine();
+    if (ImGui::ArrowButton("##prev", ImGuiDir_Up)) nextCapture(-1);
+    ImGui::SameLine();
+    if (ImGui::ArrowButton("##next", ImGuiDir_Down)) nextCapture(+1);
+    helpMarker("PageUp / PageDown (or P / N): previous / next capture");
+    ImGui::BeginChild("##dataset", ImVec2(0, std::min(160.f, 22.f * dataset_.size() + 8.f)), true);
+    for (int i = 0; i < static_cast<int>(dataset_.size()); ++i) {
+      const DatasetEntry& e = dataset_[i];
+      char buf[32];
+      ImGui::PushID(i);
+      if (ImGui::Selectable(fs::path(e.file).filename().c_str(), i == dataset_index_, 0,
+                            ImVec2(ImGui::GetContentRegionAvail().x - 70, 0)))
+        if (i != dataset_index_) {
+          dataset_index_ = i;
+          openCapture(e.file);
+        }
+      if (i == dataset_index_ && relayout_) ImGui::SetScrollHereY();
+      if (!e.error.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", e.error.c_str());
+      ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 64);
+      ImGui::TextColored(statusColour(e), "%s", statusText(e, buf, sizeof buf));
+      ImGui::PopID();
+    }
+    ImGui::EndChild();
+  }
+
+  if (ImGui::CollapsingHeader("Recent", prefs_.recent_files.empty() ? 0 : ImGuiTreeNodeFlags_DefaultOpen)) {
+    for (const auto& f : prefs_.recent_files) {
+      if (ImGui::Selectable(fs::path(f).filename().c_str(), f == capture_ || f == dataset_folder_)) {
+        open(f);
+        break;  // open() may reorder the list
+      }
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", f.c_str());
+    }
+  }
+
+  if (ImGui::CollapsingHeader("Browse")) {
+    if (ImGui::Button("Up")) {
+      const fs::path parent = fs::path(browse_folder_).parent_path();
+      if (!parent.empty()) browse_folder_ = parent.string();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Open folder as dataset")) open(browse_folder_);
+    ImGui::TextWrapped("%s", browse_folder_.c_str());
+    ImGui::BeginChild("##browse", ImVec2(0, 0), true);
+    std::vector<fs::directory_entry> entries;
+    std::error_code ec;
+    for (fs::directory_iterator it(browse_folder_, fs::directory_options::skip_permission_denied, ec), end;
+         !ec && it != end; it.increment(ec)) {
+      const auto name = it->path().filename().string();
+      if (name.empty() || name[0] == '.') continue;
+      std::error_code e2;
+      if (it->is_directory(e2) || isCaptureFile(it->path().string())) entries.push_back(*it);
+    }
+    std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+      std::error_code e;
+      const bool da = a.is_directory(e), db = b.is_directory(e);
+      return da != db ? da : a.path().filename() < b.path().filename();
+    });
+    for (const auto& entry : entries) {
+      std::error_code e2;
+      const bool dir = entry.is_directory(e2);
+      const std::string label = (dir ? "[dir] " : "") + entry.path().filename().string();
+      if (ImGui::Selectable(label.c_str(), entry.path().string() == capture_, ImGuiSelectableFlags_AllowDoubleClick)) {
+        if (dir) {
+          browse_folder_ = entry.path().string();
+          break;
+        }
+        open(entry.path().string());
+      }
+    }
+    ImGui::EndChild();
+  }
+  ImGui::End();
+}
+
+}  // namespace cutpoint::studio

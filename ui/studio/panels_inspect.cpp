@@ -1,0 +1,85 @@
+// The Targets list (accepted / rejected with the reason; a click frames the
+// target) and the Inspector of the selected point, voxel, node or cut.
+#include "curve.h"
+#include "inspect.h"
+#include "panel_util.h"
+
+namespace cutpoint::studio {
+using scene::PickId;
+using scene::PickKind;
+
+void StudioApp::drawTargetsPanel() {
+  Rect r = right_rect_;
+  r.h = right_rect_.h * 0.32f;
+  placeNextWindow(r, relayout_);
+  ImGui::Begin("Targets");
+  if (!trace_) {
+    ImGui::TextDisabled("no detection yet");
+  } else if (trace_->targets.empty()) {
+    ImGui::TextWrapped("No tomato cluster found (%d sparse voxels, %zu clusters).", trace_->sparse.size(),
+                       trace_->clusters.size());
+  } else {
+    for (int t = 0; t < static_cast<int>(trace_->targets.size()); ++t) {
+      const TargetTrace& target = trace_->targets[t];
+      const bool selected = selection_.target == t;
+      ImGui::PushID(t);
+      ImGui::PushStyleColor(ImGuiCol_Text, target.accepted ? ImVec4(0.55f, 0.95f, 0.55f, 1) : ImVec4(1.f, 0.6f, 0.5f, 1));
+      if (ImGui::Selectable(targetSummary(*trace_, t).c_str(), selected)) selectTarget(t);
+      ImGui::PopStyleColor();
+      if (ImGui::IsItemHovered()) {
+        PickId id;
+        id.kind = PickKind::CuttingPoint;
+        id.target = id.index = t;
+        id.direction = target.chosen_direction;
+        hovered_ = id;
+      }
+      ImGui::PopID();
+    }
+  }
+  ImGui::End();
+}
+
+void StudioApp::drawInspectorPanel() {
+  Rect r = right_rect_;
+  r.y += right_rect_.h * 0.32f;
+  r.h = right_rect_.h * 0.68f;
+  placeNextWindow(r, relayout_);
+  ImGui::Begin("Inspector");
+  if (!trace_ || !selection_.valid()) {
+    ImGui::TextWrapped("Click a point, voxel, node or cutting point in the view, a target in the list, or a node on a curve.");
+    ImGui::End();
+    return;
+  }
+  const SelectionInfo info = describeSelection(*trace_, selection_);
+  ImGui::TextUnformatted(info.title.c_str());
+  if (info.colour) {
+    ImGui::SameLine();
+    const Rgb c = *info.colour;
+    ImGui::ColorButton("##colour", ImVec4(c[0] / 255.f, c[1] / 255.f, c[2] / 255.f, 1), ImGuiColorEditFlags_NoTooltip,
+                       ImVec2(14, 14));
+  }
+  ImGui::SameLine();
+  if (ImGui::SmallButton("frame")) cameraPreset("selection");
+  if (ImGui::BeginTable("##rows", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+    ImGui::TableSetupColumn("what", ImGuiTableColumnFlags_WidthFixed, 130.f);
+    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);
+    for (const InfoRow& row : info.rows) {
+      ImGui::TableNextRow();
+      ImGui::TableSetColumnIndex(0);
+      ImGui::TextDisabled("%s", row.label.c_str());
+      ImGui::TableSetColumnIndex(1);
+      ImGui::TextUnformatted(row.value.c_str());
+    }
+    ImGui::EndTable();
+  }
+  if (!info.why.empty()) {
+    ImGui::Separator();
+    ImGui::TextDisabled("Why");
+    ImGui::PushTextWrapPos(0.f);
+    for (const std::string& sentence : info.why) ImGui::BulletText("%s", sentence.c_str());
+    ImGui::PopTextWrapPos();
+  }
+  ImGui::End();
+}
+
+}  // namespace cutpoint::studio

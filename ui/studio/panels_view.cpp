@@ -1,0 +1,200 @@
+// The View panel (stage bar, camera tools, the 3D image and its mouse
+// handling), the menu bar and the status bar.
+#include <GLFW/glfw3.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "camera_controls.h"
+#include "panel_util.h"
+
+namespace cutpoint::studio {
+namespace fs = std::filesystem;
+using scene::PickId;
+using scene::Stage;
+
+namespace {
+constexpr float kClickSlopPx = 4.f;      // a press that moves less than this is a click
+constexpr float kOrbitDegPerPx = 0.4f;
+constexpr double kZoomPerNotch = 1.15;
+}  // namespace
+
+void StudioApp::drawMenuBar() {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::BeginMenu("Recent", !prefs_.recent_files.empty())) {
+      for (const auto& f : prefs_.recent_files)
+        if (ImGui::MenuItem(f.c_str())) open(f);
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Re-run detection", "F5", false, !capture_.empty())) rerun();
+    if (ImGui::MenuItem("Save view screenshot", "Ctrl+S", false, trace_ != nullptr)) {
+      const std::string file = (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+      try {
+        saveViewScreenshot(file);
+        status_ = "saved " + file;
+      } catch (const std::exception& e) {
+        error_ = status_ = e.what();
+      }
+    }
+    if (ImGui::MenuItem("Quit")) requestQuit();
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    if (ImGui::MenuItem("Camera origin (front)")) cameraPreset("front");
+    if (ImGui::MenuItem("Side")) cameraPreset("side");
+    if (ImGui::MenuItem("Top")) cameraPreset("top");
+    if (ImGui::MenuItem("Reset camera", "R")) cameraPreset("reset");
+    if (ImGui::MenuItem("Frame selection", "F", false, selection_.valid())) cameraPreset("selection");
+    ImGui::Separator();
+    if (ImGui::MenuItem("Reset layout")) relayout_ = true;
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::TextUnformatted(
+        "Left / Right, 1..9, Home / End: stage\n"
+        "PageUp / PageDown (P / N): previous / next capture of the dataset\n"
+        "Left drag: orbit   Right or Shift+left drag: pan   Wheel: zoom\n"
+        "Click: select   F or double click: frame selection   R: reset camera\n"
+        "Esc: clear selection   F5: re-run   Ctrl+S: view screenshot\n"
+        "Drop a capture or a folder onto the window to open it.");
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+}
+
+void StudioApp::drawViewPanel() {
+  placeNextWindow(view_area_, relayout_);
+  ImGui::Begin("View", nullptr, ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse);
+
+  // Stage bar.
+  for (int i = 0; i < scene::kStageCount; ++i) {
+    const Stage s = scene::kAllStages[i];
+    const bool current = s == stage_;
+    if (current) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+    if (i > 0) ImGui::SameLine(0, 3);
+    if (ImGui::Button(scene::stageName(s))) setStage(s);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s (key %d)", scene::stageTitle(s), i + 1);
+    if (current) ImGui::PopStyleColor();
+  }
+  // Camera tools.
+  if (ImGui::Button("front")) cameraPreset("front");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("From the camera origin, as the sensor saw it");
+  ImGui::SameLine(0, 3);
+  if (ImGui::Button("side")) cameraPreset("side");
+  ImGui::SameLine(0, 3);
+  if (ImGui::Button("top")) cameraPreset("top");
+  ImGui::SameLine(0, 3);
+  if (ImGui::Button("reset")) cameraPreset("reset");
+  ImGui::SameLine(0, 3);
+  ImGui::BeginDisabled(!selection_.valid());
+  if (ImGui::Button("frame")) cameraPreset("selection");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(90);
+  if (ImGui::SliderFloat("pt", &layers_.point_size, 1.f, 10.f, "%.0f px")) layersChanged();
+  ImGui::SameLine();
+  float bg[3] = {layers_.background.r, layers_.background.g, layers_.background.b};
+  if (ImGui::ColorEdit3("bg", bg, ImGuiColorEditFlags_NoInputs)) {
+    layers_.background = {bg[0], bg[1], bg[2]};
+    layersChanged();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("screenshot")) {
+    const std::string file = (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+    try {
+      saveViewScreenshot(file);
+      status_ = "saved " + file;
+    } catch (const std::exception& e) {
+      error_ = status_ = e.what();
+    }
+  }
+
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  view_rect_ = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
+
+  // Mouse: orbit, pan, zoom, click to select.
+  ImGuiIO& io = ImGui::GetIO();
+  const bool hovered = ImGui::IsWindowHovered() && view_rect_.contains(io.MousePos.x, io.MousePos.y);
+  if (hovered && !dragging_) {
+    for (int b = 0; b < 3; ++b)
+      if (ImGui::IsMouseClicked(b)) {
+        dragging_ = true;
+        drag_button_ = b;
+        drag_moved_ = false;
+        press_x_ = io.MousePos.x;
+        press_y_ = io.MousePos.y;
+      }
+  }
+  if (dragging_) {
+    if (ImGui::IsMouseDown(drag_button_)) {
+      if (std::hypot(io.MousePos.x - press_x_, io.MousePos.y - press_y_) > kClickSlopPx) drag_moved_ = true;
+      if (drag_moved_ && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
+        scene::Camera camera = view_.camera();
+        if (drag_button_ == 0 && !io.KeyShift)
+          orbitCamera(camera, view_.up(), io.MouseDelta.x * kOrbitDegPerPx, -io.MouseDelta.y * kOrbitDegPerPx);
+        else
+          panCamera(camera, io.MouseDelta.x, io.MouseDelta.y, view_.height());
+        view_.setCamera(camera);
+      }
+    } else {
+      if (!drag_moved_ && drag_button_ == 0 && trace_) {
+        const scene::PickResult r = view_.pick(press_x_ - view_rect_.x, press_y_ - view_rect_.y);
+        select(r.hit() ? r.id : PickId{});
+      }
+      dragging_ = false;
+    }
+  }
+  if (hovered && io.MouseWheel != 0.f) {
+    scene::Camera camera = view_.camera();
+    dollyCamera(camera, std::pow(kZoomPerNotch, -io.MouseWheel));
+    view_.setCamera(camera);
+  }
+  if (hovered && ImGui::IsMouseDoubleClicked(0) && selection_.valid()) cameraPreset("selection");
+
+  updateHighlight();
+  const unsigned texture = view_.render(static_cast<int>(view_rect_.w), static_cast<int>(view_rect_.h));
+  ImGui::Image(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), ImVec2(view_rect_.w, view_rect_.h),
+               ImVec2(0, 1), ImVec2(1, 0));
+
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const std::string caption = std::string(scene::stageTitle(stage_)) +
+                              (capture_.empty() ? "" : "  -  " + fs::path(capture_).filename().string());
+  draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(255, 255, 255, 230), caption.c_str());
+  const char* centre_text = nullptr;
+  if (capture_.empty()) centre_text = "Open a capture: drop a file or folder here, or use the Files panel";
+  else if (!trace_ && runner_.busy()) centre_text = "loading and detecting ...";
+  else if (!trace_ && !error_.empty()) centre_text = error_.c_str();
+  if (centre_text) {
+    const ImVec2 size = ImGui::CalcTextSize(centre_text);
+    draw->AddText(ImVec2(origin.x + (view_rect_.w - size.x) * 0.5f, origin.y + view_rect_.h * 0.5f),
+                  IM_COL32(230, 230, 230, 255), centre_text);
+  }
+  ImGui::End();
+}
+
+void StudioApp::drawStatusBar() {
+  ImGui::SetNextWindowPos(ImVec2(status_rect_.x, status_rect_.y));
+  ImGui::SetNextWindowSize(ImVec2(status_rect_.w, status_rect_.h));
+  ImGui::Begin("##status", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoBringToFrontOnFocus);
+  const FrameStats stats = timer_.stats();
+  if (runner_.busy()) {
+    ImGui::TextColored(ImVec4(1.f, 0.8f, 0.3f, 1.f), "running");
+    ImGui::SameLine();
+  }
+  if (!error_.empty())
+    ImGui::TextColored(ImVec4(1.f, 0.45f, 0.4f, 1.f), "%s", status_.c_str());
+  else
+    ImGui::TextUnformatted(status_.c_str());
+  char right[160];
+  std::snprintf(right, sizeof right, "frame %.1f ms (%.0f fps)  scene %.0f ms  render %.1f ms", stats.median_ms,
+                stats.median_ms > 0 ? 1000.0 / stats.median_ms : 0.0, view_.lastBuildMs(), view_.lastRenderMs());
+  ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20.f, status_rect_.w - ImGui::CalcTextSize(right).x - 16.f));
+  ImGui::TextDisabled("%s", right);
+  ImGui::End();
+}
+
+}  // namespace cutpoint::studio

@@ -1,0 +1,58 @@
+// The studio's action scripts (`cutpoint-studio --script FILE`): one action a
+// line, `#` starts a comment. Tests and the documentation screenshots use
+// them to drive the real application headless.
+//
+//   open PATH                 open a capture or a folder (relative to the script)
+//   wait-detection            block until the running detection is shown
+//   stage NAME                raw svm sparse clusters expanded slices dag paths cut
+//   key NAME [ctrl] [shift]   left right up down pageup pagedown home end escape f r
+//                             or one letter/digit; pressed for one frame
+//   click X Y [right]         window pixels from the top-left corner
+//   drag X0 Y0 X1 Y1 [FRAMES] [right]   a mouse drag (left button orbits)
+//   wheel X Y AMOUNT          mouse wheel at a position (zoom)
+//   click-node T D N          click where node N of target T, direction D is drawn
+//   click-cut T               click where target T's cutting point is drawn
+//   select-node T D N         select without clicking
+//   select-target T           select a target in the list (frames it)
+//   set KNOB VALUE            change a detector parameter (re-runs detection)
+//   camera NAME               front side top reset selection
+//   orbit DEGREES FRAMES      orbit the camera by steps, one per frame
+//   wait N                    draw N frames
+//   screenshot FILE           save the whole window (PNG)
+//   view-screenshot FILE      save the 3D view only (PNG)
+//   reset-timer               forget the frame times so far
+//   print-timer LABEL         print the frame-time statistics to stdout
+//   expect stage NAME
+//   expect selection none|node T D N|cut T|point|sparse|dense
+//   expect targets N [accepted M]
+//   expect pixel X Y R G B TOLERANCE
+//   expect status-contains TEXT
+//   quit
+#pragma once
+#include <string>
+#include <vector>
+
+namespace cutpoint::studio {
+
+struct ScriptAction {
+  int line = 0;
+  std::string verb;
+  std::vector<std::string> args;
+  std::string text() const;  // the line as written, for messages
+};
+
+struct Script {
+  std::string file;   // for messages and relative paths
+  std::vector<ScriptAction> actions;
+};
+
+// Throws InputError naming `file` (and the line) on unknown verbs or wrong
+// argument counts, so a typo fails before any window opens.
+Script parseScript(const std::string& text, const std::string& file);
+Script loadScript(const std::string& file);
+
+// Argument helpers: throw InputError("file:line", ...) on bad numbers.
+int scriptInt(const Script& script, const ScriptAction& action, std::size_t i);
+float scriptFloat(const Script& script, const ScriptAction& action, std::size_t i);
+
+}  // namespace cutpoint::studio

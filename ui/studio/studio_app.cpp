@@ -1,0 +1,426 @@
+#include "studio_app.h"
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "assets.h"
+#include "camera_controls.h"
+#include "cloud_io.h"
+#include "curve.h"
+#include "errors.h"
+#include "inspect.h"
+
+namespace cutpoint::studio {
+namespace fs = std::filesystem;
+using scene::PickId;
+using scene::PickKind;
+using scene::Stage;
+
+namespace {
+constexpr float kFontSize = 15.f;
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+StudioApp::StudioApp(StudioOptions options) : options_(std::move(options)) {}
+
+StudioApp::~StudioApp() {
+  if (initialised_ && options_.persist) {
+    try {
+      savePreferencesNow();
+    } catch (const std::exception& e) {
+      std::cerr << "warning: " << e.what() << "\n";
+    }
+  }
+}
+
+void StudioApp::savePreferencesNow() {
+  prefs_.point_size = layers_.point_size;
+  prefs_.background = {layers_.background.r, layers_.background.g, layers_.background.b};
+  prefs_.show_raw_under_layers = layers_.raw_under;
+  prefs_.stage = scene::stageName(stage_);
+  prefs_.browse_folder = browse_folder_;
+  if (window_.handle()) {
+    int w = 0, h = 0;
+    glfwGetWindowSize(window_.handle(), &w, &h);
+    if (w > 0 && h > 0) {
+      prefs_.window_width = w;
+      prefs_.window_height = h;
+    }
+  }
+  savePreferences(prefs_, preferencesFile());
+  if (options_.persist) ImGui::SaveIniSettingsToDisk(imguiIniFile().c_str());
+}
+
+void StudioApp::init() {
+  if (options_.persist) {
+    std::string warning;
+    prefs_ = loadPreferences(preferencesFile(), &warning);
+    if (!warning.empty()) std::cerr << "warning: " << warning << "\n";
+  }
+  WindowOptions wo;
+  wo.width = options_.width > 0 ? options_.width : prefs_.window_width;
+  wo.height = options_.height > 0 ? options_.height : prefs_.window_height;
+  wo.ini_file = options_.persist ? imguiIniFile() : std::string();
+  wo.font_file = resolveAsset("fonts/DejaVuSans.ttf");
+  wo.font_size = kFontSize;
+  wo.visible = options_.visible;
+  wo.vsync = options_.vsync;
+  window_.create(wo);
+  view_.init();
+  initialised_ = true;
+
+  layers_.point_size = prefs_.point_size;
+  layers_.background = {prefs_.background[0], prefs_.background[1], prefs_.background[2]};
+  layers_.raw_under = prefs_.show_raw_under_layers;
+  view_.setLayers(layers_);
+  const std::string stage_name = options_.stage.empty() ? prefs_.stage : options_.stage;
+  if (auto s = scene::stageFromName(stage_name)) setStage(*s);
+  stage_request_.reset();
+
+  browse_folder_ = prefs_.browse_folder;
+  std::error_code ec;
+  if (browse_folder_.empty() || !fs::is_directory(browse_folder_, ec)) browse_folder_ = fs::current_path(ec).string();
+  // An ImGui layout saved by an earlier run wins over the default one, so
+  // the first frame places panels only where the ini has none.
+  layout_w_ = window_.width();
+  layout_h_ = window_.height();
+  relayout_ = false;
+
+  if (!options_.config_file.empty()) loadConfigFile(options_.config_file);
+  if (!options_.input.empty()) open(options_.input);
+}
+
+// ---------------------------------------------------------------- documents
+
+void StudioApp::open(const std::string& path) {
+  std::error_code ec;
+  error_.clear();
+  if (fs::is_directory(path, ec)) {
+    openDataset(path);
+  } else if (fs::exists(path, ec)) {
+    openCapture(path);
+  } else {
+    error_ = path + ": no such file or folder";
+    status_ = error_;
+  }
+}
+
+void StudioApp::openDataset(const std::string& folder) {
+  std::vector<std::string> files;
+  try {
+    files = listCaptures(folder);
+  } catch (const std::exception& e) {
+    error_ = status_ = e.what();
+    return;
+  }
+  dataset_folder_ = folder;
+  dataset_.clear();
+  for (auto& f : files) dataset_.push_back({f});
+  dataset_index_ = -1;
+  if (options_.persist) rememberRecent(prefs_, folder);
+  if (dataset_.empty()) {
+    error_ = status_ = folder + ": no captures (.pcd, .ply, .rgbd.json) in this folder";
+    return;
+  }
+  dataset_index_ = 0;
+  openCapture(dataset_[0].file);
+}
+
+void StudioApp::openCapture(const std::string& file) {
+  if (file != capture_) {
+    trace_.reset();
+    view_.setTrace(nullptr);
+    selection_ = {};
+    hovered_.reset();
+    curve_target_ = -1;
+  }
+  capture_ = file;
+  for (int i = 0; i < static_cast<int>(dataset_.size()); ++i)
+    if (dataset_[i].file == file) dataset_index_ = i;
+  if (options_.persist) rememberRecent(prefs_, file);
+  submitDetection();
+}
+
+void StudioApp::nextCapture(int delta) {
+  if (dataset_.empty()) return;
+  const int n = static_cast<int>(dataset_.size());
+  const int next = std::clamp(dataset_index_ + delta, 0, n - 1);
+  if (next == dataset_index_ && !capture_.empty()) return;
+  dataset_index_ = next;
+  openCapture(dataset_[next].file);
+}
+
+void StudioApp::submitDetection() {
+  if (capture_.empty()) return;
+  DetectionRequest request{capture_, config_, options_.up};
+  runner_.submit(std::move(request));
+  status_ = "detecting " + fs::path(capture_).filename().string() + " ...";
+  for (auto& entry : dataset_)
+    if (entry.file == capture_) entry.status = CaptureStatus::Running;
+}
+
+void StudioApp::rerun() {
+  rerun_request_ = Clock::now();
+  submitDetection();
+}
+
+void StudioApp::showTrace(std::shared_ptr<const Trace> trace, const std::string& name) {
+  DetectionResult result;
+  result.generation = runner_.latestGeneration();
+  result.capture = name;
+  result.trace = std::move(trace);
+  capture_ = name;
+  applyResult(std::move(result));
+}
+
+void StudioApp::applyResult(DetectionResult result) {
+  for (auto& entry : dataset_) {
+    if (entry.file != result.capture) continue;
+    if (result.trace) {
+      entry.status = CaptureStatus::Done;
+      entry.targets = static_cast<int>(result.trace->targets.size());
+      entry.accepted = static_cast<int>(std::count_if(result.trace->targets.begin(), result.trace->targets.end(),
+                                                      [](const TargetTrace& t) { return t.accepted; }));
+      entry.error.clear();
+    } else {
+      entry.status = CaptureStatus::Error;
+      entry.error = result.error;
+    }
+  }
+  // A newer request is on its way: this result only updates the dataset list.
+  if (result.generation != runner_.latestGeneration() || result.capture != capture_) return;
+  last_load_ms_ = result.load_ms;
+  last_detect_ms_ = result.detect_ms;
+  if (!result.trace) {
+    error_ = result.error;
+    status_ = "error: " + result.error;
+    return;
+  }
+  error_.clear();
+  const bool same_capture = trace_ && trace_->cloud == result.trace->cloud;
+  trace_ = std::move(result.trace);
+  view_.setTrace(trace_);
+  // Point indices survive a re-run; everything else is renumbered.
+  if (!(same_capture && selection_.kind == PickKind::Point)) selection_ = {};
+  hovered_.reset();
+  if (curve_target_ < 0 || curve_target_ >= static_cast<int>(trace_->targets.size()))
+    curve_target_ = scene::defaultCurveTarget(*trace_);
+  int accepted = 0;
+  for (const auto& t : trace_->targets) accepted += t.accepted ? 1 : 0;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s: %d of %zu targets accepted (load %.0f ms, detect %.0f ms)",
+                fs::path(capture_).filename().c_str(), accepted, trace_->targets.size(), last_load_ms_,
+                last_detect_ms_);
+  status_ = buf;
+  if (rerun_request_) rerun_shown_this_frame_ = true;
+}
+
+bool StudioApp::waitForDetection() {
+  if (!runner_.busy()) return trace_ != nullptr && error_.empty();
+  while (runner_.busy() && !window_.shouldClose()) frame();
+  frame();  // one more so the result is on screen
+  return trace_ != nullptr && error_.empty();
+}
+
+// ---------------------------------------------------------------- stage, selection
+
+void StudioApp::setStage(Stage stage) {
+  if (stage == stage_) return;
+  stage_ = stage;
+  view_.setStage(stage);
+  stage_request_ = Clock::now();
+}
+
+void StudioApp::stepStage(int delta) {
+  const int next = std::clamp(scene::stageIndex(stage_) + delta, 0, scene::kStageCount - 1);
+  setStage(scene::kAllStages[next]);
+}
+
+void StudioApp::select(const PickId& id) {
+  selection_ = id;
+  if (id.target >= 0 && trace_ && id.target < static_cast<int>(trace_->targets.size())) curve_target_ = id.target;
+}
+
+void StudioApp::selectTarget(int target) {
+  if (!trace_ || target < 0 || target >= static_cast<int>(trace_->targets.size())) return;
+  PickId id;
+  id.kind = PickKind::CuttingPoint;
+  id.target = target;
+  id.index = target;
+  id.direction = trace_->targets[target].chosen_direction;
+  select(id);
+  view_.frameSelection(id);
+}
+
+void StudioApp::updateHighlight() {
+  view_.setHighlight(selection_.valid() ? std::optional<PickId>(selection_) : std::nullopt, hovered_);
+}
+
+// ---------------------------------------------------------------- parameters
+
+void StudioApp::setConfig(const DetectorConfig& config) {
+  config_ = config;
+  rerun();
+}
+
+void StudioApp::setParameter(const std::string& key, const std::string& value) {
+  nlohmann::json parsed;
+  try {
+    parsed = nlohmann::json::parse(value);
+  } catch (const std::exception&) {
+    parsed = value;  // a bare file name
+  }
+  const nlohmann::json patch = {{key, parsed}};
+  DetectorConfig next = configFromJsonText(patch.dump(), "parameter '" + key + "'", config_);
+  validateConfig(next, "parameter '" + key + "'");
+  setConfig(next);
+}
+
+void StudioApp::loadConfigFile(const std::string& file) {
+  DetectorConfig loaded = loadConfig(file);
+  validateConfig(loaded, file);
+  std::snprintf(config_path_, sizeof config_path_, "%s", file.c_str());
+  setConfig(loaded);
+}
+
+void StudioApp::saveConfigFile(const std::string& file) const { saveConfig(config_, file); }
+
+// ---------------------------------------------------------------- view
+
+void StudioApp::cameraPreset(const std::string& name) {
+  if (name == "selection") {
+    view_.frameSelection(selection_);
+    return;
+  }
+  view_.applyPreset(name);
+}
+
+void StudioApp::orbit(double yaw_deg, double pitch_deg) {
+  scene::Camera camera = view_.camera();
+  orbitCamera(camera, view_.up(), yaw_deg, pitch_deg);
+  view_.setCamera(camera);
+}
+
+void StudioApp::layersChanged() { view_.setLayers(layers_); }
+
+std::optional<Eigen::Vector2f> StudioApp::windowPixelOf(const Eigen::Vector3f& world) const {
+  const auto p = view_.project(world);
+  if (!p) return std::nullopt;
+  return Eigen::Vector2f(view_rect_.x + static_cast<float>(p->x()), view_rect_.y + static_cast<float>(p->y()));
+}
+
+// ---------------------------------------------------------------- frames
+
+void StudioApp::handleDrops() {
+  const auto files = window_.takeDroppedFiles();
+  if (!files.empty()) open(files.front());  // one capture or folder at a time
+}
+
+void StudioApp::handleShortcuts() {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) stepStage(+1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_LEFT)) stepStage(-1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_PAGE_DOWN) || ImGui::IsKeyPressed(GLFW_KEY_N)) nextCapture(+1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_PAGE_UP) || ImGui::IsKeyPressed(GLFW_KEY_P)) nextCapture(-1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_HOME)) setStage(Stage::Raw);
+  if (ImGui::IsKeyPressed(GLFW_KEY_END)) setStage(Stage::Cut);
+  for (int i = 0; i < scene::kStageCount; ++i)
+    if (ImGui::IsKeyPressed(GLFW_KEY_1 + i, false)) setStage(scene::kAllStages[i]);
+  if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) cameraPreset("selection");
+  if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) cameraPreset("reset");
+  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) select({});
+  if (ImGui::IsKeyPressed(GLFW_KEY_F5, false)) rerun();
+  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
+    const std::string file = (fs::path(screenshot_folder_.empty() ? browse_folder_ : screenshot_folder_) /
+                              ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+    try {
+      saveViewScreenshot(file);
+      status_ = "saved " + file;
+    } catch (const std::exception& e) {
+      error_ = status_ = e.what();
+    }
+  }
+}
+
+void StudioApp::computeLayout() {
+  const float W = static_cast<float>(window_.width()), H = static_cast<float>(window_.height());
+  if (W != layout_w_ || H != layout_h_) {
+    relayout_ = true;
+    layout_w_ = static_cast<int>(W);
+    layout_h_ = static_cast<int>(H);
+  }
+  const float menu_h = ImGui::GetFrameHeight();
+  const float status_h = ImGui::GetFrameHeight() + 6.f;
+  const float left_w = std::clamp(W * 0.21f, 250.f, 420.f);
+  const float right_w = std::clamp(W * 0.23f, 270.f, 460.f);
+  const float center_w = std::max(200.f, W - left_w - right_w);
+  const float content_h = std::max(200.f, H - menu_h - status_h);
+  const float curves_h = std::clamp(content_h * 0.30f, 140.f, 330.f);
+  menu_rect_ = {0, 0, W, menu_h};
+  left_rect_ = {0, menu_h, left_w, content_h};
+  right_rect_ = {left_w + center_w, menu_h, right_w, content_h};
+  view_area_ = {left_w, menu_h, center_w, content_h - curves_h};
+  curves_rect_ = {left_w, menu_h + content_h - curves_h, center_w, curves_h};
+  status_rect_ = {0, H - status_h, W, status_h};
+}
+
+void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
+  timer_.frameStart();
+  window_.beginFrame(input);
+  handleDrops();
+  while (auto result = runner_.poll()) applyResult(std::move(*result));
+  computeLayout();
+  handleShortcuts();
+  hovered_.reset();  // the panels set it again while the cursor is on a row or a curve
+
+  drawMenuBar();
+  drawFilesPanel();
+  drawLayersPanel();
+  drawParametersPanel();
+  drawTargetsPanel();
+  drawInspectorPanel();
+  drawCurvesPanel();
+  drawViewPanel();  // last: hover and selection changes of this frame show at once
+  drawStatusBar();
+  relayout_ = false;
+
+  window_.endFrame({0.08f, 0.08f, 0.09f}, capture);
+  if (stage_request_) {
+    stage_latency_ms_ = msSince(*stage_request_);
+    stage_request_.reset();
+  }
+  if (rerun_shown_this_frame_ && rerun_request_) {
+    rerun_latency_ms_ = msSince(*rerun_request_);
+    rerun_request_.reset();
+  }
+  rerun_shown_this_frame_ = false;
+  if (quit_) window_.requestClose();
+}
+
+int StudioApp::run() {
+  while (!window_.shouldClose()) frame();
+  return 0;
+}
+
+RgbImage StudioApp::captureWindow() {
+  RgbImage image;
+  frame(nullptr, &image);
+  return image;
+}
+
+RgbImage StudioApp::captureView() { return view_.readPixels(); }
+
+void StudioApp::saveScreenshot(const std::string& file) { savePng(captureWindow(), file); }
+void StudioApp::saveViewScreenshot(const std::string& file) { savePng(captureView(), file); }
+
+void StudioApp::resize(int width, int height) { window_.setSize(width, height); }
+
+}  // namespace cutpoint::studio
