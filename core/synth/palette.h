@@ -1,0 +1,27 @@
+// Colours of greenhouse materials, calibrated against the real Azure Kinect
+// frames in shared/real (label.png masks, mean RGB under greenhouse light):
+//   ripe fruit   206  87  53   (orange-red; highlights saturate to white)
+//   unripe fruit 125 122  55   (yellow-green; most fruit in those frames)
+//   leaf          90 103  76   (dull grey-green)
+//   stem         115 117  85
+//   background   139 137 135   (white plastic, grey structures, sky)
+// Albedos here are those means divided by the renderer's average shading
+// (about 0.85), each draw varied a little per object.
+#pragma once
+#include "random.h"
+#include "scene.h"
+
+namespace cutpoint::synth {
+
+Material ripeFruitMaterial(Rng& rng);
+Material unripeFruitMaterial(Rng& rng, bool turning);
+Material leafMaterial(Rng& rng);
+Material stemMaterial(Rng& rng);
+Material peduncleMaterial(Rng& rng, const Material& stem);
+Material calyxMaterial(Rng& rng);
+Material twineMaterial(Rng& rng);
+Material plasticMaterial(Rng& rng);   // white/grey floor cover, slabs, greenhouse film
+Material metalMaterial(Rng& rng);     // heating pipes, posts
+Material hedgeMaterial(Rng& rng);     // far plants, seen as a mottled wall
+
+}  // namespace cutpoint::synth

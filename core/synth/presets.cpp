@@ -1,0 +1,126 @@
+// Scene plans: what each scene of a preset must be (bin, kind, length,
+// format, size), decided before any geometry so a plan can be checked
+// without rendering.
+#include <cstdio>
+#include <regex>
+
+#include "errors.h"
+#include "random.h"
+#include "synth.h"
+
+namespace cutpoint::synth {
+
+namespace {
+
+constexpr std::uint32_t kPlanStream = 7;  // Rng stream for plan draws (lengths)
+constexpr int kMinSide = 32, kMaxSide = 4096;
+const char* const kBins[3] = {"short", "medium", "long"};
+const PeduncleKind kKinds[3] = {PeduncleKind::Vertical, PeduncleKind::Horizontal, PeduncleKind::Adjacent};
+const CloudFormat kAllFormats[6] = {CloudFormat::PcdBinary, CloudFormat::PcdCompressed, CloudFormat::PcdAscii,
+                                    CloudFormat::PlyBinary, CloudFormat::PlyAscii,      CloudFormat::Rgbd};
+
+struct Preset {
+  int count;
+  std::string format, size, bin, kind;
+};
+
+Preset presetFor(const std::string& name) {
+  if (name.empty()) return {10, "pcd-binary", "640x480", "any", "mixed"};
+  // Table 1: bins and kinds interleaved so any prefix is balanced; RGB-D
+  // pairs are the smallest files (under 1 MB a scene).
+  if (name == "table1") return {150, "rgbd", "640x480", "cycle", "mixed"};
+  if (name == "sample") return {4, "sample", "640x480", "cycle", "mixed"};
+  throw InputError("--preset", "unknown preset '" + name + "' (table1, sample)");
+}
+
+void parseSize(const std::string& text, int& width, int& height) {
+  static const std::regex pattern("^([0-9]{1,5})x([0-9]{1,5})$");
+  std::smatch m;
+  if (!std::regex_match(text, m, pattern)) throw InputError("--size", "expected WxH (e.g. 640x480), got '" + text + "'");
+  width = std::stoi(m[1]);
+  height = std::stoi(m[2]);
+  if (width < kMinSide || height < kMinSide || width > kMaxSide || height > kMaxSide)
+    throw InputError("--size", "each side must be " + std::to_string(kMinSide) + ".." + std::to_string(kMaxSide) +
+                                   " pixels, got '" + text + "'");
+}
+
+PeduncleKind parseKind(const std::string& kind) {
+  if (kind == "vertical") return PeduncleKind::Vertical;
+  if (kind == "horizontal") return PeduncleKind::Horizontal;
+  if (kind == "adjacent") return PeduncleKind::Adjacent;
+  throw InputError("--kind", "unknown kind '" + kind + "' (vertical, horizontal, adjacent, mixed)");
+}
+
+}  // namespace
+
+std::string kindName(PeduncleKind kind) {
+  switch (kind) {
+    case PeduncleKind::Vertical: return "vertical";
+    case PeduncleKind::Horizontal: return "horizontal";
+    case PeduncleKind::Adjacent: return "adjacent";
+  }
+  return "";
+}
+
+void binRange(const std::string& bin, double& lo, double& hi) {
+  // Table 1: short 11-23, medium 23-26, long 27-42 mm (binForLength counts 23 as short).
+  if (bin == "short") lo = 0.011, hi = 0.023;
+  else if (bin == "medium") lo = 0.02301, hi = 0.026;
+  else if (bin == "long") lo = 0.027, hi = 0.042;
+  else throw InputError("--bin", "unknown bin '" + bin + "' (short, medium, long, any)");
+}
+
+std::vector<ScenePlan> planScenes(const PlanRequest& request) {
+  const Preset preset = presetFor(request.preset);
+  const int count = request.count >= 0 ? request.count : preset.count;
+  if (count < 1 || count > 100000) throw InputError("--count", "must be 1..100000, got " + std::to_string(count));
+  const std::string format = request.format.empty() ? preset.format : request.format;
+  const std::string bin = request.bin.empty() ? preset.bin : request.bin;
+  const std::string kind = request.kind.empty() ? preset.kind : request.kind;
+  int width = 0, height = 0;
+  parseSize(request.size.empty() ? preset.size : request.size, width, height);
+  if (bin != "any" && bin != "cycle") {
+    double lo, hi;
+    binRange(bin, lo, hi);  // validates
+  }
+  if (kind != "mixed") parseKind(kind);
+  if (format != "mixed" && format != "sample") parseCloudFormat(format);
+
+  const int digits = std::max(3, int(std::to_string(count - 1).size()));
+  std::vector<ScenePlan> plans;
+  for (int i = 0; i < count; ++i) {
+    ScenePlan p;
+    p.index = i;
+    p.seed = request.seed;
+    char name[32];
+    std::snprintf(name, sizeof name, "scene_%0*d", digits, i);
+    p.name = name;
+    p.width = width;
+    p.height = height;
+    p.organized = !request.unorganized;
+    const bool cycling = bin == "cycle";
+    const int per_bin_index = cycling ? i / 3 : i;
+    p.kind = kind == "mixed" ? kKinds[per_bin_index % 3] : parseKind(kind);
+    if (format == "mixed") p.format = kAllFormats[i % 6];
+    else if (format == "sample") {
+      // The bundled sample shows each loader path once: organized compressed
+      // PCD, RGB-D pair, binary PLY, unorganized ascii PCD.
+      const CloudFormat sample[4] = {CloudFormat::PcdCompressed, CloudFormat::Rgbd, CloudFormat::PlyBinary,
+                                     CloudFormat::PcdAscii};
+      p.format = sample[i % 4];
+      if (p.format == CloudFormat::PcdAscii) p.organized = false;
+    } else p.format = parseCloudFormat(format);
+
+    Rng rng(request.seed, std::uint64_t(i), kPlanStream);
+    double lo = 0.011, hi = 0.042;
+    if (cycling) p.bin = kBins[i % 3];
+    else if (bin != "any") p.bin = bin;
+    if (!p.bin.empty()) binRange(p.bin, lo, hi);
+    p.peduncle_length_m = rng.uniform(lo, hi);
+    if (p.bin.empty()) p.bin = binForLength(p.peduncle_length_m);
+    plans.push_back(p);
+  }
+  return plans;
+}
+
+}  // namespace cutpoint::synth
