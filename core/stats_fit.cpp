@@ -180,6 +180,12 @@ StatsFit fitStats(std::vector<PeduncleSample> samples, const std::string& origin
     throw InputError(origin, "all peduncles have the same width or distance: a standard deviation of zero "
                              "cannot be used in eq. (1)");
   fit.stats.samples = static_cast<int>(n);
+  fit.length_samples = static_cast<int>(len.size());
+  if (len.size() >= 2) {
+    std::vector<double> half;
+    for (double l : len) half.push_back(l / 2);
+    meanSd(half, fit.mu_half_length, fit.sigma_half_length);
+  }
   fit.width_hist = makeHistogram(w, params.histogram_bins);
   fit.distance_hist = makeHistogram(d, params.histogram_bins);
   fit.length_hist = makeHistogram(len, params.histogram_bins);
@@ -220,7 +226,11 @@ std::string statsFitReport(const StatsFit& fit, bool histograms) {
   o << "Fitted from " << s.samples << " peduncles in " << fit.files.size() << " files\n"
     << "  width    w: mu_w = " << mm(s.mu_w) << " mm, sigma_w = " << mm(s.sigma_w) << " mm\n"
     << "  distance d: mu_d = " << mm(s.mu_d) << " mm, sigma_d = " << mm(s.sigma_d)
-    << " mm  (fruit top to cutting point)\n"
+    << " mm  (fruit top to cutting point)\n";
+  if (fit.length_samples >= 2)
+    o << "  half-length (for comparison, " << fit.length_samples << " centrelines): mean "
+      << mm(fit.mu_half_length) << " mm, sd " << mm(fit.sigma_half_length) << " mm\n";
+  o
     << "Peduncles per length bin (Table 1): short (11-23 mm) " << fit.short_count << ", medium (23-26 mm) "
     << fit.medium_count << ", long (27-42 mm) " << fit.long_count << ", outside or unknown "
     << fit.unbinned_count << "\n";

@@ -34,6 +34,11 @@ struct StatsFitParams {
 
 struct StatsFit {
   PeduncleStats stats;  // sample (n - 1) standard deviations
+  // For comparison with d: half the centreline length (the paper's second
+  // criterion speaks of "the half-length of the peduncle"); d equals it only
+  // when the fruit top is the peduncle's fruit end and the peduncle is straight.
+  double mu_half_length = 0, sigma_half_length = 0;  // 0 with fewer than 2 lengths
+  int length_samples = 0;
   std::vector<PeduncleSample> samples;
   Histogram width_hist, distance_hist, length_hist;
   int short_count = 0, medium_count = 0, long_count = 0, unbinned_count = 0;

@@ -18,6 +18,7 @@
 #include "ground_truth.h"
 #include "peduncle_stats.h"
 #include "stats_fit.h"
+#include "synth.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;
@@ -139,6 +140,71 @@ TEST(StatsFit, RecoversTheTrueMeanAndSpreadOfKnownGroundTruth) {
   for (double x : w) mw += x;
   EXPECT_NEAR(fit.stats.mu_w, mw / kN, 1e-12);
   EXPECT_EQ(fit.short_count + fit.medium_count + fit.long_count + fit.unbinned_count, kN);
+}
+
+// The generator (core/synth) draws every peduncle's radius uniformly from
+// 1.5-3 mm (width 3-6 mm: mean 4.5, sd 3/sqrt(12) = 0.866 mm) and, with
+// --bin long, every ripe peduncle's length from 27-42 mm (half-length 13.5-21
+// mm: mean 17.25, sd 7.5/sqrt(12) = 2.165 mm), and cuts at mid-length.
+// Tolerance: 4 standard errors of each estimate (mean sigma/sqrt(n), sd
+// sigma/sqrt(2(n-1)), conservative for a uniform law).
+// d (fruit top to cutting point, what eq. 1 and the statistics file use)
+// differs from the half-length by at most the gap between the generator's
+// fruit top (the fruit's highest point) and the peduncle's fruit end, and is
+// shorter on bent peduncles (chord < arc): checked against those bounds.
+TEST(StatsFit, RecoversTheGeneratorsWidthAndHalfLengthFromGeneratedScenes) {
+  const fs::path dir = freshDir("generated");
+  synth::PlanRequest request;
+  request.count = 36;
+  request.seed = 42;
+  request.bin = "long";
+  request.size = "480x360";
+  std::vector<double> true_w;
+  for (const synth::ScenePlan& plan : synth::planScenes(request)) {
+    const synth::GeneratedScene scene = synth::generateScene(plan);
+    for (const synth::TrussInfo& t : scene.trusses)
+      if (t.target) true_w.push_back(2 * t.radius);
+    saveGroundTruth(scene.gt, (dir / (plan.name + ".gt.json")).string());
+  }
+  const StatsFit fit = fitStatsFromDataset({dir.string()});
+  const int n = fit.stats.samples;
+  ASSERT_EQ(n, static_cast<int>(true_w.size()));
+  ASSERT_GE(n, 36);
+  ASSERT_EQ(fit.length_samples, n);
+  EXPECT_EQ(fit.long_count, n);
+
+  constexpr double kMuW = 0.0045, kSigmaW = 0.003 / 3.4641016151377544;
+  constexpr double kMuHalf = 0.01725, kSigmaHalf = 0.0075 / 3.4641016151377544;
+  const double se_mean = 4.0 / std::sqrt(n), se_sd = 4.0 / std::sqrt(2.0 * (n - 1));
+  std::printf("[ fit     ] %d generated targets: mu_w %.3f (true %.3f) sigma_w %.3f (%.3f); half-length mean %.3f "
+              "(true %.3f) sd %.3f (%.3f); mu_d %.3f sigma_d %.3f mm\n",
+              n, fit.stats.mu_w * 1e3, kMuW * 1e3, fit.stats.sigma_w * 1e3, kSigmaW * 1e3, fit.mu_half_length * 1e3,
+              kMuHalf * 1e3, fit.sigma_half_length * 1e3, kSigmaHalf * 1e3, fit.stats.mu_d * 1e3,
+              fit.stats.sigma_d * 1e3);
+  EXPECT_NEAR(fit.stats.mu_w, kMuW, kSigmaW * se_mean);
+  EXPECT_NEAR(fit.stats.sigma_w, kSigmaW, kSigmaW * se_sd);
+  EXPECT_NEAR(fit.mu_half_length, kMuHalf, kSigmaHalf * se_mean);
+  EXPECT_NEAR(fit.sigma_half_length, kSigmaHalf, kSigmaHalf * se_sd);
+
+  // Widths are exactly what the generator recorded for these peduncles.
+  double mw = 0;
+  for (double w : true_w) mw += w / n;
+  EXPECT_NEAR(fit.stats.mu_w, mw, 1e-12);
+
+  // d against the half-length, per target, through the triangle inequality:
+  // |d - |cut - fruit end|| <= |fruit top - fruit end|, |cut - fruit end| <= half-length.
+  double mean_gap = 0;
+  for (const auto& f : fit.files)
+    for (const auto& t : loadGroundTruth(f).targets) {
+      const double gap = (t.fruit_top - t.peduncle_centerline.front()).norm();
+      const double to_end = (t.cutting_point - t.peduncle_centerline.front()).norm();
+      const double d = (t.cutting_point - t.fruit_top).norm();
+      EXPECT_LE(to_end, t.peduncle_length_m / 2 + 1e-6) << f;
+      EXPECT_LE(std::abs(d - to_end), gap + 1e-9) << f;
+      mean_gap += gap / n;
+    }
+  std::printf("[ fit     ] generator fruit top to the peduncle's fruit end: mean %.2f mm\n", mean_gap * 1e3);
+  EXPECT_LE(fit.stats.mu_d, fit.mu_half_length + mean_gap + 1e-9);
 }
 
 TEST(StatsFit, LabelsWinOverGroundTruthAndIncompleteTargetsAreSkipped) {

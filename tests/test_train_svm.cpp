@@ -190,41 +190,68 @@ TEST(TrainSvmCommand, TrainsWritesALoadableModelOrFailsCleanly) {
   EXPECT_FALSE(fs::exists(never));
 }
 
+// Samples of a real frame: every pixel, or only those with depth (the
+// points the detector actually classifies).
+std::vector<ColourSample> frameSamples(const fs::path& frame, bool with_depth_only) {
+  const auto all = samplesFromLabelImage((frame / "color.png").string(), (frame / "label.png").string(), {});
+  if (!with_depth_only) return all;
+  const cv::Mat depth = cv::imread((frame / "depth.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(static_cast<std::size_t>(depth.total()), all.size()) << "every pixel of the colour image is a sample";
+  std::vector<ColourSample> out;
+  for (std::size_t i = 0; i < all.size() && i < depth.total(); ++i)
+    if (depth.at<std::uint16_t>(static_cast<int>(i / depth.cols), static_cast<int>(i % depth.cols)) > 0)
+      out.push_back(all[i]);
+  return out;
+}
+
+double precision(const ConfusionMatrix& m) {
+  const std::size_t called = m.tomato_as_tomato + m.background_as_tomato;
+  return called ? static_cast<double>(m.tomato_as_tomato) / called : 0.0;
+}
+
 // The real frames: fruit pixels (label 2, ripe or not) against everything
-// else. Train on four frames, score the fifth, next to the shipped default.
+// else. Train on four frames, score the fifth, next to the shipped default
+// (trained on generated scenes, where only ripe fruit is "tomato"). Done for
+// a mostly green frame and for the frame with many red trusses.
 TEST(TrainSvmReal, HeldOutFrameAccuracyNextToTheDefaultModel) {
   const fs::path real = fs::path(CUTPOINT_SHARED_DIR) / "real";
   if (!fs::is_directory(real)) GTEST_SKIP() << "no real frames at " << real << " (shared data absent)";
-  const std::vector<std::string> train_frames = {"20230315_p2", "20230403_p3", "20230501_p7", "20230628_p5"};
-  const std::string held_out = "20230525_p7";
-  for (const auto& f : train_frames)
+  const std::vector<std::string> frames = {"20230315_p2", "20230403_p3", "20230501_p7", "20230525_p7", "20230628_p5"};
+  for (const auto& f : frames)
     if (!fs::exists(real / f / "label.png")) GTEST_SKIP() << "real frame " << f << " is missing";
-  if (!fs::exists(real / held_out / "label.png")) GTEST_SKIP() << "real frame " << held_out << " is missing";
-
-  GatherOptions gather;
-  gather.max_per_source_per_class = 20000;
-  gather.seed = 5;
-  std::vector<std::string> paths;
-  for (const auto& f : train_frames) paths.push_back((real / f).string());
-  const GatheredSamples train = gatherColourSamples(paths, gather);
-  ASSERT_EQ(train.sources.size(), train_frames.size());
-  const auto balanced = subsamplePerClass(train.samples, 2000, 5);
-  const ColourModel trained = ColourModel::train(balanced, SvmTrainParams{}, 0);
-
-  const auto test = samplesFromLabelImage((real / held_out / "color.png").string(),
-                                          (real / held_out / "label.png").string(), {});
-  const ConfusionMatrix t = scoreColourModel(trained, test);
-  std::printf("[ real    ] trained on %zu balanced samples of %zu frames; held-out frame %s (%zu pixels, %.2f %% fruit)\n",
-              balanced.size(), train_frames.size(), held_out.c_str(), test.size(), 100.0 * t.tomatoes() / t.total());
-  std::printf("[ real    ] trained model:\n%s", confusionText(t).c_str());
-
   const std::string default_model = std::string(CUTPOINT_SOURCE_DIR) + "/assets/svm.yml";
   ASSERT_TRUE(fs::exists(default_model)) << "the shipped default model is missing";
-  const ConfusionMatrix d = scoreColourModel(ColourModel::load(default_model, 0), test);
-  std::printf("[ real    ] default assets/svm.yml:\n%s", confusionText(d).c_str());
+  const ColourModel shipped = ColourModel::load(default_model, 0);
 
-  // Honest bars: answering "background" everywhere scores the majority rate
-  // in accuracy and 50 % in balanced accuracy; the trained model must beat both.
-  EXPECT_GT(t.accuracy(), t.majorityRate());
-  EXPECT_GT(t.balancedAccuracy(), 0.5);
+  for (const std::string held_out : {"20230525_p7", "20230628_p5"}) {
+    GatherOptions gather;
+    gather.max_per_source_per_class = 20000;
+    gather.seed = 5;
+    std::vector<std::string> paths;
+    for (const auto& f : frames)
+      if (f != held_out) paths.push_back((real / f).string());
+    const GatheredSamples train = gatherColourSamples(paths, gather);
+    ASSERT_EQ(train.sources.size(), frames.size() - 1);
+    const auto balanced = subsamplePerClass(train.samples, 2000, 5);
+    const ColourModel trained = ColourModel::train(balanced, SvmTrainParams{}, 0);
+
+    for (bool with_depth_only : {false, true}) {
+      const auto test = frameSamples(real / held_out, with_depth_only);
+      const ConfusionMatrix t = scoreColourModel(trained, test), d = scoreColourModel(shipped, test);
+      std::printf("[ real    ] held-out %s, %s: %zu samples, %.2f %% fruit; trained on %zu balanced samples of the "
+                  "other %zu frames\n",
+                  held_out.c_str(), with_depth_only ? "pixels with depth" : "all pixels", test.size(),
+                  100.0 * t.tomatoes() / t.total(), balanced.size(), paths.size());
+      std::printf("[ real    ] trained model (precision %.2f %%):\n%s", 100 * precision(t), confusionText(t).c_str());
+      std::printf("[ real    ] default assets/svm.yml (precision %.2f %%):\n%s", 100 * precision(d),
+                  confusionText(d).c_str());
+      // Honest bars. A model trained on balanced classes trades raw accuracy
+      // for finding the fruit: on a frame that is 3-5 % fruit its raw
+      // accuracy stays below "always background" (printed above). What a
+      // constant answer cannot do: balanced accuracy above 50 %, and pixels
+      // called tomato that are more often fruit than pixels at random.
+      EXPECT_GT(t.balancedAccuracy(), 0.5) << held_out;
+      EXPECT_GT(precision(t), static_cast<double>(t.tomatoes()) / t.total()) << held_out;
+    }
+  }
 }
