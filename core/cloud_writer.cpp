@@ -188,7 +188,8 @@ void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format, c
       writeViaTempFile(file, [&](const std::string& tmp) { return writer.writeASCII(tmp, pc, origin, orientation, 8); });
       return;
     case CloudFormat::PcdBinary: {
-      std::string bytes = writer.generateHeaderBinary(pc, origin, orientation);
+      // PCL's writeBinary appends the DATA line itself; so do we.
+      std::string bytes = writer.generateHeaderBinary(pc, origin, orientation) + "DATA binary\n";
       bytes.append(reinterpret_cast<const char*>(pc.data.data()), pc.data.size());
       writeFileAtomic(file, bytes);
       return;
