@@ -63,35 +63,55 @@ class Progress {
   bool tty_;
 };
 
-// Runs the chosen method on one scene; returns its reported cutting points
-// and writes its detect JSON to `out_dir` if set.
-std::vector<Eigen::Vector3d> detectScene(const EvalScene& scene, const Detector& detector,
-                                         const EvalOptions& o, std::string* written) {
-  if (scene.cloud_file.empty()) throw InputError(scene.gt_file, "names no 'cloud' to run on");
+struct SceneRun {
+  std::vector<Eigen::Vector3d> points;  // reported cutting points
+  std::vector<std::string> rejections;  // "rejected fruit at (x, y, z): reason"
+  std::string written;                  // detect JSON written to --out-pred, if any
+};
+
+std::string rejection(const Eigen::Vector3f& top, const std::string& reason) {
+  char where[96];
+  std::snprintf(where, sizeof where, "rejected fruit top (%.3f, %.3f, %.3f): ", top.x(), top.y(), top.z());
+  return where + reason;
+}
+
+// Runs the chosen method on one scene and writes its detect JSON to
+// --out-pred if set.
+SceneRun detectScene(const EvalScene& scene, const Detector& detector, const EvalOptions& o) {
   Capture capture = loadCapture(scene.cloud_file);
   auto cloud = std::make_shared<const Cloud>(std::move(capture.cloud));
   const Trace trace = detector.run(cloud, scene.gt.up.cast<float>());
-  std::vector<Eigen::Vector3d> points;
+  SceneRun run;
   std::string json_text;
   const std::string input = fs::path(scene.cloud_file).filename().string();
   if (o.method == "layers") {
     const LayersResult layers = runLayersBaseline(trace);
-    for (const LayersTarget& t : layers.targets)
-      if (t.accepted) points.push_back(t.cutting_point.cast<double>());
+    for (const LayersTarget& t : layers.targets) {
+      if (t.accepted) run.points.push_back(t.cutting_point.cast<double>());
+      else run.rejections.push_back(rejection(t.fruit_top, t.reason));
+    }
     if (!o.out_pred_dir.empty()) json_text = layersDetectionJson(trace, layers, input);
   } else {
-    for (const TargetTrace& t : trace.targets)
-      if (t.accepted) points.push_back(t.cutting_point.cast<double>());
+    for (const TargetTrace& t : trace.targets) {
+      if (t.accepted) run.points.push_back(t.cutting_point.cast<double>());
+      else run.rejections.push_back(rejection(t.fruit_top, t.reason));
+    }
     if (!o.out_pred_dir.empty()) json_text = detectionJson(trace, input);
   }
   if (!o.out_pred_dir.empty()) {
-    *written = (fs::path(o.out_pred_dir) / (scene.name + ".json")).string();
-    writeFileAtomic(*written, json_text);
+    run.written = (fs::path(o.out_pred_dir) / (scene.name + ".json")).string();
+    writeFileAtomic(run.written, json_text);
   }
-  return points;
+  return run;
 }
 
 std::vector<SceneScore> runAll(const std::vector<EvalScene>& scenes, const EvalOptions& o) {
+  // Fail before a long run, not in the middle of it.
+  for (const EvalScene& scene : scenes) {
+    std::error_code ec;
+    if (scene.cloud_file.empty()) throw InputError(scene.gt_file, "names no 'cloud' to run on");
+    if (!fs::exists(scene.cloud_file, ec)) throw InputError(scene.cloud_file, "no such file (named by " + scene.gt_file + ")");
+  }
   DetectorConfig config = o.config_file.empty() ? DetectorConfig{} : loadConfig(o.config_file);
   if (!o.stats_file.empty()) config.stats_file = o.stats_file;
   if (!o.svm_file.empty()) config.svm_file = o.svm_file;
@@ -110,10 +130,10 @@ std::vector<SceneScore> runAll(const std::vector<EvalScene>& scenes, const EvalO
   auto worker = [&] {
     for (std::size_t i; !failed && (i = next++) < scenes.size();) {
       try {
-        std::string written;
-        const auto points = detectScene(scenes[i], detector, o, &written);
-        scores[i] = scoreScene(scenes[i].gt, points);
-        scores[i].prediction_file = written;
+        SceneRun run = detectScene(scenes[i], detector, o);
+        scores[i] = scoreScene(scenes[i].gt, run.points);
+        scores[i].prediction_file = run.written;
+        scores[i].notes = std::move(run.rejections);
         progress.done(scenes[i].name);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);

@@ -296,6 +296,7 @@ std::string reportText(const EvalReport& r, bool all_scenes) {
     if (s.prediction_missing) o << ", no prediction file " << s.prediction_file;
     for (const PointScore& p : s.points) o << "; " << pointSummary(s, p);
     o << "\n";
+    for (const std::string& note : s.notes) o << "      " << note << "\n";
   }
   return o.str();
 }
@@ -353,6 +354,7 @@ std::string reportMarkdown(const EvalReport& r) {
       << s.count(PointOutcome::StemCut) << " | " << s.count(PointOutcome::FalsePositive) << " | ";
     if (s.prediction_missing) o << "no prediction file";
     for (std::size_t i = 0; i < s.points.size(); ++i) o << (i ? "; " : "") << pointSummary(s, s.points[i]);
+    for (const std::string& note : s.notes) o << "<br>" << note;
     o << " |\n";
   }
   return o.str();

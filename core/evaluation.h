@@ -76,6 +76,7 @@ struct SceneScore {
   // window is clear of every stem tolerance (no point can detect it).
   std::vector<bool> target_gt_cut_is_stem_cut, target_undetectable;
   std::vector<PointScore> points;
+  std::vector<std::string> notes;  // free text from the producer, e.g. the detector's rejections
   int detected() const;
   int count(PointOutcome outcome) const;
 };

@@ -427,6 +427,10 @@ TEST(EvalCommand, ScoresAPredictionFolder) {
   EXPECT_NE(bad.err.find((pred / "scene_3.json").string()), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(csv));
 
+  // --run on scenes whose clouds are not there: named before anything runs.
+  const RunResult noclouds = runCutpoint("eval " + gt_dir.string() + " --run", root);
+  EXPECT_NE(noclouds.status, 0);
+  EXPECT_NE(noclouds.err.find((gt_dir / "scene_0.pcd").string() + ": no such file"), std::string::npos) << noclouds.err;
   // Neither --pred nor --run, or both: a usage error.
   EXPECT_NE(runCutpoint("eval " + gt_dir.string(), root).status, 0);
   EXPECT_NE(runCutpoint("eval " + gt_dir.string() + " --run --pred " + pred.string(), root).status, 0);
@@ -534,4 +538,44 @@ TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
   EXPECT_EQ(stem_cuts + fps, stem_points + 1 + end_points);
   EXPECT_EQ(rows["duplicates"][3], "0");
   EXPECT_EQ(rows["reported_points"][3], std::to_string(static_cast<int>(points[0].size()) + stem_points + 1 + end_points));
+}
+
+// --run on generated scenes: the predictions it writes, scored again with
+// --pred, give the same table; the layers baseline runs the same way.
+TEST(EvalCommand, RunWritesPredictionsThatScoreTheSameWithPred) {
+  if (!haveBinary()) GTEST_SKIP() << "build the cutpoint binary first: " CUTPOINT_BIN_DIR "/cutpoint";
+  const fs::path root = freshDir("run"), gt_dir = root / "gt";
+  const RunResult gen =
+      runCutpoint("generate --out " + gt_dir.string() + " --count 3 --seed 11 --format pcd-compressed --quiet", root);
+  if (gen.status != 0 && !fs::exists(gt_dir / "scene_000.gt.json"))
+    GTEST_SKIP() << "this build has no `cutpoint generate`: " << gen.err;
+  ASSERT_EQ(gen.status, 0) << gen.err;
+  // A colour model from the scenes' own labels, so the test does not depend on the shipped one.
+  const fs::path svm = root / "svm.yml";
+  const RunResult train = runCutpoint("train-svm " + gt_dir.string() + " --out " + svm.string(), root);
+  ASSERT_EQ(train.status, 0) << train.err;
+
+  for (const std::string method : {"proposed", "layers"}) {
+    const fs::path out = root / ("pred_" + method), run_csv = root / (method + "_run.csv"),
+                   pred_csv = root / (method + "_pred.csv");
+    const RunResult run = runCutpoint("eval " + gt_dir.string() + " --run --method " + method + " --svm " +
+                                          svm.string() + " --jobs 2 --out-pred " + out.string() + " --csv " +
+                                          run_csv.string(),
+                                      root);
+    ASSERT_EQ(run.status, 0) << run.err;
+    EXPECT_NE(run.err.find("eval: 3/3 scenes"), std::string::npos) << run.err;  // plain progress lines off a tty
+    for (const char* name : {"scene_000", "scene_001", "scene_002"}) {
+      const auto j = nlohmann::json::parse(readFileText((out / (std::string(name) + ".json")).string()));
+      EXPECT_TRUE(j["targets"].is_array());
+      EXPECT_EQ(j.value("method", "proposed"), method);
+    }
+    const RunResult again = runCutpoint("eval " + gt_dir.string() + " --pred " + out.string() + " --csv " + pred_csv.string(), root);
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_EQ(readFileText(run_csv.string()), readFileText(pred_csv.string())) << method;
+    EXPECT_EQ(parseCsv(readFileText(run_csv.string()))["samples"][3], std::to_string([&] {
+                int n = 0;
+                for (const auto& s : loadEvalScenes(gt_dir.string())) n += static_cast<int>(s.gt.targets.size());
+                return n;
+              }()));
+  }
 }
