@@ -32,6 +32,9 @@ constexpr float kLineWidth = 2.f;
 constexpr float kMinimumMarker = 10.f, kChosenMarker = 18.f;
 constexpr unsigned char kBandAlpha = 50;
 constexpr int kTitleFont = 14;
+constexpr double kMmHeadroom = 1.1;  // right axis top over the largest w, d or band
+constexpr double kLimitHeadroom = 1.5, kMaxShownLimits = 5.0;  // D axis top, in peduncle limits
+constexpr std::size_t kMaxReasonChars = 44;  // fits a third of a 1280-pixel figure
 
 unsigned char b(float v) { return static_cast<unsigned char>(std::clamp(v, 0.f, 1.f) * 255.f + 0.5f); }
 
@@ -47,7 +50,8 @@ vtkSmartPointer<vtkTable> makeTable(const std::vector<const char*>& names, int r
 }
 
 vtkPlot* line(vtkChartXY* chart, vtkTable* table, const char* y, const Color& c, int corner) {
-  vtkPlot* p = chart->AddPlot(vtkChart::LINE);
+  // A one-node path has no line to draw: show its point.
+  vtkPlot* p = chart->AddPlot(table->GetNumberOfRows() >= 2 ? vtkChart::LINE : vtkChart::POINTS);
   p->SetInputData(table, "position", y);
   p->SetColor(b(c.r), b(c.g), b(c.b), 255);
   p->SetWidth(kLineWidth);
@@ -56,6 +60,7 @@ vtkPlot* line(vtkChartXY* chart, vtkTable* table, const char* y, const Color& c,
 }
 
 void band(vtkChartXY* chart, vtkTable* table, const char* lo, const char* hi, const Color& c, const char* label) {
+  if (table->GetNumberOfRows() < 2) return;
   auto* area = vtkPlotArea::SafeDownCast(chart->AddPlot(vtkChart::AREA));
   if (!area) return;
   area->SetInputData(table);
@@ -84,17 +89,19 @@ void markers(vtkChartXY* chart, const CurveData& c, const std::vector<int>& posi
   p->SetLabel(label);
 }
 
-std::string title(const CurveData& c) {
+std::string title(const CurveData& curve) {
+  CurveData c = curve;
+  if (c.reason.size() > kMaxReasonChars) c.reason = c.reason.substr(0, kMaxReasonChars - 3) + "...";
   char buf[256];
   if (c.empty())
     std::snprintf(buf, sizeof buf, "T%d %s: no path%s%s", c.target, c.direction_name.c_str(),
-                  c.reason.empty() ? "" : " - ", c.reason.c_str());
+                  c.reason.empty() ? "" : "\n", c.reason.c_str());
   else if (c.accepted && c.chosen >= 0)
     std::snprintf(buf, sizeof buf, "T%d %s: chosen node %d, D=%.2f", c.target, c.direction_name.c_str(),
                   c.nodes[c.chosen], c.mahalanobis[c.chosen]);
   else
     std::snprintf(buf, sizeof buf, "T%d %s: rejected%s%s", c.target, c.direction_name.c_str(),
-                  c.reason.empty() ? "" : " - ", c.reason.c_str());
+                  c.reason.empty() ? "" : "\n", c.reason.c_str());
   return buf;
 }
 
@@ -105,7 +112,7 @@ void addChart(vtkContextView* view, const CurveData& c, const vtkRectf& rect) {
   chart->SetTitle(title(c));
   chart->GetTitleProperties()->SetFontSize(kTitleFont);
   chart->SetShowLegend(true);
-  chart->GetAxis(vtkAxis::BOTTOM)->SetTitle("node on the kept path (fruit top -> stem)");
+  chart->GetAxis(vtkAxis::BOTTOM)->SetTitle("node on the kept path (low -> high along the search axis)");
   chart->GetAxis(vtkAxis::LEFT)->SetTitle("Mahalanobis D");
   chart->GetAxis(vtkAxis::RIGHT)->SetTitle("w, d (mm)");
   view->GetScene()->AddItem(chart);
@@ -119,6 +126,22 @@ void addChart(vtkContextView* view, const CurveData& c, const vtkRectf& rect) {
                          float(c.max_mahalanobis)};
     for (int k = 0; k < 9; ++k) t->SetValue(i, k, row[k]);
   }
+  // D explodes on fruit and stem nodes; the axis shows the range around the
+  // peduncle limit where the choice is made (lines above are clipped).
+  const double d_max = *std::max_element(c.mahalanobis.begin(), c.mahalanobis.end());
+  const double d_top = std::max(c.max_mahalanobis * kLimitHeadroom,
+                                std::min(d_max, c.max_mahalanobis * kMaxShownLimits));
+  vtkAxis* bottom = chart->GetAxis(vtkAxis::BOTTOM);
+  bottom->SetBehavior(vtkAxis::FIXED);
+  bottom->SetRange(-0.5, n - 0.5);
+  vtkAxis* left = chart->GetAxis(vtkAxis::LEFT);
+  left->SetBehavior(vtkAxis::FIXED);
+  left->SetRange(0, d_top > 0 ? d_top : 1);
+  double mm_top = std::max(c.mu_w_mm + c.sigma_w_mm, c.mu_d_mm + c.sigma_d_mm);
+  for (int i = 0; i < n; ++i) mm_top = std::max({mm_top, c.width_mm[i], c.distance_mm[i]});
+  vtkAxis* right = chart->GetAxis(vtkAxis::RIGHT);
+  right->SetBehavior(vtkAxis::FIXED);
+  right->SetRange(0, mm_top * kMmHeadroom);
   band(chart, t, "w_lo", "w_hi", rgb8(0, 160, 60), "mu_w +/- sigma_w");
   band(chart, t, "d_lo", "d_hi", rgb8(255, 140, 0), "mu_d +/- sigma_d");
   line(chart, t, "w", rgb8(0, 140, 50), 1)->SetLabel("w(n) mm");
@@ -165,6 +188,7 @@ void renderCurveFile(const std::vector<CurveData>& curves, int width, int height
     view->GetRenderWindow()->Finalize();
     return;
   }
+  checkRasterName(file);
   writePng(renderCurveImage(curves, width, height), file);
 }
 

@@ -19,5 +19,7 @@ void renderCurveFile(const std::vector<CurveData>& curves, int width, int height
 // Shared with offscreen.cpp.
 Image grabWindow(vtkRenderWindow* window);
 void exportVector(vtkRenderWindow* window, const std::string& file);
+// Throws InputError unless `file` ends in .png.
+void checkRasterName(const std::string& file);
 
 }  // namespace cutpoint::scene

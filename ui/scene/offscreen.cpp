@@ -34,6 +34,11 @@ std::string lowerExtension(const std::string& file) {
 }
 }  // namespace
 
+void checkRasterName(const std::string& file) {
+  if (lowerExtension(file) != ".png")
+    throw InputError(file, "unknown image format '" + lowerExtension(file) + "' (use .png, .svg, .pdf or .eps)");
+}
+
 Image grabWindow(vtkRenderWindow* window) {
   const int* size = window->GetSize();
   Image image;
@@ -132,6 +137,7 @@ void OffscreenRenderer::renderToFile(const Scene& scene, const Camera& camera, c
     exportVector(impl_->window, file);
     return;
   }
+  checkRasterName(file);
   writePng(render(scene, camera), file);
 }
 

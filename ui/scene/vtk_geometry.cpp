@@ -87,11 +87,19 @@ vtkSmartPointer<vtkPolyData> unitCube() {
   normals->SetNumberOfComponents(3);
   normals->SetName("Normals");
   auto polys = vtkSmartPointer<vtkCellArray>::New();
+  const auto corner = [](int c) {
+    return Eigen::Vector3d((c & 1) ? 0.5 : -0.5, (c & 2) ? 0.5 : -0.5, (c & 4) ? 0.5 : -0.5);
+  };
   for (int f = 0; f < 6; ++f) {
+    // Counter-clockwise seen from outside: VTK's two-sided lighting flips
+    // the normal of faces it sees from behind, which would turn them black.
+    int order[4] = {kFaces[f][0], kFaces[f][1], kFaces[f][2], kFaces[f][3]};
+    const Eigen::Vector3d n(kNormals[f][0], kNormals[f][1], kNormals[f][2]);
+    if ((corner(order[1]) - corner(order[0])).cross(corner(order[2]) - corner(order[0])).dot(n) < 0)
+      std::swap(order[1], order[3]);
     vtkIdType ids[4];
     for (int k = 0; k < 4; ++k) {
-      const int c = kFaces[f][k];
-      ids[k] = pts->InsertNextPoint((c & 1) ? 0.5 : -0.5, (c & 2) ? 0.5 : -0.5, (c & 4) ? 0.5 : -0.5);
+      ids[k] = pts->InsertNextPoint(corner(order[k]).data());
       normals->InsertNextTuple(kNormals[f]);
     }
     polys->InsertNextCell(4, ids);

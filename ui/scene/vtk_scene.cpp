@@ -57,17 +57,20 @@ vtkSmartPointer<vtkActor> meshActor(vtkPolyData* data, bool cell_colors) {
 
 struct VtkScene::Impl {
   vtkSmartPointer<vtkRenderer> renderer;
-  vtkSmartPointer<vtkRenderer> overlay;
+  vtkSmartPointer<vtkRenderer> overlay;  // layer 1: marker rings, text
+  vtkSmartPointer<vtkRenderer> top;      // layer 2: marker cores, over their rings
   Scene scene;
   std::map<std::string, std::vector<vtkSmartPointer<vtkProp>>> props;  // per structure
-  std::vector<vtkSmartPointer<vtkProp>> all_main, all_overlay;
+  std::vector<vtkSmartPointer<vtkProp>> all_main, all_overlay, all_top;
   vtkSmartPointer<vtkTextActor> caption;
 
   void clear() {
     for (auto& p : all_main) renderer->RemoveViewProp(p);
     for (auto& p : all_overlay) overlay->RemoveViewProp(p);
+    for (auto& p : all_top) top->RemoveViewProp(p);
     all_main.clear();
     all_overlay.clear();
+    all_top.clear();
     props.clear();
     if (caption) renderer->RemoveViewProp(caption);
     caption = nullptr;
@@ -81,6 +84,11 @@ struct VtkScene::Impl {
   void addOverlay(const std::string& name, vtkProp* p) {
     overlay->AddViewProp(p);
     all_overlay.emplace_back(p);
+    props[name].emplace_back(p);
+  }
+  void addTop(const std::string& name, vtkProp* p) {
+    top->AddViewProp(p);
+    all_top.emplace_back(p);
     props[name].emplace_back(p);
   }
 
@@ -125,11 +133,10 @@ struct VtkScene::Impl {
         a->GetProperty()->SetPointSize(s.size);
         a->GetProperty()->SetRenderPointsAsSpheres(true);
         a->GetProperty()->LightingOff();
-        // The marker is drawn nearer than its ring where both overlap.
-        static_cast<vtkPolyDataMapper*>(outline->GetMapper())
-            ->SetRelativeCoincidentTopologyPointOffsetParameter(10);
+        // Sphere impostors write their own depth, so the core goes on the
+        // layer above its ring instead of relying on draw order.
         addOverlay(s.name, outline);
-        addOverlay(s.name, a);
+        addTop(s.name, a);
         break;
       }
       case StructureKind::Text:
@@ -172,10 +179,12 @@ struct VtkScene::Impl {
 
   void syncOverlay() {
     if (!renderer || !overlay) return;
-    overlay->SetActiveCamera(renderer->GetActiveCamera());
     double vp[4];
     renderer->GetViewport(vp);
-    overlay->SetViewport(vp);
+    for (vtkRenderer* r : {overlay.Get(), top.Get()}) {
+      r->SetActiveCamera(renderer->GetActiveCamera());
+      r->SetViewport(vp);
+    }
   }
 };
 
@@ -188,11 +197,15 @@ void VtkScene::attach(vtkRenderer* renderer) {
   detach();
   impl_->renderer = renderer;
   vtkRenderWindow* window = renderer->GetRenderWindow();
-  if (window->GetNumberOfLayers() < 2) window->SetNumberOfLayers(2);
+  if (window->GetNumberOfLayers() < 3) window->SetNumberOfLayers(3);
   impl_->overlay = vtkSmartPointer<vtkRenderer>::New();
   impl_->overlay->SetLayer(1);
   impl_->overlay->InteractiveOff();
   window->AddRenderer(impl_->overlay);
+  impl_->top = vtkSmartPointer<vtkRenderer>::New();
+  impl_->top->SetLayer(2);
+  impl_->top->InteractiveOff();
+  window->AddRenderer(impl_->top);
   impl_->syncOverlay();
   renderer->SetBackgroundAlpha(1.0);
   setScene(std::move(impl_->scene));
@@ -201,8 +214,12 @@ void VtkScene::attach(vtkRenderer* renderer) {
 void VtkScene::detach() {
   if (!impl_->renderer) return;
   impl_->clear();
-  if (vtkRenderWindow* w = impl_->renderer->GetRenderWindow()) w->RemoveRenderer(impl_->overlay);
+  if (vtkRenderWindow* w = impl_->renderer->GetRenderWindow()) {
+    w->RemoveRenderer(impl_->overlay);
+    w->RemoveRenderer(impl_->top);
+  }
   impl_->overlay = nullptr;
+  impl_->top = nullptr;
   impl_->renderer = nullptr;
 }
 

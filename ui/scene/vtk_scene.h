@@ -30,13 +30,15 @@ class VtkScene {
   VtkScene& operator=(const VtkScene&) = delete;
 
   // Adds the scene's props to `renderer`, which must already belong to a
-  // render window: markers and text go to an overlay renderer on layer 1 of
-  // that window (sharing the camera) so they are never hidden by geometry.
-  // The window gets at least 2 layers. Detaches from a previous renderer.
+  // render window: markers and text go to overlay renderers on layers 1 and
+  // 2 of that window (sharing the renderer's camera and viewport) so they
+  // are never hidden by geometry. The window gets at least 3 layers.
+  // Detaches from a previous renderer. Do not replace the renderer's active
+  // camera afterwards (use setCamera), or the overlays keep the old one.
   void attach(vtkRenderer* renderer);
   void detach();
   vtkRenderer* renderer() const;
-  vtkRenderer* overlayRenderer() const;
+  vtkRenderer* overlayRenderer() const;  // layer 1 (rings, text); layer 2 holds marker cores
 
   // Replaces every actor with those of `scene` (kept as scene()).
   void setScene(Scene scene);

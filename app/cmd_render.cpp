@@ -1,0 +1,280 @@
+// `cutpoint render`: figures of every pipeline stage, off-screen, from the
+// same scene builder the studio shows (ui/scene). One capture to one file,
+// several stages into a folder or onto a figure sheet, or a whole dataset
+// folder with a progress bar. Starts its own Xvfb when there is no display.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "annotation.h"
+#include "cli_common.h"
+#include "cloud_io.h"
+#include "command.h"
+#include "detector.h"
+#include "errors.h"
+#include "figure.h"
+#include "ground_truth.h"
+
+namespace cutpoint::app {
+namespace {
+namespace fs = std::filesystem;
+using namespace cutpoint::scene;
+
+constexpr int kDefaultWidth = 1280, kDefaultHeight = 720;
+constexpr int kSheetColumns = 3;
+
+struct RenderOptions {
+  std::string input, stages = "cut", out, size, camera = "front", sheet, format = "png";
+  std::string background = "white", dag_colour = "role", with, direction;
+  int target = -1;
+  float point_size = 2.f;
+  bool labels = false, svm_voxels = false, no_caption = false;
+  DetectorFlags flags;
+};
+
+class Progress {
+ public:
+  explicit Progress(std::size_t total) : total_(total), tty_(isatty(fileno(stderr)) != 0) {}
+  void step(const std::string& what) {
+    ++done_;
+    if (tty_) {
+      const int filled = static_cast<int>(kBar * done_ / std::max<std::size_t>(1, total_));
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu %-32.32s", std::string(filled, '#').c_str(),
+                   std::string(kBar - filled, '.').c_str(), done_, total_, what.c_str());
+      if (done_ == total_) std::fputc('\n', stderr);
+    } else {
+      std::fprintf(stderr, "render: %zu/%zu %s\n", done_, total_, what.c_str());
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  static constexpr int kBar = 32;
+  std::size_t total_, done_ = 0;
+  bool tty_;
+};
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::vector<FigureSpec> parseFigures(const std::string& text) {
+  std::vector<FigureSpec> out;
+  for (const std::string& name : split(text)) {
+    if (name == "all") {
+      const auto all = allFigures();
+      out.insert(out.end(), all.begin(), all.end());
+      continue;
+    }
+    const auto spec = figureFromName(name);
+    if (!spec) throw InputError("--stage", "unknown stage '" + name + "' (one of: " + figureNameList() + ", all)");
+    out.push_back(*spec);
+  }
+  if (out.empty()) throw InputError("--stage", "no stage given (one of: " + figureNameList() + ", all)");
+  return out;
+}
+
+std::pair<int, int> parseSize(const std::string& text) {
+  if (text.empty()) return {kDefaultWidth, kDefaultHeight};
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
+      h < 16 || w > 16384 || h > 16384)
+    throw InputError("--size", "expected WxH with 16..16384 pixels per side, got '" + text + "'");
+  return {w, h};
+}
+
+Color parseBackground(const std::string& text) {
+  if (text == "white") return {1.f, 1.f, 1.f};
+  if (text == "black") return {0.f, 0.f, 0.f};
+  if (text == "dark") return {0.12f, 0.12f, 0.14f};  // the studio's default
+  float r, g, b;
+  char c1 = 0, c2 = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%f%c%f%c%f%c", &r, &c1, &g, &c2, &b, &extra) == 5 && c1 == ',' && c2 == ',' &&
+      r >= 0 && g >= 0 && b >= 0 && r <= 1 && g <= 1 && b <= 1)
+    return {r, g, b};
+  throw InputError("--background", "expected white, black, dark or R,G,B in 0..1, got '" + text + "'");
+}
+
+int parseDirection(const std::string& text) {
+  if (text.empty() || text == "all" || text == "chosen") return -1;
+  static const char* const names[] = {"vertical", "horizontal+", "horizontal-"};
+  for (int i = 0; i < 3; ++i)
+    if (text == names[i]) return i;
+  try {
+    std::size_t used = 0;
+    const int d = std::stoi(text, &used);
+    if (used == text.size() && d >= 0) return d;
+  } catch (const std::exception&) {
+  }
+  throw InputError("--direction", "expected chosen, all, a direction index or vertical/horizontal+/horizontal-, got '" +
+                                      text + "'");
+}
+
+std::string besideCapture(const std::string& capture, const std::string& suffix) {
+  return (fs::path(capture).parent_path() / (captureStem(capture) + suffix)).string();
+}
+
+struct Job {
+  std::string capture;
+  std::vector<FigureSpec> figures;
+  std::vector<std::string> outputs;  // per figure; empty = sheet only
+  std::string sheet;
+};
+
+int runRender(const RenderOptions& o) {
+  // Everything that can be checked is checked before detecting or opening a display.
+  const std::vector<FigureSpec> figures = parseFigures(o.stages);
+  const auto [width, height] = parseSize(o.size);
+  FigureOptions fo;
+  fo.camera = parseCameraSpec(o.camera);
+  fo.scene.background = parseBackground(o.background);
+  fo.scene.point_size = o.point_size;
+  fo.scene.svm_as_voxels = o.svm_voxels;
+  fo.scene.caption = !o.no_caption;
+  fo.scene.target = o.target;
+  fo.curve_target = o.target;
+  fo.scene.direction = parseDirection(o.direction);
+  fo.curve_direction = fo.scene.direction;
+  if (o.dag_colour == "d" || o.dag_colour == "mahalanobis") fo.scene.dag_coloring = DagColoring::Mahalanobis;
+  else if (o.dag_colour != "role") throw InputError("--dag-colour", "expected role or d, got '" + o.dag_colour + "'");
+  for (const std::string& name : split(o.with)) {
+    const auto stage = stageFromName(name);
+    if (!stage) throw InputError("--with", "unknown stage '" + name + "' (one of: " + stageNameList() + ")");
+    fo.scene.overlays.push_back(*stage);
+  }
+  if (o.format != "png" && o.format != "svg" && o.format != "pdf" && o.format != "eps")
+    throw InputError("--format", "expected png, svg, pdf or eps, got '" + o.format + "'");
+  if (o.point_size <= 0 || o.point_size > 64) throw InputError("--point-size", "expected 0 < pixels <= 64");
+
+  std::error_code ec;
+  const bool dataset = fs::is_directory(o.input, ec);
+  std::vector<std::string> captures;
+  if (dataset) {
+    captures = listCaptures(o.input);
+    if (captures.empty()) throw InputError(o.input, "folder holds no capture (.pcd, .ply, .rgbd.json)");
+  } else {
+    if (!fs::exists(o.input, ec)) throw InputError(o.input, "no such file or folder");
+    captures = {o.input};
+  }
+  const bool into_folder = dataset || figures.size() > 1;
+  if (o.out.empty() && o.sheet.empty()) throw InputError("--out", "give --out FILE (or DIR) and/or --sheet FILE");
+  if (dataset && o.out.empty() && !o.sheet.empty() && !fs::is_directory(o.sheet, ec) && o.sheet.back() != '/')
+    throw InputError("--sheet", "with a dataset folder, --sheet names a folder for <stem>_sheet.png");
+
+  std::vector<Job> jobs;
+  for (const std::string& capture : captures) {
+    Job job{capture, figures, {}, {}};
+    const std::string stem = captureStem(capture);
+    if (!o.out.empty()) {
+      const bool out_dir = into_folder || fs::is_directory(o.out, ec) || o.out.back() == '/';
+      for (const FigureSpec& f : figures)
+        job.outputs.push_back(out_dir ? (fs::path(o.out) / (stem + "_" + f.name + "." + o.format)).string() : o.out);
+    }
+    if (!o.sheet.empty())
+      job.sheet = dataset || fs::is_directory(o.sheet, ec) || o.sheet.back() == '/'
+                      ? (fs::path(o.sheet) / (stem + "_sheet.png")).string()
+                      : o.sheet;
+    jobs.push_back(std::move(job));
+  }
+  if (!o.out.empty() && (into_folder || o.out.back() == '/')) fs::create_directories(o.out);
+  if (!o.sheet.empty() && (dataset || o.sheet.back() == '/')) fs::create_directories(o.sheet);
+
+  const ResolvedDetectorFlags flags = o.flags.resolve();
+  const Detector detector = Detector::fromConfig(flags.config);
+  OffscreenRenderer renderer(width, height);
+  const std::size_t images = captures.size() * (figures.size() + (o.sheet.empty() ? 0 : 1));
+  Progress progress(dataset ? images : 0);
+  int failures = 0;
+
+  for (const Job& job : jobs) {
+    try {
+      using Clock = std::chrono::steady_clock;
+      const auto t0 = Clock::now();
+      Capture capture = loadCapture(job.capture);
+      const Eigen::Vector3f up = flags.upFor(capture.up);
+      const Trace trace = detector.run(std::make_shared<const Cloud>(std::move(capture.cloud)), up);
+      const double detect_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      GroundTruth gt;
+      CaptureLabels labels;
+      FigureOptions jo = fo;
+      if (o.labels) {
+        const std::string gt_file = besideCapture(job.capture, ".gt.json"), labels_file = labelsPathForCapture(job.capture);
+        if (fs::exists(gt_file, ec)) jo.ground_truth = &(gt = loadGroundTruth(gt_file));
+        if (fs::exists(labels_file, ec)) jo.labels = &(labels = loadLabels(labels_file));
+        if (!jo.ground_truth && !jo.labels)
+          std::cerr << job.capture << ": --labels: no " << fs::path(gt_file).filename().string() << " or "
+                    << fs::path(labels_file).filename().string() << " beside it\n";
+      }
+      std::vector<Image> tiles;
+      std::vector<std::string> captions;
+      for (std::size_t i = 0; i < job.figures.size(); ++i) {
+        const FigureSpec& f = job.figures[i];
+        const auto r0 = Clock::now();
+        if (!job.outputs.empty())
+          renderFigureToFile(renderer, trace, f, jo, &detector.colour(), job.outputs[i]);
+        if (!job.sheet.empty()) {
+          FigureOptions tile = jo;  // the sheet captions each tile below it
+          tile.scene.caption = false;
+          tiles.push_back(renderFigure(renderer, trace, f, tile, &detector.colour()));
+          captions.push_back(f.kind == FigureKind::Stage ? stageTitle(f.stage) : f.name);
+        }
+        const double render_s = std::chrono::duration<double>(Clock::now() - r0).count();
+        if (dataset) progress.step(captureStem(job.capture) + " " + f.name);
+        else
+          std::cerr << (job.outputs.empty() ? job.sheet : job.outputs[i]) << ": " << f.name << " " << width << "x"
+                    << height << " rendered in " << render_s << " s (detection " << detect_s << " s)\n";
+      }
+      if (!job.sheet.empty()) {
+        SheetOptions so;
+        so.columns = std::min<int>(kSheetColumns, tiles.size());
+        so.background = fo.scene.background;
+        writePng(tileImages(tiles, captions, so), job.sheet);
+        if (dataset) progress.step(captureStem(job.capture) + " sheet");
+        else std::cerr << job.sheet << ": sheet of " << tiles.size() << " figures\n";
+      }
+    } catch (const InputError& e) {
+      if (!dataset) throw;
+      std::cerr << "\nerror: " << e.what() << "\n";  // one bad capture must not cost the others
+      ++failures;
+    }
+  }
+  return failures == 0 ? 0 : 2;
+}
+
+const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code) {
+  auto o = std::make_shared<RenderOptions>();
+  CLI::App* cmd = root.add_subcommand(
+      "render", "Render pipeline stages off-screen to PNG/SVG/PDF (same scenes as the studio)");
+  cmd->add_option("CAPTURE", o->input, "Capture (.pcd, .ply, .rgbd.json) or a dataset folder")->required();
+  cmd->add_option("--stage", o->stages,
+                  "Stage(s), comma separated: " + figureNameList() + ", or all (default cut)");
+  cmd->add_option("--out", o->out,
+                  "Output file (one capture, one stage; .png/.svg/.pdf/.eps) or folder (<stem>_<stage>.<format>)");
+  cmd->add_option("--sheet", o->sheet, "Figure sheet PNG tiling the stages with captions (a folder for datasets)");
+  cmd->add_option("--size", o->size, "Image (or sheet tile) size WxH, default 1280x720");
+  cmd->add_option("--camera", o->camera, "front | side | top | 'target N' | camera JSON file (default front)");
+  cmd->add_option("--format", o->format, "Format of files written into a folder: png, svg, pdf, eps (default png)");
+  cmd->add_option("--target", o->target, "Show only target N (and plot its curve); default all / first accepted");
+  cmd->add_option("--direction", o->direction, "chosen (default) / all, an index, or vertical, horizontal+, horizontal-");
+  cmd->add_option("--with", o->with, "Extra stage layers drawn under the stage, comma separated");
+  cmd->add_option("--dag-colour", o->dag_colour, "DAG node colours: role (default) or d (Mahalanobis)");
+  cmd->add_option("--background", o->background, "white (default), black, dark (the studio's) or R,G,B in 0..1");
+  cmd->add_option("--point-size", o->point_size, "Cloud point size in pixels (default 2)");
+  cmd->add_flag("--labels", o->labels, "Overlay <stem>.gt.json and <stem>.labels.json found beside the capture");
+  cmd->add_flag("--svm-voxels", o->svm_voxels, "svm stage: sparse voxel cubes instead of labelled points");
+  cmd->add_flag("--no-caption", o->no_caption, "No stage title in the image");
+  o->flags.add(*cmd);
+  cmd->callback([o, &exit_code] { exit_code = runRender(*o); });
+});
+
+}  // namespace
+}  // namespace cutpoint::app
