@@ -15,12 +15,17 @@
 #include <random>
 #include <thread>
 
+#include <Eigen/Geometry>
+
 #include "annotation.h"
+#include "annotation_detection.h"
 #include "atomic_file.h"
 #include "cloud_writer.h"
 #include "colour_samples.h"
+#include "detector.h"
 #include "errors.h"
 #include "stats_fit.h"
+#include "synth.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;
@@ -147,6 +152,87 @@ TEST(Annotation, LabelledSceneSavesAndReloadsIdentically) {
 
   // A capture of another size is refused.
   EXPECT_THROW(AnnotationDocument::openForCapture(capture, 10), InputError);
+}
+
+// A generated scene labelled through the API the way a person would with the
+// studio: picks snapped to the cloud along each true peduncle, a width
+// across it, the true cut, colour samples from the organ labels; plus a
+// label started from what the detector found.
+TEST(Annotation, GeneratedSceneLabelledSavesReloadsAndDerivesItsGroundTruth) {
+  const fs::path dir = freshDir("generated");
+  synth::PlanRequest request;
+  request.preset = "table1";
+  request.count = 6;
+  request.seed = 3;
+  request.size = "480x360";
+  const Detector detector = Detector::fromConfig(DetectorConfig{});
+  int from_detection = 0;
+  for (const synth::ScenePlan& plan : synth::planScenes(request)) {
+    const synth::GeneratedScene scene = synth::generateScene(plan);
+    const Cloud& cloud = scene.cloud;
+    const auto n = static_cast<std::int64_t>(cloud.size());
+    const std::string capture = (dir / (plan.name + ".rgbd.json")).string();
+    DocumentOptions manual;
+    manual.autosave_every_edits = 0;
+    AnnotationDocument doc = AnnotationDocument::openForCapture(capture, n, manual);
+    // Snap to the nearest cloud point of the peduncle (label 5) with depth.
+    auto snap = [&](const Vector3d& where) {
+      std::int64_t best = -1;
+      double best_d = 1e9;
+      for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (cloud.labels[i] != synth::kLabelPeduncle || !cloud.points[i].allFinite()) continue;
+        const double d = (cloud.points[i].cast<double>() - where).norm();
+        if (d < best_d) best_d = d, best = static_cast<std::int64_t>(i);
+      }
+      return best < 0 ? LabelPoint{where, -1} : LabelPoint{cloud.points[best].cast<double>(), best};
+    };
+    for (std::size_t t = 0; t < scene.gt.targets.size(); ++t) {
+      const GroundTruthTarget& g = scene.gt.targets[t];
+      const int ti = static_cast<int>(t);
+      doc.apply(edits::AddTarget{});
+      doc.apply(edits::SetPoint{{ti, PointRole::FruitTop}, LabelPoint{g.fruit_top, -1}});
+      const std::size_t m = g.peduncle_centerline.size();
+      for (std::size_t k = 0; k < m; k += std::max<std::size_t>(1, m / 6))
+        doc.apply(edits::InsertCenterlinePoint{ti, -1, LabelPoint{g.peduncle_centerline[k], -1}});
+      doc.apply(edits::InsertCenterlinePoint{ti, -1, LabelPoint{g.peduncle_centerline.back(), -1}});
+      const Vector3d mid = g.cutting_point, along = (g.peduncle_centerline.back() - g.peduncle_centerline.front()).normalized();
+      const Vector3d across = along.cross(Vector3d(0, 0, 1)).normalized() * g.peduncle_radius_m;
+      doc.apply(edits::AddWidth{ti, -1, {LabelPoint{mid - across, -1}, LabelPoint{mid + across, -1}}});
+      doc.apply(edits::SetPoint{{ti, PointRole::CuttingPoint}, snap(g.cutting_point)});
+    }
+    std::vector<std::uint32_t> tomato, background;
+    for (std::uint32_t i = 0; i < cloud.size(); i += 7)
+      if (cloud.points[i].allFinite()) (cloud.labels[i] == synth::kLabelRipeFruit ? tomato : background).push_back(i);
+    doc.apply(setSamplesEdit(tomato, SampleClass::Tomato));
+    doc.apply(setSamplesEdit(background, SampleClass::Background));
+
+    const Trace trace = detector.run(std::make_shared<const Cloud>(cloud), scene.up);
+    for (const TargetTrace& tt : trace.targets)
+      if (auto label = labelFromDetection(tt)) {
+        EXPECT_GE(label->centerline.size(), 2u);
+        EXPECT_EQ(missingForGroundTruth(*label), "") << plan.name;
+        doc.apply(edits::AddTarget{*label});
+        ++from_detection;
+      }
+    doc.save();
+
+    const CaptureLabels back = loadLabels(labelsPathForCapture(capture));
+    EXPECT_EQ(back, doc.labels()) << plan.name;
+    EXPECT_EQ(back.capture, plan.name + ".rgbd.json");
+    const GroundTruth derived = groundTruthFromLabels(back, plan.name);
+    ASSERT_GE(derived.targets.size(), scene.gt.targets.size());
+    for (std::size_t t = 0; t < scene.gt.targets.size(); ++t) {
+      const GroundTruthTarget &g = scene.gt.targets[t], &l = derived.targets[t];
+      EXPECT_NEAR(l.peduncle_radius_m, g.peduncle_radius_m, 1e-9) << plan.name;
+      // Picked every ~1/6 of the true centreline: the polyline is a little shorter.
+      EXPECT_LE(l.peduncle_length_m, g.peduncle_length_m + 1e-9) << plan.name;
+      EXPECT_GE(l.peduncle_length_m, 0.95 * g.peduncle_length_m) << plan.name;
+      EXPECT_EQ(l.bin, binForLength(l.peduncle_length_m));
+      EXPECT_LT((l.cutting_point - g.cutting_point).norm(), g.peduncle_radius_m + 0.004) << plan.name;
+    }
+  }
+  std::printf("[ label   ] %d labels started from accepted detections\n", from_detection);
+  EXPECT_GT(from_detection, 0);
 }
 
 TEST(Annotation, UndoRedoRestoreExactStates) {
@@ -433,18 +519,75 @@ CaptureLabels bigVersion(int k) {
 
 int versionOf(const CaptureLabels& l) { return std::stoi(l.targets.at(0).note.substr(8)); }
 
-// Everything the killed child reported through the pipe: the last complete step.
-int lastReported(int fd, int fallback) {
-  int last = fallback, v = 0;
-  while (read(fd, &v, sizeof v) == static_cast<ssize_t>(sizeof v)) last = v;
-  return last;
-}
-
 std::vector<std::string> strays(const fs::path& dir, const std::string& keep) {
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().filename() != keep) out.push_back(e.path().string());
   return out;
+}
+
+// Forks `child(fd)` `kills` times and SIGKILLs it at a random moment. The
+// child writes -1 to fd once set up, then each completed step's number. The
+// parent waits for -1, sleeps uniformly in [0, window) and kills; the window
+// follows 2.5 x the mean step time seen so far, so the kills spread over
+// whole steps however loaded the machine is. `check(last_reported)` runs
+// after each kill (last_reported = -1 if the child completed no step).
+struct KillStats {
+  int completed_steps = 0;
+  double window_ms = 0;
+};
+template <class Child, class Check>
+KillStats killRepeatedly(int kills, std::uint64_t seed, Child child, Check check) {
+  std::mt19937_64 rng(seed);
+  double window_us = 20000, slept_us = 0;
+  KillStats stats;
+  for (int trial = 0; trial < kills; ++trial) {
+    int fds[2];
+    if (pipe(fds) != 0) {
+      ADD_FAILURE() << "pipe failed";
+      return stats;
+    }
+    const pid_t pid = fork();
+    if (pid < 0) {
+      ADD_FAILURE() << "fork failed";
+      return stats;
+    }
+    if (pid == 0) {
+      close(fds[0]);
+      try {
+        child(fds[1]);
+      } catch (...) {
+        _exit(1);
+      }
+      _exit(0);
+    }
+    close(fds[1]);
+    int ready = 0;
+    const bool started = read(fds[0], &ready, sizeof ready) == static_cast<ssize_t>(sizeof ready) && ready == -1;
+    const double delay = std::uniform_real_distribution<double>(0.0, window_us)(rng);
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(delay)));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    int last = -1, v = 0, steps = 0;
+    while (read(fds[0], &v, sizeof v) == static_cast<ssize_t>(sizeof v)) last = v, ++steps;
+    close(fds[0]);
+    if (!started || !WIFSIGNALED(status)) {
+      ADD_FAILURE() << "trial " << trial << ": the child failed on its own (status " << status << ")";
+      return stats;
+    }
+    slept_us += delay;
+    stats.completed_steps += steps;
+    window_us = stats.completed_steps > 0 ? 2.5 * slept_us / stats.completed_steps : 2 * window_us;
+    check(trial, last);
+    if (::testing::Test::HasFatalFailure()) return stats;
+  }
+  stats.window_ms = window_us / 1000;
+  return stats;
+}
+
+void writeInt(int fd, int v) {
+  if (write(fd, &v, sizeof v) != static_cast<ssize_t>(sizeof v)) _exit(2);
 }
 
 }  // namespace
@@ -453,56 +596,38 @@ TEST(AnnotationKill, SigkillDuringSaveLeavesOldOrNewFile) {
   const fs::path dir = freshDir("kill_save");
   const std::string file = (dir / "big.labels.json").string();
   saveLabels(bigVersion(0), file);
-  std::mt19937 rng(12345);
-  std::uniform_int_distribution<int> delay_us(0, 50000);
   constexpr int kKills = 200;
   int last = 0, mid_write = 0, newer = 0;
-  for (int trial = 0; trial < kKills; ++trial) {
-    int fds[2];
-    ASSERT_EQ(pipe(fds), 0);
-    const pid_t child = fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-      close(fds[0]);
-      try {
+  const KillStats ks = killRepeatedly(
+      kKills, 12345,
+      [&](int fd) {
         CaptureLabels labels = bigVersion(last + 1);
-        const int ready = -1;  // kills are timed from here, so they land among the saves
-        if (write(fds[1], &ready, sizeof ready) != static_cast<ssize_t>(sizeof ready)) _exit(2);
+        writeInt(fd, -1);
         for (int k = last + 1;; ++k) {
           setVersion(labels, k);
           saveLabels(labels, file);
-          if (write(fds[1], &k, sizeof k) != static_cast<ssize_t>(sizeof k)) _exit(2);
+          writeInt(fd, k);
         }
-      } catch (...) {
-        _exit(1);
-      }
-    }
-    close(fds[1]);
-    int ready = 0;
-    ASSERT_EQ(read(fds[0], &ready, sizeof ready), static_cast<ssize_t>(sizeof ready));
-    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
-    kill(child, SIGKILL);
-    int status = 0;
-    waitpid(child, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "the saving child failed on its own, status " << status;
-    const int reported = lastReported(fds[0], last);
-    close(fds[0]);
-
-    CaptureLabels found;
-    ASSERT_NO_THROW(found = loadLabels(file)) << "trial " << trial << ": broken labels file";
-    const int k = versionOf(found);
-    // Old or new: the last completed save, or the one in flight when killed.
-    ASSERT_TRUE(k == reported || k == reported + 1) << "trial " << trial << ": version " << k << ", reported " << reported;
-    ASSERT_EQ(found, bigVersion(k)) << "trial " << trial << ": a mix of versions";
-    newer += k > last ? 1 : 0;
-    last = k;
-    const auto left = strays(dir, "big.labels.json");
-    if (!left.empty()) ++mid_write;
-    EXPECT_EQ(datasetLabelFiles({dir.string()}), std::vector<std::string>{file}) << "a temp file taken as labels";
-    for (const auto& f : left) fs::remove(f);
-  }
-  std::printf("[ kill    ] %d kills: %d landed mid-write (temp file left), %d saw a newer version, last version %d\n",
-              kKills, mid_write, newer, last);
+      },
+      [&](int trial, int reported) {
+        if (reported < 0) reported = last;
+        CaptureLabels found;
+        ASSERT_NO_THROW(found = loadLabels(file)) << "trial " << trial << ": broken labels file";
+        const int k = versionOf(found);
+        // Old or new: the last completed save, or the one in flight when killed.
+        ASSERT_TRUE(k == reported || k == reported + 1)
+            << "trial " << trial << ": version " << k << ", last completed " << reported;
+        ASSERT_EQ(found, bigVersion(k)) << "trial " << trial << ": a mix of versions";
+        newer += k > last ? 1 : 0;
+        last = k;
+        const auto left = strays(dir, "big.labels.json");
+        if (!left.empty()) ++mid_write;
+        EXPECT_EQ(datasetLabelFiles({dir.string()}), std::vector<std::string>{file}) << "a temp file taken as labels";
+        for (const auto& f : left) fs::remove(f);
+      });
+  std::printf("[ kill    ] %d kills (window %.1f ms): %d landed mid-write (temp file left), %d saw a newer version, "
+              "last version %d\n",
+              kKills, ks.window_ms, mid_write, newer, last);
   EXPECT_GT(mid_write, 0) << "no kill landed inside a write: the test did not test anything";
   EXPECT_GT(newer, 0);
 }
@@ -523,53 +648,36 @@ TEST(AnnotationKill, SigkillDuringEditsLosesAtMostTheEditInFlight) {
   auto stepsIn = [&](const CaptureLabels& l) { return static_cast<int>(l.colour_samples.size() / kBlock); };
   DocumentOptions opts;
   opts.autosave_every_edits = 5;
-  std::mt19937 rng(777);
-  std::uniform_int_distribution<int> delay_us(0, 40000);
   constexpr int kKills = 100;
   int last = 0, recovered = 0;
-  for (int trial = 0; trial < kKills; ++trial) {
-    int fds[2];
-    ASSERT_EQ(pipe(fds), 0);
-    const pid_t child = fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-      close(fds[0]);
-      try {
+  const KillStats ks = killRepeatedly(
+      kKills, 777,
+      [&](int fd) {
         AnnotationDocument doc = AnnotationDocument::open(file, "big.pcd", kBigPointCount, opts);
+        writeInt(fd, -1);
         for (int s = stepsIn(doc.labels());; ++s) {
           doc.apply(stepEdit(s));
           if (!doc.persistError().empty()) _exit(3);
-          const int done = s + 1;
-          if (write(fds[1], &done, sizeof done) != static_cast<ssize_t>(sizeof done)) _exit(2);
+          writeInt(fd, s + 1);
         }
-      } catch (...) {
-        _exit(1);
-      }
-    }
-    close(fds[1]);
-    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
-    kill(child, SIGKILL);
-    int status = 0;
-    waitpid(child, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "the editing child failed on its own, status " << status;
-    const int reported = lastReported(fds[0], last);
-    close(fds[0]);
-
-    AnnotationDocument doc = AnnotationDocument::open(file, "big.pcd", kBigPointCount, opts);
-    ASSERT_TRUE(doc.recoveryNote().find("broken") == std::string::npos) << doc.recoveryNote();
-    const int steps = stepsIn(doc.labels());
-    ASSERT_TRUE(steps == reported || steps == reported + 1)
-        << "trial " << trial << ": " << steps << " steps recovered, " << reported << " completed";
-    CaptureLabels expected = base;
-    for (int s = 0; s < steps; ++s) applyEdit(expected, stepEdit(s));
-    ASSERT_EQ(doc.labels(), expected) << "trial " << trial;
-    recovered += doc.recovered() ? 1 : 0;
-    last = steps;
-    for (const auto& f : strays(dir, "big.labels.json"))
-      if (f != doc.recoveryFile()) fs::remove(f);
-  }
-  std::printf("[ kill    ] %d kills while editing: %d reopened from the journal, %d edits in the end\n", kKills,
-              recovered, last);
+      },
+      [&](int trial, int reported) {
+        if (reported < 0) reported = last;
+        AnnotationDocument doc = AnnotationDocument::open(file, "big.pcd", kBigPointCount, opts);
+        ASSERT_TRUE(doc.recoveryNote().find("broken") == std::string::npos) << doc.recoveryNote();
+        const int steps = stepsIn(doc.labels());
+        ASSERT_TRUE(steps == reported || steps == reported + 1)
+            << "trial " << trial << ": " << steps << " steps recovered, " << reported << " completed";
+        CaptureLabels expected = base;
+        for (int s = 0; s < steps; ++s) applyEdit(expected, stepEdit(s));
+        ASSERT_EQ(doc.labels(), expected) << "trial " << trial;
+        recovered += doc.recovered() ? 1 : 0;
+        last = steps;
+        for (const auto& f : strays(dir, "big.labels.json"))
+          if (f != doc.recoveryFile()) fs::remove(f);
+      });
+  std::printf("[ kill    ] %d kills while editing (window %.1f ms): %d reopened from the journal, %d edits in the end\n",
+              kKills, ks.window_ms, recovered, last);
   EXPECT_GT(recovered, 0);
   EXPECT_GT(last, 0);
 }
