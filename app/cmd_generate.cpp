@@ -54,6 +54,10 @@ int runGenerate(const GenerateOptions& o) {
         const synth::GeneratedScene scene = synth::generateScene(plan);
         const std::vector<std::string> files = synth::writeScene(scene, plan, o.out);
         const synth::TrussInfo& primary = scene.trusses.front();
+        // Peduncle points with depth of every ripe truss, targets or not.
+        json ripe = json::array();
+        for (const synth::TrussInfo& t : scene.trusses)
+          if (t.ripe) ripe.push_back({{"visible_peduncle_points", t.visible_peduncle_points}, {"target", t.target}});
         json entry{{"name", plan.name},
                    {"bin", plan.bin},
                    {"peduncle_length_m", plan.peduncle_length_m},
@@ -64,6 +68,7 @@ int runGenerate(const GenerateOptions& o) {
                    {"camera_distance_m", scene.camera_distance},
                    {"roll_deg", scene.roll_deg},
                    {"pitch_deg", scene.pitch_deg},
+                   {"ripe_trusses", ripe},
                    {"files", files.size()}};
         std::lock_guard<std::mutex> lock(mutex);
         summary[i] = entry;

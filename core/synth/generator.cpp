@@ -80,7 +80,7 @@ GeneratedScene generateScene(const ScenePlan& plan, const GeneratorParams& param
       const SceneObject& o = scene.objects[obj];
       if (o.role == Role::Peduncle && o.truss >= 0) ++seen[o.truss];
     }
-    if (seen[built.primary] < params.min_visible_peduncle_points) continue;
+    if (seen[built.primary] < params.min_primary_peduncle_points) continue;
 
     const CameraModel& cam = scene.camera;
     out.intrinsics = cam.intrinsics;

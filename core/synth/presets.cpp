@@ -19,6 +19,17 @@ const PeduncleKind kKinds[3] = {PeduncleKind::Vertical, PeduncleKind::Horizontal
 const CloudFormat kAllFormats[6] = {CloudFormat::PcdBinary, CloudFormat::PcdCompressed, CloudFormat::PcdAscii,
                                     CloudFormat::PlyBinary, CloudFormat::PlyAscii,      CloudFormat::Rgbd};
 
+struct SampleScene {
+  CloudFormat format;
+  PeduncleKind kind;
+  const char* bin;
+  int width, height;
+};
+const SampleScene kSample[4] = {{CloudFormat::PcdCompressed, PeduncleKind::Horizontal, "short", 640, 480},
+                                {CloudFormat::Rgbd, PeduncleKind::Adjacent, "medium", 640, 480},
+                                {CloudFormat::PlyBinary, PeduncleKind::Vertical, "long", 320, 240},
+                                {CloudFormat::PcdAscii, PeduncleKind::Adjacent, "long", 320, 240}};
+
 struct Preset {
   int count;
   std::string format, size, bin, kind;
@@ -29,7 +40,7 @@ Preset presetFor(const std::string& name) {
   // Table 1: bins and kinds interleaved so any prefix is balanced; RGB-D
   // pairs are the smallest files (under 1 MB a scene).
   if (name == "table1") return {150, "rgbd", "640x480", "cycle", "mixed"};
-  if (name == "sample") return {4, "sample", "640x480", "cycle", "mixed"};
+  if (name == "sample") return {4, "", "640x480", "", ""};  // per scene: kSample
   throw InputError("--preset", "unknown preset '" + name + "' (table1, sample)");
 }
 
@@ -79,12 +90,13 @@ std::vector<ScenePlan> planScenes(const PlanRequest& request) {
   const std::string kind = request.kind.empty() ? preset.kind : request.kind;
   int width = 0, height = 0;
   parseSize(request.size.empty() ? preset.size : request.size, width, height);
-  if (bin != "any" && bin != "cycle") {
+  if (!bin.empty() && bin != "any" && bin != "cycle") {
     double lo, hi;
     binRange(bin, lo, hi);  // validates
   }
-  if (kind != "mixed") parseKind(kind);
-  if (format != "mixed" && format != "sample") parseCloudFormat(format);
+  const bool sample = request.preset == "sample";
+  if (!kind.empty() && kind != "mixed") parseKind(kind);
+  if (!format.empty() && format != "mixed") parseCloudFormat(format);
 
   const int digits = std::max(3, int(std::to_string(count - 1).size()));
   std::vector<ScenePlan> plans;
@@ -100,21 +112,26 @@ std::vector<ScenePlan> planScenes(const PlanRequest& request) {
     p.organized = !request.unorganized;
     const bool cycling = bin == "cycle";
     const int per_bin_index = cycling ? i / 3 : i;
-    p.kind = kind == "mixed" ? kKinds[per_bin_index % 3] : parseKind(kind);
+    if (!kind.empty()) p.kind = kind == "mixed" ? kKinds[per_bin_index % 3] : parseKind(kind);
     if (format == "mixed") p.format = kAllFormats[i % 6];
-    else if (format == "sample") {
-      // The bundled sample shows each loader path once: organized compressed
-      // PCD, RGB-D pair, binary PLY, unorganized ascii PCD.
-      const CloudFormat sample[4] = {CloudFormat::PcdCompressed, CloudFormat::Rgbd, CloudFormat::PlyBinary,
-                                     CloudFormat::PcdAscii};
-      p.format = sample[i % 4];
-      if (p.format == CloudFormat::PcdAscii) p.organized = false;
-    } else p.format = parseCloudFormat(format);
-
+    else if (!format.empty()) p.format = parseCloudFormat(format);
+    std::string scene_bin = cycling ? kBins[i % 3] : (bin != "any" ? bin : "");
+    if (sample) {
+      // The bundled sample shows each loader path once, and the three kinds:
+      // organized compressed PCD, RGB-D pair, binary PLY and unorganized
+      // ascii PCD (the last two at 320x240 to keep data/ small).
+      const SampleScene& s = kSample[i % 4];
+      if (request.format.empty()) {
+        p.format = s.format;
+        if (p.format == CloudFormat::PcdAscii) p.organized = false;
+      }
+      if (request.kind.empty()) p.kind = s.kind;
+      if (request.bin.empty()) scene_bin = s.bin;
+      if (request.size.empty()) p.width = s.width, p.height = s.height;
+    }
     Rng rng(request.seed, std::uint64_t(i), kPlanStream);
     double lo = 0.011, hi = 0.042;
-    if (cycling) p.bin = kBins[i % 3];
-    else if (bin != "any") p.bin = bin;
+    p.bin = scene_bin;
     if (!p.bin.empty()) binRange(p.bin, lo, hi);
     p.peduncle_length_m = rng.uniform(lo, hi);
     if (p.bin.empty()) p.bin = binForLength(p.peduncle_length_m);

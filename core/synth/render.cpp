@@ -276,7 +276,7 @@ RenderOutput render(const Scene& scene, const GeneratorParams& params, Rng& rng)
     for (int u = 0; u < w; ++u) {
       const std::size_t i = std::size_t(v) * w + u;
       const int obj = out.objects[i];
-      out.cloud.labels[i] = (obj >= 0 && !out.flying[i]) ? scene.objects[obj].label : kLabelBackground;
+      out.cloud.labels[i] = (obj >= 0 && !out.flying[i]) ? scene.objects[obj].label : std::uint16_t(kLabelBackground);
       double depth = measured[i];
       const double draw = rng.uniform(), white = rng.normal();
       if (depth <= 0.0) continue;

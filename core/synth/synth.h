@@ -102,7 +102,8 @@ struct GeneratorParams {
   double max_roll_deg = 8, max_pitch_deg = 8, max_yaw_deg = 12;
   double aim_offset = 0.15;            // target within +-this fraction of the image centre
   // Visibility.
-  int min_visible_peduncle_points = 15;
+  int min_visible_peduncle_points = 3;    // "visible": a few points with depth
+  int min_primary_peduncle_points = 20;   // the aimed-at target is rebuilt until this visible
   double min_target_visible_fraction = 0.6;  // of the primary peduncle, after clean-up
   double camera_clearance = 0.08;            // leaves closer to the lens are removed
 };

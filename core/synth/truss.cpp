@@ -137,12 +137,12 @@ void addCalyx(Scene& scene, const Fruit& f, int object, Rng& rng) {
   const Vector3d t1 = (any - up * any.dot(up)).normalized(), t2 = up.cross(t1);
   const int sepals = rng.chance(0.5) ? 5 : 6;
   const double phase = rng.uniform(0, 6.283);
-  const double length = std::clamp(f.radius * rng.uniform(0.5, 0.85), 0.005, 0.018);
+  const double length = std::clamp(f.radius * rng.uniform(0.55, 0.95), 0.006, 0.02);
   for (int k = 0; k < sepals; ++k) {
     const double az = phase + 6.283185 * k / sepals + rng.uniform(-0.25, 0.25);
     const Vector3d tangent = std::cos(az) * t1 + std::sin(az) * t2;
     const double a1 = degToRad(rng.uniform(-25, 35)), a2 = a1 + degToRad(rng.uniform(-40, 25));
-    const double half_width = rng.uniform(0.001, 0.0018), half_thick = rng.uniform(0.00035, 0.0005);
+    const double half_width = rng.uniform(0.0012, 0.0022), half_thick = rng.uniform(0.00035, 0.0005);
     Vector3d p = top + 0.0005 * up;
     for (int seg = 0; seg < 2; ++seg) {
       const double a = seg == 0 ? a1 : a2;
