@@ -52,7 +52,7 @@ Material unripeFruitMaterial(Rng& rng, bool turning) {
 }
 
 Material leafMaterial(Rng& rng) {
-  Material m = base(rng, Vector3f(0.41f, 0.48f, 0.34f), 0.15, 0.2f, 120.f);
+  Material m = base(rng, Vector3f(0.44f, 0.52f, 0.37f), 0.15, 0.2f, 120.f);
   m.specular = 0.08f;
   m.shininess = 12.f;
   return m;
@@ -93,6 +93,6 @@ Material metalMaterial(Rng& rng) {
   return m;
 }
 
-Material hedgeMaterial(Rng& rng) { return base(rng, Vector3f(0.37f, 0.43f, 0.31f), 0.15, 0.45f, 25.f); }
+Material hedgeMaterial(Rng& rng) { return base(rng, Vector3f(0.41f, 0.48f, 0.34f), 0.15, 0.45f, 25.f); }
 
 }  // namespace cutpoint::synth

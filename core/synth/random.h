@@ -38,9 +38,9 @@ class Rng {
       has_spare_ = false;
       return spare_;
     }
-    double u1 = uniform();
-    if (u1 < 1e-300) u1 = 1e-300;
-    const double u2 = uniform();
+    // 32 bits per uniform are plenty for noise and halve the engine calls.
+    const double u1 = (double(engine_()) + 0.5) * (1.0 / 4294967296.0);
+    const double u2 = double(engine_()) * (1.0 / 4294967296.0);
     const double r = std::sqrt(-2.0 * std::log(u1)), a = 6.283185307179586 * u2;
     spare_ = r * std::sin(a);
     has_spare_ = true;

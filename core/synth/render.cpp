@@ -160,13 +160,14 @@ RayCast castRays(const Scene& scene) {
     for (int u = 0; u < w; ++u) {
       const Ray ray{cam.centre, cam.rayDirection(u, v)};
       Hit hit;
-      for (int i : bins.planes)
-        if (intersect(scene.primitives[i], ray, 1e-5f, hit)) hit.primitive = i;
       const int tile = (v / kTile) * bins.tiles_x + (u / kTile);
       for (int k = bins.start[tile]; k < bins.start[tile + 1]; ++k) {
         const int i = bins.items[k];
         if (intersect(scene.primitives[i], ray, 1e-5f, hit)) hit.primitive = i;
       }
+      // Planes last: behind a nearer hit their cut-out noise is never evaluated.
+      for (int i : bins.planes)
+        if (intersect(scene.primitives[i], ray, 1e-5f, hit)) hit.primitive = i;
       const std::size_t idx = std::size_t(v) * w + u;
       rc.t[idx] = hit.t;
       rc.primitive[idx] = hit.primitive;

@@ -19,8 +19,12 @@ constexpr double kTurtleStep = 0.00025;    // m; the gt centerline keeps every 2
 constexpr double kFruitStemGap = 0.001;    // fruit surface to stem surface, at least
 constexpr double kMaxVerticalChordDeg = 40;   // "near-vertical": fruit top -> stem end within this of up
 constexpr double kMinHorizontalChordDeg = 55; // "landscape": at least this far from up
-constexpr double kAdjacentGap = 0.0015;    // peduncle surface within this of the stem surface ...
-constexpr double kAdjacentShare = 0.25;    // ... along at least this share of its length
+constexpr double kAdjacentGap = 0.002;     // peduncle surface within this of the stem surface (under one
+constexpr double kAdjacentShare = 0.2;     // 3 mm voxel) along at least this share of its length
+// SPEC scores a cut within stem radius + 3 mm of the stem axis as a stem cut,
+// so the cutting point (mid-length) keeps that much plus a margin: a harvester
+// could not cut closer without hurting the plant either.
+constexpr double kCutClearance = 0.003 + 0.0015;
 constexpr int kShapeAttempts = 60;
 constexpr double kRestingLeanDeg = 15;  // calyx axis off up, when nothing pulls
 constexpr double kMaxLeanDeg = 40;      // short peduncles pull the fruit's calyx towards the stem
@@ -51,7 +55,7 @@ std::vector<Knot> profileFor(PeduncleKind kind, Rng& rng) {
     case PeduncleKind::Adjacent: {
       // Leaves the stem at an acute angle and runs down beside it before
       // bending out to the fruit: the case that broke the layer method.
-      const double along = rng.uniform(0.35, 0.6), e0 = rng.uniform(76, 88);
+      const double along = rng.uniform(0.15, 0.4), e0 = rng.uniform(76, 88);
       return {{0, e0},
               {along, e0 + rng.uniform(-3, 2)},
               {std::min(along + rng.uniform(0.15, 0.25), 0.9), rng.uniform(15, 45)},
@@ -207,6 +211,7 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
     }
     if (!clear) continue;
     if (spec.kind == PeduncleKind::Adjacent && close < kAdjacentShare * grown.size()) continue;
+    if (stem.distance(grown[grown.size() / 2]) < stem.radius + kCutClearance) continue;
 
     const double flatness = rng.uniform(0.82, 0.97);
     const Vector3d off_axis = (top - stem.through) - axis * (top - stem.through).dot(axis);
