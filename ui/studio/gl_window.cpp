@@ -7,7 +7,9 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <stdexcept>
 
 namespace cutpoint::studio {
@@ -15,6 +17,8 @@ namespace {
 // VTK 9.1's OpenGL2 backend needs at least a 3.2 core context.
 constexpr int kGlMajor = 3, kGlMinor = 2;
 constexpr const char* kGlslVersion = "#version 150";
+constexpr int kInitRetries = 40;
+constexpr auto kInitRetryDelay = std::chrono::milliseconds(100);
 
 std::string lastGlfwError() {
   const char* description = nullptr;
@@ -34,7 +38,14 @@ GlWindow::~GlWindow() {
 }
 
 void GlWindow::create(const WindowOptions& options) {
-  if (!glfwInit()) throw std::runtime_error("cannot initialise GLFW: " + lastGlfwError());
+  // An X server resets when its last client leaves (a previous window, the
+  // display check), and refuses connections meanwhile: retry for a while.
+  bool ready = glfwInit();
+  for (int attempt = 0; !ready && attempt < kInitRetries; ++attempt) {
+    std::this_thread::sleep_for(kInitRetryDelay);
+    ready = glfwInit();
+  }
+  if (!ready) throw std::runtime_error("cannot initialise GLFW: " + lastGlfwError());
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, kGlMajor);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, kGlMinor);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);

@@ -42,19 +42,18 @@ void describeDenseMembership(const Trace& trace, int v, SelectionInfo& info, int
     const TargetTrace& target = trace.targets[t];
     const auto it = std::find(target.expanded_voxels.begin(), target.expanded_voxels.end(), v);
     if (it == target.expanded_voxels.end()) continue;
-    const int k = static_cast<int>(it - target.expanded_voxels.begin());
+    const int k = static_cast<int>(it - target.expanded_voxels.begin());  // cluster's own come first
     const bool own = k < target.expanded_cluster_count;
     info.rows.push_back({"Target", std::to_string(t) + (own ? " (cluster's own voxel)" : " (grown upward)")});
     for (int d = 0; d < static_cast<int>(target.directions.size()); ++d) {
       if (direction_hint >= 0 && d != direction_hint) continue;
-      const DirectionTrace& dir = target.directions[d];
-      if (k < static_cast<int>(dir.graph.voxel_slice.size()))
-        info.rows.push_back({"Slice (" + dir.name + ")", std::to_string(dir.graph.voxel_slice[k])});
-      for (int n = 0; n < static_cast<int>(dir.graph.nodes.size()); ++n) {
-        const auto& vox = dir.graph.nodes[n].voxels;
-        if (std::find(vox.begin(), vox.end(), v) != vox.end())
-          info.rows.push_back({"Node (" + dir.name + ")", std::to_string(n)});
-      }
+      const SliceGraph& g = target.directions[d].graph;
+      const auto at = std::find(g.voxels.begin(), g.voxels.end(), v);
+      if (at == g.voxels.end()) continue;
+      const auto i = static_cast<std::size_t>(at - g.voxels.begin());
+      const std::string& name = target.directions[d].name;
+      if (i < g.voxel_slice.size()) info.rows.push_back({"Slice (" + name + ")", std::to_string(g.voxel_slice[i])});
+      if (i < g.voxel_node.size()) info.rows.push_back({"Node (" + name + ")", std::to_string(g.voxel_node[i])});
     }
     info.why.push_back(own ? "Part of the tomato cluster of target " + std::to_string(t) + "."
                            : "Reached by the upward expansion of target " + std::to_string(t) +

@@ -61,7 +61,9 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
   char title[160];
   std::snprintf(title, sizeof title, "%s  %s", c.direction_name.c_str(),
                 c.empty() ? "(no path)" : c.accepted ? "accepted" : ("rejected: " + c.reason).c_str());
+  dl->PushClipRect(ImVec2(area.x, area.y), ImVec2(area.x + area.w, area.y + title_h), true);
   dl->AddText(ImVec2(area.x + kLabelWidth, area.y), c.accepted ? IM_COL32(140, 240, 140, 255) : IM_COL32(255, 160, 130, 255), title);
+  dl->PopClipRect();
   if (c.empty()) return;
   const float plot_h = (area.h - title_h) / 3.f;
   const Rect rd{area.x, area.y + title_h, area.w, plot_h - 2};

@@ -24,9 +24,11 @@ void StudioApp::drawTargetsPanel() {
       const bool selected = selection_.target == t;
       ImGui::PushID(t);
       ImGui::PushStyleColor(ImGuiCol_Text, target.accepted ? ImVec4(0.55f, 0.95f, 0.55f, 1) : ImVec4(1.f, 0.6f, 0.5f, 1));
-      if (ImGui::Selectable(targetSummary(*trace_, t).c_str(), selected)) selectTarget(t);
+      const std::string summary = targetSummary(*trace_, t);
+      if (ImGui::Selectable(summary.c_str(), selected)) selectTarget(t);
       ImGui::PopStyleColor();
       if (ImGui::IsItemHovered()) {
+        ImGui::SetTooltip("%s", summary.c_str());
         PickId id;
         id.kind = PickKind::CuttingPoint;
         id.target = id.index = t;
@@ -68,16 +70,17 @@ void StudioApp::drawInspectorPanel() {
       ImGui::TableSetColumnIndex(0);
       ImGui::TextDisabled("%s", row.label.c_str());
       ImGui::TableSetColumnIndex(1);
-      ImGui::TextUnformatted(row.value.c_str());
+      ImGui::TextWrapped("%s", row.value.c_str());
     }
     ImGui::EndTable();
   }
   if (!info.why.empty()) {
     ImGui::Separator();
     ImGui::TextDisabled("Why");
-    ImGui::PushTextWrapPos(0.f);
-    for (const std::string& sentence : info.why) ImGui::BulletText("%s", sentence.c_str());
-    ImGui::PopTextWrapPos();
+    for (const std::string& sentence : info.why) {
+      ImGui::Bullet();
+      ImGui::TextWrapped("%s", sentence.c_str());
+    }
   }
   ImGui::End();
 }

@@ -68,10 +68,11 @@ void StudioApp::drawLayersPanel() {
 }
 
 namespace {
+constexpr float kKnobWidth = 0.42f;  // of the panel; the rest is the knob's name
 // ImGui widgets per knob type; each returns true when the value changed.
 bool knob(const char* label, float& v, float lo, float hi, const char* format, float display_scale = 1.f) {
   float shown = v * display_scale;
-  ImGui::SetNextItemWidth(-170);
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
   if (!ImGui::DragFloat(label, &shown, (hi - lo) * display_scale / 400.f, lo * display_scale, hi * display_scale, format,
                         ImGuiSliderFlags_AlwaysClamp))
     return false;
@@ -79,13 +80,13 @@ bool knob(const char* label, float& v, float lo, float hi, const char* format, f
   return true;
 }
 bool knob(const char* label, int& v, int lo, int hi) {
-  ImGui::SetNextItemWidth(-170);
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
   return ImGui::DragInt(label, &v, 0.25f, lo, hi, "%d", ImGuiSliderFlags_AlwaysClamp);
 }
 bool fileKnob(const char* label, std::string& v) {
   char buf[512];
   std::snprintf(buf, sizeof buf, "%s", v.c_str());
-  ImGui::SetNextItemWidth(-170);
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
   if (!ImGui::InputText(label, buf, sizeof buf, ImGuiInputTextFlags_EnterReturnsTrue)) return false;
   v = buf;
   return true;
@@ -120,7 +121,7 @@ void StudioApp::drawParametersPanel() {
     changed |= knob("growth radius", c.max_growth_radius, 0.005f, 0.3f, "%.0f mm", kMm);
     changed |= knob("floor below top", c.growth_floor_below_top, 0.f, 0.05f, "%.1f mm", kMm);
     float up[3] = {c.up.x(), c.up.y(), c.up.z()};
-    ImGui::SetNextItemWidth(-170);
+    ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
     if (ImGui::DragFloat3("up (config)", up, 0.01f, -1.f, 1.f, "%.2f")) {
       c.up = Eigen::Vector3f(up[0], up[1], up[2]);
       changed |= c.up.norm() > 1e-3f;

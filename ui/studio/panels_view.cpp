@@ -65,7 +65,11 @@ void StudioApp::drawMenuBar() {
 
 void StudioApp::drawViewPanel() {
   placeNextWindow(view_area_, relayout_);
-  ImGui::Begin("View", nullptr, ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse);
+  // No background: the 3D image covers it, and every pixel not shaded twice
+  // counts on a software rasteriser.
+  ImGui::Begin("View", nullptr,
+               ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse |
+                   ImGuiWindowFlags_NoBackground);
 
   // Stage bar.
   for (int i = 0; i < scene::kStageCount; ++i) {
@@ -136,7 +140,7 @@ void StudioApp::drawViewPanel() {
           orbitCamera(camera, view_.up(), io.MouseDelta.x * kOrbitDegPerPx, -io.MouseDelta.y * kOrbitDegPerPx);
         else
           panCamera(camera, io.MouseDelta.x, io.MouseDelta.y, view_.height());
-        view_.setCamera(camera);
+        view_.setCamera(camera, true);
       }
     } else {
       if (!drag_moved_ && drag_button_ == 0 && trace_) {
@@ -149,7 +153,7 @@ void StudioApp::drawViewPanel() {
   if (hovered && io.MouseWheel != 0.f) {
     scene::Camera camera = view_.camera();
     dollyCamera(camera, std::pow(kZoomPerNotch, -io.MouseWheel));
-    view_.setCamera(camera);
+    view_.setCamera(camera, true);
   }
   if (hovered && ImGui::IsMouseDoubleClicked(0) && selection_.valid()) cameraPreset("selection");
 

@@ -3,7 +3,6 @@
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>
 #include <vtkCallbackCommand.h>
-#include <vtkCamera.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkNew.h>
 #include <vtkOpenGLFramebufferObject.h>
@@ -12,7 +11,6 @@
 #include <vtkTextureObject.h>
 
 #include <chrono>
-#include <map>
 
 #include "vtk_scene.h"
 
@@ -21,14 +19,38 @@ using scene::PickId;
 using scene::Stage;
 
 namespace {
-// Layers of the render window: 0 the scene, 1 the backend's overlay
+// Layers of the render window: 0 the scene, 1 the backend's overlays
 // (markers, text), 2 our selection highlight, drawn last so it is never hidden.
 constexpr int kHighlightLayer = 2;
 constexpr int kLayerCount = 3;
+constexpr std::size_t kMaxRenderSamples = 100000;
+constexpr int kRaw = 0;
 const scene::Color kHoverColor = scene::rgb8(0, 230, 255);
+const char* const kLodSuffix = "@lod";
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Every k-th element of a big structure: drawn instead of it while the camera moves.
+scene::Structure thinned(const scene::Structure& s, int max_elements) {
+  const int n = s.elementCount();
+  const int stride = (n + max_elements - 1) / max_elements;
+  scene::Structure t = s;
+  t.name = s.name + kLodSuffix;
+  auto keep = [&](auto& v) {
+    if (v.empty()) return;
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < v.size(); i += stride) v[out++] = v[i];
+    v.resize(out);
+  };
+  keep(t.positions);
+  keep(t.colors);
+  keep(t.sizes);
+  keep(t.picks);
+  keep(t.normals);
+  keep(t.texts);
+  return t;
 }
 }  // namespace
 
@@ -40,25 +62,33 @@ LayerSettings::LayerSettings() {
 }
 
 struct SceneView::Vtk {
+  struct Entry {
+    std::string name;
+    bool visible;    // as built
+    float opacity;   // as built
+    std::string lod; // name of its thinned twin, if any
+    bool is_lod;
+  };
+  struct StageLayer {
+    std::unique_ptr<scene::VtkScene> vtk;
+    bool built = false;
+    std::vector<Entry> entries;
+  };
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
   vtkSmartPointer<vtkRenderer> renderer, highlight_renderer;
-  scene::VtkScene main, highlight;
+  std::array<StageLayer, scene::kStageCount> stages;
+  scene::VtkScene highlight;
+  scene::Scene framing;  // the raw stage, everything visible: camera presets fit it
   bool context_ready = false;
-  struct Base {
-    bool visible;
-    float opacity;
-    Stage layer;
-  };
-  std::map<std::string, Base> base;  // each structure as built
 };
 
 SceneView::SceneView() : vtk_(std::make_unique<Vtk>()) {}
 SceneView::~SceneView() {
-  if (vtk_ && vtk_->window && vtk_->context_ready) {
-    vtk_->main.detach();
-    vtk_->highlight.detach();
-    vtk_->window->Finalize();
-  }
+  if (!vtk_ || !vtk_->window) return;
+  for (auto& layer : vtk_->stages)
+    if (layer.vtk) layer.vtk->detach();
+  vtk_->highlight.detach();
+  if (vtk_->context_ready) vtk_->window->Finalize();
 }
 
 void SceneView::init() {
@@ -83,7 +113,10 @@ void SceneView::init() {
   v.highlight_renderer->InteractiveOff();
   v.highlight_renderer->SetActiveCamera(v.renderer->GetActiveCamera());
   v.window->AddRenderer(v.highlight_renderer);
-  v.main.attach(v.renderer);
+  for (auto& layer : v.stages) {
+    layer.vtk = std::make_unique<scene::VtkScene>();
+    layer.vtk->attach(v.renderer);  // every stage's props share the renderer and its depth buffer
+  }
   v.highlight.attach(v.highlight_renderer);
   if (v.window->GetNumberOfLayers() < kLayerCount) v.window->SetNumberOfLayers(kLayerCount);
 }
@@ -91,18 +124,26 @@ void SceneView::init() {
 void SceneView::setTrace(std::shared_ptr<const Trace> trace) {
   const bool first = !trace_;
   trace_ = std::move(trace);
-  scene_dirty_ = highlight_dirty_ = render_dirty_ = true;
-  if (first) camera_valid_ = false;  // later traces of the same capture keep the view
+  for (auto& layer : vtk_->stages) {
+    layer.built = false;
+    layer.entries.clear();
+    if (layer.vtk) layer.vtk->setScene({});
+  }
+  vtk_->framing = {};
+  visibility_dirty_ = highlight_dirty_ = render_dirty_ = true;
+  if (first || !trace_) camera_valid_ = false;  // a re-run of the same capture keeps the view
 }
 
 void SceneView::setBuildOptions(const scene::SceneOptions& options) {
   build_options_ = options;
-  scene_dirty_ = highlight_dirty_ = render_dirty_ = true;
+  setTrace(trace_);
 }
 
 void SceneView::setStage(Stage stage) {
   if (stage == stage_) return;
   stage_ = stage;
+  // The first frame of a new stage is drawn thinned, so the step shows at once.
+  moving_ = true;
   visibility_dirty_ = render_dirty_ = true;
 }
 
@@ -118,52 +159,92 @@ void SceneView::setHighlight(std::optional<PickId> selected, std::optional<PickI
   highlight_dirty_ = render_dirty_ = true;
 }
 
-void SceneView::rebuild() {
+void SceneView::buildStage(int stage) {
   const auto t0 = std::chrono::steady_clock::now();
-  scene::Scene combined;
-  vtk_->base.clear();
-  if (trace_) {
-    scene::SceneOptions options = build_options_;
-    options.caption = false;  // the View panel names the stage itself
-    options.selected.reset();
-    options.point_size = layers_.point_size;
-    options.background = layers_.background;
-    // Every layer's structures, once; visibility picks the stage's.
-    combined = scene::buildScene(*trace_, Stage::Raw, options);
-    for (Stage stage : scene::kAllStages)
-      if (stage != Stage::Raw) scene::appendLayer(combined, *trace_, stage, options);
-    for (const scene::Structure& s : combined.structures) vtk_->base[s.name] = {s.visible, s.opacity, s.layer};
+  Vtk::StageLayer& layer = vtk_->stages[stage];
+  scene::SceneOptions options = build_options_;
+  options.caption = false;  // the View panel names the stage itself
+  options.selected.reset();
+  options.point_size = layers_.point_size;
+  options.background = layers_.background;
+  scene::Scene built;
+  if (stage == kRaw) {
+    built = scene::buildScene(*trace_, Stage::Raw, options);
+    vtk_->framing = built;
+  } else {
+    built.up = trace_->up;
+    built.background = layers_.background;
+    scene::appendLayer(built, *trace_, scene::kAllStages[stage], options);
   }
-  combined.background = layers_.background;
-  vtk_->main.setScene(std::move(combined));
-  scene_dirty_ = false;
+  layer.entries.clear();
+  std::vector<scene::Structure> twins;
+  for (scene::Structure& s : built.structures) {
+    const int n = s.elementCount();
+    const int limit = s.kind == scene::StructureKind::Points ? lod_.max_points
+                      : s.kind == scene::StructureKind::Cubes ? lod_.max_cubes : 0;
+    Vtk::Entry entry{s.name, s.visible, s.opacity, "", false};
+    if (limit > 0 && n > limit) {
+      twins.push_back(thinned(s, limit));
+      entry.lod = twins.back().name;
+      layer.entries.push_back({entry.lod, s.visible, s.opacity, "", true});
+    }
+    layer.entries.push_back(entry);
+    s.visible = false;  // applyVisibility decides
+  }
+  for (scene::Structure& t : twins) {
+    t.visible = false;
+    built.add(std::move(t));
+  }
+  layer.vtk->setScene(std::move(built));
+  layer.built = true;
   visibility_dirty_ = true;
   last_build_ms_ = msSince(t0);
 }
 
-void SceneView::applyVisibility() {
-  const int stage = scene::stageIndex(stage_);
-  const scene::LayerStyle& style = layers_.layers[stage];
-  for (const auto& [name, base] : vtk_->base) {
-    bool visible = false;
-    float opacity = base.opacity;
-    if (base.layer == stage_) {
-      visible = base.visible && style.visible;
-      opacity = base.opacity * style.opacity;
-    } else if (name == "raw") {
-      // The svm stage's labelled points are the cloud itself.
-      const bool svm_points = stage_ == Stage::Svm && !build_options_.svm_as_voxels;
-      visible = layers_.raw_under && !svm_points && base.visible;
-      opacity = layers_.raw_under_opacity[stage];
+bool SceneView::prefetch() {
+  if (!trace_ || !vtk_->context_ready) return false;
+  const int current = scene::stageIndex(stage_);
+  for (int k = 1; k < scene::kStageCount; ++k) {
+    const int s = (current + k) % scene::kStageCount;
+    if (!vtk_->stages[s].built) {
+      buildStage(s);
+      return true;
     }
-    vtk_->main.setVisible(name, visible);
-    if (visible) vtk_->main.setOpacity(name, opacity);
+  }
+  return false;
+}
+
+void SceneView::applyVisibility(bool thin) {
+  const int current = scene::stageIndex(stage_);
+  const scene::LayerStyle& style = layers_.layers[current];
+  // The svm stage's labelled points are the cloud itself.
+  const bool svm_points = stage_ == Stage::Svm && !build_options_.svm_as_voxels;
+  for (int i = 0; i < scene::kStageCount; ++i) {
+    Vtk::StageLayer& layer = vtk_->stages[i];
+    if (vtkRenderer* overlay = layer.vtk->overlayRenderer()) overlay->SetDraw(i == current);
+    if (!layer.built) continue;
+    for (const Vtk::Entry& e : layer.entries) {
+      bool visible = false;
+      float opacity = e.opacity;
+      if (i == current) {
+        visible = e.visible && style.visible;
+        opacity = e.opacity * style.opacity;
+      } else if (i == kRaw) {
+        visible = layers_.raw_under && !svm_points && e.visible;
+        opacity = layers_.raw_under_opacity[current];
+      }
+      if (e.is_lod) visible = visible && thin;
+      else if (!e.lod.empty()) visible = visible && !thin;
+      layer.vtk->setVisible(e.name, visible);
+      if (visible) layer.vtk->setOpacity(e.name, opacity);
+    }
   }
   visibility_dirty_ = false;
 }
 
 void SceneView::rebuildHighlight() {
   scene::Scene highlight;
+  highlight.background = layers_.background;
   if (trace_) {
     scene::SceneOptions options = build_options_;
     options.point_size = layers_.point_size;
@@ -174,7 +255,6 @@ void SceneView::rebuildHighlight() {
         s.name = "hover_" + s.name;
         s.colors.clear();
         s.color = kHoverColor;
-        s.pickable = false;
         highlight.add(std::move(s));
       }
     }
@@ -183,6 +263,10 @@ void SceneView::rebuildHighlight() {
   }
   vtk_->highlight.setScene(std::move(highlight));
   highlight_dirty_ = false;
+}
+
+double SceneView::aspect() const {
+  return width_ > 0 && height_ > 0 ? static_cast<double>(width_) / height_ : 1.0;
 }
 
 unsigned SceneView::render(int width, int height) {
@@ -199,36 +283,53 @@ unsigned SceneView::render(int width, int height) {
     v.window->SetSize(width, height);
     render_dirty_ = true;
   }
-  if (scene_dirty_) rebuild();
-  if (visibility_dirty_) applyVisibility();
+  if (trace_) {
+    const int current = scene::stageIndex(stage_);
+    if (!v.stages[kRaw].built) buildStage(kRaw);
+    if (!v.stages[current].built) buildStage(current);
+  }
+  const bool thin = moving_;
+  if (thin != last_thinned_) visibility_dirty_ = true;
+  if (visibility_dirty_) applyVisibility(thin);
   if (style_dirty_) {
-    v.main.setPointSize(layers_.point_size);
+    for (auto& layer : v.stages) {
+      layer.vtk->setPointSize(layers_.point_size);
+      layer.vtk->setBackground(layers_.background);
+    }
     v.highlight.setPointSize(layers_.point_size);
-    v.main.setBackground(layers_.background);
     style_dirty_ = false;
   }
   if (highlight_dirty_) rebuildHighlight();
   if (!camera_valid_ && trace_) {
-    camera_ = scene::frontCamera(v.main.scene(), static_cast<double>(width_) / height_);
+    camera_ = scene::frontCamera(v.framing, aspect());
     camera_valid_ = true;
+    render_dirty_ = true;
   }
   if (render_dirty_) {
     const auto t0 = std::chrono::steady_clock::now();
-    v.main.setCamera(camera_);
+    scene::applyCamera(camera_, v.renderer);
     v.window->Render();
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     render_dirty_ = false;
+    last_thinned_ = thin;
     last_render_ms_ = msSince(t0);
+    if (render_times_.size() < kMaxRenderSamples) render_times_.push_back(last_render_ms_);
+  }
+  if (moving_) {
+    // The full picture follows as soon as a frame passes without motion.
+    moving_ = false;
+    render_dirty_ = true;
   }
   vtkOpenGLFramebufferObject* fbo = v.window->GetDisplayFramebuffer();
   vtkTextureObject* texture = fbo ? fbo->GetColorAttachmentAsTextureObject(0) : nullptr;
   return texture ? texture->GetHandle() : 0;
 }
 
-void SceneView::setCamera(const scene::Camera& camera) {
+void SceneView::setCamera(const scene::Camera& camera, bool moving) {
   camera_ = camera;
   camera_valid_ = true;
   render_dirty_ = true;
+  if (moving) moving_ = true;
 }
 
 Eigen::Vector3d SceneView::up() const {
@@ -237,30 +338,47 @@ Eigen::Vector3d SceneView::up() const {
 
 void SceneView::applyPreset(const std::string& name) {
   if (!trace_) return;
-  const double aspect = width_ > 0 && height_ > 0 ? static_cast<double>(width_) / height_ : 1.0;
   if (name == "reset") {
     camera_valid_ = false;
     render_dirty_ = true;
     return;
   }
-  setCamera(scene::presetCamera(scene::parseCameraSpec(name), vtk_->main.scene(), aspect));
+  if (!vtk_->stages[kRaw].built) buildStage(kRaw);
+  setCamera(scene::presetCamera(scene::parseCameraSpec(name), vtk_->framing, aspect()));
 }
 
 void SceneView::frameSelection(const PickId& id) {
-  if (!trace_ || id.target < 0 || id.target >= static_cast<int>(vtk_->main.scene().target_bounds.size())) return;
-  const double aspect = width_ > 0 && height_ > 0 ? static_cast<double>(width_) / height_ : 1.0;
+  if (!trace_) return;
+  if (!vtk_->stages[kRaw].built) buildStage(kRaw);
+  const auto& bounds = vtk_->framing.target_bounds;
+  if (id.target < 0 || id.target >= static_cast<int>(bounds.size()) || !bounds[id.target].valid()) return;
   // Keep the current viewing direction; only move to the target's bounds.
   Eigen::Vector3d right, up, forward;
   scene::cameraFrame(camera_, &right, &up, &forward);
-  scene::Camera framed =
-      scene::frameBounds(vtk_->main.scene().target_bounds[id.target], forward, up, aspect);
-  framed.view_angle_deg = camera_.view_angle_deg;
+  scene::Camera framed = scene::frameBounds(bounds[id.target], forward, up, aspect());
   setCamera(framed);
 }
 
 scene::PickResult SceneView::pick(double px, double py) const {
-  if (!trace_ || width_ <= 0 || height_ <= 0) return {};
-  return scene::pickScene(vtk_->main.scene(), camera_, width_, height_, px, py);
+  scene::PickResult best;
+  if (!trace_ || width_ <= 0 || height_ <= 0) return best;
+  int best_priority = 0;
+  const int current = scene::stageIndex(stage_);
+  const std::vector<int> searched = current == kRaw ? std::vector<int>{kRaw} : std::vector<int>{current, kRaw};
+  for (int i : searched) {
+    const Vtk::StageLayer& layer = vtk_->stages[i];
+    if (!layer.built) continue;
+    const scene::Scene& s = layer.vtk->scene();
+    const scene::PickResult r = scene::pickScene(s, camera_, width_, height_, px, py);
+    if (!r.hit()) continue;
+    const scene::Structure* hit = s.find(r.structure);
+    const int priority = hit ? hit->pick_priority : 0;
+    if (!best.hit() || priority > best_priority || (priority == best_priority && r.depth < best.depth)) {
+      best = r;
+      best_priority = priority;
+    }
+  }
+  return best;
 }
 
 std::optional<Eigen::Vector2d> SceneView::project(const Eigen::Vector3f& world) const {

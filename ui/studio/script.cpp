@@ -19,7 +19,7 @@ const std::map<std::string, Arity>& verbs() {
       {"key", {1, 3}},          {"click", {2, 3}},           {"drag", {4, 6}},
       {"wheel", {3, 3}},        {"click-node", {3, 3}},      {"click-cut", {1, 1}},
       {"select-node", {3, 3}},  {"select-target", {1, 1}},   {"set", {2, 2}},
-      {"camera", {1, 1}},       {"orbit", {2, 2}},           {"wait", {1, 1}},
+      {"camera", {1, 2}},       {"orbit", {2, 2}},           {"wait", {1, 1}},
       {"screenshot", {1, 1}},   {"view-screenshot", {1, 1}}, {"reset-timer", {0, 0}},
       {"print-timer", {1, 1}},  {"expect", {1, 7}},          {"quit", {0, 0}},
   };

@@ -213,12 +213,18 @@ int StudioApp::runScript(const Script& script) {
         saveViewScreenshot(path(a.args[0]));
       } else if (v == "reset-timer") {
         timer_.reset();
+        view_.resetRenderTimes();
       } else if (v == "print-timer") {
         const FrameStats s = timer_.stats();
+        const auto& renders = view_.renderTimes();
+        double render_sum = 0;
+        for (double r : renders) render_sum += r;
         std::printf("%s: %d frames, mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms (%.1f fps); "
-                    "last stage step %.1f ms, last re-run %.1f ms (detect %.1f ms), scene build %.1f ms\n",
-                    a.args[0].c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), stage_latency_ms_,
-                    rerun_latency_ms_, last_detect_ms_, view_.lastBuildMs());
+                    "VTK renders %zu, mean %.1f ms; last stage step %.1f ms, last re-run %.1f ms (detect %.1f ms), "
+                    "scene build %.1f ms\n",
+                    a.args[0].c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), renders.size(),
+                    renders.empty() ? 0.0 : render_sum / renders.size(), stage_latency_ms_, rerun_latency_ms_,
+                    last_detect_ms_, view_.lastBuildMs());
         std::fflush(stdout);
       } else if (v == "expect") {
         const std::string& what = a.args[0];

@@ -305,7 +305,7 @@ void StudioApp::cameraPreset(const std::string& name) {
 void StudioApp::orbit(double yaw_deg, double pitch_deg) {
   scene::Camera camera = view_.camera();
   orbitCamera(camera, view_.up(), yaw_deg, pitch_deg);
-  view_.setCamera(camera);
+  view_.setCamera(camera, true);
 }
 
 void StudioApp::layersChanged() { view_.setLayers(layers_); }
@@ -318,9 +318,28 @@ std::optional<Eigen::Vector2f> StudioApp::windowPixelOf(const Eigen::Vector3f& w
 
 // ---------------------------------------------------------------- frames
 
-void StudioApp::handleDrops() {
-  const auto files = window_.takeDroppedFiles();
-  if (!files.empty()) open(files.front());  // one capture or folder at a time
+void StudioApp::handleDrops() { dropFiles(window_.takeDroppedFiles()); }
+
+void StudioApp::dropFiles(const std::vector<std::string>& files) {
+  if (files.empty()) return;
+  if (files.size() == 1) {
+    open(files.front());
+    return;
+  }
+  // Several captures dropped at once become a dataset of just those.
+  std::vector<std::string> captures;
+  for (const auto& f : files)
+    if (isCaptureFile(f)) captures.push_back(f);
+  std::sort(captures.begin(), captures.end());
+  if (captures.empty()) {
+    error_ = status_ = files.front() + ": none of the dropped files is a capture (.pcd, .ply, .rgbd.json)";
+    return;
+  }
+  dataset_folder_ = fs::path(captures.front()).parent_path().string();
+  dataset_.clear();
+  for (const auto& f : captures) dataset_.push_back({f});
+  dataset_index_ = 0;
+  openCapture(captures.front());
 }
 
 void StudioApp::handleShortcuts() {
@@ -391,6 +410,8 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   drawViewPanel();  // last: hover and selection changes of this frame show at once
   drawStatusBar();
   relayout_ = false;
+  // Idle frame: build one more stage layer ahead, so later steps are instant.
+  if (!dragging_ && !view_.lastRenderThinned() && !runner_.busy()) view_.prefetch();
 
   window_.endFrame({0.08f, 0.08f, 0.09f}, capture);
   if (stage_request_) {

@@ -101,6 +101,9 @@ class StudioApp {
   LayerSettings& layers() { return layers_; }
   void layersChanged();
   Rect viewRect() const { return view_rect_; }
+  Rect curvesRect() const { return curves_rect_; }
+  // Files dropped on the window (the GLFW drop callback lands here too).
+  void dropFiles(const std::vector<std::string>& files);
   // Window pixel of a world point in the 3D view (as drawn last frame).
   std::optional<Eigen::Vector2f> windowPixelOf(const Eigen::Vector3f& world) const;
 
