@@ -32,7 +32,7 @@ struct RenderOptions {
   std::string background = "white", dag_colour = "role", with, direction;
   int target = -1;
   float point_size = 2.f;
-  bool labels = false, svm_voxels = false, no_caption = false;
+  bool labels = false, svm_voxels = false, no_caption = false, no_raw = false;
   DetectorFlags flags;
 };
 
@@ -140,6 +140,7 @@ int runRender(const RenderOptions& o) {
   fo.scene.point_size = o.point_size;
   fo.scene.svm_as_voxels = o.svm_voxels;
   fo.scene.caption = !o.no_caption;
+  fo.scene.raw_under = !o.no_raw;
   fo.scene.target = o.target;
   fo.curve_target = o.target;
   fo.scene.direction = parseDirection(o.direction);
@@ -261,7 +262,7 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
                   "Output file (one capture, one stage; .png/.svg/.pdf/.eps) or folder (<stem>_<stage>.<format>)");
   cmd->add_option("--sheet", o->sheet, "Figure sheet PNG tiling the stages with captions (a folder for datasets)");
   cmd->add_option("--size", o->size, "Image (or sheet tile) size WxH, default 1280x720");
-  cmd->add_option("--camera", o->camera, "front | side | top | 'target N' | camera JSON file (default front)");
+  cmd->add_option("--camera", o->camera, "front | side | top | target (the first accepted) | 'target N' | camera JSON file (default front)");
   cmd->add_option("--format", o->format, "Format of files written into a folder: png, svg, pdf, eps (default png)");
   cmd->add_option("--target", o->target, "Show only target N (and plot its curve); default all / first accepted");
   cmd->add_option("--direction", o->direction, "chosen (default) / all, an index, or vertical, horizontal+, horizontal-");
@@ -272,6 +273,7 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
   cmd->add_flag("--labels", o->labels, "Overlay <stem>.gt.json and <stem>.labels.json found beside the capture");
   cmd->add_flag("--svm-voxels", o->svm_voxels, "svm stage: sparse voxel cubes instead of labelled points");
   cmd->add_flag("--no-caption", o->no_caption, "No stage title in the image");
+  cmd->add_flag("--no-raw", o->no_raw, "No raw cloud under the stage's layer (smaller SVG files)");
   o->flags.add(*cmd);
   cmd->callback([o, &exit_code] { exit_code = runRender(*o); });
 });

@@ -26,6 +26,9 @@ foreach(src ${CUTPOINT_UI_TEST_SOURCES})
     CUTPOINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CUTPOINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     CUTPOINT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  if(TARGET cutpoint)  # test_render_cli runs the command line
+    add_dependencies(${name} cutpoint)
+  endif()
   set_target_properties(${name} PROPERTIES
     CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_headless.sh)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ui)

@@ -20,6 +20,7 @@
 #include "offscreen.h"
 #include "picking.h"
 #include "scene_builder.h"
+#include "svg_export.h"
 #include "trace_fixture.h"
 
 using namespace cutpoint;
@@ -222,6 +223,37 @@ TEST_F(RenderTest, FilesArePngSvgAndPdf) {
   EXPECT_THROW(renderer().renderToFile(scene, cam, "/no/such/dir/x.png"), InputError);
   EXPECT_FALSE(fs::exists("/no/such/dir/x.png"));
   fs::remove_all(dir);
+}
+
+TEST_F(RenderTest, SvgIsVectorWithTheMarkerAtTheProjectedCuttingPoint) {
+  const Scene scene = buildScene(trace(), Stage::Cut);
+  const Camera cam = targetCamera(scene, 0, double(kW) / kH);
+  const std::string svg = sceneToSvg(scene, cam, kW, kH);
+  const std::string key = "<circle cx=\"";
+  const std::size_t at = svg.find("fill=\"#ff00ff\"");
+  ASSERT_NE(at, std::string::npos) << "no cutting-point marker";
+  const std::size_t c = svg.rfind(key, at);
+  ASSERT_NE(c, std::string::npos);
+  double cx = 0, cy = 0;
+  ASSERT_EQ(std::sscanf(svg.c_str() + c, "<circle cx=\"%lf\" cy=\"%lf\"", &cx, &cy), 2);
+  const auto p = projectToPixel(cam, trace().targets[0].cutting_point.cast<double>(), kW, kH);
+  EXPECT_NEAR(cx, p->pixel.x(), 0.01);
+  EXPECT_NEAR(cy, p->pixel.y(), 0.01);
+  // The scissors' plane is a polygon and the cloud's points are rects, not an image.
+  EXPECT_NE(svg.find("<polygon"), std::string::npos);
+  EXPECT_NE(svg.find("<rect x="), std::string::npos);
+  EXPECT_EQ(svg.find("<image"), std::string::npos);
+  // Cube faces of the clusters carry the cluster colour (flat scene: unshaded).
+  SceneOptions o;
+  o.raw_under = false;
+  Scene clusters = buildScene(trace(), Stage::Clusters, o);
+  clusters.lighting = false;
+  const std::string cs = sceneToSvg(clusters, cam, kW, kH);
+  char colour[16];
+  const Color c0 = palette::cluster(0);
+  std::snprintf(colour, sizeof colour, "#%02x%02x%02x", int(std::lround(c0.r * 255)), int(std::lround(c0.g * 255)),
+                int(std::lround(c0.b * 255)));
+  EXPECT_NE(cs.find(std::string("fill=\"") + colour + "\""), std::string::npos) << colour;
 }
 
 TEST_F(RenderTest, CurveChartShowsTheCurveAndTheChosenNode) {

@@ -358,6 +358,11 @@ TEST_F(SceneTest, CameraPresetsAndFiles) {
     EXPECT_LE(p->pixel.y(), 900);
   }
   EXPECT_THROW(targetCamera(s, 5, aspect), InputError);
+  // `target` alone frames the first accepted target.
+  EXPECT_EQ(s.preferred_target, 0);
+  const CameraSpec preferred = parseCameraSpec("target");
+  EXPECT_EQ(preferred.target, -1);
+  EXPECT_TRUE(presetCamera(preferred, s, aspect).position.isApprox(targetCamera(s, 0, aspect).position));
   EXPECT_EQ(parseCameraSpec("target 1").preset, CameraPreset::Target);
   EXPECT_EQ(parseCameraSpec("target:1").target, 1);
   EXPECT_EQ(parseCameraSpec("side").preset, CameraPreset::Side);

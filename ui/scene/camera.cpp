@@ -170,7 +170,8 @@ Camera presetCamera(const CameraSpec& spec, const Scene& scene, double aspect, c
     case CameraPreset::Front: return frontCamera(scene, aspect, fit);
     case CameraPreset::Side: return sideCamera(scene, aspect, fit);
     case CameraPreset::Top: return topCamera(scene, aspect, fit);
-    case CameraPreset::Target: return targetCamera(scene, spec.target, aspect, fit);
+    case CameraPreset::Target:
+      return targetCamera(scene, spec.target >= 0 ? spec.target : std::max(0, scene.preferred_target), aspect, fit);
     case CameraPreset::File: return loadCamera(spec.file);
   }
   return frontCamera(scene, aspect, fit);
@@ -181,6 +182,11 @@ CameraSpec parseCameraSpec(const std::string& text) {
   if (text == "front") return spec;
   if (text == "side") return spec.preset = CameraPreset::Side, spec;
   if (text == "top") return spec.preset = CameraPreset::Top, spec;
+  if (text == "target") {
+    spec.preset = CameraPreset::Target;
+    spec.target = -1;
+    return spec;
+  }
   if (text.rfind("target", 0) == 0 && text.size() > 6 && (text[6] == ' ' || text[6] == ':' || text[6] == '=')) {
     const std::string number = text.substr(7);
     std::size_t used = 0;
@@ -197,7 +203,7 @@ CameraSpec parseCameraSpec(const std::string& text) {
     return spec;
   }
   if (!std::filesystem::is_regular_file(text))
-    throw InputError("--camera", "'" + text + "' is not front, side, top, 'target N' or an existing camera JSON file");
+    throw InputError("--camera", "'" + text + "' is not front, side, top, target, 'target N' or an existing camera JSON file");
   spec.preset = CameraPreset::File;
   spec.file = text;
   return spec;

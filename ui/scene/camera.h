@@ -22,10 +22,10 @@ struct Camera {
 enum class CameraPreset { Front, Side, Top, Target, File };
 struct CameraSpec {
   CameraPreset preset = CameraPreset::Front;
-  int target = 0;    // Target
+  int target = 0;    // Target; -1 = Scene::preferred_target
   std::string file;  // File
 };
-// "front" | "side" | "top" | "target N" | "target:N" | a JSON file path.
+// "front" | "side" | "top" | "target" | "target N" | "target:N" | a JSON file path.
 // Throws InputError("--camera", ...) on a malformed target or a missing file.
 CameraSpec parseCameraSpec(const std::string& text);
 

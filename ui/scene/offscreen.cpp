@@ -14,6 +14,7 @@
 #include "curve_chart.h"
 #include "display.h"
 #include "errors.h"
+#include "svg_export.h"
 #include "vtk_scene.h"
 
 namespace cutpoint::scene {
@@ -130,6 +131,10 @@ Image OffscreenRenderer::render(const Scene& scene, const Camera& camera) {
 }
 
 void OffscreenRenderer::renderToFile(const Scene& scene, const Camera& camera, const std::string& file) {
+  if (lowerExtension(file) == ".svg") {  // our own writer: GL2PS would drop the 3D geometry
+    writeFileAtomic(file, sceneToSvg(scene, camera, impl_->width, impl_->height));
+    return;
+  }
   if (isVectorFile(file)) {
     impl_->view.setScene(scene);
     impl_->view.setCamera(camera);

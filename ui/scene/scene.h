@@ -104,6 +104,7 @@ struct Scene {
   Color background{1.f, 1.f, 1.f};
   Eigen::Vector3f up{0.f, -1.f, 0.f};  // the capture's up, for camera presets
   std::vector<Bounds> target_bounds;   // per Trace target, for the `target N` camera
+  int preferred_target = -1;           // `target` with no N: the first accepted one (else 0)
   // Front camera fits this many of the raw points (a quantile) so a few flying
   // pixels do not shrink the view; 1 = all.
   float front_fit_quantile = 0.995f;

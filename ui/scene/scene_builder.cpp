@@ -62,6 +62,8 @@ Scene buildScene(const Trace& trace, Stage stage, const SceneOptions& options) {
   scene.background = options.background;
   scene.up = trace.up;
   scene.target_bounds = targetBounds(trace);
+  for (int t = 0; t < static_cast<int>(trace.targets.size()) && scene.preferred_target < 0; ++t)
+    if (trace.targets[t].accepted) scene.preferred_target = t;
   if (options.caption) scene.caption = stageTitle(stage);
 
   // At the svm stage the labelled points are the cloud itself.

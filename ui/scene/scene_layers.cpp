@@ -10,7 +10,7 @@ namespace {
 // Picking prefers the stage's elements over the faint raw cloud under them.
 constexpr int kRawPriority = 0;
 constexpr int kVoxelPriority = 1;
-constexpr float kFruitTopMarkerScale = 0.7f;  // of SceneOptions::marker_size
+constexpr float kFruitTopMarkerScale = 0.5f;  // of SceneOptions::marker_size
 
 Color fromRgb(const Rgb& c) { return rgb8(c[0], c[1], c[2]); }
 
@@ -113,8 +113,7 @@ std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options)
     const Color colour = palette::cluster(c);
     for (int v : trace.clusters[c].sparse_voxels)
       if (v >= 0 && v < grid.size()) push(s, grid.center(v), colour, {PickKind::SparseVoxel, v, t});
-    push(tops, trace.clusters[c].fruit_top, palette::contrast(options.background), {PickKind::Point,
-         trace.clusters[c].fruit_top_point, t});
+    push(tops, trace.clusters[c].fruit_top, colour, {PickKind::Point, trace.clusters[c].fruit_top_point, t});
   }
   return {s, tops};
 }

@@ -1,6 +1,6 @@
 #include "vtk_geometry.h"
 
-#include <Eigen/Geometry>
+#include "shapes.h"
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -78,29 +78,17 @@ vtkSmartPointer<vtkPolyData> instances(const Structure& s, vtkPolyData* unit) {
 
 vtkSmartPointer<vtkPolyData> unitCube() {
   // 4 points per face so each face has its own (flat) normal.
-  static const int kFaces[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
-                                   {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
-  static const float kNormals[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0},
-                                       {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
   auto pts = vtkSmartPointer<vtkPoints>::New();
   auto normals = vtkSmartPointer<vtkFloatArray>::New();
   normals->SetNumberOfComponents(3);
   normals->SetName("Normals");
   auto polys = vtkSmartPointer<vtkCellArray>::New();
-  const auto corner = [](int c) {
-    return Eigen::Vector3d((c & 1) ? 0.5 : -0.5, (c & 2) ? 0.5 : -0.5, (c & 4) ? 0.5 : -0.5);
-  };
-  for (int f = 0; f < 6; ++f) {
-    // Counter-clockwise seen from outside: VTK's two-sided lighting flips
-    // the normal of faces it sees from behind, which would turn them black.
-    int order[4] = {kFaces[f][0], kFaces[f][1], kFaces[f][2], kFaces[f][3]};
-    const Eigen::Vector3d n(kNormals[f][0], kNormals[f][1], kNormals[f][2]);
-    if ((corner(order[1]) - corner(order[0])).cross(corner(order[2]) - corner(order[0])).dot(n) < 0)
-      std::swap(order[1], order[3]);
+  for (const shapes::CubeFace& face : shapes::cubeFaces()) {
     vtkIdType ids[4];
     for (int k = 0; k < 4; ++k) {
-      ids[k] = pts->InsertNextPoint(corner(order[k]).data());
-      normals->InsertNextTuple(kNormals[f]);
+      const Eigen::Vector3f c = shapes::cubeCorner(face.corners[k]);
+      ids[k] = pts->InsertNextPoint(c.x(), c.y(), c.z());
+      normals->InsertNextTuple3(face.normal.x(), face.normal.y(), face.normal.z());
     }
     polys->InsertNextCell(4, ids);
   }
@@ -168,31 +156,22 @@ vtkSmartPointer<vtkPolyData> lines(const Structure& s) {
 }
 
 vtkSmartPointer<vtkPolyData> discs(const Structure& s) {
-  const int sides = std::max(3, s.disc_sides);
-  constexpr double kPi = 3.14159265358979323846;
   auto pts = vtkSmartPointer<vtkPoints>::New();
   auto normals = vtkSmartPointer<vtkFloatArray>::New();
   normals->SetNumberOfComponents(3);
   auto cells = vtkSmartPointer<vtkCellArray>::New();
   auto colors = colorArray(0);
-  std::vector<vtkIdType> ids(sides);
+  std::vector<vtkIdType> ids;
   for (int e = 0; e < s.elementCount() && e < static_cast<int>(s.normals.size()); ++e) {
-    Eigen::Vector3d n = s.normals[e].cast<double>();
-    if (n.norm() < 1e-9) continue;
-    n.normalize();
-    // In-plane basis: u along the view's x as far as possible, so squares
-    // (4 sides) read as squares from the sensor.
-    Eigen::Vector3d ref = std::abs(n.x()) < 0.9 ? Eigen::Vector3d(1, 0, 0) : Eigen::Vector3d(0, 1, 0);
-    const Eigen::Vector3d u = (ref - n * n.dot(ref)).normalized(), v = n.cross(u);
-    const Eigen::Vector3d c = s.positions[e].cast<double>();
-    const double r = s.sizeOf(e) / std::cos(kPi / sides * (sides == 4 ? 1 : 0));
-    for (int k = 0; k < sides; ++k) {
-      const double a = 2 * kPi * k / sides + kPi / sides;
-      const Eigen::Vector3d p = c + (u * std::cos(a) + v * std::sin(a)) * r;
-      ids[k] = pts->InsertNextPoint(p.data());
+    const auto vertices = shapes::discVertices(s.positions[e], s.normals[e], s.sizeOf(e), s.disc_sides);
+    if (vertices.empty()) continue;
+    const Eigen::Vector3f n = s.normals[e].normalized();
+    ids.clear();
+    for (const auto& p : vertices) {
+      ids.push_back(pts->InsertNextPoint(p.x(), p.y(), p.z()));
       normals->InsertNextTuple3(n.x(), n.y(), n.z());
     }
-    cells->InsertNextCell(sides, ids.data());
+    cells->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
     const Color col = s.colorOf(e);
     colors->InsertNextTuple3(byte(col.r), byte(col.g), byte(col.b));
   }

@@ -26,6 +26,7 @@ namespace {
 constexpr double kCaptionFontSize = 18;
 constexpr double kCaptionMargin = 0.008;  // of the view width, from the top-left corner
 constexpr float kMarkerOutline = 4.f;  // pixels of contrasting ring around markers
+constexpr double kAmbient = 0.3;
 
 std::string fontFile() {
   const std::string f = resolveAsset("fonts/DejaVuSans.ttf");
@@ -110,6 +111,9 @@ struct VtkScene::Impl {
                                                        : vtkgeom::discs(s);
         auto a = meshActor(data, s.kind == StructureKind::Discs);
         a->GetProperty()->SetLighting(scene.lighting);
+        // Some ambient light so faces seen at a grazing angle keep their colour.
+        a->GetProperty()->SetAmbient(kAmbient);
+        a->GetProperty()->SetDiffuse(1.0 - kAmbient);
         addMain(s.name, a);
         break;
       }
