@@ -131,8 +131,10 @@ GeneratedScene generateScene(const ScenePlan& plan, const GeneratorParams& param
     out.cloud = std::move(rendered.cloud);
     return out;
   }
-  throw InputError(plan.name, "could not build a scene with a visible target after " +
-                                  std::to_string(kSceneAttempts) + " attempts");
+  throw InputError(plan.name, "no build in " + std::to_string(kSceneAttempts) + " attempts showed the target peduncle with " +
+                                  std::to_string(params.min_primary_peduncle_points) + " points with depth (" +
+                                  std::to_string(plan.width) + "x" + std::to_string(plan.height) +
+                                  " may be too small an image; try a larger --size)");
 }
 
 std::vector<std::string> writeScene(const GeneratedScene& scene, const ScenePlan& plan, const std::string& out_dir) {

@@ -27,7 +27,7 @@ Material ripeFruitMaterial(Rng& rng) {
   // From deep red to orange-red.
   const float t = float(rng.uniform());
   const Vector3f red(0.90f, 0.26f, 0.17f), orange(0.95f, 0.45f, 0.24f);
-  Material m = base(rng, red + t * (orange - red), 0.07, 0.05f, 60.f);
+  Material m = base(rng, red + t * (orange - red), 0.12, 0.05f, 60.f);
   m.specular = float(rng.uniform(0.35, 0.7));
   m.shininess = float(rng.uniform(25, 70));
   m.shoulder = Vector3f(0.92f, 0.55f, 0.25f);  // yellowish shoulders near the calyx
@@ -52,7 +52,7 @@ Material unripeFruitMaterial(Rng& rng, bool turning) {
 }
 
 Material leafMaterial(Rng& rng) {
-  Material m = base(rng, Vector3f(0.44f, 0.52f, 0.37f), 0.15, 0.2f, 120.f);
+  Material m = base(rng, Vector3f(0.44f, 0.52f, 0.37f), 0.25, 0.2f, 120.f);
   m.specular = 0.08f;
   m.shininess = 12.f;
   return m;

@@ -96,7 +96,14 @@ std::vector<ScenePlan> planScenes(const PlanRequest& request) {
   }
   const bool sample = request.preset == "sample";
   if (!kind.empty() && kind != "mixed") parseKind(kind);
-  if (!format.empty() && format != "mixed") parseCloudFormat(format);
+  if (!format.empty() && format != "mixed") {
+    try {
+      parseCloudFormat(format);
+    } catch (const InputError&) {
+      throw InputError("--format", "unknown format '" + format +
+                                       "' (pcd-ascii, pcd-binary, pcd-compressed, ply-ascii, ply-binary, rgbd, mixed)");
+    }
+  }
 
   const int digits = std::max(3, int(std::to_string(count - 1).size()));
   std::vector<ScenePlan> plans;

@@ -129,11 +129,18 @@ Shaded shade(const Scene& scene, const Primitive& prim, const Vector3f& pos, con
   const float ndl = normal.dot(light.key_direction);
   const float diffuse = prim.shape == Shape::Triangle ? 0.8f * std::abs(ndl) : std::max(0.f, ndl);
   const float sky = light.sky * (0.5f + 0.5f * normal.dot(kUp));
-  const float lit = light.ambient + light.key * diffuse + sky;
+  float sun = 1.f, shade_ambient = 1.f;
+  if (light.dapple_scale > 0.f) {
+    const Vector3f q = pos * light.dapple_scale;
+    sun = std::clamp((valueNoise(q, light.dapple_seed) - 0.45f) / 0.25f, 0.f, 1.f);
+    const float deep = std::clamp((valueNoise(q * 0.7f, light.dapple_seed + 7) - 0.3f) / 0.4f, 0.f, 1.f);
+    shade_ambient = 1.f - light.ambient_dapple * deep;
+  }
+  const float lit = light.ambient * shade_ambient + light.key * diffuse * sun + sky;
   float spec = 0.f;
   if (m.specular > 0.f && ndl > 0.f) {
     const Vector3f half = (light.key_direction - view_dir).normalized();
-    spec = m.specular * std::pow(std::max(0.f, normal.dot(half)), m.shininess);
+    spec = sun * m.specular * std::pow(std::max(0.f, normal.dot(half)), m.shininess);
   }
   return {albedo * lit + Vector3f::Constant(spec), spec};
 }

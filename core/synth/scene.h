@@ -89,7 +89,12 @@ struct CameraModel {
 
 struct Lighting {
   Eigen::Vector3f key_direction{0.3f, -0.4f, 0.86f};  // towards the light (world)
-  float ambient = 0.55f, key = 0.5f, sky = 0.12f;
+  float ambient = 0.8f, key = 0.55f, sky = 0.15f;
+  // Dappled light: the canopy hides the key light and dims the ambient in
+  // patches (world-space noise, features of about 1 / dapple_scale metres).
+  float dapple_scale = 10.f;
+  float ambient_dapple = 0.35f;  // ambient ranges over (1 - this .. 1)
+  std::uint32_t dapple_seed = 0;
   Eigen::Vector3f background{0.85f, 0.86f, 0.88f};  // colour of rays that hit nothing
 };
 

@@ -161,9 +161,12 @@ BuildResult buildScene(const ScenePlan& plan, const GeneratorParams& params, Rng
   const double elevation = degToRad(rng.uniform(25, 75)), azimuth = rng.uniform(0, 6.283185);
   scene.lighting.key_direction = Vector3f(float(std::cos(elevation) * std::cos(azimuth)),
                                           float(std::cos(elevation) * std::sin(azimuth)), float(std::sin(elevation)));
-  scene.lighting.ambient = float(rng.uniform(0.58, 0.72));
-  scene.lighting.key = float(rng.uniform(0.35, 0.55));
+  scene.lighting.ambient = float(rng.uniform(0.85, 1.1));
+  scene.lighting.key = float(rng.uniform(0.44, 0.69));
   scene.lighting.background = Vector3f::Constant(float(rng.uniform(0.7, 0.9)));
+  scene.lighting.dapple_scale = float(rng.uniform(6, 14));
+  scene.lighting.ambient_dapple = float(rng.uniform(0.4, 0.7));
+  scene.lighting.dapple_seed = rng.bits();
 
   // The target plant, its ripe truss at the origin.
   const int target_stem = addPlant(scene, Vector3d::Zero(), 10, 0, rng);
