@@ -5,8 +5,11 @@
 //   leaf          90 103  76   (dull grey-green)
 //   stem         115 117  85
 //   background   139 137 135   (white plastic, grey structures, sky)
-// Albedos here are those means divided by the renderer's average shading
-// (about 0.85), each draw varied a little per object.
+// The albedos were tuned until the rendered means matched: over 30 table1
+// scenes (label.png masks) ripe 211 88 51, unripe 129 133 60, leaf 92 107 78,
+// stem 116 119 86. The spread is a little narrower than the real frames'
+// (ripe red p10/50/90: 150/219/255 here, 113/204/255 there). Each draw is
+// varied per object.
 #pragma once
 #include "random.h"
 #include "scene.h"

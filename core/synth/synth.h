@@ -10,7 +10,11 @@
 // RGB-D camera 0.3-0.6 m away (rolled and pitched a few degrees) renders it by
 // ray casting, with depth noise sigma = k z^2, quantisation, dropouts (random,
 // dark, grazing, specular), flying pixels at depth edges, Lambert and
-// Blinn-Phong shading, colour noise and optical blur.
+// Blinn-Phong shading under dappled canopy light, colour noise and optical
+// blur. Short peduncles pull their fruit's calyx towards the stem (the fruit
+// leans up to 40 degrees), so the fruit's highest point is not always the
+// peduncle's fruit end; the cutting point (mid-length) always stays outside
+// SPEC's stem-cut zone (stem radius + 3 mm) by 1.5 mm.
 //
 // Per-point organ labels (Cloud::labels, and NAME.label.png for RGB-D):
 //   0 background / other (greenhouse, support twine, pedicels between fruits,
