@@ -47,9 +47,10 @@ void parseSize(const std::string& text, int& w, int& h) {
 int main(int argc, char** argv) {
   using namespace cutpoint;
   CLI::App cli{"cutpoint-studio: step through a peduncle detection (raw cloud to cutting point)"};
-  std::string input, stage, screenshot, size, script_file, config_file, up;
+  std::string input, stage, screenshot, size, script_file, config_file, up, camera;
   cli.add_option("input", input, "capture (.pcd, .ply, .rgbd.json) or a folder of captures");
   cli.add_option("--stage", stage, "stage to show: " + scene::stageNameList());
+  cli.add_option("--camera", camera, "view once the capture shows: front side top \"target N\"");
   cli.add_option("--screenshot", screenshot, "save one frame of the whole window (PNG) and exit");
   cli.add_option("--size", size, "window size WxH (default: the saved one; 1600x900 for --screenshot)");
   cli.add_option("--script", script_file, "run an action script (tests, documentation) and exit");
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
     studio::StudioOptions options;
     options.input = input;
     options.config_file = config_file;
+    options.camera = camera;
     if (!up.empty()) options.up = parseUp(up);
     if (!stage.empty()) {
       if (!scene::stageFromName(stage))
@@ -88,9 +90,14 @@ int main(int argc, char** argv) {
     studio::StudioApp app(options);
     app.init();
     if (!screenshot.empty()) {
-      if (!app.lastError().empty()) throw std::runtime_error(app.lastError());
-      if (!app.waitForDetection()) throw std::runtime_error(app.lastError());
-      for (int i = 0; i < 3; ++i) app.frame();  // panels settle their sizes
+      // Whatever went wrong with the input (unreadable capture, bad config
+      // files, no such target for --camera) is one line and status 2.
+      const bool shown = app.lastError().empty() && app.waitForDetection();
+      for (int i = 0; shown && i < 3; ++i) app.frame();  // panels settle their sizes, the camera applies
+      if (!shown || !app.lastError().empty()) {
+        std::cerr << "error: " << app.lastError() << "\n";
+        return 2;
+      }
       app.saveScreenshot(screenshot);
       return 0;
     }

@@ -79,6 +79,8 @@ void GlWindow::create(const WindowOptions& options) {
   imgui_ready_ = true;
 }
 
+void GlWindow::waitEvents(double seconds) { glfwWaitEventsTimeout(seconds); }
+
 bool GlWindow::shouldClose() const { return window_ && glfwWindowShouldClose(window_); }
 void GlWindow::requestClose() {
   if (window_) glfwSetWindowShouldClose(window_, GLFW_TRUE);

@@ -46,6 +46,8 @@ class GlWindow {
   // Throws std::runtime_error with one clear line when no window can be made.
   void create(const WindowOptions& options);
   bool shouldClose() const;
+  // Sleeps until an input event arrives or `seconds` pass (idle frames).
+  void waitEvents(double seconds);
   void requestClose();
 
   // Polls events, starts the ImGui frame and applies `input` (if any).

@@ -156,7 +156,7 @@ void StudioApp::drawCurvesPanel() {
     ImGui::EndCombo();
   }
   ImGui::SameLine();
-  ImGui::TextDisabled("white D(n), blue w(n), green d(n); bands mu +/- sigma; yellow: D threshold, local minima; red: chosen");
+  ImGui::TextDisabled("white D(n), blue w(n), green d(n); bands mu +/- sigma; yellow: D threshold, local minima; magenta: chosen");
   const std::vector<scene::CurveData> curves = scene::curvesFor(*trace_, curve_target_);
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const ImVec2 avail = ImGui::GetContentRegionAvail();

@@ -131,6 +131,7 @@ void SceneView::setTrace(std::shared_ptr<const Trace> trace) {
   }
   vtk_->framing = {};
   visibility_dirty_ = highlight_dirty_ = render_dirty_ = true;
+  moving_ = true;  // a new trace shows thinned first, in full on the next frame
   if (first || !trace_) camera_valid_ = false;  // a re-run of the same capture keeps the view
 }
 
@@ -212,6 +213,14 @@ bool SceneView::prefetch() {
     }
   }
   return false;
+}
+
+bool SceneView::settled() const {
+  if (render_dirty_ || moving_ || visibility_dirty_ || highlight_dirty_) return false;
+  if (!trace_) return true;
+  for (const auto& layer : vtk_->stages)
+    if (!layer.built) return false;
+  return true;
 }
 
 void SceneView::applyVisibility(bool thin) {

@@ -39,7 +39,7 @@ struct LayerSettings {
 };
 
 struct LevelOfDetail {
-  int max_points = 40000;  // Points structures above this are thinned while the camera moves
+  int max_points = 30000;  // Points structures above this are thinned while the camera moves
   int max_cubes = 2500;    // likewise Cubes (12 triangles each)
 };
 
@@ -91,6 +91,8 @@ class SceneView {
   double lastBuildMs() const { return last_build_ms_; }
   double lastRenderMs() const { return last_render_ms_; }
   bool lastRenderThinned() const { return last_thinned_; }
+  // Nothing to draw or build until something changes.
+  bool settled() const;
   // VTK render times (ms) since the last reset, for the frame-time report.
   const std::vector<double>& renderTimes() const { return render_times_; }
   void resetRenderTimes() { render_times_.clear(); }

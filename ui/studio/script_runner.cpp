@@ -3,6 +3,8 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include <sys/resource.h>
+
 #include <cfloat>
 #include <cmath>
 #include <filesystem>
@@ -105,6 +107,18 @@ class Driver {
   SyntheticInput in_;
 };
 
+// CPU time of the whole process (all threads: UI, llvmpipe, the detector), ms.
+double processCpuMs() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e3;
+}
+
+double loadAverage() {
+  double load[1] = {0};
+  return getloadavg(load, 1) == 1 ? load[0] : -1;
+}
+
 std::string selectionText(const PickId& id) {
   switch (id.kind) {
     case PickKind::None: return "none";
@@ -122,6 +136,7 @@ int StudioApp::runScript(const Script& script) {
   const fs::path base = fs::path(script.file).parent_path();
   auto path = [&](const std::string& p) { return fs::path(p).is_absolute() || base.empty() ? p : (base / p).string(); };
   int failures = 0;
+  double cpu_at_reset = processCpuMs();
   for (const ScriptAction& a : script.actions) {
     const std::string where = script.file + ":" + std::to_string(a.line);
     auto fail = [&](const std::string& what) {
@@ -214,17 +229,19 @@ int StudioApp::runScript(const Script& script) {
       } else if (v == "reset-timer") {
         timer_.reset();
         view_.resetRenderTimes();
+        cpu_at_reset = processCpuMs();
       } else if (v == "print-timer") {
         const FrameStats s = timer_.stats();
         const auto& renders = view_.renderTimes();
         double render_sum = 0;
         for (double r : renders) render_sum += r;
         std::printf("%s: %d frames, mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms (%.1f fps); "
-                    "VTK renders %zu, mean %.1f ms; last stage step %.1f ms, last re-run %.1f ms (detect %.1f ms), "
-                    "scene build %.1f ms\n",
+                    "VTK renders %zu, mean %.1f ms; CPU %.1f ms per frame (all threads); last stage step %.1f ms, "
+                    "last re-run %.1f ms (detect %.1f ms), scene build %.1f ms; load average %.2f\n",
                     a.args[0].c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), renders.size(),
-                    renders.empty() ? 0.0 : render_sum / renders.size(), stage_latency_ms_, rerun_latency_ms_,
-                    last_detect_ms_, view_.lastBuildMs());
+                    renders.empty() ? 0.0 : render_sum / renders.size(),
+                    s.frames > 0 ? (processCpuMs() - cpu_at_reset) / (s.frames + 1) : 0.0, stage_latency_ms_,
+                    rerun_latency_ms_, last_detect_ms_, view_.lastBuildMs(), loadAverage());
         std::fflush(stdout);
       } else if (v == "expect") {
         const std::string& what = a.args[0];

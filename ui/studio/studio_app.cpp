@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "assets.h"
+#include "camera.h"
 #include "camera_controls.h"
 #include "cloud_io.h"
 #include "curve.h"
@@ -23,6 +24,8 @@ using scene::Stage;
 
 namespace {
 constexpr float kFontSize = 15.f;
+constexpr double kIdleWaitSeconds = 0.5;  // an idle window still redraws this often (status, timers)
+constexpr int kFramesAfterActivity = 3;
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -93,6 +96,8 @@ void StudioApp::init() {
   layout_h_ = window_.height();
   relayout_ = false;
 
+  pending_camera_ = options_.camera;
+  if (!pending_camera_.empty()) scene::parseCameraSpec(pending_camera_);  // a typo fails now, not later
   if (!options_.config_file.empty()) loadConfigFile(options_.config_file);
   if (!options_.input.empty()) open(options_.input);
 }
@@ -299,7 +304,11 @@ void StudioApp::cameraPreset(const std::string& name) {
     view_.frameSelection(selection_);
     return;
   }
-  view_.applyPreset(name);
+  try {
+    view_.applyPreset(name);
+  } catch (const std::exception& e) {
+    error_ = status_ = e.what();
+  }
 }
 
 void StudioApp::orbit(double yaw_deg, double pitch_deg) {
@@ -408,6 +417,10 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   drawInspectorPanel();
   drawCurvesPanel();
   drawViewPanel();  // last: hover and selection changes of this frame show at once
+  if (!pending_camera_.empty() && trace_ && view_.width() > 1) {
+    cameraPreset(pending_camera_);
+    pending_camera_.clear();
+  }
   drawStatusBar();
   relayout_ = false;
   // Idle frame: build one more stage layer ahead, so later steps are instant.
@@ -427,7 +440,15 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
 }
 
 int StudioApp::run() {
-  while (!window_.shouldClose()) frame();
+  // An idle studio sleeps until input arrives; ImGui wants a few frames
+  // after each event to settle hover states, so a short streak is drawn.
+  int busy_frames = 0;
+  while (!window_.shouldClose()) {
+    const bool idle = !runner_.busy() && !dragging_ && view_.settled() && pending_camera_.empty();
+    busy_frames = idle ? busy_frames - 1 : kFramesAfterActivity;
+    if (busy_frames <= 0) window_.waitEvents(kIdleWaitSeconds);
+    frame();
+  }
   return 0;
 }
 

@@ -30,6 +30,7 @@ struct StudioOptions {
   std::string config_file;               // DetectorConfig JSON
   std::optional<Eigen::Vector3f> up;     // --up: wins over manifests and the config
   std::string stage;                     // initial stage name; empty = the saved one
+  std::string camera;                    // camera preset once the first trace shows ("target 0")
   int width = 0, height = 0;             // window size; 0 = the saved one
   bool persist = true;                   // read and write preferences and imgui.ini
   bool visible = true;
@@ -197,6 +198,7 @@ class StudioApp {
   bool rerun_shown_this_frame_ = false;
   double stage_latency_ms_ = 0, rerun_latency_ms_ = 0;
 
+  std::string pending_camera_;  // StudioOptions::camera until it could be applied
   bool initialised_ = false;
   bool quit_ = false;
 };
