@@ -15,7 +15,7 @@ case "$BUILD" in /*) ;; *) BUILD="$ROOT/$BUILD" ;; esac
 CUTPOINT=${CUTPOINT:-$BUILD/bin/cutpoint}
 [ -x "$CUTPOINT" ] || { echo "make_figures.sh: no $CUTPOINT (build it, or pass the build folder)" >&2; exit 2; }
 IMG="$ROOT/docs/img"
-SIZE=${FIGURE_SIZE:-1280x720}
+SIZE=${FIGURE_SIZE:-960x540}  # docs size; 1280x720 and more work the same
 mkdir -p "$IMG" "$IMG/real"
 
 # The sample scenes: data/ if bundled, else generated (the same preset).
@@ -32,10 +32,13 @@ S2=$(scene scene_002)   # long, two targets
 S3=$(scene scene_003)   # short, horizontal (landscape) peduncle
 
 render() { "$CUTPOINT" render "$@" --size "$SIZE"; }
+# Close-ups of one target (the first accepted one, else the first), with
+# bigger points so the cloud reads as a surface.
+close() { render "$@" --target accepted --camera target --point-size 4; }
 
 # Fig. 4: the two voxel resolutions (sparse over the cloud; dense expanded).
-render "$S1" --stage sparse   --camera target --out "$IMG/fig04_sparse_voxels.png"
-render "$S1" --stage expanded --camera target --out "$IMG/fig04_dense_voxels.png"
+close "$S1" --stage sparse   --out "$IMG/fig04_sparse_voxels.png"
+close "$S1" --stage expanded --out "$IMG/fig04_dense_voxels.png"
 # Fig. 5: RGB scatter of the classified voxel colours with the SVM boundary.
 render "$S2" --stage svm-scatter --out "$IMG/fig05_svm_scatter.png"
 # The SVM labels in 3D (the studio's svm stage).
@@ -43,23 +46,23 @@ render "$S2" --stage svm --out "$IMG/fig05b_svm_labels.png"
 # Fig. 7: tomato clusters, one colour each.
 render "$S2" --stage clusters --out "$IMG/fig07_clusters.png"
 # Fig. 8: slices, slicing planes and the search direction (vertical and landscape).
-render "$S1" --stage slices --camera target --out "$IMG/fig08_slices_vertical.png"
-render "$S3" --stage slices --camera target --out "$IMG/fig08_slices_horizontal.png"
+close "$S1" --stage slices --out "$IMG/fig08_slices_vertical.png"
+close "$S3" --stage slices --out "$IMG/fig08_slices_horizontal.png"
 # Fig. 9: voxels with their directed acyclic graph; the longest paths.
-render "$S1" --stage dag   --camera target --out "$IMG/fig09_dag.png"
-render "$S1" --stage paths --camera target --out "$IMG/fig09_paths.png"
+close "$S1" --stage dag   --out "$IMG/fig09_dag.png"
+close "$S1" --stage paths --out "$IMG/fig09_paths.png"
 # Figs. 11-13: point cloud with cutting points, short / medium / long, with ground truth.
-render "$S0" --stage cut --camera target --labels --out "$IMG/fig11_cut_short.png"
-render "$S1" --stage cut --camera target --labels --out "$IMG/fig12_cut_medium.png"
-render "$S2" --stage cut --camera target --labels --out "$IMG/fig13_cut_long.png"
-render "$S3" --stage cut --camera target --labels --out "$IMG/fig13b_cut_horizontal.png"
+close "$S0" --stage cut --labels --out "$IMG/fig11_cut_short.png"
+close "$S1" --stage cut --labels --out "$IMG/fig12_cut_medium.png"
+close "$S2" --stage cut --labels --out "$IMG/fig13_cut_long.png"
+close "$S3" --stage cut --labels --out "$IMG/fig13b_cut_horizontal.png"
 # Mahalanobis curves D(n), w(n), d(n) along the kept path, both directions.
 render "$S1" --stage curve --out "$IMG/curve_medium.png"
 render "$S3" --stage curve --out "$IMG/curve_horizontal.png"
 # Every stage of one capture on one sheet, and a vector version of one figure.
 "$CUTPOINT" render "$S1" --stage raw,svm,sparse,clusters,expanded,slices,dag,paths,cut --camera target \
   --size 640x360 --sheet "$IMG/sheet_medium.png"
-render "$S1" --stage dag --camera target --no-raw --out "$IMG/fig09_dag.svg"
+close "$S1" --stage dag --no-raw --out "$IMG/fig09_dag.svg"
 render "$S1" --stage curve --out "$IMG/curve_medium.svg"
 
 # A real frame (Azure Kinect, rolled camera: the manifest carries up = -x).
@@ -67,10 +70,11 @@ REAL="$ROOT/../shared/real"
 if [ -d "$REAL" ]; then
   for frame in 20230628_p5; do
     [ -f "$REAL/$frame/capture.rgbd.json" ] || continue
+    # The whole frame, then every stage around its first accepted target.
     "$CUTPOINT" render "$REAL/$frame/capture.rgbd.json" --stage raw,svm,clusters,cut,curve \
       --size "$SIZE" --out "$IMG/real"
-    "$CUTPOINT" render "$REAL/$frame/capture.rgbd.json" --stage raw,svm,clusters,expanded,dag,cut \
-      --size 640x360 --sheet "$IMG/real/${frame}_sheet.png"
+    "$CUTPOINT" render "$REAL/$frame/capture.rgbd.json" --stage raw,svm,sparse,clusters,expanded,slices,dag,paths,cut \
+      --target accepted --camera target --point-size 4 --size 640x360 --sheet "$IMG/real/${frame}_target_sheet.png"
   done
 else
   echo "make_figures.sh: $REAL not found; skipping the real frame" >&2

@@ -75,6 +75,7 @@ struct SceneOptions {
   float cut_disc_radius = 0.010f;   // metres: the scissors' plane
   float marker_size = 14.f;     // pixels
   bool target_labels = true;    // "target_labels" at the cut stage
+  int max_rejected_labels = 4;  // more rejected targets than this: only accepted ones are labelled
   std::optional<PickId> selected;   // highlighted as "selection"
   Color background{1.f, 1.f, 1.f};
   bool caption = true;          // Scene::caption = the stage title

@@ -209,6 +209,9 @@ std::vector<Structure> cut(const Trace& trace, const SceneOptions& options) {
   labels.visible = options.target_labels;
   labels.pickable = false;
   char text[96];
+  int rejected = 0;
+  for (int t : shownTargets(trace, options)) rejected += !trace.targets[t].accepted;
+  const bool label_rejected = rejected <= options.max_rejected_labels;
   for (int t : shownTargets(trace, options)) {
     const TargetTrace& target = trace.targets[t];
     const int d = target.chosen_direction;
@@ -224,6 +227,7 @@ std::vector<Structure> cut(const Trace& trace, const SceneOptions& options) {
       std::snprintf(text, sizeof text, "  T%d D=%.2f", t, target.mahalanobis);
       labels.positions.push_back(target.cutting_point);
     } else {
+      if (!label_rejected) continue;  // a field frame has dozens: labels would hide the cloud
       std::snprintf(text, sizeof text, "  T%d rejected", t);
       labels.positions.push_back(target.fruit_top);
     }
