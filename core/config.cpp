@@ -27,6 +27,8 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("max_growth_height", c.max_growth_height);
   v("max_growth_radius", c.max_growth_radius);
   v("growth_floor_below_top", c.growth_floor_below_top);
+  v("occlusion_bridge_depth", c.occlusion_bridge_depth);
+  v("growth_steps_never_down", c.growth_steps_never_down);
   v("slice_thickness", c.slice_thickness);
   v("end_effector_angle_deg", c.end_effector_angle_deg);
   v("search_vertical", c.search_vertical);
@@ -38,6 +40,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("seed", c.seed);
   v("peduncle_max_mahalanobis", c.peduncle_max_mahalanobis);
   v("stem_min_width_sigmas", c.stem_min_width_sigmas);
+  v("calyx_height", c.calyx_height);
 }
 
 void readValue(const json& j, Eigen::Vector3f& out, const std::string& key, const std::string& origin) {
@@ -79,6 +82,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'sparse_voxel_size' / 'dense_voxel_size' must be at most 64");
   if (!(std::isfinite(c.slice_thickness) && c.slice_thickness >= 0.f))
     throw InputError(origin, "'slice_thickness' must be >= 0 (0 = dense voxel size)");
+  if (!(std::isfinite(c.occlusion_bridge_depth) && c.occlusion_bridge_depth >= 0.f && c.occlusion_bridge_depth <= 0.1f))
+    throw InputError(origin, "'occlusion_bridge_depth' must be from 0 to 0.1 m");
   if (!(std::isfinite(c.growth_floor_below_top) && c.growth_floor_below_top >= 0.f))
     throw InputError(origin, "'growth_floor_below_top' must be >= 0");
   if (!std::isfinite(c.end_effector_angle_deg)) throw InputError(origin, "'end_effector_angle_deg' must be finite");
@@ -91,6 +96,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   if (c.hill_climb_window < 1) throw InputError(origin, "'hill_climb_window' must be at least 1");
   if (c.hill_climb_restarts < 1) throw InputError(origin, "'hill_climb_restarts' must be at least 1");
   if (!(c.peduncle_max_mahalanobis > 0.f)) throw InputError(origin, "'peduncle_max_mahalanobis' must be positive");
+  if (!(std::isfinite(c.calyx_height) && c.calyx_height >= 0.f)) throw InputError(origin, "'calyx_height' must be >= 0");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
   if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");

@@ -3,6 +3,7 @@
 // typo in a config file never silently falls back to a default.
 #pragma once
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 
 namespace cutpoint {
@@ -26,6 +27,16 @@ struct DetectorConfig {
   float max_growth_height = 0.08f;     // above the fruit top
   float max_growth_radius = 0.08f;     // horizontal distance from the fruit top
   float growth_floor_below_top = 0.003f;  // grown voxels stay above top - this
+  // true: every growth step goes up or sideways, never down; false: growth
+  // goes anywhere in the half-space above the floor, so a landscape
+  // peduncle that sags towards its stem is still followed.
+  bool growth_steps_never_down = false;
+  // Steps 3-4: voxels beside each other in the image but up to this far
+  // apart along the line of sight count as adjacent (one view cannot see
+  // what joins them). 0 = plain 26-adjacency, the paper's (and the
+  // default: on generated scenes bridging 12 mm merged vertical peduncles
+  // with the stem behind them more often than it joined them to the fruit).
+  float occlusion_bridge_depth = 0.0f;
 
   // --- Step 4: slicing and the directed acyclic graph.
   float slice_thickness = 0.0f;        // 0 = the dense voxel size
@@ -41,7 +52,13 @@ struct DetectorConfig {
   unsigned seed = 1;
   float peduncle_max_mahalanobis = 9.21f;  // chi-square, 2 dof, 99 %
   float stem_min_width_sigmas = 3.0f;      // wider than mu_w + k sigma_w = stem
+  // A node that wide but within this height above the fruit top is the
+  // calyx (sepals spread over the fruit's shoulders), on the fruit's side.
+  float calyx_height = 0.010f;
 
+  int occlusionBridgeSteps() const {  // in dense voxels
+    return static_cast<int>(std::ceil(occlusion_bridge_depth / dense_voxel_size - 1e-4f));
+  }
   float effectiveSliceThickness() const {
     return slice_thickness > 0.f ? slice_thickness : dense_voxel_size;
   }

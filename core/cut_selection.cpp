@@ -25,6 +25,7 @@ const char* roleName(NodeRole role) {
     case NodeRole::Peduncle: return "peduncle";
     case NodeRole::Stem: return "stem";
     case NodeRole::Fruit: return "fruit";
+    case NodeRole::Calyx: return "calyx";
     default: return "other";
   }
 }
@@ -162,7 +163,7 @@ std::vector<NodeRole> classifyNodes(const SliceGraph& g, const std::vector<std::
   const double stem_width = stats.mu_w + c.stem_min_width_sigmas * stats.sigma_w;
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     if (node_is_fruit[i]) roles[i] = NodeRole::Fruit;
-    else if (g.nodes[i].width > stem_width) roles[i] = NodeRole::Stem;
+    else if (g.nodes[i].width > stem_width) roles[i] = g.nodes[i].height <= c.calyx_height ? NodeRole::Calyx : NodeRole::Stem;
     else if (g.nodes[i].mahalanobis <= c.peduncle_max_mahalanobis) roles[i] = NodeRole::Peduncle;
   }
   return roles;
@@ -180,14 +181,28 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
   double lowest_rejected = std::numeric_limits<double>::infinity();
   for (std::size_t pi = 0; pi < paths.paths.size(); ++pi) {
     const auto& path = paths.paths[pi];
-    int anchor = -1;  // position of the last fruit or stem node
+    // Which side each node anchors: 1 fruit, 2 stem, 0 neither. The calyx
+    // sits on the fruit, so a run of calyx nodes touching a fruit node along
+    // the path is on the fruit's side; a calyx-like node elsewhere (a wide
+    // stem just above the fruit top) is on the stem's.
+    const int len = static_cast<int>(path.size());
+    std::vector<int> sides(len, 0);
+    for (int q = 0; q < len; ++q) {
+      const NodeRole r = roles[path[q]];
+      sides[q] = r == NodeRole::Fruit ? 1 : (r == NodeRole::Stem || r == NodeRole::Calyx) ? 2 : 0;
+    }
+    for (int q = 1; q < len; ++q)
+      if (roles[path[q]] == NodeRole::Calyx && sides[q - 1] == 1) sides[q] = 1;
+    for (int q = len - 2; q >= 0; --q)
+      if (roles[path[q]] == NodeRole::Calyx && sides[q + 1] == 1) sides[q] = 1;
+    auto side = [&](int position) { return sides[position]; };
+    int anchor = -1;  // position of the last fruit, calyx or stem node
     for (int j = 0; j < static_cast<int>(path.size()); ++j) {
-      const NodeRole role = roles[path[j]];
-      if (role != NodeRole::Fruit && role != NodeRole::Stem) continue;
-      if (anchor >= 0 && roles[path[anchor]] != role && j - anchor > 1) {
+      if (side(j) == 0) continue;
+      if (anchor >= 0 && side(anchor) != side(j) && j - anchor > 1) {
         any_stretch = true;
         // Orient the stretch from its fruit end.
-        const bool forward = roles[path[anchor]] == NodeRole::Fruit;
+        const bool forward = side(anchor) == 1;
         std::vector<int> positions;
         for (int q = anchor + 1; q < j; ++q) positions.push_back(q);
         if (!forward) std::reverse(positions.begin(), positions.end());

@@ -43,14 +43,15 @@ HillClimbResult hillClimbFirstMinimum(const std::vector<double>& values, int win
                                       std::uint32_t seed);
 
 // Fruit: holds a tomato-coloured dense voxel. Stem: wider than any peduncle
-// (w > mu_w + k sigma_w). Peduncle: D(n) within the chi-square bound.
-enum class NodeRole : std::uint8_t { Other = 0, Peduncle = 1, Stem = 2, Fruit = 3 };
+// (w > mu_w + k sigma_w). Calyx: that wide but within calyx_height above the
+// fruit top. Peduncle: D(n) within the chi-square bound.
+enum class NodeRole : std::uint8_t { Other = 0, Peduncle = 1, Stem = 2, Fruit = 3, Calyx = 4 };
 const char* roleName(NodeRole role);
 
 // A cut only makes sense where it separates the fruit from the stem, so on
-// each path the search runs over the stretch between a fruit node and the
-// next stem node (either order along the path), starting from the fruit
-// side. This is how we read the paper's "the path must continue from the
+// each path the search runs over the stretch between a fruit (or calyx) node
+// and the next stem node (either order along the path), starting from the
+// fruit side. This is how we read the paper's "the path must continue from the
 // peduncle node to the stem node"; it also keeps the horizontal search off
 // calyx sepals and the fruit-top cap, which slice into thin, near nodes.
 struct PathChoice {

@@ -110,8 +110,8 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
       d.name = directions[di].name;
       // Step 4.
       d.graph = buildSliceGraph(t.dense, graph_voxels, directions[di].axis, kViewAxis,
-                                config_.effectiveSliceThickness());
-      measureNodes(d.graph, t.dense, *cloud, cluster.fruit_top, stats_);
+                                config_.effectiveSliceThickness(), config_.occlusionBridgeSteps());
+      measureNodes(d.graph, t.dense, *cloud, cluster.fruit_top, t.up, stats_);
       std::vector<std::uint8_t> node_is_fruit(d.graph.nodes.size(), 0);
       for (std::size_t n = 0; n < d.graph.nodes.size(); ++n)
         for (int v : d.graph.nodes[n].voxels)

@@ -44,17 +44,17 @@ Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_d
     if (h < floor_height || h > config.max_growth_height) return false;
     return (rel - h * up).squaredNorm() <= radius2;
   };
-  // Seeds are the cluster's voxels; a step may go up or sideways but never
-  // down (a tolerance of a millionth of a voxel absorbs rounding).
+  // Seeds are the cluster's voxels. With growth_steps_never_down a step may
+  // go up or sideways but not down (a millionth of a voxel absorbs rounding).
   const float eps = 1e-6f * dense.voxelSize();
   std::vector<int> frontier = cluster_dense_voxels;
   while (!frontier.empty()) {
     const int v = frontier.back();
     frontier.pop_back();
     const Eigen::Vector3f cv = dense.center(v);
-    dense.forEachNeighbour(v, [&](int n) {
+    dense.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int n) {
       if (taken[n]) return;
-      if ((dense.center(n) - cv).dot(up) < -eps) return;
+      if (config.growth_steps_never_down && (dense.center(n) - cv).dot(up) < -eps) return;
       if (!admissible(n)) return;
       taken[n] = 1;
       result.voxels.push_back(n);

@@ -61,7 +61,7 @@ LayersTarget layersForTarget(const VoxelGrid& dense, const Cloud& cloud,
     return t;
   }
   t.layers = layerChain(dense, voxels, up.normalized(), config.effectiveSliceThickness());
-  measureNodes(t.layers, dense, cloud, fruit_top, stats);
+  measureNodes(t.layers, dense, cloud, fruit_top, up.normalized(), stats);
   std::vector<std::uint8_t> layer_is_fruit(t.layers.nodes.size(), 0);
   if (!dense_is_tomato.empty())
     for (std::size_t n = 0; n < t.layers.nodes.size(); ++n)

@@ -21,10 +21,11 @@ Eigen::Vector3f widthAxisFor(const Eigen::Vector3f& axis, const Eigen::Vector3f&
 }  // namespace
 
 SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxels, const Eigen::Vector3f& axis,
-                           const Eigen::Vector3f& view_axis, float thickness) {
+                           const Eigen::Vector3f& view_axis, float thickness, int bridge_steps) {
   SliceGraph g;
   g.axis = axis.normalized();
   g.width_axis = widthAxisFor(g.axis, view_axis);
+  g.view_axis = view_axis.normalized();
   g.thickness = thickness;
   g.voxels = voxels;
   const int n = static_cast<int>(voxels.size());
@@ -39,11 +40,21 @@ SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxel
   }
   g.voxel_slice.resize(n);
   for (int i = 0; i < n; ++i) {
-    g.voxel_slice[i] = static_cast<int>(std::floor((t[i] - tmin) / thickness));
+    // A thousandth of a slice absorbs rounding: voxel rows exactly one
+    // thickness apart must not fall into the same slice.
+    g.voxel_slice[i] = static_cast<int>(std::floor((t[i] - tmin) / thickness + 1e-3f));
     g.slice_count = std::max(g.slice_count, g.voxel_slice[i] + 1);
   }
   std::vector<int> local(dense.size(), -1);
   for (int i = 0; i < n; ++i) local[voxels[i]] = i;
+  // Neighbours inside the set, found once: components and edges both use them.
+  std::vector<int> adj_offsets(n + 1, 0), adj;
+  for (int i = 0; i < n; ++i) {
+    dense.forEachBridgedNeighbour(voxels[i], bridge_steps, [&](int nb) {
+      if (local[nb] >= 0) adj.push_back(local[nb]);
+    });
+    adj_offsets[i + 1] = static_cast<int>(adj.size());
+  }
 
   // Connected components within each slice are the nodes.
   std::vector<int> component(n, -1);
@@ -59,13 +70,13 @@ SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxel
       const int a = stack.back();
       stack.pop_back();
       members[c].push_back(a);
-      dense.forEachNeighbour(voxels[a], [&](int nb) {
-        const int b = local[nb];
-        if (b >= 0 && component[b] < 0 && g.voxel_slice[b] == g.voxel_slice[a]) {
+      for (int q = adj_offsets[a]; q < adj_offsets[a + 1]; ++q) {
+        const int b = adj[q];
+        if (component[b] < 0 && g.voxel_slice[b] == g.voxel_slice[a]) {
           component[b] = c;
           stack.push_back(b);
         }
-      });
+      }
     }
   }
   // Order nodes by slice (then by their first voxel) so ids run low to high.
@@ -90,12 +101,11 @@ SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxel
   for (int i = 0; i < n; ++i) g.voxel_node[i] = node_of_component[component[i]];
 
   // Edges join nodes whose voxels touch, from the lower slice to the higher.
-  for (int i = 0; i < n; ++i) {
-    dense.forEachNeighbour(voxels[i], [&](int nb) {
-      const int b = local[nb];
-      if (b >= 0 && g.voxel_slice[b] > g.voxel_slice[i]) g.edges.emplace_back(g.voxel_node[i], g.voxel_node[b]);
-    });
-  }
+  for (int i = 0; i < n; ++i)
+    for (int q = adj_offsets[i]; q < adj_offsets[i + 1]; ++q) {
+      const int b = adj[q];
+      if (g.voxel_slice[b] > g.voxel_slice[i]) g.edges.emplace_back(g.voxel_node[i], g.voxel_node[b]);
+    }
   std::sort(g.edges.begin(), g.edges.end());
   g.edges.erase(std::unique(g.edges.begin(), g.edges.end()), g.edges.end());
   g.children.assign(g.nodes.size(), {});
@@ -108,7 +118,7 @@ SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxel
 }
 
 void measureNodes(SliceGraph& graph, const VoxelGrid& dense, const Cloud& cloud, const Eigen::Vector3f& fruit_top,
-                  const PeduncleStats& stats) {
+                  const Eigen::Vector3f& up, const PeduncleStats& stats) {
   for (SliceNode& node : graph.nodes) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double count = 0;
@@ -124,7 +134,13 @@ void measureNodes(SliceGraph& graph, const VoxelGrid& dense, const Cloud& cloud,
     }
     node.center = (sum / count).cast<float>();
     node.width = hi - lo;
-    node.distance = (node.center - fruit_top).norm();
+    // Across the line of sight, like the width: from one view the fruit top
+    // is measured on the fruit's front surface, about a fruit radius nearer
+    // the camera than where the peduncle leaves it, so the depth component
+    // of (centre - top) is mostly that offset, not peduncle length.
+    const Eigen::Vector3f rel = node.center - fruit_top;
+    node.distance = (rel - rel.dot(graph.view_axis) * graph.view_axis).norm();
+    node.height = rel.dot(up);
     node.mahalanobis = mahalanobis(stats, node.width, node.distance);
   }
 }

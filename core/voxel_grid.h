@@ -55,6 +55,39 @@ class VoxelGrid {
   }
   std::vector<int> neighbours(int v) const;
 
+  // The 26 neighbours, plus voxels across a depth gap: from one view, a
+  // surface seen just beside another but further along the line of sight
+  // (grid z, the camera's view axis) is often joined to it behind what the
+  // camera sees, as a peduncle leaving the back of a fruit. For each of the
+  // nine columns (dx, dy) whose three direct voxels (dz = -1..1) are all
+  // empty, the nearest voxel within `depth_steps` further along z on either
+  // side counts as a neighbour. depth_steps = 0 is the plain 26-neighbourhood.
+  template <class F>
+  void forEachBridgedNeighbour(int v, int depth_steps, F&& f) const {
+    const Eigen::Vector3i c = coords_[v];
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        bool direct = false;
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const int n = find(c + Eigen::Vector3i(dx, dy, dz));
+          if (n >= 0) {
+            direct = true;
+            f(n);
+          }
+        }
+        if (direct || depth_steps <= 0) continue;
+        for (int side = -1; side <= 1; side += 2)
+          for (int k = 2; k <= depth_steps + 1; ++k) {
+            const int n = find(c + Eigen::Vector3i(dx, dy, side * k));
+            if (n >= 0) {
+              f(n);
+              break;
+            }
+          }
+      }
+  }
+
   static constexpr int kCoordLimit = 1 << 20;
 
  private:

@@ -121,7 +121,10 @@ TEST(LayersBaseline, StemBesideThePeduncleWidensEveryLayerAndTheBaselineMissesIt
     EXPECT_NEAR(n.width, k <= 10 ? 0.0215f : 0.0105f, 1e-5f) << "layer " << k;
     EXPECT_EQ(n.voxels.size(), k <= 9 ? 6u : (k == 10 ? 8u : 4u)) << "layer " << k;
     EXPECT_NEAR(n.mahalanobis, mahalanobis(stats, n.width, n.distance), 1e-6);
-    EXPECT_EQ(t.layer_roles[k], NodeRole::Stem) << "layer " << k;  // wider than mu_w + 3 sigma_w
+    // Wider than mu_w + 3 sigma_w: calyx up to calyx_height above the fruit
+    // top (it anchors the fruit's side), stem above.
+    const bool low = heightOf(n, s.fruit_top) <= DetectorConfig{}.calyx_height;
+    EXPECT_EQ(t.layer_roles[k], low ? NodeRole::Calyx : NodeRole::Stem) << "layer " << k;
   }
   // No layer between the fruit and the stem: nothing to cut.
   EXPECT_FALSE(t.accepted);
@@ -151,7 +154,7 @@ TEST(LayersBaseline, StemBesideThePeduncleWidensEveryLayerAndTheBaselineMissesIt
   // The proposed graph on the same voxels splits each of those layers into
   // the peduncle (3.5 mm wide) and the stem, and cuts the peduncle.
   SliceGraph graph = buildSliceGraph(s.dense, s.voxels, Vector3f(0, -1, 0), Vector3f::UnitZ(), kVoxel);
-  measureNodes(graph, s.dense, *s.cloud, s.fruit_top, stats);
+  measureNodes(graph, s.dense, *s.cloud, s.fruit_top, Vector3f(0, -1, 0), stats);
   std::vector<std::uint8_t> node_is_fruit(graph.nodes.size(), 0);
   for (std::size_t n = 0; n < graph.nodes.size(); ++n)
     for (int v : graph.nodes[n].voxels) node_is_fruit[n] |= s.is_tomato[v];

@@ -289,3 +289,94 @@ TEST(HillClimb, FindsTheFirstLocalMinimumOfAKnownSequence) {
   EXPECT_EQ(firstLocalMinimum({3, 2, 1}), 2);
   EXPECT_EQ(firstLocalMinimum({1, 2, 3}), 0);
 }
+
+TEST(VoxelGrid, BridgedNeighboursCrossADepthGapOnlyWhereTheColumnIsEmpty) {
+  const float s = 0.003f;
+  Cloud c;
+  auto at = [&](int x, int y, int z) {
+    c.points.emplace_back((x + 0.5f) * s, (y + 0.5f) * s, (z + 0.5f) * s);
+    c.colors.push_back(kGreen);
+  };
+  at(0, 0, 100);  // the voxel
+  at(1, 0, 104);  // beside it in the image, 4 voxels deeper: across a gap
+  at(0, 1, 101);  // beside it and directly adjacent
+  at(0, 1, 105);  // behind the direct neighbour: its column is not empty
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, s, 1);
+  const int v = g.find({0, 0, 100});
+  std::set<int> plain, bridged, short_bridge;
+  g.forEachBridgedNeighbour(v, 0, [&](int n) { plain.insert(n); });
+  g.forEachBridgedNeighbour(v, 4, [&](int n) { bridged.insert(n); });
+  g.forEachBridgedNeighbour(v, 2, [&](int n) { short_bridge.insert(n); });
+  EXPECT_EQ(plain, (std::set<int>{g.find({0, 1, 101})}));
+  EXPECT_EQ(bridged, (std::set<int>{g.find({0, 1, 101}), g.find({1, 0, 104})}));
+  EXPECT_EQ(short_bridge, plain);  // 4 voxels deep is beyond a 2-voxel bridge
+}
+
+TEST(Expansion, HalfSpaceGrowthFollowsASaggingLandscapePeduncle) {
+  Cloud c;
+  const Eigen::Vector3f up(0, -1, 0), top(0.f, -0.02f, 0.5f);
+  addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
+  // Up 10 mm from the top, then 40 mm sideways sagging 9 mm down, far more
+  // than the tube is thick.
+  addTube(c, top, top + Eigen::Vector3f(0, -0.010f, 0), 0.0015f, kGreen);
+  addTube(c, top + Eigen::Vector3f(0, -0.010f, 0), top + Eigen::Vector3f(0.04f, -0.001f, 0), 0.0015f, kGreen);
+  finish(c);
+  const VoxelGrid dense = VoxelGrid::build(c, 0.003f, 1);
+  std::vector<int> seeds;
+  for (int v = 0; v < dense.size(); ++v)
+    if ((dense.center(v) - Eigen::Vector3f(0, 0, 0.5f)).norm() < 0.022f) seeds.push_back(v);
+  auto reach = [&](bool never_down) {
+    DetectorConfig config;
+    config.growth_steps_never_down = never_down;
+    float far = 0;
+    for (int v : expandUpward(dense, seeds, top, up, config).voxels) far = std::max(far, dense.center(v).x());
+    return far;
+  };
+  EXPECT_GT(reach(false), 0.036f);  // to the end of the sag
+  EXPECT_LT(reach(true), 0.030f);   // stops where the first step must go down
+}
+
+TEST(CutSelection, CalyxNextToTheFruitAnchorsTheFruitSideOnly) {
+  DetectorConfig config;
+  PeduncleStats stats;
+  // Nodes along one path: fruit, calyx (wide, low), three peduncle nodes,
+  // then stem (wide, high). Heights in metres above the fruit top.
+  struct Spec { float w, h, d; bool fruit; };
+  const std::vector<Spec> specs{{0.02f, 0.f, 0.002f, true},   {0.012f, 0.004f, 0.005f, false},
+                                {0.0045f, 0.008f, 0.009f, false}, {0.0045f, 0.012f, 0.013f, false},
+                                {0.0045f, 0.016f, 0.017f, false}, {0.012f, 0.02f, 0.021f, false}};
+  SliceGraph g;
+  std::vector<std::uint8_t> fruit;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    SliceNode n;
+    n.slice = static_cast<int>(i);
+    n.width = specs[i].w;
+    n.height = specs[i].h;
+    n.distance = specs[i].d;
+    n.mahalanobis = mahalanobis(stats, n.width, n.distance);
+    g.nodes.push_back(n);
+    fruit.push_back(specs[i].fruit);
+  }
+  g.children.assign(specs.size(), {});
+  g.parent_count.assign(specs.size(), 0);
+  for (std::size_t i = 0; i + 1 < specs.size(); ++i) {
+    g.edges.emplace_back(i, i + 1);
+    g.children[i].push_back(static_cast<int>(i + 1));
+    ++g.parent_count[i + 1];
+  }
+  const auto roles = classifyNodes(g, fruit, stats, config);
+  EXPECT_EQ(roles[1], NodeRole::Calyx);
+  EXPECT_EQ(roles[5], NodeRole::Stem);
+  const PathSet paths = enumerateLongestPaths(g, 10);
+  const PathChoice choice = choosePathNode(g, paths, roles, config, 1);
+  ASSERT_TRUE(choice.accepted) << choice.reason;
+  EXPECT_EQ(choice.node, 3);  // d = 13 mm, w = 4.5 mm: D = 0, the minimum
+  EXPECT_EQ(choice.segment_begin, 2);
+  EXPECT_EQ(choice.segment_end, 4);
+
+  // Without the fruit node the calyx-like node is a low stem: nothing to cut.
+  fruit[0] = 0;
+  const auto no_fruit = classifyNodes(g, fruit, stats, config);
+  EXPECT_FALSE(choosePathNode(g, paths, no_fruit, config, 1).accepted);
+}
