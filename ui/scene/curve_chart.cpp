@@ -5,7 +5,7 @@
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
 #include <vtkContextScene.h>
-#include <vtkContextView.h>
+#include <vtkContextActor.h>
 #include <vtkFloatArray.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 
 #include "display.h"
 #include "errors.h"
@@ -105,7 +106,7 @@ std::string title(const CurveData& curve) {
   return buf;
 }
 
-void addChart(vtkContextView* view, const CurveData& c, const vtkRectf& rect) {
+void addChart(vtkContextScene* scene, const CurveData& c, const vtkRectf& rect) {
   auto chart = vtkSmartPointer<vtkChartXY>::New();
   chart->SetAutoSize(false);
   chart->SetSize(rect);
@@ -115,7 +116,7 @@ void addChart(vtkContextView* view, const CurveData& c, const vtkRectf& rect) {
   chart->GetAxis(vtkAxis::BOTTOM)->SetTitle("node on the kept path (low -> high along the search axis)");
   chart->GetAxis(vtkAxis::LEFT)->SetTitle("Mahalanobis D");
   chart->GetAxis(vtkAxis::RIGHT)->SetTitle("w, d (mm)");
-  view->GetScene()->AddItem(chart);
+  scene->AddItem(chart);
   const int n = static_cast<int>(c.nodes.size());
   if (n == 0) return;
   auto t = makeTable({"position", "D", "w", "d", "w_lo", "w_hi", "d_lo", "d_hi", "threshold"}, n);
@@ -155,37 +156,48 @@ void addChart(vtkContextView* view, const CurveData& c, const vtkRectf& rect) {
     markers(chart, c, {c.chosen}, palette::cutMarker(), vtkPlotPoints::DIAMOND, kChosenMarker, "chosen");
 }
 
-vtkSmartPointer<vtkContextView> makeView(const std::vector<CurveData>& curves, int width, int height) {
+// A context scene in a plain off-screen window. (vtkContextView would also
+// make an X interactor, whose initialisation on an off-screen window
+// crashes intermittently in XSync.)
+struct ChartWindow {
+  vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
+  vtkSmartPointer<vtkRenderer> renderer = vtkSmartPointer<vtkRenderer>::New();
+  vtkSmartPointer<vtkContextActor> actor = vtkSmartPointer<vtkContextActor>::New();
+  ~ChartWindow() { window->Finalize(); }
+};
+
+std::unique_ptr<ChartWindow> makeView(const std::vector<CurveData>& curves, int width, int height) {
   if (width < 1 || height < 1) throw InputError("--size", "invalid image size for the curve");
   ensureDisplay();
-  auto view = vtkSmartPointer<vtkContextView>::New();
-  view->GetRenderer()->SetBackground(1, 1, 1);
-  view->GetRenderer()->SetBackgroundAlpha(1.0);
-  view->GetRenderWindow()->SetOffScreenRendering(1);
-  view->GetRenderWindow()->SetMultiSamples(0);
-  view->GetRenderWindow()->SetSize(width, height);
+  auto view = std::make_unique<ChartWindow>();
+  view->renderer->SetBackground(1, 1, 1);
+  view->renderer->SetBackgroundAlpha(1.0);
+  view->window->SetOffScreenRendering(1);
+  view->window->SetMultiSamples(0);
+  view->window->SetSize(width, height);
+  view->window->AddRenderer(view->renderer);
+  view->renderer->AddActor(view->actor);
+  vtkContextScene* scene = view->actor->GetScene();
+  scene->SetRenderer(view->renderer);
   const int n = std::max<int>(1, curves.size());
   const float w = float(width) / n;
   for (int i = 0; i < static_cast<int>(curves.size()); ++i)
-    addChart(view, curves[i], vtkRectf(w * i, 0.f, w, float(height)));
+    addChart(scene, curves[i], vtkRectf(w * i, 0.f, w, float(height)));
   return view;
 }
 }  // namespace
 
 Image renderCurveImage(const std::vector<CurveData>& curves, int width, int height) {
   auto view = makeView(curves, width, height);
-  view->GetRenderWindow()->Render();
-  Image image = grabWindow(view->GetRenderWindow());
-  view->GetRenderWindow()->Finalize();
-  return image;
+  view->window->Render();
+  return grabWindow(view->window);
 }
 
 void renderCurveFile(const std::vector<CurveData>& curves, int width, int height, const std::string& file) {
   if (isVectorFile(file)) {
     auto view = makeView(curves, width, height);
-    view->GetRenderWindow()->Render();
-    exportVector(view->GetRenderWindow(), file);
-    view->GetRenderWindow()->Finalize();
+    view->window->Render();
+    exportVector(view->window, file);
     return;
   }
   checkRasterName(file);

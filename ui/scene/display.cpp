@@ -22,9 +22,18 @@ namespace cutpoint::scene {
 namespace {
 std::mutex g_mutex;
 pid_t g_xvfb = -1;
+pid_t g_xvfb_owner = -1;  // the process that started it
+// An X server resets when its last client disconnects and refuses
+// connections meanwhile; VTK then aborts. One connection held for the life
+// of the process keeps the server from resetting under us.
+Display* g_keepalive = nullptr;
 
 void stopXvfb() {
-  if (g_xvfb <= 0) return;
+  if (g_xvfb <= 0 || g_xvfb_owner != getpid()) return;  // a forked child never stops its parent's
+  if (g_keepalive) {
+    XCloseDisplay(g_keepalive);
+    g_keepalive = nullptr;
+  }
   kill(g_xvfb, SIGTERM);
   int status = 0;
   waitpid(g_xvfb, &status, 0);
@@ -74,11 +83,12 @@ std::string startXvfb(const DisplayOptions& options) {
       dup2(null, STDERR_FILENO);
     }
     execl(xvfb.c_str(), "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", screen.c_str(), "-nolisten",
-          "tcp", static_cast<char*>(nullptr));
+          "tcp", "-noreset", static_cast<char*>(nullptr));
     _exit(127);
   }
   close(fds[1]);
   g_xvfb = pid;
+  g_xvfb_owner = getpid();
   std::atexit(stopXvfb);
 
   std::string number;
@@ -121,18 +131,27 @@ bool displayUsable() {
 
 bool ownXvfbRunning() {
   std::lock_guard<std::mutex> lock(g_mutex);
-  return g_xvfb > 0;
+  return g_xvfb > 0 && g_xvfb_owner == getpid();
 }
 
 std::string ensureDisplay(const DisplayOptions& options) {
   std::lock_guard<std::mutex> lock(g_mutex);
-  if (displayUsable()) return std::getenv("DISPLAY");
+  if (g_keepalive) {
+    const char* d = std::getenv("DISPLAY");
+    if (d && std::string(d) == DisplayString(g_keepalive)) return d;
+    g_keepalive = nullptr;  // DISPLAY changed (a forked child unset it?): start over, leave theirs alone
+  }
+  // Probing with the connection we keep: a probe that disconnected could
+  // itself make the server reset.
+  const char* current = std::getenv("DISPLAY");
+  if (current && *current && (g_keepalive = XOpenDisplay(nullptr))) return current;
   const char* previous = std::getenv("DISPLAY");
   const std::string was = previous ? previous : "";
   stopXvfb();  // ours died: start afresh
   const std::string display = startXvfb(options);
   setenv("DISPLAY", display.c_str(), 1);
-  if (!displayUsable()) {
+  g_keepalive = XOpenDisplay(nullptr);
+  if (!g_keepalive) {
     stopXvfb();
     if (was.empty()) unsetenv("DISPLAY");
     else setenv("DISPLAY", was.c_str(), 1);
