@@ -29,8 +29,7 @@ constexpr int kSheetColumns = 3;
 
 struct RenderOptions {
   std::string input, stages = "cut", out, size, camera = "front", sheet, format = "png";
-  std::string background = "white", dag_colour = "role", with, direction;
-  int target = -1;
+  std::string background = "white", dag_colour = "role", with, direction, target;
   float point_size = 2.f;
   bool labels = false, svm_voxels = false, no_caption = false, no_raw = false;
   DetectorFlags flags;
@@ -119,6 +118,19 @@ int parseDirection(const std::string& text) {
                                       text + "'");
 }
 
+constexpr int kFirstAccepted = -2;
+int parseTarget(const std::string& text) {
+  if (text.empty()) return -1;
+  if (text == "accepted") return kFirstAccepted;
+  try {
+    std::size_t used = 0;
+    const int t = std::stoi(text, &used);
+    if (used == text.size() && t >= 0) return t;
+  } catch (const std::exception&) {
+  }
+  throw InputError("--target", "expected a target index >= 0 or 'accepted', got '" + text + "'");
+}
+
 std::string besideCapture(const std::string& capture, const std::string& suffix) {
   return (fs::path(capture).parent_path() / (captureStem(capture) + suffix)).string();
 }
@@ -141,8 +153,8 @@ int runRender(const RenderOptions& o) {
   fo.scene.svm_as_voxels = o.svm_voxels;
   fo.scene.caption = !o.no_caption;
   fo.scene.raw_under = !o.no_raw;
-  fo.scene.target = o.target;
-  fo.curve_target = o.target;
+  const int target = parseTarget(o.target);  // -2: the first accepted target of each capture
+  fo.scene.target = fo.curve_target = target;
   fo.scene.direction = parseDirection(o.direction);
   fo.curve_direction = fo.scene.direction;
   if (o.dag_colour == "d" || o.dag_colour == "mahalanobis") fo.scene.dag_coloring = DagColoring::Mahalanobis;
@@ -207,6 +219,12 @@ int runRender(const RenderOptions& o) {
       GroundTruth gt;
       CaptureLabels labels;
       FigureOptions jo = fo;
+      if (target == kFirstAccepted) {  // the first accepted target, else the first one
+        int first = 0;
+        for (int t = static_cast<int>(trace.targets.size()) - 1; t >= 0; --t)
+          if (trace.targets[t].accepted) first = t;
+        jo.scene.target = jo.curve_target = first;
+      }
       if (o.labels) {
         const std::string gt_file = besideCapture(job.capture, ".gt.json"), labels_file = labelsPathForCapture(job.capture);
         if (fs::exists(gt_file, ec)) jo.ground_truth = &(gt = loadGroundTruth(gt_file));
@@ -264,7 +282,8 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
   cmd->add_option("--size", o->size, "Image (or sheet tile) size WxH, default 1280x720");
   cmd->add_option("--camera", o->camera, "front | side | top | target (the first accepted) | 'target N' | camera JSON file (default front)");
   cmd->add_option("--format", o->format, "Format of files written into a folder: png, svg, pdf, eps (default png)");
-  cmd->add_option("--target", o->target, "Show only target N (and plot its curve); default all / first accepted");
+  cmd->add_option("--target", o->target,
+                  "Show only target N, or 'accepted' (the first accepted one), and plot its curve; default all");
   cmd->add_option("--direction", o->direction, "chosen (default) / all, an index, or vertical, horizontal+, horizontal-");
   cmd->add_option("--with", o->with, "Extra stage layers drawn under the stage, comma separated");
   cmd->add_option("--dag-colour", o->dag_colour, "DAG node colours: role (default) or d (Mahalanobis)");
