@@ -229,6 +229,7 @@ void VtkScene::detach() {
 
 vtkRenderer* VtkScene::renderer() const { return impl_->renderer; }
 vtkRenderer* VtkScene::overlayRenderer() const { return impl_->overlay; }
+vtkRenderer* VtkScene::markerRenderer() const { return impl_->top; }
 
 void VtkScene::setScene(Scene scene) {
   impl_->scene = std::move(scene);

@@ -38,7 +38,8 @@ class VtkScene {
   void attach(vtkRenderer* renderer);
   void detach();
   vtkRenderer* renderer() const;
-  vtkRenderer* overlayRenderer() const;  // layer 1 (rings, text); layer 2 holds marker cores
+  vtkRenderer* overlayRenderer() const;  // layer 1: marker rings, text
+  vtkRenderer* markerRenderer() const;   // layer 2: marker cores
 
   // Replaces every actor with those of `scene` (kept as scene()).
   void setScene(Scene scene);
