@@ -41,6 +41,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("peduncle_max_mahalanobis", c.peduncle_max_mahalanobis);
   v("stem_min_width_sigmas", c.stem_min_width_sigmas);
   v("calyx_height", c.calyx_height);
+  v("min_stem_clearance", c.min_stem_clearance);
 }
 
 void readValue(const json& j, Eigen::Vector3f& out, const std::string& key, const std::string& origin) {
@@ -97,6 +98,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   if (c.hill_climb_restarts < 1) throw InputError(origin, "'hill_climb_restarts' must be at least 1");
   if (!(c.peduncle_max_mahalanobis > 0.f)) throw InputError(origin, "'peduncle_max_mahalanobis' must be positive");
   if (!(std::isfinite(c.calyx_height) && c.calyx_height >= 0.f)) throw InputError(origin, "'calyx_height' must be >= 0");
+  if (!(std::isfinite(c.min_stem_clearance) && c.min_stem_clearance >= 0.f))
+    throw InputError(origin, "'min_stem_clearance' must be >= 0");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
   if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");

@@ -55,6 +55,10 @@ struct DetectorConfig {
   // A node that wide but within this height above the fruit top is the
   // calyx (sepals spread over the fruit's shoulders), on the fruit's side.
   float calyx_height = 0.010f;
+  // A cut node's centre keeps at least this distance (across the line of
+  // sight) from the voxels of the stem node that ends its stretch: a cut at
+  // the junction would wound the stem.
+  float min_stem_clearance = 0.004f;
 
   int occlusionBridgeSteps() const {  // in dense voxels
     return static_cast<int>(std::ceil(occlusion_bridge_depth / dense_voxel_size - 1e-4f));

@@ -169,8 +169,23 @@ std::vector<NodeRole> classifyNodes(const SliceGraph& g, const std::vector<std::
   return roles;
 }
 
+namespace {
+
+// Distance across the line of sight from `p` to the nearest voxel centroid
+// of `node`.
+float clearance(const SliceGraph& g, const VoxelGrid& dense, const SliceNode& node, const Eigen::Vector3f& p) {
+  float best = std::numeric_limits<float>::infinity();
+  for (int v : node.voxels) {
+    const Eigen::Vector3f rel = dense.centroid(v) - p;
+    best = std::min(best, (rel - rel.dot(g.view_axis) * g.view_axis).norm());
+  }
+  return best;
+}
+
+}  // namespace
+
 PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::vector<NodeRole>& roles,
-                          const DetectorConfig& config, std::uint32_t seed) {
+                          const DetectorConfig& config, std::uint32_t seed, const VoxelGrid* dense) {
   PathChoice best;
   best.mahalanobis = std::numeric_limits<double>::infinity();
   if (paths.paths.empty()) {
@@ -203,9 +218,18 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
         any_stretch = true;
         // Orient the stretch from its fruit end.
         const bool forward = side(anchor) == 1;
+        // Nodes too near the stem node ending the stretch are not candidates:
+        // the search runs over the part of the stretch clear of the stem.
+        const SliceNode& stem_node = g.nodes[path[forward ? j : anchor]];
         std::vector<int> positions;
-        for (int q = anchor + 1; q < j; ++q) positions.push_back(q);
+        for (int q = anchor + 1; q < j; ++q)
+          if (!dense || clearance(g, *dense, stem_node, g.nodes[path[q]].center) >= config.min_stem_clearance)
+            positions.push_back(q);
         if (!forward) std::reverse(positions.begin(), positions.end());
+        if (positions.empty()) {
+          anchor = j;
+          continue;
+        }
         std::vector<double> values;
         for (int q : positions) values.push_back(g.nodes[path[q]].mahalanobis);
         const std::uint32_t s = seed ^ static_cast<std::uint32_t>(0x9E3779B9u * (pi + 1) + 0x85EBCA6Bu * j);
@@ -242,7 +266,7 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
   } else {
     char text[160];
     std::snprintf(text, sizeof(text),
-                  "no node between fruit and stem matches the peduncle statistics (lowest D = %.2f)",
+                  "no node between fruit and stem, clear of the stem, matches the peduncle statistics (lowest D = %.2f)",
                   lowest_rejected);
     best.reason = text;
   }

@@ -68,7 +68,8 @@ struct PathChoice {
 // `node_is_fruit[n]`: node n holds a tomato-coloured dense voxel.
 std::vector<NodeRole> classifyNodes(const SliceGraph& graph, const std::vector<std::uint8_t>& node_is_fruit,
                                     const PeduncleStats& stats, const DetectorConfig& config);
+// `dense` gives the stem node's voxel centroids for the clearance check.
 PathChoice choosePathNode(const SliceGraph& graph, const PathSet& paths, const std::vector<NodeRole>& roles,
-                          const DetectorConfig& config, std::uint32_t seed);
+                          const DetectorConfig& config, std::uint32_t seed, const VoxelGrid* dense = nullptr);
 
 }  // namespace cutpoint

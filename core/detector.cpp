@@ -122,7 +122,7 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
       d.paths = enumerateLongestPaths(d.graph, config_.max_paths);
       t.timings.paths += clock.lap();
       const std::uint32_t seed = config_.seed ^ static_cast<std::uint32_t>(0x27D4EB2Fu * (k + 1) + 0x165667B1u * di);
-      d.choice = choosePathNode(d.graph, d.paths, d.node_roles, config_, seed);
+      d.choice = choosePathNode(d.graph, d.paths, d.node_roles, config_, seed, &t.dense);
       if (d.choice.accepted) d.cutting_point = d.graph.nodes[d.choice.node].center;
       t.timings.select += clock.lap();
       target.directions.push_back(std::move(d));

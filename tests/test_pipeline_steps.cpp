@@ -380,3 +380,36 @@ TEST(CutSelection, CalyxNextToTheFruitAnchorsTheFruitSideOnly) {
   const auto no_fruit = classifyNodes(g, fruit, stats, config);
   EXPECT_FALSE(choosePathNode(g, paths, no_fruit, config, 1).accepted);
 }
+
+TEST(CutSelection, TheCutKeepsClearOfTheStemNode) {
+  // A vertical peduncle whose last node sits one slice under a wide stem
+  // node: with the clearance on, the cut moves off the junction node.
+  Cloud c;
+  const Eigen::Vector3f up(0, -1, 0), top(0.f, -0.02f, 0.45f);
+  addSphere(c, {0.f, 0.f, 0.45f}, 0.02f, kRed);
+  addTube(c, top, top + Eigen::Vector3f(0, -0.012f, 0), 0.002f, kGreen);
+  addTube(c, top + Eigen::Vector3f(-0.02f, -0.0135f, 0), top + Eigen::Vector3f(0.02f, -0.0135f, 0), 0.006f, kGreen);
+  finish(c);
+  const VoxelGrid dense = VoxelGrid::build(c, 0.003f, 1);
+  std::vector<int> voxels;
+  for (int v = 0; v < dense.size(); ++v)
+    if ((dense.center(v) - top).dot(up) >= -0.003f) voxels.push_back(v);
+  SliceGraph g = buildSliceGraph(dense, voxels, up, {0, 0, 1}, 0.003f);
+  PeduncleStats stats;
+  stats.mu_d = 0.012;  // pulls the first minimum up to the junction
+  measureNodes(g, dense, c, top, up, stats);
+  std::vector<std::uint8_t> fruit(g.nodes.size(), 0);
+  for (std::size_t n = 0; n < g.nodes.size(); ++n) fruit[n] = g.nodes[n].slice == 0;
+  DetectorConfig config;
+  const auto roles = classifyNodes(g, fruit, stats, config);
+  const PathSet paths = enumerateLongestPaths(g, 10);
+  config.min_stem_clearance = 0.f;
+  const PathChoice at_junction = choosePathNode(g, paths, roles, config, 1, &dense);
+  config.min_stem_clearance = 0.004f;
+  const PathChoice clear = choosePathNode(g, paths, roles, config, 1, &dense);
+  ASSERT_TRUE(at_junction.accepted) << at_junction.reason;
+  ASSERT_TRUE(clear.accepted) << clear.reason;
+  EXPECT_EQ(at_junction.position, at_junction.segment_end);  // right under the stem
+  EXPECT_LT(clear.position, at_junction.position);
+  EXPECT_LT(g.nodes[clear.node].height, g.nodes[at_junction.node].height);
+}
