@@ -21,3 +21,7 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ui/CMakeLists.txt AND CUTPOINT_BUILD_STUDIO)
   add_subdirectory(ui)
 endif()
+
+# Table 1 on the 150-scene table1 preset: proposed vs layers baseline.
+add_test(NAME table1_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/table1_eval.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_BINARY_DIR}/table1)
+set_tests_properties(table1_eval PROPERTIES TIMEOUT 1800)
