@@ -18,6 +18,7 @@ template <class Visitor>
 void visitFields(DetectorConfig& c, Visitor&& v) {
   v("sparse_voxel_size", c.sparse_voxel_size);
   v("dense_voxel_size", c.dense_voxel_size);
+  v("max_range", c.max_range);
   v("min_points_per_sparse_voxel", c.min_points_per_sparse_voxel);
   v("min_points_per_dense_voxel", c.min_points_per_dense_voxel);
   v("svm_file", c.svm_file);
@@ -76,6 +77,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   positive(c.sparse_voxel_size, "sparse_voxel_size");
   positive(c.dense_voxel_size, "dense_voxel_size");
   positive(c.max_growth_height, "max_growth_height");
+  positive(c.max_range, "max_range");
   positive(c.max_growth_radius, "max_growth_radius");
   if (c.dense_voxel_size > c.sparse_voxel_size)
     throw InputError(origin, "'dense_voxel_size' must not exceed 'sparse_voxel_size'");

@@ -14,6 +14,9 @@ struct DetectorConfig {
   // thinnest peduncle (3 mm) so it survives as its own voxel chain.
   float sparse_voxel_size = 0.012f;
   float dense_voxel_size = 0.003f;
+  // Points farther from the camera than this are ignored: beyond any arm's
+  // reach, and at that range depth noise scatters single points into voxels.
+  float max_range = 2.0f;
   int min_points_per_sparse_voxel = 2;  // voxels with fewer points are noise
   int min_points_per_dense_voxel = 2;   // drops isolated flying pixels
 

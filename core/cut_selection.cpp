@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 #include <random>
+#include <set>
 
 namespace cutpoint {
 
@@ -193,6 +194,7 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
     return best;
   }
   bool any_stretch = false;
+  std::set<std::vector<int>> searched;
   double lowest_rejected = std::numeric_limits<double>::infinity();
   for (std::size_t pi = 0; pi < paths.paths.size(); ++pi) {
     const auto& path = paths.paths[pi];
@@ -227,6 +229,13 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
             positions.push_back(q);
         if (!forward) std::reverse(positions.begin(), positions.end());
         if (positions.empty()) {
+          anchor = j;
+          continue;
+        }
+        // Paths that differ only beyond the stretch share it: search it once.
+        std::vector<int> stretch_nodes;
+        for (int q : positions) stretch_nodes.push_back(path[q]);
+        if (!searched.insert(stretch_nodes).second) {
           anchor = j;
           continue;
         }

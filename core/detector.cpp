@@ -72,7 +72,8 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   StageClock clock, total;
 
   // Step 1 (sparse half) and step 2.
-  t.sparse = VoxelGrid::build(*cloud, config_.sparse_voxel_size, config_.min_points_per_sparse_voxel);
+  t.sparse = VoxelGrid::build(*cloud, config_.sparse_voxel_size, config_.min_points_per_sparse_voxel, nullptr,
+                              config_.max_range);
   t.timings.voxelize += clock.lap();
   t.sparse_is_tomato = classifyVoxels(t.sparse, colour_);
   t.timings.classify += clock.lap();

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "voxel_scratch.h"
+
 namespace cutpoint {
 
 std::vector<int> denseVoxelsOfCluster(const VoxelGrid& sparse, const VoxelGrid& dense,
@@ -33,8 +35,8 @@ Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_d
   Expansion result;
   result.voxels = cluster_dense_voxels;
   result.cluster_voxel_count = static_cast<int>(cluster_dense_voxels.size());
-  std::vector<std::uint8_t> taken(dense.size(), 0);
-  for (int v : cluster_dense_voxels) taken[v] = 1;
+  VoxelScratch taken(dense.size(), 0);
+  for (int v : cluster_dense_voxels) taken.set(v, 1);
 
   const float floor_height = -config.growth_floor_below_top;
   const float radius2 = config.max_growth_radius * config.max_growth_radius;
@@ -53,10 +55,10 @@ Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_d
     frontier.pop_back();
     const Eigen::Vector3f cv = dense.center(v);
     dense.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int n) {
-      if (taken[n]) return;
+      if (taken.get(n)) return;
       if (config.growth_steps_never_down && (dense.center(n) - cv).dot(up) < -eps) return;
       if (!admissible(n)) return;
-      taken[n] = 1;
+      taken.set(n, 1);
       result.voxels.push_back(n);
       frontier.push_back(n);
     });

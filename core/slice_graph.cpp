@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "peduncle_stats.h"
+#include "voxel_scratch.h"
 
 namespace cutpoint {
 
@@ -45,13 +46,14 @@ SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxel
     g.voxel_slice[i] = static_cast<int>(std::floor((t[i] - tmin) / thickness + 1e-3f));
     g.slice_count = std::max(g.slice_count, g.voxel_slice[i] + 1);
   }
-  std::vector<int> local(dense.size(), -1);
-  for (int i = 0; i < n; ++i) local[voxels[i]] = i;
+  VoxelScratch local(dense.size());
+  for (int i = 0; i < n; ++i) local.set(voxels[i], i);
   // Neighbours inside the set, found once: components and edges both use them.
   std::vector<int> adj_offsets(n + 1, 0), adj;
   for (int i = 0; i < n; ++i) {
     dense.forEachBridgedNeighbour(voxels[i], bridge_steps, [&](int nb) {
-      if (local[nb] >= 0) adj.push_back(local[nb]);
+      const int b = local.get(nb);
+      if (b >= 0) adj.push_back(b);
     });
     adj_offsets[i + 1] = static_cast<int>(adj.size());
   }

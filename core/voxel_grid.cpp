@@ -51,7 +51,7 @@ std::vector<int> VoxelGrid::neighbours(int v) const {
 }
 
 VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
-                           const std::vector<int>* point_subset) {
+                           const std::vector<int>* point_subset, float max_range) {
   VoxelGrid grid;
   grid.size_ = voxel_size;
   const float inv = 1.f / voxel_size;
@@ -70,7 +70,7 @@ VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
   std::vector<CacheEntry> cache(kCacheSize);
   CacheEntry last;
   tsl::robin_map<std::uint64_t, int, KeyHash> provisional;
-  provisional.reserve(n / 64 + 16);
+  provisional.reserve(n / 4 + 16);  // noisy far points can each make a voxel
   std::vector<Eigen::Vector3i> coords;
   std::vector<int> point_voxel(n, -1);
   std::vector<int> counts;
@@ -78,7 +78,7 @@ VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
   for (std::size_t k = 0; k < n; ++k) {
     const int i = point_subset ? (*point_subset)[k] : static_cast<int>(k);
     const Eigen::Vector3f& p = cloud.points[i];
-    if (!p.allFinite()) continue;
+    if (!p.allFinite() || p.z() > max_range) continue;
     const Eigen::Vector3f q = p * inv;
     if ((q.array().abs() >= limit).any()) {
       ++grid.skipped_;
@@ -140,8 +140,8 @@ VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
     const double count = grid.offsets_[v + 1] - grid.offsets_[v];
     grid.centroids_[v] = (sum_p[v] / count).cast<float>();
     const Eigen::Vector3d c = sum_c[v] / count;
-    grid.colors_[v] = {static_cast<std::uint8_t>(std::lround(c.x())), static_cast<std::uint8_t>(std::lround(c.y())),
-                       static_cast<std::uint8_t>(std::lround(c.z()))};
+    grid.colors_[v] = {static_cast<std::uint8_t>(c.x() + 0.5), static_cast<std::uint8_t>(c.y() + 0.5),
+                       static_cast<std::uint8_t>(c.z() + 0.5)};  // round; means are in 0..255
   }
   return grid;
 }

@@ -6,6 +6,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <tsl/robin_map.h>
 #include <vector>
 
@@ -20,8 +21,10 @@ class VoxelGrid {
   // indices). Voxels with fewer than `min_points` points are dropped. Points
   // whose voxel coordinate would not fit (|coordinate| / size >= 2^20) are
   // skipped and counted in skippedPoints().
+  // Points with z beyond `max_range` are left out (and not counted skipped).
   static VoxelGrid build(const Cloud& cloud, float voxel_size, int min_points,
-                         const std::vector<int>* point_subset = nullptr);
+                         const std::vector<int>* point_subset = nullptr,
+                         float max_range = std::numeric_limits<float>::infinity());
 
   float voxelSize() const { return size_; }
   int size() const { return static_cast<int>(coords_.size()); }
