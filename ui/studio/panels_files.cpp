@@ -47,22 +47,38 @@ void StudioApp::drawFilesPanel() {
     if (ImGui::ArrowButton("##prev", ImGuiDir_Up)) nextCapture(-1);
     ImGui::SameLine();
     if (ImGui::ArrowButton("##next", ImGuiDir_Down)) nextCapture(+1);
-    helpMarker("PageUp / PageDown (or P / N): previous / next capture");
+    helpMarker("PageUp / PageDown (or P / N): previous / next capture. Right column: detection (cut/targets) "
+               "and labelled targets (L n; '-' = no labels file).");
+    ImGui::SameLine();
+    if (ImGui::SmallButton("next unlabelled")) {
+      const int n = static_cast<int>(dataset_.size());
+      for (int k = 1; k <= n; ++k) {
+        const int i = (dataset_index_ + k) % n;
+        if (dataset_[i].labelled_targets <= 0) {
+          dataset_index_ = i;
+          openCapture(dataset_[i].file);
+          break;
+        }
+      }
+    }
     ImGui::BeginChild("##dataset", ImVec2(0, std::min(160.f, 22.f * dataset_.size() + 8.f)), true);
     for (int i = 0; i < static_cast<int>(dataset_.size()); ++i) {
       const DatasetEntry& e = dataset_[i];
       char buf[32];
       ImGui::PushID(i);
       if (ImGui::Selectable(fs::path(e.file).filename().c_str(), i == dataset_index_, 0,
-                            ImVec2(ImGui::GetContentRegionAvail().x - 70, 0)))
+                            ImVec2(ImGui::GetContentRegionAvail().x - 112, 0)))
         if (i != dataset_index_) {
           dataset_index_ = i;
           openCapture(e.file);
         }
       if (i == dataset_index_ && relayout_) ImGui::SetScrollHereY();
       if (!e.error.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", e.error.c_str());
-      ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 64);
+      ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 108);
       ImGui::TextColored(statusColour(e), "%s", statusText(e, buf, sizeof buf));
+      ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 36);
+      if (e.labelled_targets < 0) ImGui::TextDisabled("-");
+      else ImGui::TextColored(ImVec4(0.9f, 0.85f, 0.4f, 1), "L%d", e.labelled_targets);
       ImGui::PopID();
     }
     ImGui::EndChild();

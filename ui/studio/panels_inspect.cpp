@@ -47,9 +47,28 @@ void StudioApp::drawInspectorPanel() {
   r.h = right_rect_.h * 0.68f;
   placeNextWindow(r, relayout_);
   ImGui::Begin("Inspector");
+  labels_tab_open_ = false;
+  if (!ImGui::BeginTabBar("##inspector_tabs")) {
+    ImGui::End();
+    return;
+  }
+  if (ImGui::BeginTabItem("Inspect")) {
+    drawSelectionInfo();
+    ImGui::EndTabItem();
+  }
+  if (ImGui::BeginTabItem("Labels", nullptr, select_labels_tab_ ? ImGuiTabItemFlags_SetSelected : 0)) {
+    labels_tab_open_ = true;
+    drawLabelsTab();
+    ImGui::EndTabItem();
+  }
+  select_labels_tab_ = false;
+  ImGui::EndTabBar();
+  ImGui::End();
+}
+
+void StudioApp::drawSelectionInfo() {
   if (!trace_ || !selection_.valid()) {
     ImGui::TextWrapped("Click a point, voxel, node or cutting point in the view, a target in the list, or a node on a curve.");
-    ImGui::End();
     return;
   }
   const SelectionInfo info = describeSelection(*trace_, selection_);
@@ -82,7 +101,6 @@ void StudioApp::drawInspectorPanel() {
       ImGui::TextWrapped("%s", sentence.c_str());
     }
   }
-  ImGui::End();
 }
 
 }  // namespace cutpoint::studio

@@ -28,7 +28,8 @@ void StudioApp::drawMenuBar() {
       ImGui::EndMenu();
     }
     if (ImGui::MenuItem("Re-run detection", "F5", false, !capture_.empty())) rerun();
-    if (ImGui::MenuItem("Save view screenshot", "Ctrl+S", false, trace_ != nullptr)) {
+    if (ImGui::MenuItem("Save labels", "Ctrl+S", false, labels_doc_.has_value())) saveLabels();
+    if (ImGui::MenuItem("Save view screenshot", "F12", false, trace_ != nullptr)) {
       const std::string file = (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
       try {
         saveViewScreenshot(file);
@@ -56,7 +57,9 @@ void StudioApp::drawMenuBar() {
         "PageUp / PageDown (P / N): previous / next capture of the dataset\n"
         "Left drag: orbit   Right or Shift+left drag: pan   Wheel: zoom\n"
         "Click: select   F or double click: frame selection   R: reset camera\n"
-        "Esc: clear selection   F5: re-run   Ctrl+S: view screenshot\n"
+        "Esc: clear selection   F5: re-run   F12: view screenshot\n"
+        "Labels tab: tools on the left button, right drag orbits; Ctrl+Z / Ctrl+Shift+Z undo / redo,\n"
+        "Ctrl+S save labels, Del deletes the selected labelled point\n"
         "Drop a capture or a folder onto the window to open it.");
     ImGui::EndMenu();
   }
@@ -118,12 +121,15 @@ void StudioApp::drawViewPanel() {
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   view_rect_ = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
 
-  // Mouse: orbit, pan, zoom, click to select.
+  // Mouse: orbit, pan, zoom, click to select. With a label tool the left
+  // button is the tool's and the right button orbits.
   ImGuiIO& io = ImGui::GetIO();
   const bool hovered = ImGui::IsWindowHovered() && view_rect_.contains(io.MousePos.x, io.MousePos.y);
+  const bool labelling = labels_tab_open_ && tool_ != LabelTool::None;
+  const bool left_taken = !dragging_ && handleLabelMouse();
   if (hovered && !dragging_) {
     for (int b = 0; b < 3; ++b)
-      if (ImGui::IsMouseClicked(b)) {
+      if (ImGui::IsMouseClicked(b) && !(b == 0 && left_taken)) {
         dragging_ = true;
         drag_button_ = b;
         drag_moved_ = false;
@@ -136,7 +142,8 @@ void StudioApp::drawViewPanel() {
       if (std::hypot(io.MousePos.x - press_x_, io.MousePos.y - press_y_) > kClickSlopPx) drag_moved_ = true;
       if (drag_moved_ && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
         scene::Camera camera = view_.camera();
-        if (drag_button_ == 0 && !io.KeyShift)
+        const int orbit_button = labelling ? 1 : 0;
+        if (drag_button_ == orbit_button && !io.KeyShift)
           orbitCamera(camera, view_.up(), io.MouseDelta.x * kOrbitDegPerPx, -io.MouseDelta.y * kOrbitDegPerPx);
         else
           panCamera(camera, io.MouseDelta.x, io.MouseDelta.y, view_.height());
@@ -163,6 +170,7 @@ void StudioApp::drawViewPanel() {
                ImVec2(0, 1), ImVec2(1, 0));
 
   ImDrawList* draw = ImGui::GetWindowDrawList();
+  drawLabelOverlay(draw);
   const std::string caption = std::string(scene::stageTitle(stage_)) +
                               (capture_.empty() ? "" : "  -  " + fs::path(capture_).filename().string());
   draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(255, 255, 255, 230), caption.c_str());

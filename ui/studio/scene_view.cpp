@@ -181,8 +181,10 @@ void SceneView::buildStage(int stage) {
   std::vector<scene::Structure> twins;
   for (scene::Structure& s : built.structures) {
     const int n = s.elementCount();
-    const int limit = s.kind == scene::StructureKind::Points ? lod_.max_points
-                      : s.kind == scene::StructureKind::Cubes ? lod_.max_cubes : 0;
+    const int limit = s.kind == scene::StructureKind::Points    ? lod_.max_points
+                      : s.kind == scene::StructureKind::Cubes   ? lod_.max_cubes
+                      : s.kind == scene::StructureKind::Spheres ? lod_.max_spheres
+                                                                : 0;
     Vtk::Entry entry{s.name, s.visible, s.opacity, "", false};
     if (limit > 0 && n > limit) {
       twins.push_back(thinned(s, limit));
@@ -213,6 +215,16 @@ bool SceneView::prefetch() {
     }
   }
   return false;
+}
+
+std::string SceneView::describeStage(Stage stage) const {
+  const Vtk::StageLayer& layer = vtk_->stages[scene::stageIndex(stage)];
+  if (!layer.built) return "(not built)\n";
+  std::string out;
+  for (const scene::Structure& s : layer.vtk->scene().structures)
+    out += "  " + s.name + " " + scene::structureKindName(s.kind) + " " + std::to_string(s.elementCount()) +
+           (s.visible ? " visible" : "") + "\n";
+  return out;
 }
 
 bool SceneView::settled() const {

@@ -40,7 +40,8 @@ struct LayerSettings {
 
 struct LevelOfDetail {
   int max_points = 30000;  // Points structures above this are thinned while the camera moves
-  int max_cubes = 2500;    // likewise Cubes (12 triangles each)
+  int max_cubes = 1000;    // likewise Cubes (12 triangles each)
+  int max_spheres = 200;   // and sphere glyphs (hundreds of triangles each)
 };
 
 class SceneView {
@@ -91,6 +92,8 @@ class SceneView {
   double lastBuildMs() const { return last_build_ms_; }
   double lastRenderMs() const { return last_render_ms_; }
   bool lastRenderThinned() const { return last_thinned_; }
+  // "name kind elements visible" per structure of the stage's layer (scripts).
+  std::string describeStage(scene::Stage stage) const;
   // Nothing to draw or build until something changes.
   bool settled() const;
   // VTK render times (ms) since the last reset, for the frame-time report.

@@ -22,6 +22,8 @@ const std::map<std::string, Arity>& verbs() {
       {"camera", {1, 2}},       {"orbit", {2, 2}},           {"wait", {1, 1}},
       {"screenshot", {1, 1}},   {"view-screenshot", {1, 1}}, {"reset-timer", {0, 0}},
       {"print-timer", {1, 1}},  {"expect", {1, 7}},          {"quit", {0, 0}},
+      {"tool", {1, 1}},         {"label-from-detection", {1, 1}}, {"save-labels", {0, 0}},
+      {"print-scene", {0, 0}},
   };
   return table;
 }

@@ -15,6 +15,10 @@
 //   select-node T D N         select without clicking
 //   select-target T           select a target in the list (frames it)
 //   set KNOB VALUE            change a detector parameter (re-runs detection)
+//   tool NAME                 label tool: inspect fruit-top centreline width cutting-point brush rectangle
+//   label-from-detection T    start a labelled target from what the core found for target T
+//   save-labels               write the capture's .labels.json
+//   expect labels N           N labelled targets
 //   camera NAME               front side top reset selection
 //   orbit DEGREES FRAMES      orbit the camera by steps, one per frame
 //   wait N                    draw N frames
@@ -22,6 +26,7 @@
 //   view-screenshot FILE      save the 3D view only (PNG)
 //   reset-timer               forget the frame times so far
 //   print-timer LABEL         print the frame-time statistics to stdout
+//   print-scene               print the shown stage's structures and their sizes
 //   expect stage NAME
 //   expect selection none|node T D N|cut T|point|sparse|dense
 //   expect targets N [accepted M]

@@ -207,6 +207,26 @@ int StudioApp::runScript(const Script& script) {
       } else if (v == "set") {
         setParameter(a.args[0], a.args[1]);
         driver.frames(1);
+      } else if (v == "tool") {
+        static const std::map<std::string, LabelTool> tools = {
+            {"inspect", LabelTool::None},         {"fruit-top", LabelTool::FruitTop},
+            {"centreline", LabelTool::Centerline}, {"centerline", LabelTool::Centerline},
+            {"width", LabelTool::Width},          {"cutting-point", LabelTool::CuttingPoint},
+            {"brush", LabelTool::Brush},          {"rectangle", LabelTool::Rectangle}};
+        const auto it = tools.find(a.args[0]);
+        if (it == tools.end()) throw InputError(where, "unknown tool '" + a.args[0] + "'");
+        setLabelTool(it->second);
+        driver.frames(2);
+      } else if (v == "label-from-detection") {
+        if (!trace_ || !labels_doc_) throw InputError(where, "no capture with labels open");
+        const int t = integer(0);
+        if (t < 0 || t >= static_cast<int>(trace_->targets.size())) throw InputError(where, "no detection target " + a.args[0]);
+        if (applyLabelEdit(edits::AddTarget{labelFromDetection(*trace_, t), -1}))
+          label_target_ = static_cast<int>(labels_doc_->labels().targets.size()) - 1;
+        driver.frames(1);
+      } else if (v == "save-labels") {
+        saveLabels();
+        if (!labels_doc_ || labels_doc_->dirty()) throw InputError(where, "labels not saved: " + status_);
       } else if (v == "camera") {
         cameraPreset(joined(a, 0));
         driver.frames(1);
@@ -243,6 +263,9 @@ int StudioApp::runScript(const Script& script) {
                     s.frames > 0 ? (processCpuMs() - cpu_at_reset) / (s.frames + 1) : 0.0, stage_latency_ms_,
                     rerun_latency_ms_, last_detect_ms_, view_.lastBuildMs(), loadAverage());
         std::fflush(stdout);
+      } else if (v == "print-scene") {
+        std::printf("stage %s:\n%s", scene::stageName(stage_), view_.describeStage(stage_).c_str());
+        std::fflush(stdout);
       } else if (v == "expect") {
         const std::string& what = a.args[0];
         if (what == "stage") {
@@ -274,6 +297,9 @@ int StudioApp::runScript(const Script& script) {
             if (std::abs(px[0] - integer(3)) > tol || std::abs(px[1] - integer(4)) > tol || std::abs(px[2] - integer(5)) > tol)
               fail("pixel is " + std::to_string(px[0]) + " " + std::to_string(px[1]) + " " + std::to_string(px[2]));
           }
+        } else if (what == "labels") {
+          const int n = labels_doc_ ? static_cast<int>(labels_doc_->labels().targets.size()) : -1;
+          if (a.args.size() < 2 || n != integer(1)) fail(std::to_string(n) + " labelled targets");
         } else if (what == "status-contains") {
           const std::string text = joined(a, 1);
           if (status_.find(text) == std::string::npos) fail("status is '" + status_ + "'");

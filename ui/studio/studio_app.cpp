@@ -34,6 +34,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 StudioApp::StudioApp(StudioOptions options) : options_(std::move(options)) {}
 
 StudioApp::~StudioApp() {
+  closeLabels();
   if (initialised_ && options_.persist) {
     try {
       savePreferencesNow();
@@ -129,6 +130,7 @@ void StudioApp::openDataset(const std::string& folder) {
   dataset_.clear();
   for (auto& f : files) dataset_.push_back({f});
   dataset_index_ = -1;
+  refreshDatasetLabels();
   if (options_.persist) rememberRecent(prefs_, folder);
   if (dataset_.empty()) {
     error_ = status_ = folder + ": no captures (.pcd, .ply, .rgbd.json) in this folder";
@@ -140,6 +142,7 @@ void StudioApp::openDataset(const std::string& folder) {
 
 void StudioApp::openCapture(const std::string& file) {
   if (file != capture_) {
+    closeLabels();  // saves the previous capture's labels
     trace_.reset();
     view_.setTrace(nullptr);
     selection_ = {};
@@ -212,6 +215,7 @@ void StudioApp::applyResult(DetectionResult result) {
   const bool same_capture = trace_ && trace_->cloud == result.trace->cloud;
   trace_ = std::move(result.trace);
   view_.setTrace(trace_);
+  if (!same_capture || !labels_doc_) openLabelsForCapture();
   // Point indices survive a re-run; everything else is renumbered.
   if (!(same_capture && selection_.kind == PickKind::Point)) selection_ = {};
   hovered_.reset();
@@ -362,11 +366,11 @@ void StudioApp::handleShortcuts() {
   if (ImGui::IsKeyPressed(GLFW_KEY_END)) setStage(Stage::Cut);
   for (int i = 0; i < scene::kStageCount; ++i)
     if (ImGui::IsKeyPressed(GLFW_KEY_1 + i, false)) setStage(scene::kAllStages[i]);
-  if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) cameraPreset("selection");
+  if (ImGui::IsKeyPressed(GLFW_KEY_F, false) && !io.KeyCtrl) cameraPreset("selection");
   if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) cameraPreset("reset");
-  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) select({});
+  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false) && !width_first_) select({});
   if (ImGui::IsKeyPressed(GLFW_KEY_F5, false)) rerun();
-  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
+  if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) {
     const std::string file = (fs::path(screenshot_folder_.empty() ? browse_folder_ : screenshot_folder_) /
                               ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
     try {
@@ -407,6 +411,7 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   while (auto result = runner_.poll()) applyResult(std::move(*result));
   computeLayout();
   handleShortcuts();
+  handleLabelShortcuts();
   hovered_.reset();  // the panels set it again while the cursor is on a row or a curve
 
   drawMenuBar();

@@ -14,6 +14,8 @@
 #include "curve.h"
 #include "detection_runner.h"
 #include "frame_timer.h"
+#include "annotation.h"
+#include "label_tools.h"
 #include "gl_window.h"
 #include "image.h"
 #include "preferences.h"
@@ -22,6 +24,8 @@
 #include "script.h"
 #include "stage.h"
 #include "trace.h"
+
+struct ImDrawList;
 
 namespace cutpoint::studio {
 
@@ -43,6 +47,7 @@ struct DatasetEntry {
   CaptureStatus status = CaptureStatus::NotRun;
   int targets = 0, accepted = 0;
   std::string error;
+  int labelled_targets = -1;  // in its .labels.json; -1: no labels file
 };
 
 // A rectangle in window pixels (top-left origin).
@@ -122,6 +127,18 @@ class StudioApp {
   // that shows it (ms; 0 until measured).
   double lastStageLatencyMs() const { return stage_latency_ms_; }
   double lastRerunLatencyMs() const { return rerun_latency_ms_; }
+  // --- Labels (issue 5): the capture's labels document and the tools.
+  const AnnotationDocument* labels() const { return labels_doc_ ? &*labels_doc_ : nullptr; }
+  const std::string& labelsError() const { return labels_error_; }
+  LabelTool labelTool() const { return tool_; }
+  void setLabelTool(LabelTool tool);
+  int activeLabelTarget() const { return label_target_; }
+  void setActiveLabelTarget(int target) { label_target_ = target; }
+  // Applies one edit to the labels (an undo step); false, with the reason in
+  // the status bar, if it does not fit.
+  bool applyLabelEdit(const Edit& edit);
+  void saveLabels();  // status bar says how it went
+
   void requestQuit() { quit_ = true; }
   bool quitRequested() const { return quit_; }
   Preferences& preferences() { return prefs_; }
@@ -145,6 +162,7 @@ class StudioApp {
   void drawParametersPanel();
   void drawTargetsPanel();
   void drawInspectorPanel();
+  void drawSelectionInfo();
   void drawCurvesPanel();
   void drawViewPanel();
   void drawStatusBar();
@@ -172,6 +190,33 @@ class StudioApp {
   std::optional<scene::PickId> hovered_;       // from the curve panel
   std::optional<scene::PickId> view_hovered_;  // under the cursor in the view
   int curve_target_ = -1;
+
+  // Labelling (panels_labels.cpp).
+  void openLabelsForCapture();
+  void closeLabels();
+  void drawLabelsTab();
+  void drawLabelOverlay(ImDrawList* draw);
+  bool handleLabelMouse();  // true when the left button belongs to a label tool
+  void handleLabelShortcuts();
+  void refreshDatasetLabels();
+  ViewGeometry viewGeometry() const;
+  std::optional<LabelPoint> snapUnderCursor() const;
+  std::optional<PointRef> handleUnderCursor() const;
+  std::optional<AnnotationDocument> labels_doc_;
+  std::string labels_error_;
+  LabelTool tool_ = LabelTool::None;
+  int label_target_ = -1;
+  SampleClass brush_class_ = SampleClass::Tomato;
+  float brush_radius_px_ = 12.f;
+  bool show_labels_ = true;
+  bool labels_tab_open_ = false;
+  bool select_labels_tab_ = false;  // a tool was chosen outside the tab (menu, tests)
+  std::optional<PointRef> label_selected_, handle_drag_;
+  std::optional<LabelPoint> handle_preview_, width_first_;
+  std::vector<std::uint32_t> brushed_;
+  bool brushing_ = false, rect_selecting_ = false;
+  float rect_x0_ = 0, rect_y0_ = 0;
+  char note_buffer_[256] = {};
 
   // Layout (window pixels), recomputed when the window size changes.
   Rect menu_rect_, left_rect_, right_rect_, view_area_, curves_rect_, status_rect_;
