@@ -114,7 +114,33 @@ TEST_F(StudioCaptureTest, GeneratedCaptureShowsRedFruitWhereTheGroundTruthSays) 
     fruits_seen += red > 10;
   }
   EXPECT_GE(fruits_seen, 1) << "no ground-truth fruit is red on screen";
-  EXPECT_GT(redPixelsInView(image, app.viewRect()), 500);
+  // Red is where the ground-truth fruits project, not elsewhere: its density
+  // inside their discs is many times that in the rest of the view.
+  struct Disc {
+    Eigen::Vector2f c;
+    float r;
+  };
+  std::vector<Disc> discs;
+  for (const auto& t : gt.targets) {
+    const auto c = app.windowPixelOf(t.fruit_center.cast<float>());
+    const Eigen::Vector3d side = t.fruit_center + Eigen::Vector3d(t.fruit_radius_m, 0, 0);
+    const auto e = app.windowPixelOf(side.cast<float>());
+    if (c && e) discs.push_back({*c, (*e - *c).norm()});
+  }
+  const Rect v = app.viewRect();
+  long in = 0, in_red = 0, out = 0, out_red = 0;
+  for (int y = static_cast<int>(v.y); y < static_cast<int>(v.y + v.h); ++y)
+    for (int x = static_cast<int>(v.x); x < static_cast<int>(v.x + v.w); ++x) {
+      bool inside = false;
+      for (const Disc& d : discs) inside = inside || (Eigen::Vector2f(x, y) - d.c).norm() <= d.r;
+      const bool red = isRedPixel(image.at(x, y));
+      (inside ? in : out) += 1;
+      (inside ? in_red : out_red) += red;
+    }
+  ASSERT_GT(in, 0);
+  const double density_in = double(in_red) / in, density_out = double(out_red) / std::max(1L, out);
+  EXPECT_GT(density_in, 5 * density_out) << in_red << "/" << in << " red inside the fruit discs, " << out_red << "/" << out
+                                         << " outside";
 }
 
 TEST_F(StudioCaptureTest, ParameterChangeRerunsOnTheWorkerWhileFramesKeepComing) {
