@@ -9,9 +9,13 @@
 
 #include <cfloat>
 #include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <set>
 
+#include "config.h"
 #include "display.h"
+#include "errors.h"
 #include "inspect.h"
 #include "scene_builder.h"
 #include "studio_app.h"
@@ -267,6 +271,41 @@ TEST_F(StudioAppTest, OrbitingMovesThePictureAndKeepsTheFruitInView) {
   for (int y = static_cast<int>(v.y); y < static_cast<int>(v.y + v.h); y += 2)
     for (int x = static_cast<int>(v.x); x < static_cast<int>(v.x + v.w); x += 2) red += isRedPixel(after.at(x, y));
   EXPECT_GT(red, 100);
+}
+
+}  // namespace
+}  // namespace cutpoint::studio
+
+namespace cutpoint::studio {
+namespace {
+
+// Every DetectorConfig knob (as the core writes a config file) has a row in
+// the Parameters panel, and no row names a key the core does not know.
+TEST(StudioParameters, PanelCoversEveryConfigKey) {
+  const nlohmann::json config = nlohmann::json::parse(configToJsonText(DetectorConfig{}));
+  std::set<std::string> config_keys, panel_keys;
+  for (auto it = config.begin(); it != config.end(); ++it) config_keys.insert(it.key());
+  for (const std::string& k : parameterKeys()) EXPECT_TRUE(panel_keys.insert(k).second) << "twice: " << k;
+  EXPECT_EQ(panel_keys, config_keys);
+}
+
+TEST_F(StudioAppTest, ConfigSavedFromTheAppLoadsBackWithTheChangedKnob) {
+  const std::string file = (std::filesystem::temp_directory_path() /
+                            ("cutpoint_studio_config_" + std::to_string(::getpid()) + ".json")).string();
+  DetectorConfig changed = app_->config();
+  changed.hill_climb_restarts = 33;
+  changed.calyx_height = 0.012f;
+  app_->setConfig(changed);  // a shown trace has no file behind it: nothing re-runs
+  EXPECT_FALSE(app_->detectionBusy());
+  app_->saveConfigFile(file);
+  const DetectorConfig loaded = loadConfig(file);
+  EXPECT_EQ(loaded.hill_climb_restarts, 33);
+  EXPECT_FLOAT_EQ(loaded.calyx_height, 0.012f);
+  app_->setConfig(DetectorConfig{});
+  app_->loadConfigFile(file);
+  EXPECT_EQ(app_->config().hill_climb_restarts, 33);
+  std::filesystem::remove(file);
+  EXPECT_THROW(app_->loadConfigFile(file), InputError);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // The Layers panel (what the view shows) and the Parameters panel (every
 // DetectorConfig knob; a change re-runs detection on the worker thread).
+#include <cstring>
 #include <filesystem>
+#include <variant>
 
 #include "panel_util.h"
 
@@ -69,29 +71,143 @@ void StudioApp::drawLayersPanel() {
 
 namespace {
 constexpr float kKnobWidth = 0.42f;  // of the panel; the rest is the knob's name
-// ImGui widgets per knob type; each returns true when the value changed.
-bool knob(const char* label, float& v, float lo, float hi, const char* format, float display_scale = 1.f) {
-  float shown = v * display_scale;
-  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
-  if (!ImGui::DragFloat(label, &shown, (hi - lo) * display_scale / 400.f, lo * display_scale, hi * display_scale, format,
-                        ImGuiSliderFlags_AlwaysClamp))
-    return false;
-  v = shown / display_scale;
-  return true;
+constexpr float kMm = 1000.f;        // lengths are edited in millimetres (SPEC: the GUI shows mm)
+
+// One row of the Parameters panel per DetectorConfig field (parameterKeys()
+// lists them, and a test checks the list against the config's JSON keys).
+struct FloatKnob {
+  float DetectorConfig::*field;
+  float lo, hi;
+  const char* format;
+  float scale;  // shown value = field * scale
+};
+struct IntKnob {
+  int DetectorConfig::*field;
+  int lo, hi;
+};
+struct UnsignedKnob {
+  unsigned DetectorConfig::*field;
+  int lo, hi;
+};
+struct BoolKnob {
+  bool DetectorConfig::*field;
+};
+struct FileKnob {
+  std::string DetectorConfig::*field;
+};
+struct VectorKnob {
+  Eigen::Vector3f DetectorConfig::*field;
+};
+struct Knob {
+  const char* key;
+  const char* label;
+  const char* section;
+  std::variant<FloatKnob, IntKnob, UnsignedKnob, BoolKnob, FileKnob, VectorKnob> widget;
+  const char* help = nullptr;
+};
+
+const std::vector<Knob>& knobs() {
+  using C = DetectorConfig;
+  static const std::vector<Knob> table = {
+      {"sparse_voxel_size", "sparse voxel", "1 Voxels", FloatKnob{&C::sparse_voxel_size, 0.002f, 0.05f, "%.1f mm", kMm}},
+      {"dense_voxel_size", "dense voxel", "1 Voxels", FloatKnob{&C::dense_voxel_size, 0.0005f, 0.02f, "%.2f mm", kMm}},
+      {"max_range", "max range", "1 Voxels", FloatKnob{&C::max_range, 0.2f, 10.f, "%.2f m", 1.f},
+       "Points farther from the camera are ignored."},
+      {"min_points_per_sparse_voxel", "min pts / sparse", "1 Voxels", IntKnob{&C::min_points_per_sparse_voxel, 1, 50}},
+      {"min_points_per_dense_voxel", "min pts / dense", "1 Voxels", IntKnob{&C::min_points_per_dense_voxel, 1, 50}},
+      {"svm_file", "SVM file", "2 Colour, clusters", FileKnob{&C::svm_file}, "Enter applies; relative to assets/."},
+      {"colour_lut_bits", "colour LUT bits", "2 Colour, clusters", IntKnob{&C::colour_lut_bits, 0, 8}},
+      {"min_cluster_voxels", "min cluster voxels", "2 Colour, clusters", IntKnob{&C::min_cluster_voxels, 1, 200}},
+      {"up", "up (config)", "3 Expansion", VectorKnob{&C::up},
+       "Used when neither --up nor the capture's manifest gives one."},
+      {"max_growth_height", "growth height", "3 Expansion", FloatKnob{&C::max_growth_height, 0.005f, 0.3f, "%.0f mm", kMm}},
+      {"max_growth_radius", "growth radius", "3 Expansion", FloatKnob{&C::max_growth_radius, 0.005f, 0.3f, "%.0f mm", kMm}},
+      {"growth_floor_below_top", "floor below top", "3 Expansion",
+       FloatKnob{&C::growth_floor_below_top, 0.f, 0.05f, "%.1f mm", kMm}},
+      {"growth_steps_never_down", "steps never down", "3 Expansion", BoolKnob{&C::growth_steps_never_down},
+       "On: every growth step goes up or sideways. Off: anywhere above the floor."},
+      {"occlusion_bridge_depth", "occlusion bridge", "4 Slices, DAG",
+       FloatKnob{&C::occlusion_bridge_depth, 0.f, 0.1f, "%.1f mm", kMm}, "0 = plain 26-adjacency (the paper's)."},
+      {"slice_thickness", "slice thickness", "4 Slices, DAG", FloatKnob{&C::slice_thickness, 0.f, 0.02f, "%.2f mm", kMm},
+       "0 = the dense voxel size."},
+      {"end_effector_angle_deg", "end-effector angle", "4 Slices, DAG",
+       FloatKnob{&C::end_effector_angle_deg, -90.f, 90.f, "%.0f deg", 1.f}},
+      {"search_vertical", "vertical search", "4 Slices, DAG", BoolKnob{&C::search_vertical}},
+      {"search_horizontal", "horizontal search", "4 Slices, DAG", BoolKnob{&C::search_horizontal}, "Both signs."},
+      {"stats_file", "stats file", "5 Paths, cut", FileKnob{&C::stats_file}, "Enter applies; relative to assets/."},
+      {"max_paths", "max paths", "5 Paths, cut", IntKnob{&C::max_paths, 1, 100000}},
+      {"hill_climb_window", "hill-climb window", "5 Paths, cut", IntKnob{&C::hill_climb_window, 1, 20}},
+      {"hill_climb_restarts", "hill-climb restarts", "5 Paths, cut", IntKnob{&C::hill_climb_restarts, 1, 256}},
+      {"seed", "seed", "5 Paths, cut", UnsignedKnob{&C::seed, 0, 1 << 30}},
+      {"peduncle_max_mahalanobis", "peduncle max D", "5 Paths, cut",
+       FloatKnob{&C::peduncle_max_mahalanobis, 0.1f, 100.f, "%.2f", 1.f}},
+      {"stem_min_width_sigmas", "stem width sigmas", "5 Paths, cut", FloatKnob{&C::stem_min_width_sigmas, 0.5f, 20.f, "%.1f", 1.f}},
+      {"calyx_height", "calyx height", "5 Paths, cut", FloatKnob{&C::calyx_height, 0.f, 0.05f, "%.1f mm", kMm}},
+      {"min_stem_clearance", "min stem clearance", "5 Paths, cut",
+       FloatKnob{&C::min_stem_clearance, 0.f, 0.03f, "%.1f mm", kMm}},
+  };
+  return table;
 }
-bool knob(const char* label, int& v, int lo, int hi) {
-  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
-  return ImGui::DragInt(label, &v, 0.25f, lo, hi, "%d", ImGuiSliderFlags_AlwaysClamp);
-}
-bool fileKnob(const char* label, std::string& v) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, "%s", v.c_str());
-  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
-  if (!ImGui::InputText(label, buf, sizeof buf, ImGuiInputTextFlags_EnterReturnsTrue)) return false;
-  v = buf;
-  return true;
+
+// Draws one knob; true when the user changed it.
+bool drawKnob(const Knob& k, DetectorConfig& c) {
+  ImGui::PushID(k.key);
+  bool changed = false;
+  const float width = ImGui::GetContentRegionAvail().x * kKnobWidth;
+  std::visit(
+      [&](const auto& w) {
+        using W = std::decay_t<decltype(w)>;
+        if constexpr (std::is_same_v<W, FloatKnob>) {
+          float shown = c.*w.field * w.scale;
+          ImGui::SetNextItemWidth(width);
+          if (ImGui::DragFloat(k.label, &shown, (w.hi - w.lo) * w.scale / 400.f, w.lo * w.scale, w.hi * w.scale, w.format,
+                               ImGuiSliderFlags_AlwaysClamp)) {
+            c.*w.field = shown / w.scale;
+            changed = true;
+          }
+        } else if constexpr (std::is_same_v<W, IntKnob>) {
+          ImGui::SetNextItemWidth(width);
+          changed = ImGui::DragInt(k.label, &(c.*w.field), 0.25f, w.lo, w.hi, "%d", ImGuiSliderFlags_AlwaysClamp);
+        } else if constexpr (std::is_same_v<W, UnsignedKnob>) {
+          int v = static_cast<int>(c.*w.field);
+          ImGui::SetNextItemWidth(width);
+          if (ImGui::DragInt(k.label, &v, 0.25f, w.lo, w.hi, "%d", ImGuiSliderFlags_AlwaysClamp)) {
+            c.*w.field = static_cast<unsigned>(v);
+            changed = true;
+          }
+        } else if constexpr (std::is_same_v<W, BoolKnob>) {
+          changed = ImGui::Checkbox(k.label, &(c.*w.field));
+        } else if constexpr (std::is_same_v<W, FileKnob>) {
+          char buf[512];
+          std::snprintf(buf, sizeof buf, "%s", (c.*w.field).c_str());
+          ImGui::SetNextItemWidth(width);
+          if (ImGui::InputText(k.label, buf, sizeof buf, ImGuiInputTextFlags_EnterReturnsTrue)) {
+            c.*w.field = buf;
+            changed = true;
+          }
+        } else if constexpr (std::is_same_v<W, VectorKnob>) {
+          Eigen::Vector3f& v = c.*w.field;
+          float xyz[3] = {v.x(), v.y(), v.z()};
+          ImGui::SetNextItemWidth(width);
+          if (ImGui::DragFloat3(k.label, xyz, 0.01f, -1.f, 1.f, "%.2f") &&
+              Eigen::Vector3f(xyz[0], xyz[1], xyz[2]).norm() > 1e-3f) {
+            v = Eigen::Vector3f(xyz[0], xyz[1], xyz[2]);
+            changed = true;
+          }
+        }
+      },
+      k.widget);
+  if (k.help) helpMarker(k.help);
+  ImGui::PopID();
+  return changed;
 }
 }  // namespace
+
+std::vector<std::string> parameterKeys() {
+  std::vector<std::string> keys;
+  for (const Knob& k : knobs()) keys.push_back(k.key);
+  return keys;
+}
 
 void StudioApp::drawParametersPanel() {
   Rect r = left_rect_;
@@ -99,71 +215,6 @@ void StudioApp::drawParametersPanel() {
   r.h = left_rect_.h * 0.40f;
   placeNextWindow(r, relayout_);
   ImGui::Begin("Parameters");
-  DetectorConfig c = config_;
-  bool changed = false;
-  constexpr float kMm = 1000.f;  // lengths are edited in millimetres (SPEC: the GUI shows mm)
-
-  if (ImGui::TreeNodeEx("1 Voxels", ImGuiTreeNodeFlags_DefaultOpen)) {
-    changed |= knob("sparse voxel", c.sparse_voxel_size, 0.002f, 0.05f, "%.1f mm", kMm);
-    changed |= knob("dense voxel", c.dense_voxel_size, 0.0005f, 0.02f, "%.2f mm", kMm);
-    changed |= knob("min pts / sparse", c.min_points_per_sparse_voxel, 1, 50);
-    changed |= knob("min pts / dense", c.min_points_per_dense_voxel, 1, 50);
-    ImGui::TreePop();
-  }
-  if (ImGui::TreeNodeEx("2 Colour, clusters", ImGuiTreeNodeFlags_DefaultOpen)) {
-    changed |= fileKnob("SVM file", c.svm_file);
-    changed |= knob("colour LUT bits", c.colour_lut_bits, 0, 8);
-    changed |= knob("min cluster voxels", c.min_cluster_voxels, 1, 200);
-    ImGui::TreePop();
-  }
-  if (ImGui::TreeNodeEx("3 Expansion", ImGuiTreeNodeFlags_DefaultOpen)) {
-    changed |= knob("growth height", c.max_growth_height, 0.005f, 0.3f, "%.0f mm", kMm);
-    changed |= knob("growth radius", c.max_growth_radius, 0.005f, 0.3f, "%.0f mm", kMm);
-    changed |= knob("floor below top", c.growth_floor_below_top, 0.f, 0.05f, "%.1f mm", kMm);
-    float up[3] = {c.up.x(), c.up.y(), c.up.z()};
-    ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * kKnobWidth);
-    if (ImGui::DragFloat3("up (config)", up, 0.01f, -1.f, 1.f, "%.2f")) {
-      c.up = Eigen::Vector3f(up[0], up[1], up[2]);
-      changed |= c.up.norm() > 1e-3f;
-    }
-    helpMarker("Used when neither --up nor the capture's manifest gives one.");
-    ImGui::TreePop();
-  }
-  if (ImGui::TreeNodeEx("4 Slices, DAG", ImGuiTreeNodeFlags_DefaultOpen)) {
-    changed |= knob("slice thickness", c.slice_thickness, 0.f, 0.02f, "%.2f mm", kMm);
-    helpMarker("0 = the dense voxel size");
-    changed |= knob("end-effector angle", c.end_effector_angle_deg, -90.f, 90.f, "%.0f deg");
-    changed |= ImGui::Checkbox("vertical", &c.search_vertical);
-    ImGui::SameLine();
-    changed |= ImGui::Checkbox("horizontal (both signs)", &c.search_horizontal);
-    ImGui::TreePop();
-  }
-  if (ImGui::TreeNodeEx("5 Paths, cut", ImGuiTreeNodeFlags_DefaultOpen)) {
-    changed |= fileKnob("stats file", c.stats_file);
-    changed |= knob("max paths", c.max_paths, 1, 100000);
-    changed |= knob("hill-climb window", c.hill_climb_window, 1, 20);
-    changed |= knob("hill-climb restarts", c.hill_climb_restarts, 1, 256);
-    int seed = static_cast<int>(c.seed);
-    if (knob("seed", seed, 0, 1 << 30)) {
-      c.seed = static_cast<unsigned>(seed);
-      changed = true;
-    }
-    changed |= knob("peduncle max D", c.peduncle_max_mahalanobis, 0.1f, 100.f, "%.2f");
-    changed |= knob("stem width sigmas", c.stem_min_width_sigmas, 0.5f, 20.f, "%.1f");
-    ImGui::TreePop();
-  }
-
-  if (changed) {
-    try {
-      validateConfig(c, "parameters");
-      config_ = c;
-      config_dirty_ = true;
-      if (auto_rerun_) rerun();
-    } catch (const std::exception& e) {
-      error_ = status_ = e.what();
-    }
-  }
-  ImGui::Separator();
   ImGui::Checkbox("re-run on change", &auto_rerun_);
   ImGui::SameLine();
   ImGui::BeginDisabled(capture_.empty());
@@ -189,6 +240,31 @@ void StudioApp::drawParametersPanel() {
       saveConfigFile(config_path_);
       config_dirty_ = false;
       status_ = std::string("saved ") + config_path_;
+    } catch (const std::exception& e) {
+      error_ = status_ = e.what();
+    }
+  }
+  ImGui::Separator();
+  DetectorConfig c = config_;
+  bool changed = false;
+  const char* open_section = nullptr;
+  bool section_open = false;
+  for (const Knob& k : knobs()) {
+    if (!open_section || std::strcmp(open_section, k.section) != 0) {
+      if (section_open) ImGui::TreePop();
+      open_section = k.section;
+      section_open = ImGui::TreeNodeEx(k.section, ImGuiTreeNodeFlags_DefaultOpen);
+    }
+    if (section_open) changed |= drawKnob(k, c);
+  }
+  if (section_open) ImGui::TreePop();
+
+  if (changed) {
+    try {
+      validateConfig(c, "parameters");
+      config_ = c;
+      config_dirty_ = true;
+      if (auto_rerun_) rerun();
     } catch (const std::exception& e) {
       error_ = status_ = e.what();
     }

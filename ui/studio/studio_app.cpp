@@ -150,6 +150,7 @@ void StudioApp::openCapture(const std::string& file) {
     curve_target_ = -1;
   }
   capture_ = file;
+  shown_trace_only_ = false;
   for (int i = 0; i < static_cast<int>(dataset_.size()); ++i)
     if (dataset_[i].file == file) dataset_index_ = i;
   if (options_.persist) rememberRecent(prefs_, file);
@@ -167,6 +168,10 @@ void StudioApp::nextCapture(int delta) {
 
 void StudioApp::submitDetection() {
   if (capture_.empty()) return;
+  if (shown_trace_only_) {
+    status_ = capture_ + ": shown from a trace, not loaded from a file: nothing to re-run";
+    return;
+  }
   DetectionRequest request{capture_, config_, options_.up};
   runner_.submit(std::move(request));
   status_ = "detecting " + fs::path(capture_).filename().string() + " ...";
@@ -185,6 +190,7 @@ void StudioApp::showTrace(std::shared_ptr<const Trace> trace, const std::string&
   result.capture = name;
   result.trace = std::move(trace);
   capture_ = name;
+  shown_trace_only_ = true;
   applyResult(std::move(result));
 }
 
@@ -215,7 +221,7 @@ void StudioApp::applyResult(DetectionResult result) {
   const bool same_capture = trace_ && trace_->cloud == result.trace->cloud;
   trace_ = std::move(result.trace);
   view_.setTrace(trace_);
-  if (!same_capture || !labels_doc_) openLabelsForCapture();
+  if ((!same_capture || !labels_doc_) && !shown_trace_only_) openLabelsForCapture();
   // Point indices survive a re-run; everything else is renumbered.
   if (!(same_capture && selection_.kind == PickKind::Point)) selection_ = {};
   hovered_.reset();

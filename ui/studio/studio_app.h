@@ -56,6 +56,9 @@ struct Rect {
   bool contains(float px, float py) const { return px >= x && py >= y && px < x + w && py < y + h; }
 };
 
+// The DetectorConfig keys the Parameters panel edits, in its order.
+std::vector<std::string> parameterKeys();
+
 class StudioApp {
  public:
   explicit StudioApp(StudioOptions options);
@@ -243,6 +246,7 @@ class StudioApp {
   bool rerun_shown_this_frame_ = false;
   double stage_latency_ms_ = 0, rerun_latency_ms_ = 0;
 
+  bool shown_trace_only_ = false;  // showTrace(): no file behind it to re-run
   std::string pending_camera_;  // StudioOptions::camera until it could be applied
   bool initialised_ = false;
   bool quit_ = false;
