@@ -1,6 +1,9 @@
 #include "detection_runner.h"
 
 #include <chrono>
+#include <filesystem>
+
+#include "assets.h"
 
 #include "cloud_io.h"
 #include "detector.h"
@@ -12,6 +15,38 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 }  // namespace
+
+namespace {
+// "path|mtime[|extra]": a cache key that changes when the file does.
+std::string fileKey(const std::string& path, const std::string& extra = "") {
+  std::error_code ec;
+  const auto time = std::filesystem::last_write_time(path, ec);
+  return path + "|" + (ec ? std::string("?") : std::to_string(time.time_since_epoch().count())) + "|" + extra;
+}
+}  // namespace
+
+// Detector::fromConfig, with the stats and SVM files loaded once per change.
+Detector DetectionRunner::cachedDetector(const DetectorConfig& config, CloudCache& cache) {
+  const std::string stats_file = resolveAsset(config.stats_file), svm_file = resolveAsset(config.svm_file);
+  const std::string stats_key = fileKey(stats_file), colour_key = fileKey(svm_file, std::to_string(config.colour_lut_bits));
+  std::optional<PeduncleStats> stats;
+  std::optional<ColourModel> colour;
+  {
+    std::lock_guard<std::mutex> lock(cache.mutex);
+    if (cache.stats && cache.stats_key == stats_key) stats = cache.stats;
+    if (cache.colour && cache.colour_key == colour_key) colour = cache.colour;
+  }
+  if (!stats) stats = loadStats(stats_file);
+  if (!colour) colour = ColourModel::load(svm_file, config.colour_lut_bits);
+  {
+    std::lock_guard<std::mutex> lock(cache.mutex);
+    cache.stats_key = stats_key;
+    cache.stats = stats;
+    cache.colour_key = colour_key;
+    cache.colour = colour;
+  }
+  return Detector(config, *stats, *colour);
+}
 
 DetectionRunner::~DetectionRunner() {
   waiting_.reset();
@@ -90,7 +125,7 @@ DetectionResult DetectionRunner::work(DetectionRequest request, std::uint64_t ge
 
     const auto t_detect = std::chrono::steady_clock::now();
     validateConfig(request.config, "parameters");
-    const Detector detector = Detector::fromConfig(request.config);
+    const Detector detector = cachedDetector(request.config, *cache);
     result.trace = std::make_shared<const Trace>(detector.run(cloud, up));
     result.detect_ms = msSince(t_detect);
   } catch (const std::exception& e) {

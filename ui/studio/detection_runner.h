@@ -11,7 +11,10 @@
 #include <optional>
 #include <string>
 
+#include "colour_model.h"
 #include "config.h"
+#include "peduncle_stats.h"
+#include "detector.h"
 #include "trace.h"
 
 namespace cutpoint::studio {
@@ -48,15 +51,22 @@ class DetectionRunner {
   std::optional<DetectionResult> waitIdle();
 
  private:
+  // What a re-run can reuse: the loaded cloud, and the statistics and SVM
+  // model files (keyed by path, modification time and look-up bits), so a
+  // parameter change costs the detection alone.
   struct CloudCache {
     std::mutex mutex;
     std::string file;
     std::shared_ptr<const Cloud> cloud;
     std::optional<Eigen::Vector3f> manifest_up;
+    std::string stats_key, colour_key;
+    std::optional<PeduncleStats> stats;
+    std::optional<ColourModel> colour;
   };
   void start(DetectionRequest request, std::uint64_t generation);
   static DetectionResult work(DetectionRequest request, std::uint64_t generation,
                               std::shared_ptr<CloudCache> cache);
+  static Detector cachedDetector(const DetectorConfig& config, CloudCache& cache);
 
   std::shared_ptr<CloudCache> cache_ = std::make_shared<CloudCache>();
   std::future<DetectionResult> running_;

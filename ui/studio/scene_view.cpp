@@ -123,13 +123,18 @@ void SceneView::init() {
 
 void SceneView::setTrace(std::shared_ptr<const Trace> trace) {
   const bool first = !trace_;
+  // A re-run of the same capture keeps the raw cloud's layer: it depends on
+  // the cloud alone (point indices are its pick ids), and it is the biggest.
+  const bool same_cloud = trace_ && trace && trace_->cloud == trace->cloud;
   trace_ = std::move(trace);
-  for (auto& layer : vtk_->stages) {
+  for (int i = 0; i < scene::kStageCount; ++i) {
+    Vtk::StageLayer& layer = vtk_->stages[i];
+    if (i == kRaw && same_cloud && layer.built) continue;
     layer.built = false;
     layer.entries.clear();
     if (layer.vtk) layer.vtk->setScene({});
   }
-  vtk_->framing = {};
+  framing_stale_ = true;  // its target bounds are the trace's
   visibility_dirty_ = highlight_dirty_ = render_dirty_ = true;
   moving_ = true;  // a new trace shows thinned first, in full on the next frame
   if (first || !trace_) camera_valid_ = false;  // a re-run of the same capture keeps the view
@@ -172,6 +177,7 @@ void SceneView::buildStage(int stage) {
   if (stage == kRaw) {
     built = scene::buildScene(*trace_, Stage::Raw, options);
     vtk_->framing = built;
+    framing_stale_ = false;
   } else {
     built.up = trace_->up;
     built.background = layers_.background;
@@ -286,6 +292,21 @@ void SceneView::rebuildHighlight() {
   highlight_dirty_ = false;
 }
 
+const scene::Scene& SceneView::framing() {
+  if (trace_ && (framing_stale_ || !vtk_->stages[kRaw].built)) {
+    if (!vtk_->stages[kRaw].built) {
+      buildStage(kRaw);
+    } else {
+      scene::SceneOptions options = build_options_;
+      options.caption = false;
+      options.selected.reset();
+      vtk_->framing = scene::buildScene(*trace_, Stage::Raw, options);
+      framing_stale_ = false;
+    }
+  }
+  return vtk_->framing;
+}
+
 double SceneView::aspect() const {
   return width_ > 0 && height_ > 0 ? static_cast<double>(width_) / height_ : 1.0;
 }
@@ -322,7 +343,7 @@ unsigned SceneView::render(int width, int height) {
   }
   if (highlight_dirty_) rebuildHighlight();
   if (!camera_valid_ && trace_) {
-    camera_ = scene::frontCamera(v.framing, aspect());
+    camera_ = scene::frontCamera(framing(), aspect());
     camera_valid_ = true;
     render_dirty_ = true;
   }
@@ -364,14 +385,12 @@ void SceneView::applyPreset(const std::string& name) {
     render_dirty_ = true;
     return;
   }
-  if (!vtk_->stages[kRaw].built) buildStage(kRaw);
-  setCamera(scene::presetCamera(scene::parseCameraSpec(name), vtk_->framing, aspect()));
+  setCamera(scene::presetCamera(scene::parseCameraSpec(name), framing(), aspect()));
 }
 
 void SceneView::frameSelection(const PickId& id) {
   if (!trace_) return;
-  if (!vtk_->stages[kRaw].built) buildStage(kRaw);
-  const auto& bounds = vtk_->framing.target_bounds;
+  const auto& bounds = framing().target_bounds;
   if (id.target < 0 || id.target >= static_cast<int>(bounds.size()) || !bounds[id.target].valid()) return;
   // Keep the current viewing direction; only move to the target's bounds.
   Eigen::Vector3d right, up, forward;

@@ -106,6 +106,9 @@ class SceneView {
   void applyVisibility(bool thinned);
   void rebuildHighlight();
   double aspect() const;
+  // The raw stage with everything visible, for camera presets (rebuilt
+  // lazily after a re-run, which keeps the raw layer's actors).
+  const scene::Scene& framing();
 
   std::unique_ptr<Vtk> vtk_;
   std::shared_ptr<const Trace> trace_;
@@ -116,7 +119,7 @@ class SceneView {
   std::optional<scene::PickId> selected_, hovered_;
   scene::Camera camera_;
   bool camera_valid_ = false;
-  bool moving_ = false, last_thinned_ = false;
+  bool moving_ = false, last_thinned_ = false, framing_stale_ = true;
   bool visibility_dirty_ = true, style_dirty_ = true, highlight_dirty_ = true, render_dirty_ = true;
   int width_ = 0, height_ = 0;
   double last_build_ms_ = 0, last_render_ms_ = 0;
