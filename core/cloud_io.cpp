@@ -14,6 +14,7 @@
 #include "atomic_file.h"
 #include "cloud_io_detail.h"
 #include "errors.h"
+#include "json_file.h"
 
 namespace cutpoint {
 namespace fs = std::filesystem;
@@ -42,13 +43,7 @@ void checkLoadedCloud(const Cloud& cloud, const std::string& file) {
 }  // namespace detail
 
 Intrinsics loadIntrinsics(const std::string& file) {
-  json j;
-  try {
-    j = json::parse(readFileText(file));
-  } catch (const json::exception& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw InputError(file, "intrinsics must be a JSON object");
+  nlohmann::json j = readJsonObject(file, "intrinsics");
   Intrinsics k;
   auto num = [&](const char* key, double& out, bool required) {
     auto it = j.find(key);
@@ -130,13 +125,7 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
 namespace {
 
 Capture loadManifest(const std::string& file) {
-  json j;
-  try {
-    j = json::parse(readFileText(file));
-  } catch (const json::exception& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw InputError(file, "an RGB-D manifest must be a JSON object");
+  nlohmann::json j = readJsonObject(file, "an RGB-D manifest");
   const fs::path dir = fs::path(file).parent_path();
   auto path = [&](const char* key) {
     auto it = j.find(key);

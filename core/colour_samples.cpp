@@ -10,6 +10,7 @@
 #include "atomic_file.h"
 #include "cloud_io.h"
 #include "errors.h"
+#include "json_file.h"
 
 namespace cutpoint {
 namespace fs = std::filesystem;
@@ -39,12 +40,7 @@ std::string canonical(const std::string& file) {
 
 // The colour image an RGB-D manifest names (resolved), "" if it names none.
 std::string manifestColour(const std::string& manifest) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readFileText(manifest));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(manifest, std::string("not valid JSON: ") + e.what());
-  }
+  nlohmann::json j = readJsonFile(manifest);
   if (!j.is_object() || !j.contains("color") || !j["color"].is_string()) return "";
   const fs::path c(j["color"].get<std::string>());
   return (c.is_absolute() ? c : fs::path(manifest).parent_path() / c).string();

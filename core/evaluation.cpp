@@ -11,6 +11,7 @@
 #include "atomic_file.h"
 #include "cloud_io.h"
 #include "errors.h"
+#include "json_file.h"
 
 namespace cutpoint {
 using nlohmann::json;
@@ -93,13 +94,7 @@ double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, con
 }
 
 std::vector<Eigen::Vector3d> loadPredictedPoints(const std::string& file) {
-  json j;
-  try {
-    j = json::parse(readFileText(file));
-  } catch (const json::exception& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw InputError(file, "a detection file must be a JSON object");
+  nlohmann::json j = readJsonObject(file, "a detection file");
   auto targets = j.find("targets");
   if (targets == j.end() || !targets->is_array()) throw InputError(file, "missing array 'targets'");
   std::vector<Eigen::Vector3d> points;

@@ -5,6 +5,7 @@
 
 #include "atomic_file.h"
 #include "errors.h"
+#include "json_file.h"
 
 namespace cutpoint {
 using nlohmann::json;
@@ -43,13 +44,7 @@ std::string binForLength(double length_m) {
 }
 
 GroundTruth loadGroundTruth(const std::string& file) {
-  json j;
-  try {
-    j = json::parse(readFileText(file));
-  } catch (const json::exception& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw InputError(file, "ground truth must be a JSON object");
+  nlohmann::json j = readJsonObject(file, "ground truth");
   GroundTruth gt;
   if (auto it = j.find("cloud"); it != j.end() && it->is_string()) gt.cloud = it->get<std::string>();
   if (auto it = j.find("up"); it != j.end()) gt.up = vec3(*it, file, "'up'");

@@ -5,18 +5,13 @@
 
 #include "atomic_file.h"
 #include "errors.h"
+#include "json_file.h"
 
 namespace cutpoint {
 using nlohmann::json;
 
 PeduncleStats loadStats(const std::string& file) {
-  json j;
-  try {
-    j = json::parse(readFileText(file));
-  } catch (const json::exception& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw InputError(file, "a statistics file must be a JSON object");
+  nlohmann::json j = readJsonObject(file, "a statistics file");
   PeduncleStats s;
   auto number = [&](const char* key, double& out) {
     auto it = j.find(key);
