@@ -24,6 +24,8 @@ const std::map<std::string, Arity>& verbs() {
       {"print-timer", {1, 1}},  {"expect", {1, 7}},          {"quit", {0, 0}},
       {"tool", {1, 1}},         {"label-from-detection", {1, 1}}, {"save-labels", {0, 0}},
       {"print-scene", {0, 0}},
+      {"refit-open", {0, 0}},   {"refit-stats", {0, 0}},     {"refit-svm", {0, 0}},
+      {"refit-write-stats", {1, 1}}, {"refit-write-svm", {1, 1}}, {"refit-compare", {0, 0}},
   };
   return table;
 }

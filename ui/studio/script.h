@@ -27,6 +27,14 @@
 //   reset-timer               forget the frame times so far
 //   print-timer LABEL         print the frame-time statistics to stdout
 //   print-scene               print the shown stage's structures and their sizes
+//   refit-open                open the Refit window over the open dataset
+//   refit-stats               fit mu/sigma from the dataset's labels and ground truth
+//   refit-svm                 cross-validate and train the colour SVM (waits, drawing frames)
+//   refit-write-stats FILE    write the refit statistics (atomic)
+//   refit-write-svm FILE      write the refit colour model (atomic)
+//   refit-compare             re-run detection with current and refit files (waits)
+//   expect refit-stats N      the statistics fit used N peduncles
+//   expect refit-table BIN N  before and after Table 1 both have N samples in BIN
 //   expect stage NAME
 //   expect selection none|node T D N|cut T|point|sparse|dense
 //   expect targets N [accepted M]

@@ -10,6 +10,9 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <thread>
+#include <algorithm>
+#include <chrono>
 
 #include "errors.h"
 #include "inspect.h"
@@ -130,6 +133,54 @@ std::string selectionText(const PickId& id) {
 }
 
 }  // namespace
+
+// The refit-* actions and expectations (issue 5 items 3-5).
+template <typename Path, typename Fail, typename Frame>
+void StudioApp::runRefitAction(const ScriptAction& a, Path path, Fail fail, Frame frame) {
+  constexpr auto kPollPause = std::chrono::milliseconds(10);  // frames while a refit job runs
+  const std::string& v = a.verb;
+  refit_view_.open = true;
+  frame();  // the window binds itself to the open dataset
+  bool ok = true;
+  if (v == "refit-stats") {
+    ok = refit_.fitStats();
+  } else if (v == "refit-svm" || v == "refit-compare") {
+    if (v == "refit-svm") refit_.startSvm();
+    else refit_.startCompare(config_);
+    while (refit_.svmBusy() || refit_.compareBusy()) {
+      frame();
+      std::this_thread::sleep_for(kPollPause);
+    }
+    ok = refit_.error().empty() && (v == "refit-svm" ? refit_.svm().has_value() : refit_.comparison().has_value());
+  } else if (v == "refit-write-stats") {
+    ok = refit_.writeStats(path(a.args[0]));
+  } else if (v == "refit-write-svm") {
+    ok = refit_.writeSvm(path(a.args[0]));
+  }
+  if (!ok) fail(refit_.error().empty() ? "no result" : refit_.error());
+  frame();
+}
+
+template <typename Integer, typename Fail>
+void StudioApp::expectRefit(const ScriptAction& a, Integer integer, Fail fail) {
+  const std::string& what = a.args[0];
+  if (what == "refit-stats") {
+    const int n = refit_.stats() ? refit_.stats()->stats.samples : -1;
+    if (a.args.size() != 2 || n != integer(1)) fail(std::to_string(n) + " peduncles");
+  } else if (what == "refit-table") {
+    const auto& c = refit_.comparison();
+    const auto bin = std::find(EvalReport::kBins.begin(), EvalReport::kBins.end(), a.args.size() > 1 ? a.args[1] : "");
+    if (!c || a.args.size() != 3 || bin == EvalReport::kBins.end()) {
+      fail(c ? "expect refit-table BIN N" : "no comparison");
+    } else {
+      const std::size_t i = static_cast<std::size_t>(bin - EvalReport::kBins.begin());
+      if (c->before.bins[i].samples != integer(2) || c->after.bins[i].samples != integer(2))
+        fail(std::to_string(c->before.bins[i].samples) + " / " + std::to_string(c->after.bins[i].samples) + " samples");
+    }
+  } else {
+    fail("unknown refit expectation");
+  }
+}
 
 int StudioApp::runScript(const Script& script) {
   Driver driver(*this);
@@ -266,9 +317,13 @@ int StudioApp::runScript(const Script& script) {
       } else if (v == "print-scene") {
         std::printf("stage %s:\n%s", scene::stageName(stage_), view_.describeStage(stage_).c_str());
         std::fflush(stdout);
+      } else if (v.rfind("refit-", 0) == 0) {
+        runRefitAction(a, path, fail, [&] { driver.frames(1); });
       } else if (v == "expect") {
         const std::string& what = a.args[0];
-        if (what == "stage") {
+        if (what.rfind("refit-", 0) == 0) {
+          expectRefit(a, integer, fail);
+        } else if (what == "stage") {
           if (a.args.size() < 2 || scene::stageName(stage_) != a.args[1]) fail(std::string("stage is ") + scene::stageName(stage_));
         } else if (what == "selection") {
           const std::string want = joined(a, 1), have = selectionText(selection_);

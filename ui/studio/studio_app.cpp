@@ -428,6 +428,7 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   drawInspectorPanel();
   drawCurvesPanel();
   drawViewPanel();  // last: hover and selection changes of this frame show at once
+  drawRefitWindow();  // floats over the view
   if (!pending_camera_.empty() && trace_ && view_.width() > 1) {
     cameraPreset(pending_camera_);
     pending_camera_.clear();

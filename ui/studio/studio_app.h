@@ -19,6 +19,7 @@
 #include "gl_window.h"
 #include "image.h"
 #include "preferences.h"
+#include "refit.h"
 #include "scene.h"
 #include "scene_view.h"
 #include "script.h"
@@ -142,6 +143,11 @@ class StudioApp {
   bool applyLabelEdit(const Edit& edit);
   void saveLabels();  // status bar says how it went
 
+  // --- Refit (issue 5 items 3-5): the Refit window over the open dataset.
+  RefitSession& refit() { return refit_; }
+  RefitViewState& refitView() { return refit_view_; }
+  const std::string& datasetFolder() const { return dataset_folder_; }
+
   void requestQuit() { quit_ = true; }
   bool quitRequested() const { return quit_; }
   Preferences& preferences() { return prefs_; }
@@ -170,6 +176,11 @@ class StudioApp {
   void drawViewPanel();
   void drawStatusBar();
   void drawCurve(const scene::CurveData& curve, Rect area);
+  void drawRefitWindow();  // panels_refit.cpp
+  template <typename Path, typename Fail, typename Frame>
+  void runRefitAction(const ScriptAction& a, Path path, Fail fail, Frame frame);  // script_runner.cpp
+  template <typename Integer, typename Fail>
+  void expectRefit(const ScriptAction& a, Integer integer, Fail fail);
 
   StudioOptions options_;
   Preferences prefs_;
@@ -220,6 +231,9 @@ class StudioApp {
   bool brushing_ = false, rect_selecting_ = false;
   float rect_x0_ = 0, rect_y0_ = 0;
   char note_buffer_[256] = {};
+
+  RefitSession refit_;
+  RefitViewState refit_view_;
 
   // Layout (window pixels), recomputed when the window size changes.
   Rect menu_rect_, left_rect_, right_rect_, view_area_, curves_rect_, status_rect_;

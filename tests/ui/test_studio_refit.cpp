@@ -1,0 +1,168 @@
+// The studio's Refit window (issue 5 items 3-5) driven headless over a
+// generated dataset of 4 scenes: its statistics equal core's fit of the same
+// folder, its k-fold accuracy and confusion matrix equal colour_validation's
+// for the same seed, the files it writes load back, the before/after Table 1
+// covers every ground-truth target on both sides, and the window is drawn.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "cloud_io.h"
+#include "colour_model.h"
+#include "colour_samples.h"
+#include "colour_validation.h"
+#include "display.h"
+#include "evaluation.h"
+#include "peduncle_stats.h"
+#include "refit.h"
+#include "stats_fit.h"
+#include "studio_app.h"
+#include "synth.h"
+
+namespace cutpoint::studio {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr int kScenes = 4;
+constexpr std::size_t kMaxSamples = 800;  // SVM training is O(n^2): small keeps the test short
+constexpr int kColourTolerance = 6;
+
+std::size_t countColour(const RgbImage& image, const std::uint8_t (&rgb)[3]) {
+  std::size_t n = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const auto p = image.at(x, y);
+      if (std::abs(p[0] - rgb[0]) <= kColourTolerance && std::abs(p[1] - rgb[1]) <= kColourTolerance &&
+          std::abs(p[2] - rgb[2]) <= kColourTolerance)
+        ++n;
+    }
+  return n;
+}
+
+class StudioRefitTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    scene::ensureDisplay();
+    dir_ = fs::temp_directory_path() / ("cutpoint_studio_refit_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    synth::PlanRequest request;
+    request.count = kScenes;
+    request.seed = 23;
+    request.format = "ply-binary";
+    for (const synth::ScenePlan& plan : synth::planScenes(request))
+      synth::writeScene(synth::generateScene(plan), plan, dir_.string());
+
+    StudioOptions o;
+    o.persist = false;
+    o.vsync = false;
+    o.width = 1280;
+    o.height = 900;
+    app_ = std::make_unique<StudioApp>(o);
+    app_->init();
+    app_->open(dir_.string());
+    app_->waitForDetection();
+    ASSERT_EQ(app_->datasetFolder(), dir_.string());
+    app_->refit().settings().max_samples = kMaxSamples;
+  }
+  void TearDown() override {
+    app_.reset();
+    fs::remove_all(dir_);
+  }
+  int runScript(const std::string& text) {
+    return app_->runScript(parseScript(text, (dir_ / "refit.script").string()));
+  }
+
+  fs::path dir_;
+  std::unique_ptr<StudioApp> app_;
+};
+
+TEST_F(StudioRefitTest, StatsSvmFilesAndBeforeAfterMatchCore) {
+  // Statistics: what the window fitted is core's fit of the same folder.
+  const StatsFit core_fit = fitStatsFromDataset({dir_.string()});
+  ASSERT_GE(core_fit.stats.samples, 2);
+  EXPECT_EQ(runScript("refit-stats\nexpect refit-stats " + std::to_string(core_fit.stats.samples) + "\n"), 0);
+  EXPECT_NE(runScript("refit-stats\nexpect refit-stats " + std::to_string(core_fit.stats.samples + 1) + "\n"), 0)
+      << "a wrong count must fail the script";
+  ASSERT_TRUE(app_->refit().stats().has_value()) << app_->refit().error();
+  const StatsFit& shown = *app_->refit().stats();
+  EXPECT_DOUBLE_EQ(shown.stats.mu_w, core_fit.stats.mu_w);
+  EXPECT_DOUBLE_EQ(shown.stats.sigma_w, core_fit.stats.sigma_w);
+  EXPECT_DOUBLE_EQ(shown.stats.mu_d, core_fit.stats.mu_d);
+  EXPECT_DOUBLE_EQ(shown.stats.sigma_d, core_fit.stats.sigma_d);
+  EXPECT_EQ(shown.width_hist.counts, core_fit.width_hist.counts);
+  EXPECT_EQ(shown.distance_hist.counts, core_fit.distance_hist.counts);
+
+  // SVM: the k-fold result is colour_validation's for the same samples and seed.
+  ASSERT_EQ(runScript("refit-svm\n"), 0) << app_->refit().error();
+  ASSERT_TRUE(app_->refit().svm().has_value());
+  const RefitSettings& settings = app_->refit().settings();
+  GatherOptions gather;
+  gather.seed = settings.seed;
+  const GatheredSamples gathered = gatherColourSamples({dir_.string()}, gather);
+  const std::vector<ColourSample> samples = subsamplePerClass(gathered.samples, kMaxSamples / 2, settings.seed);
+  const CrossValidation core_cv = crossValidate(samples, settings.svm, settings.folds, settings.seed);
+  const SvmRefit& svm = *app_->refit().svm();
+  EXPECT_EQ(svm.samples.size(), samples.size());
+  EXPECT_EQ(svm.cv.folds, settings.folds);
+  EXPECT_DOUBLE_EQ(svm.cv.confusion.accuracy(), core_cv.confusion.accuracy());
+  EXPECT_EQ(svm.cv.confusion.tomato_as_tomato, core_cv.confusion.tomato_as_tomato);
+  EXPECT_EQ(svm.cv.confusion.background_as_tomato, core_cv.confusion.background_as_tomato);
+  EXPECT_EQ(svm.cv.confusion.total(), samples.size());
+  EXPECT_GT(svm.cv.confusion.accuracy(), svm.cv.confusion.majorityRate()) << "the SVM learned nothing";
+
+  // Both files, written atomically, load back as what the window holds.
+  EXPECT_NE(runScript("refit-write-stats missing/stats.json\n"), 0) << "a missing folder must fail";
+  ASSERT_EQ(runScript("refit-write-stats refit_stats.json\nrefit-write-svm refit_svm.yml\n"), 0)
+      << app_->refit().error();
+  const PeduncleStats loaded = loadStats((dir_ / "refit_stats.json").string());
+  EXPECT_NEAR(loaded.mu_w, core_fit.stats.mu_w, 1e-9);
+  EXPECT_NEAR(loaded.sigma_d, core_fit.stats.sigma_d, 1e-9);
+  const ColourModel model = ColourModel::load((dir_ / "refit_svm.yml").string(), 0);
+  ASSERT_TRUE(model.valid());
+  for (const ColourSample& s : samples) ASSERT_EQ(model.predictExact(s.rgb), svm.model.predictExact(s.rgb));
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "left-over temporary file " << name;
+  }
+
+  // Before/after: every target of the dataset's ground truth on both sides.
+  int targets = 0;
+  const std::vector<EvalScene> scenes = loadEvalScenes(dir_.string());
+  ASSERT_EQ(scenes.size(), static_cast<std::size_t>(kScenes));
+  for (const EvalScene& s : scenes) targets += static_cast<int>(s.gt.targets.size());
+  ASSERT_EQ(runScript("refit-compare\nexpect refit-table all " + std::to_string(targets) + "\n"), 0)
+      << app_->refit().error();
+  const auto& c = app_->refit().comparison();
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->before.scenes.size(), scenes.size());
+  EXPECT_EQ(c->after.scenes.size(), scenes.size());
+  EXPECT_EQ(c->after_stats, (dir_ / "refit_stats.json").string());
+  EXPECT_EQ(c->after_svm, (dir_ / "refit_svm.yml").string());
+  EXPECT_EQ(c->before_stats, app_->config().stats_file);
+  EXPECT_EQ(app_->refit().compareDone(), 2 * kScenes);
+  // The same report core gives for the refit files.
+  DetectorConfig refit_config = app_->config();
+  refit_config.stats_file = c->after_stats;
+  refit_config.svm_file = c->after_svm;
+  const EvalReport core_after = evaluateDataset(scenes, refit_config, "core", nullptr);
+  for (std::size_t i = 0; i < EvalReport::kBins.size(); ++i) {
+    EXPECT_EQ(c->after.bins[i].samples, core_after.bins[i].samples) << EvalReport::kBins[i];
+    EXPECT_EQ(c->after.bins[i].detected, core_after.bins[i].detected) << EvalReport::kBins[i];
+  }
+}
+
+TEST_F(StudioRefitTest, WindowDrawsHistogramBars) {
+  ASSERT_EQ(runScript("refit-open\nwait 2\n"), 0);
+  const std::size_t before_fit = countColour(app_->captureWindow(), kRefitHistogramColour);
+  ASSERT_EQ(runScript("refit-stats\nwait 2\n"), 0) << app_->refit().error();
+  const RgbImage shown = app_->captureWindow();
+  const std::size_t bars = countColour(shown, kRefitHistogramColour);
+  EXPECT_EQ(before_fit, 0u) << "histogram colour on screen before any fit";
+  EXPECT_GT(bars, 200u) << "no histogram bars in the captured frame";
+  app_->refitView().open = false;
+  EXPECT_EQ(countColour(app_->captureWindow(), kRefitHistogramColour), 0u) << "bars remain after closing";
+}
+
+}  // namespace
+}  // namespace cutpoint::studio
