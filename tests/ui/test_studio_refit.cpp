@@ -5,13 +5,17 @@
 // covers every ground-truth target on both sides, and the window is drawn.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <filesystem>
 
 #include "cloud_io.h"
 #include "colour_model.h"
 #include "colour_samples.h"
 #include "colour_validation.h"
+#include "detector.h"
 #include "display.h"
+#include "annotation.h"
 #include "evaluation.h"
 #include "peduncle_stats.h"
 #include "refit.h"
@@ -141,15 +145,61 @@ TEST_F(StudioRefitTest, StatsSvmFilesAndBeforeAfterMatchCore) {
   EXPECT_EQ(c->after_svm, (dir_ / "refit_svm.yml").string());
   EXPECT_EQ(c->before_stats, app_->config().stats_file);
   EXPECT_EQ(app_->refit().compareDone(), 2 * kScenes);
-  // The same report core gives for the refit files.
+  // The same report core gives for the refit files, computed here as
+  // `cutpoint eval --run` does.
   DetectorConfig refit_config = app_->config();
   refit_config.stats_file = c->after_stats;
   refit_config.svm_file = c->after_svm;
-  const EvalReport core_after = evaluateDataset(scenes, refit_config, "core", nullptr);
+  const Detector detector = Detector::fromConfig(refit_config);
+  std::vector<SceneScore> scores;
+  for (const EvalScene& s : scenes) {
+    auto cloud = std::make_shared<const Cloud>(loadCapture(s.cloud_file).cloud);
+    std::vector<Eigen::Vector3d> points;
+    for (const TargetTrace& t : detector.run(cloud, s.gt.up.cast<float>()).targets)
+      if (t.accepted) points.push_back(t.cutting_point.cast<double>());
+    scores.push_back(scoreScene(s.gt, points));
+  }
+  const EvalReport core_after = tallyScenes(std::move(scores), MatchRules{}, "core");
   for (std::size_t i = 0; i < EvalReport::kBins.size(); ++i) {
     EXPECT_EQ(c->after.bins[i].samples, core_after.bins[i].samples) << EvalReport::kBins[i];
     EXPECT_EQ(c->after.bins[i].detected, core_after.bins[i].detected) << EvalReport::kBins[i];
   }
+}
+
+// A capture with a labels file is scored on its labels, not its gt.json, in
+// the statistics and in the before/after alike.
+TEST_F(StudioRefitTest, LabelsWinOverGroundTruthInTheLoop) {
+  const std::vector<EvalScene> scenes = loadEvalScenes(dir_.string());
+  ASSERT_EQ(scenes.size(), static_cast<std::size_t>(kScenes));
+  const EvalScene& first = scenes.front();
+  ASSERT_GE(first.gt.targets.size(), 1u);
+  const GroundTruthTarget& t = first.gt.targets.front();
+  CaptureLabels labels;
+  labels.capture = fs::path(first.cloud_file).filename().string();
+  labels.up = first.gt.up;
+  LabelledTarget target;
+  target.fruit_top = LabelPoint{t.fruit_top, -1};
+  for (const auto& p : t.peduncle_centerline) target.centerline.push_back(LabelPoint{p, -1});
+  const Eigen::Vector3d mid = t.peduncle_centerline[t.peduncle_centerline.size() / 2];
+  const Eigen::Vector3d across = first.gt.up.cross(t.peduncle_centerline.back() - t.peduncle_centerline.front())
+                                     .normalized() * t.peduncle_radius_m;
+  target.widths.push_back({LabelPoint{mid - across, -1}, LabelPoint{mid + across, -1}});
+  target.cutting_point = LabelPoint{t.cutting_point, -1};
+  labels.targets.push_back(target);
+  saveLabels(labels, labelsPathForCapture(first.cloud_file));
+
+  int targets = 1;  // the labelled one replaces the first capture's gt targets
+  for (std::size_t i = 1; i < scenes.size(); ++i) targets += static_cast<int>(scenes[i].gt.targets.size());
+  const StatsFit core_fit = fitStatsFromDataset({dir_.string()});
+  ASSERT_EQ(core_fit.stats.samples, targets);
+  EXPECT_EQ(runScript("refit-stats\nexpect refit-stats " + std::to_string(targets) +
+                      "\nrefit-write-stats refit_stats.json\nrefit-compare\nexpect refit-table all " +
+                      std::to_string(targets) + "\n"),
+            0)
+      << app_->refit().error();
+  ASSERT_TRUE(app_->refit().comparison().has_value());
+  EXPECT_EQ(app_->refit().comparison()->after.scenes.size(), scenes.size());
+  EXPECT_EQ(app_->refit().comparison()->after_svm, app_->config().svm_file) << "no SVM refit: the current one";
 }
 
 TEST_F(StudioRefitTest, WindowDrawsHistogramBars) {

@@ -192,6 +192,8 @@ void StudioApp::drawRefitWindow() {
     ImGui::EndDisabled();
     if (refit_.compareBusy()) {
       const int total = std::max(1, refit_.compareTotal());
+      if (ImGui::Button("Cancel")) refit_.cancelCompare();
+      ImGui::SameLine();
       ImGui::ProgressBar(static_cast<float>(refit_.compareDone()) / total, ImVec2(-1, 0),
                          (std::to_string(refit_.compareDone()) + " / " + std::to_string(refit_.compareTotal())).c_str());
     }

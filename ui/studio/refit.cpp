@@ -2,12 +2,15 @@
 
 #include <chrono>
 #include <exception>
+#include <filesystem>
 
 #include "cloud_io.h"
 #include "detector.h"
 #include "errors.h"
+#include "annotation.h"
 
 namespace cutpoint::studio {
+namespace fs = std::filesystem;
 
 SvmRefit refitSvm(const std::string& folder, const RefitSettings& settings) {
   GatherOptions gather;
@@ -21,25 +24,49 @@ SvmRefit refitSvm(const std::string& folder, const RefitSettings& settings) {
   return r;
 }
 
-EvalReport evaluateDataset(const std::vector<EvalScene>& scenes, const DetectorConfig& config,
-                           const std::string& label, std::atomic<int>* progress) {
+std::vector<RefitScene> refitScenes(const std::string& folder) {
+  std::vector<RefitScene> scenes;
+  for (const std::string& file : datasetLabelFiles({folder})) {
+    RefitScene r;
+    r.scene.gt_file = file;
+    r.scene.gt = loadGroundTruthOrLabels(file);
+    if (r.scene.gt.cloud.empty()) throw InputError(file, "names no capture to run on");
+    const fs::path cloud(r.scene.gt.cloud);
+    r.scene.cloud_file = (cloud.is_absolute() ? cloud : fs::path(file).parent_path() / cloud).string();
+    r.scene.name = captureStem(r.scene.cloud_file);
+    r.up_given = !isLabelsFile(file) || loadLabels(file).up.has_value();
+    scenes.push_back(std::move(r));
+  }
+  return scenes;
+}
+
+EvalReport evaluateDataset(const std::vector<RefitScene>& scenes, const DetectorConfig& config,
+                           const std::string& label, std::atomic<int>* progress,
+                           const std::atomic<bool>* cancel) {
   const Detector detector = Detector::fromConfig(config);
   std::vector<SceneScore> scores;
-  for (const EvalScene& scene : scenes) {
-    if (scene.cloud_file.empty()) throw InputError(scene.gt_file, "names no 'cloud' to run on");
+  for (const RefitScene& r : scenes) {
+    if (cancel && cancel->load()) throw InputError(r.scene.gt_file, "re-run cancelled");
+    const EvalScene& scene = r.scene;
     Capture capture = loadCapture(scene.cloud_file);
+    // As the studio's own runs: the manifest's up beats the config's.
+    Eigen::Vector3f up = capture.up ? *capture.up : config.up;
+    if (r.up_given) up = scene.gt.up.cast<float>();
     auto cloud = std::make_shared<const Cloud>(std::move(capture.cloud));
-    const Trace trace = detector.run(cloud, scene.gt.up.cast<float>());
+    const Trace trace = detector.run(cloud, up.normalized());
     std::vector<Eigen::Vector3d> points;
     for (const TargetTrace& t : trace.targets)
       if (t.accepted) points.push_back(t.cutting_point.cast<double>());
     scores.push_back(scoreScene(scene.gt, points));
+    scores.back().name = scene.name;
+    scores.back().gt_file = scene.gt_file;
     if (progress) ++*progress;
   }
   return tallyScenes(std::move(scores), MatchRules{}, label);
 }
 
 RefitSession::~RefitSession() {
+  cancel_->store(true);
   if (svm_job_.valid()) svm_job_.wait();
   if (compare_job_.valid()) compare_job_.wait();
 }
@@ -83,14 +110,16 @@ void RefitSession::startCompare(const DetectorConfig& current) {
   if (!svm_file_.empty()) refit.svm_file = svm_file_;
   progress_->store(0);
   total_->store(0);
+  cancel_->store(false);
   auto progress = progress_;
   auto total = total_;
-  compare_job_ = std::async(std::launch::async, [folder = folder_, current, refit, progress, total] {
-    const std::vector<EvalScene> scenes = loadEvalScenes(folder);
+  auto cancel = cancel_;
+  compare_job_ = std::async(std::launch::async, [folder = folder_, current, refit, progress, total, cancel] {
+    const std::vector<RefitScene> scenes = refitScenes(folder);
     total->store(static_cast<int>(2 * scenes.size()));
     RefitComparison c;
-    c.before = evaluateDataset(scenes, current, "before (current files)", progress.get());
-    c.after = evaluateDataset(scenes, refit, "after (refit files)", progress.get());
+    c.before = evaluateDataset(scenes, current, "before (current files)", progress.get(), cancel.get());
+    c.after = evaluateDataset(scenes, refit, "after (refit files)", progress.get(), cancel.get());
     c.before_stats = current.stats_file;
     c.before_svm = current.svm_file;
     c.after_stats = refit.stats_file;

@@ -43,7 +43,8 @@ struct RefitComparison {
 
 class RefitSession {
  public:
-  ~RefitSession();  // waits for running jobs
+  ~RefitSession();  // cancels a re-run and waits for running jobs
+  void cancelCompare() { cancel_->store(true); }
   void setDataset(const std::string& folder);  // forgets results of another folder
   const std::string& dataset() const { return folder_; }
   RefitSettings& settings() { return settings_; }
@@ -84,6 +85,7 @@ class RefitSession {
   // Shared with the worker, which may outlive a reset of this session's fields.
   std::shared_ptr<std::atomic<int>> progress_ = std::make_shared<std::atomic<int>>(0);
   std::shared_ptr<std::atomic<int>> total_ = std::make_shared<std::atomic<int>>(0);
+  std::shared_ptr<std::atomic<bool>> cancel_ = std::make_shared<std::atomic<bool>>(false);
 };
 
 // Bars of the Refit window's histograms (a colour no other panel uses, so a
@@ -103,8 +105,20 @@ struct RefitViewState {
   std::vector<std::uint8_t> boundary;  // cells row-major, G rows, R columns; 1 = tomato
 };
 
+// One capture to score: its ground truth from a SPEC `*.gt.json` or derived
+// from a `*.labels.json` (the files the statistics fit reads, labels winning).
+struct RefitScene {
+  EvalScene scene;
+  bool up_given = true;  // false: labels without an up; the capture's manifest, else the config, decides
+};
+// InputError when the folder has no ground truth or a file names no capture.
+std::vector<RefitScene> refitScenes(const std::string& folder);
+
 SvmRefit refitSvm(const std::string& folder, const RefitSettings& settings);
-EvalReport evaluateDataset(const std::vector<EvalScene>& scenes, const DetectorConfig& config,
-                           const std::string& label, std::atomic<int>* progress);
+// Detection on every scene with `config`, scored as `cutpoint eval --run`
+// does. `cancel` (may be null) stops it between scenes with an InputError.
+EvalReport evaluateDataset(const std::vector<RefitScene>& scenes, const DetectorConfig& config,
+                           const std::string& label, std::atomic<int>* progress,
+                           const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace cutpoint::studio
