@@ -210,8 +210,19 @@ TEST_F(StudioRefitTest, WindowDrawsHistogramBars) {
   const std::size_t bars = countColour(shown, kRefitHistogramColour);
   EXPECT_EQ(before_fit, 0u) << "histogram colour on screen before any fit";
   EXPECT_GT(bars, 200u) << "no histogram bars in the captured frame";
+
+  // The Fig. 5 scatter: both sides of the decision boundary shaded at the
+  // slice where the generated scenes have both classes.
+  EXPECT_EQ(countColour(shown, kRefitTomatoShade), 0u) << "boundary drawn before any model";
+  ASSERT_EQ(runScript("refit-svm\nwait 2\n"), 0) << app_->refit().error();
+  const RgbImage scatter = app_->captureWindow();
+  EXPECT_GT(countColour(scatter, kRefitTomatoShade), 100u) << "no tomato side of the boundary drawn";
+  EXPECT_GT(countColour(scatter, kRefitBackgroundShade), 100u) << "no background side of the boundary drawn";
+
   app_->refitView().open = false;
-  EXPECT_EQ(countColour(app_->captureWindow(), kRefitHistogramColour), 0u) << "bars remain after closing";
+  const RgbImage closed = app_->captureWindow();
+  EXPECT_EQ(countColour(closed, kRefitHistogramColour), 0u) << "bars remain after closing";
+  EXPECT_EQ(countColour(closed, kRefitTomatoShade), 0u) << "scatter remains after closing";
 }
 
 }  // namespace

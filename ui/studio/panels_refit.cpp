@@ -92,7 +92,8 @@ void drawScatter(RefitViewState& v, const RefitSession& s) {
     for (int rx = 0; rx < n; ++rx) {
       const bool tomato = v.boundary[static_cast<std::size_t>(gy) * n + rx] != 0;
       const ImVec2 a(o.x + rx * cell, o.y + side - (gy + 1) * cell);
-      draw->AddRectFilled(a, ImVec2(a.x + cell, a.y + cell), tomato ? IM_COL32(90, 30, 30, 255) : IM_COL32(30, 60, 35, 255));
+      const std::uint8_t* c = tomato ? kRefitTomatoShade : kRefitBackgroundShade;
+      draw->AddRectFilled(a, ImVec2(a.x + cell, a.y + cell), IM_COL32(c[0], c[1], c[2], 255));
     }
   for (const ColourSample& c : s.svm()->samples) {
     if (std::abs(static_cast<int>(c.rgb[2]) - v.blue_slice) > v.blue_slab) continue;
@@ -102,7 +103,7 @@ void drawScatter(RefitViewState& v, const RefitSession& s) {
   }
   draw->AddRect(o, ImVec2(o.x + side, o.y + side), IM_COL32(200, 200, 200, 255));
   ImGui::Dummy(ImVec2(side, side));
-  ImGui::TextDisabled("R ->, G ^ at B = %d; shaded: SVM says tomato (red) / background (green)", v.blue_slice);
+  ImGui::TextDisabled("R ->, G ^ at B = %d; shaded: SVM says tomato (purple) / background (blue)", v.blue_slice);
 }
 
 }  // namespace

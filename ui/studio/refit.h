@@ -91,6 +91,9 @@ class RefitSession {
 // Bars of the Refit window's histograms (a colour no other panel uses, so a
 // captured frame shows whether they are drawn).
 inline constexpr std::uint8_t kRefitHistogramColour[3] = {255, 120, 200};
+// Scatter cells where the SVM answers tomato / background.
+inline constexpr std::uint8_t kRefitTomatoShade[3] = {110, 25, 95};
+inline constexpr std::uint8_t kRefitBackgroundShade[3] = {25, 80, 110};
 
 // What the Refit window shows beyond the session (no GUI types).
 struct RefitViewState {
