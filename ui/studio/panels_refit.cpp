@@ -36,33 +36,31 @@ void drawHistogram(const char* name, const Histogram& h) {
   ImGui::TextUnformatted(counts.c_str());
 }
 
-void drawReportTable(const char* id, const EvalReport& before, const EvalReport& after) {
+void drawReportTable(const char* id, const RefitComparison& c) {
+  ImGui::TextDisabled("before: %s, %s", c.before_stats.c_str(), c.before_svm.c_str());
+  ImGui::TextDisabled("after:  %s, %s", c.after_stats.c_str(), c.after_svm.c_str());
   if (!ImGui::BeginTable(id, 7, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) return;
-  for (const char* h : {"bin", "samples", "before %", "before stem", "after %", "after stem", "after samples"})
+  for (const char* h : {"bin", "before samples", "before % (n)", "before stem", "after samples", "after % (n)",
+                        "after stem"})
     ImGui::TableSetupColumn(h);
   ImGui::TableHeadersRow();
   for (std::size_t i = 0; i < EvalReport::kBins.size(); ++i) {
-    const BinTally& b = before.bins[i];
-    const BinTally& a = after.bins[i];
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
     ImGui::TextUnformatted(EvalReport::kBins[i]);
-    ImGui::TableNextColumn();
-    ImGui::Text("%d", b.samples);
-    ImGui::TableNextColumn();
-    ImGui::Text("%.1f (%d)", b.percent(), b.detected);
-    ImGui::TableNextColumn();
-    ImGui::Text("%d", b.stem_cuts);
-    ImGui::TableNextColumn();
-    ImGui::Text("%.1f (%d)", a.percent(), a.detected);
-    ImGui::TableNextColumn();
-    ImGui::Text("%d", a.stem_cuts);
-    ImGui::TableNextColumn();
-    ImGui::Text("%d", a.samples);
+    for (const EvalReport* r : {&c.before, &c.after}) {
+      const BinTally& b = r->bins[i];
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", b.samples);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.1f (%d)", b.percent(), b.detected);
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", b.stem_cuts);
+    }
   }
   ImGui::EndTable();
-  ImGui::Text("false positives %d -> %d, reported points %d -> %d", before.false_positives, after.false_positives,
-              before.reported_points, after.reported_points);
+  ImGui::Text("false positives %d -> %d, reported points %d -> %d", c.before.false_positives,
+              c.after.false_positives, c.before.reported_points, c.after.reported_points);
 }
 
 void updateBoundary(RefitViewState& v, const RefitSession& s) {
@@ -198,7 +196,7 @@ void StudioApp::drawRefitWindow() {
       ImGui::ProgressBar(static_cast<float>(refit_.compareDone()) / total, ImVec2(-1, 0),
                          (std::to_string(refit_.compareDone()) + " / " + std::to_string(refit_.compareTotal())).c_str());
     }
-    if (const auto& c = refit_.comparison()) drawReportTable("refit_table1", c->before, c->after);
+    if (const auto& c = refit_.comparison()) drawReportTable("refit_table1", *c);
   }
   ImGui::End();
 }
