@@ -1,6 +1,8 @@
 // Writers (core/cloud_writer.h) against the loaders (core/cloud_io.h): every
 // format round-trips points, colours, NaN layout and labels.
 #include <gtest/gtest.h>
+
+#include "scratch_dir.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -19,23 +21,7 @@ using namespace cutpoint;
 
 namespace {
 
-fs::path testRoot() { return fs::temp_directory_path() / ("cutpoint_test_cloud_writer_" + std::to_string(::getpid())); }
-
-// The scratch folders go when the test program ends.
-struct RemoveScratch : ::testing::Environment {
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(testRoot(), ec);
-  }
-};
-const auto* const kScratch = ::testing::AddGlobalTestEnvironment(new RemoveScratch);
-
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = testRoot() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using cutpoint::testing::freshDir;
 
 Intrinsics smallIntrinsics() {
   Intrinsics k;

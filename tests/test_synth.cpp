@@ -1,6 +1,8 @@
 // The generator (core/synth): plans, determinism, and ground truth that
 // agrees with the cloud it describes.
 #include <gtest/gtest.h>
+
+#include "scratch_dir.h"
 #include <unistd.h>
 
 #include <Eigen/Geometry>
@@ -25,23 +27,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-fs::path testRoot() { return fs::temp_directory_path() / ("cutpoint_test_synth_" + std::to_string(::getpid())); }
-
-// The scratch folders go when the test program ends.
-struct RemoveScratch : ::testing::Environment {
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(testRoot(), ec);
-  }
-};
-const auto* const kScratch = ::testing::AddGlobalTestEnvironment(new RemoveScratch);
-
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = testRoot() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using cutpoint::testing::freshDir;
 
 std::string fileBytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

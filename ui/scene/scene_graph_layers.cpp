@@ -21,15 +21,6 @@ constexpr float kCutPlaneOpacity = 0.65f;
 constexpr float kSearchAxisWidth = 3.f, kEdgeWidth = 1.5f, kPathWidth = 2.f, kKeptWidth = 5.f;
 constexpr float kLabelFontSize = 14.f;
 
-Structure make(const char* name, StructureKind kind, float size, int priority) {
-  Structure s;
-  s.name = name;
-  s.kind = kind;
-  s.size = size;
-  s.pick_priority = priority;
-  return s;
-}
-
 struct Shown {
   int target;
   int direction;
@@ -70,14 +61,14 @@ void addPolyline(Structure& s, const SliceGraph& g, const std::vector<int>& node
 
 std::vector<Structure> slices(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.dense;
-  Structure voxels = make("slices", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
+  Structure voxels = makeStructure("slices", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
                           kGraphPriority);
-  Structure planes = make("slice_planes", StructureKind::Discs, 0.f, kGraphPriority - 1);
+  Structure planes = makeStructure("slice_planes", StructureKind::Discs, 0.f, kGraphPriority - 1);
   planes.disc_sides = 4;
   planes.opacity = kPlaneOpacity;
   planes.pickable = false;
   planes.sizes.clear();
-  Structure axis = make("search_axis", StructureKind::Lines, kSearchAxisWidth, kGraphPriority);
+  Structure axis = makeStructure("search_axis", StructureKind::Lines, kSearchAxisWidth, kGraphPriority);
   axis.pickable = false;
 
   for (const Shown& shown : shownDirections(trace, options)) {
@@ -133,12 +124,12 @@ std::vector<Structure> slices(const Trace& trace, const SceneOptions& options) {
 
 std::vector<Structure> dag(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.dense;
-  Structure voxels = make("dag_voxels", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
+  Structure voxels = makeStructure("dag_voxels", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
                           kGraphPriority - 1);
   voxels.opacity = options.dag_voxel_opacity;
   voxels.visible = options.dag_voxel_opacity > 0.f;
-  Structure nodes = make("dag_nodes", StructureKind::Spheres, 0.f, kGraphPriority + 1);
-  Structure edges = make("dag_edges", StructureKind::Lines, kEdgeWidth, kGraphPriority);
+  Structure nodes = makeStructure("dag_nodes", StructureKind::Spheres, 0.f, kGraphPriority + 1);
+  Structure edges = makeStructure("dag_edges", StructureKind::Lines, kEdgeWidth, kGraphPriority);
   edges.pickable = false;
   const double max_d = trace.config.peduncle_max_mahalanobis;
 
@@ -176,9 +167,9 @@ std::vector<Structure> dag(const Trace& trace, const SceneOptions& options) {
 }
 
 std::vector<Structure> paths(const Trace& trace, const SceneOptions& options) {
-  Structure all = make("paths", StructureKind::Lines, kPathWidth, kGraphPriority);
-  Structure kept = make("kept_path", StructureKind::Lines, kKeptWidth, kGraphPriority + 1);
-  Structure kept_nodes = make("kept_nodes", StructureKind::Spheres, 0.f, kGraphPriority + 2);
+  Structure all = makeStructure("paths", StructureKind::Lines, kPathWidth, kGraphPriority);
+  Structure kept = makeStructure("kept_path", StructureKind::Lines, kKeptWidth, kGraphPriority + 1);
+  Structure kept_nodes = makeStructure("kept_nodes", StructureKind::Spheres, 0.f, kGraphPriority + 2);
   for (const Shown& shown : shownDirections(trace, options)) {
     const DirectionTrace& d = *shown.trace;
     const int drawn = std::min<int>(d.paths.paths.size(), std::max(0, options.max_paths_drawn));
@@ -202,10 +193,10 @@ std::vector<Structure> paths(const Trace& trace, const SceneOptions& options) {
 }
 
 std::vector<Structure> cut(const Trace& trace, const SceneOptions& options) {
-  Structure planes = make("cut_planes", StructureKind::Discs, options.cut_disc_radius, kCutPriority);
+  Structure planes = makeStructure("cut_planes", StructureKind::Discs, options.cut_disc_radius, kCutPriority);
   planes.opacity = kCutPlaneOpacity;
-  Structure markers = make("cut_markers", StructureKind::Markers, options.marker_size, kCutPriority + 1);
-  Structure labels = make("target_labels", StructureKind::Text, kLabelFontSize, kCutPriority);
+  Structure markers = makeStructure("cut_markers", StructureKind::Markers, options.marker_size, kCutPriority + 1);
+  Structure labels = makeStructure("target_labels", StructureKind::Text, kLabelFontSize, kCutPriority);
   labels.visible = options.target_labels;
   labels.pickable = false;
   char text[96];

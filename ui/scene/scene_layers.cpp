@@ -14,15 +14,6 @@ constexpr float kFruitTopMarkerScale = 0.5f;  // of SceneOptions::marker_size
 
 Color fromRgb(const Rgb& c) { return rgb8(c[0], c[1], c[2]); }
 
-Structure makeStructure(const char* name, StructureKind kind, float size, int priority) {
-  Structure s;
-  s.name = name;
-  s.kind = kind;
-  s.size = size;
-  s.pick_priority = priority;
-  return s;
-}
-
 void push(Structure& s, const Eigen::Vector3f& p, const Color& c, const PickId& id) {
   s.positions.push_back(p);
   s.colors.push_back(c);

@@ -11,6 +11,16 @@ struct Trace;
 
 namespace cutpoint::scene::layers {
 
+// An empty structure of `kind` with a uniform size and pick priority.
+inline Structure makeStructure(const char* name, StructureKind kind, float size, int priority) {
+  Structure s;
+  s.name = name;
+  s.kind = kind;
+  s.size = size;
+  s.pick_priority = priority;
+  return s;
+}
+
 // Targets the options show: all, or the one selected.
 std::vector<int> shownTargets(const Trace& trace, const SceneOptions& options);
 
