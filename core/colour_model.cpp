@@ -13,6 +13,13 @@ struct ColourModel::Impl {
   cv::Ptr<cv::ml::SVM> svm;
 };
 
+ColourModel ColourModel::fromImpl(std::shared_ptr<const Impl> impl, int lut_bits) {
+  ColourModel m;
+  m.impl_ = std::move(impl);
+  m.buildLut(lut_bits);
+  return m;
+}
+
 ColourModel::ColourModel() = default;
 ColourModel::~ColourModel() = default;
 ColourModel::ColourModel(const ColourModel&) = default;
@@ -31,12 +38,7 @@ ColourModel ColourModel::load(const std::string& file, int lut_bits) {
   }
   if (!svm || !svm->isTrained()) throw InputError(file, "not a trained OpenCV SVM model");
   if (svm->getVarCount() != 3) throw InputError(file, "SVM must take 3 inputs (R, G, B)");
-  ColourModel m;
-  auto impl = std::make_shared<Impl>();
-  impl->svm = svm;
-  m.impl_ = impl;
-  m.buildLut(lut_bits);
-  return m;
+  return fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
 }
 
 ColourModel ColourModel::train(const std::vector<ColourSample>& samples, const SvmTrainParams& p,
@@ -59,12 +61,7 @@ ColourModel ColourModel::train(const std::vector<ColourSample>& samples, const S
   svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS,
                                         p.max_iterations, 1e-6));
   svm->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y));
-  ColourModel m;
-  auto impl = std::make_shared<Impl>();
-  impl->svm = svm;
-  m.impl_ = impl;
-  m.buildLut(lut_bits);
-  return m;
+  return fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
 }
 
 void ColourModel::save(const std::string& file) const {

@@ -40,6 +40,8 @@ class ColourModel {
  private:
   void buildLut(int bits);
   struct Impl;
+  // Shared by load() and train(): wraps a trained SVM and builds the cache.
+  static ColourModel fromImpl(std::shared_ptr<const Impl> impl, int lut_bits);
   std::shared_ptr<const Impl> impl_;  // immutable once built: cheap to copy, thread safe
   std::vector<std::uint8_t> lut_;
   int lut_bits_ = 0;
