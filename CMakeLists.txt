@@ -19,6 +19,25 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(CUTPOINT_BUILD_STUDIO "Build the GLFW/ImGui/VTK studio and renderer" ON)
 option(CUTPOINT_BUILD_TESTS "Build the tests" ON)
 option(CUTPOINT_BUILD_BENCH "Build the benchmarks" ON)
+# Hardening (issue 7, `.ci/sanitize`): the whole build under AddressSanitizer
+# and UndefinedBehaviorSanitizer, and libFuzzer targets (clang only).
+option(CUTPOINT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(CUTPOINT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; use with CUTPOINT_SANITIZE)" OFF)
+if(CUTPOINT_SANITIZE)
+  # Any undefined behaviour stops the program, so a test that hits it fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CUTPOINT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CUTPOINT_FUZZ needs clang (libFuzzer): configure with CXX=clang++-14 CC=clang-14")
+  endif()
+  if(NOT CUTPOINT_SANITIZE)
+    message(FATAL_ERROR "CUTPOINT_FUZZ needs CUTPOINT_SANITIZE=ON (the sanitizer runtime provides the coverage hooks)")
+  endif()
+  # Coverage feedback in every library; only the fuzz_* executables link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)

@@ -1,0 +1,161 @@
+// Writes the seed corpus of every fuzz target from valid files made by the
+// project's own writers: make_fuzz_corpus OUT  ->  OUT/pcd, OUT/ply,
+// OUT/intrinsics, OUT/labels, OUT/config, OUT/detect. A few hand-written
+// files add the field layouts SPEC allows that our writer never produces.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "annotation.h"
+#include "cloud_writer.h"
+#include "config.h"
+#include "synthetic_shapes.h"
+
+using namespace cutpoint;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small truss: fruit, peduncle, stem, as the detector's tests build it.
+Cloud truss(float spacing) {
+  using namespace cutpoint::testing;
+  Cloud c;
+  addSphere(c, {0.f, 0.f, 0.45f}, 0.02f, kRed, spacing);
+  addTube(c, {0.f, -0.02f, 0.45f}, {0.f, -0.045f, 0.45f}, 0.0022f, kGreen, spacing);
+  addTube(c, {0.008f, -0.045f, 0.45f}, {0.008f, -0.12f, 0.45f}, 0.006f, kGreen, spacing);
+  addTube(c, {0.f, -0.045f, 0.45f}, {0.004f, -0.045f, 0.45f}, 0.0022f, kGreen, spacing);
+  c.width = static_cast<int>(c.points.size());
+  return c;
+}
+
+Cloud tiny(bool organized, bool labels) {
+  Cloud c;
+  c.width = organized ? 3 : 6;
+  c.height = organized ? 2 : 1;
+  for (int i = 0; i < 6; ++i) {
+    c.points.emplace_back(0.01f * i, -0.02f * i, 0.4f + 0.001f * i);
+    c.colors.push_back({static_cast<std::uint8_t>(40 * i), 100, static_cast<std::uint8_t>(200 - 30 * i)});
+    if (labels) c.labels.push_back(static_cast<std::uint16_t>(i % 3));
+  }
+  if (organized) c.points[4] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  return c;
+}
+
+void writeText(const fs::path& file, const std::string& text) { std::ofstream(file, std::ios::binary) << text; }
+
+void pcdSeeds(const fs::path& dir) {
+  const CloudFormat formats[] = {CloudFormat::PcdAscii, CloudFormat::PcdBinary, CloudFormat::PcdCompressed};
+  for (const CloudFormat f : formats) {
+    const std::string name = cloudFormatName(f);
+    writePcd(tiny(false, false), (dir / (name + "-plain.pcd")).string(), f);
+    writePcd(tiny(true, true), (dir / (name + "-organized-labels.pcd")).string(), f);
+    writePcd(truss(0.004f), (dir / (name + "-truss.pcd")).string(), f);
+  }
+  // Layouts only other tools write: separate r g b, rgba as uint32, doubles.
+  writeText(dir / "ascii-rgb-fields.pcd",
+            "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z r g b\nSIZE 4 4 4 1 1 1\nTYPE F F F U U U\nCOUNT 1 1 1 1 1 1\n"
+            "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0.4 200 30 20\n0.01 0 0.4 60 140 50\n");
+  writeText(dir / "ascii-rgba-double.pcd",
+            "VERSION 0.7\nFIELDS x y z rgba label\nSIZE 8 8 8 4 4\nTYPE F F F U U\nCOUNT 1 1 1 1 1\n"
+            "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 0.4 4294901760 1\n0.01 0 0.4 4278255360 2\n");
+}
+
+void plySeeds(const fs::path& dir) {
+  for (const bool binary : {false, true}) {
+    const std::string name = binary ? "binary" : "ascii";
+    writePly(tiny(false, false), (dir / (name + "-plain.ply")).string(), binary);
+    writePly(tiny(false, true), (dir / (name + "-labels.ply")).string(), binary);
+    writePly(truss(0.004f), (dir / (name + "-truss.ply")).string(), binary);
+  }
+  writeText(dir / "ascii-extra-element.ply",
+            "ply\nformat ascii 1.0\ncomment from a mesh tool\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nproperty float nx\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+            "0 0 0.4 200 30 20 1\n0.01 0 0.4 60 140 50 0\n0 0.01 0.4 1 2 3 0\n3 0 1 2\n");
+}
+
+void intrinsicsSeeds(const fs::path& dir) {
+  Intrinsics k;
+  k.width = 640, k.height = 480, k.fx = 615.2, k.fy = 615.4, k.cx = 320.5, k.cy = 240.1;
+  writeIntrinsics(k, (dir / "d435.json").string());
+  k.width = 1280, k.height = 720, k.fx = 605.0, k.fy = 604.8, k.cx = 639.2, k.cy = 366.9, k.depth_scale = 0.0001;
+  writeIntrinsics(k, (dir / "azure.json").string());
+}
+
+void labelsSeeds(const fs::path& dir) {
+  CaptureLabels labels;
+  labels.capture = "scene_000.pcd";
+  labels.point_count = 307200;
+  labels.up = Eigen::Vector3d(0, -1, 0);
+  writeText(dir / "empty.labels.json", labelsToJsonText(labels));
+  LabelledTarget t;
+  t.fruit_top = LabelPoint{Eigen::Vector3d(0.01, -0.02, 0.45), 1200};
+  t.centerline = {LabelPoint{Eigen::Vector3d(0.01, -0.021, 0.45), 1210},
+                  LabelPoint{Eigen::Vector3d(0.011, -0.035, 0.449), -1},
+                  LabelPoint{Eigen::Vector3d(0.012, -0.045, 0.448), 1500}};
+  t.widths = {WidthMeasurement{LabelPoint{Eigen::Vector3d(0.009, -0.03, 0.45), 1300},
+                               LabelPoint{Eigen::Vector3d(0.0135, -0.03, 0.45), 1301}}};
+  t.cutting_point = LabelPoint{Eigen::Vector3d(0.0105, -0.031, 0.45), -1};
+  t.note = "leaning calyx";
+  labels.targets = {t, LabelledTarget{}};
+  labels.colour_samples = {{12, SampleClass::Tomato}, {13, SampleClass::Tomato}, {900, SampleClass::Background}};
+  writeText(dir / "full.labels.json", labelsToJsonText(labels));
+}
+
+void configSeeds(const fs::path& dir) {
+  DetectorConfig c;
+  writeText(dir / "defaults.json", configToJsonText(c));
+  c.sparse_voxel_size = 0.01f, c.dense_voxel_size = 0.0025f, c.occlusion_bridge_depth = 0.009f;
+  c.search_horizontal = false, c.end_effector_angle_deg = 30.f, c.up = Eigen::Vector3f(-1, 0, 0);
+  writeText(dir / "tuned.json", configToJsonText(c));
+  writeText(dir / "partial.json", R"({"dense_voxel_size": 0.004, "seed": 7, "svm_file": "svm.yml"})");
+}
+
+// The fuzz_detect encoding (see fuzz_detect.cpp) of a cloud near z = 0.4 m.
+void writeDetectInput(const fs::path& file, const Cloud& c, std::uint8_t knobs) {
+  std::string bytes = {static_cast<char>(knobs), 0, 100, 4};  // up (0, -1, 0), seed 1
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const Eigen::Vector3f p = c.points[i] - Eigen::Vector3f(0, 0, 0.4f);
+    for (int k = 0; k < 3; ++k) {
+      const auto q = static_cast<std::int16_t>(std::lround(p[k] / 0.00025f));
+      char two[2];
+      std::memcpy(two, &q, 2);
+      bytes.append(two, 2);
+    }
+    for (const std::uint8_t v : c.colors[i]) bytes.push_back(static_cast<char>(v));
+  }
+  writeText(file, bytes);
+}
+
+void detectSeeds(const fs::path& dir) {
+  writeDetectInput(dir / "truss.bin", truss(0.0015f), 0x05);   // 12 mm / 3 mm
+  writeDetectInput(dir / "truss-vertical-only.bin", truss(0.0015f), 0x25);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
+    return 2;
+  }
+  const fs::path out = argv[1];
+  const std::pair<const char*, void (*)(const fs::path&)> targets[] = {
+      {"pcd", pcdSeeds},       {"ply", plySeeds},       {"intrinsics", intrinsicsSeeds},
+      {"labels", labelsSeeds}, {"config", configSeeds}, {"detect", detectSeeds}};
+  try {
+    for (const auto& [name, write] : targets) {
+      fs::remove_all(out / name);  // no stale seeds from an older generator
+      fs::create_directories(out / name);
+      write(out / name);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_fuzz_corpus: %s\n", e.what());
+    return 1;
+  }
+  std::printf("seed corpus written to %s\n", out.c_str());
+  return 0;
+}
