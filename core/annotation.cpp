@@ -191,7 +191,8 @@ CaptureLabels labelsFromJsonText(const std::string& text, const std::string& ori
     throw InputError(origin, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw InputError(origin, "a labels file must be a JSON object");
-  if (j.value("schema", std::string()) != kLabelsSchema)
+  const auto schema = j.find("schema");
+  if (schema == j.end() || !schema->is_string() || schema->get<std::string>() != kLabelsSchema)
     throw InputError(origin, std::string("not a labels file (missing \"schema\": \"") + kLabelsSchema + "\")");
   auto version = j.find("version");
   if (version == j.end() || !version->is_number_integer())

@@ -34,7 +34,7 @@ void checkLoadedCloud(const Cloud& cloud, const std::string& file) {
     if (p.allFinite()) {
       ++finite;
     } else if (!p.array().isNaN().any()) {
-      throw InputError(file, "contains infinite coordinates (only NaN may mark missing points)");
+      throw InputError(file, "contains infinite or out-of-range coordinates (only NaN may mark missing points)");
     }
   }
   if (finite == 0) throw InputError(file, "has zero valid points");

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <set>
 
 #include "atomic_file.h"
@@ -124,7 +125,9 @@ DetectorConfig configFromJsonText(const std::string& text, const std::string& or
   });
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!known.count(it.key())) throw InputError(origin, "unknown config key '" + it.key() + "'");
-  c.up.normalize();
+  // A vector already unit to float precision is kept as written, so saving
+  // and loading a config never drifts it (normalize() moves the last bit).
+  if (std::abs(c.up.cast<double>().norm() - 1.0) > 4 * std::numeric_limits<float>::epsilon()) c.up.normalize();
   validateConfig(c, origin);
   return c;
 }

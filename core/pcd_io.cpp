@@ -109,6 +109,11 @@ void checkPcdData(const PcdHeader& h, const std::string& file) {
     std::uint32_t sizes[2] = {0, 0};
     in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
     if (!in || available < 8) throw InputError(file, "truncated: no compressed data block");
+    // LZF turns 3 bytes into at most 264, so a block claiming more is a lie
+    // that would make us allocate gigabytes for a few bytes of file.
+    if (sizes[1] / 88 > sizes[0] + 8ULL)
+      throw InputError(file, "the compressed block of " + std::to_string(sizes[0]) + " bytes claims to unpack to " +
+                                 std::to_string(sizes[1]) + " bytes, more than LZF can");
     if (sizes[1] != need)
       throw InputError(file, "the header declares " + std::to_string(h.points) + " points (" + std::to_string(need) +
                                  " bytes) but the compressed block unpacks to " + std::to_string(sizes[1]) + " bytes");
@@ -116,6 +121,14 @@ void checkPcdData(const PcdHeader& h, const std::string& file) {
       throw InputError(file, "truncated: compressed block of " + std::to_string(sizes[0]) + " bytes, only " +
                                  std::to_string(available - 8) + " present");
   } else if (h.data == "ascii") {
+    // Each value takes a character and a separator at least: bounds the
+    // memory a short file can make us reserve.
+    unsigned long long values = 0;
+    for (const int c : h.counts) values += static_cast<unsigned long long>(c);
+    if (available / 2 < h.points * values)
+      throw InputError(file, "truncated: the header declares " + std::to_string(h.points) + " points of " +
+                                 std::to_string(values) + " values, more than " + std::to_string(available) +
+                                 " bytes of text can hold");
     std::ifstream in(file, std::ios::binary);
     in.seekg(static_cast<std::streamoff>(h.data_offset));
     unsigned long long rows = 0;
@@ -127,6 +140,45 @@ void checkPcdData(const PcdHeader& h, const std::string& file) {
   } else {
     throw InputError(file, "unknown PCD DATA encoding '" + h.data + "' (expected ascii, binary or binary_compressed)");
   }
+}
+
+std::uint8_t pclDatatype(char type, int size) {
+  switch (type) {
+    case 'F': return size == 4 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::FLOAT64;
+    case 'I': return size == 1 ? pcl::PCLPointField::INT8 : size == 2 ? pcl::PCLPointField::INT16
+                   : size == 4 ? pcl::PCLPointField::INT32 : pcl::PCLPointField::INT64;
+    default: return size == 1 ? pcl::PCLPointField::UINT8 : size == 2 ? pcl::PCLPointField::UINT16
+                   : size == 4 ? pcl::PCLPointField::UINT32 : pcl::PCLPointField::UINT64;
+  }
+}
+
+// The cloud PCL's body readers fill: fields, offsets and size from our header.
+pcl::PCLPointCloud2 emptyBlobFor(const PcdHeader& h) {
+  pcl::PCLPointCloud2 blob;
+  blob.width = static_cast<std::uint32_t>(h.width);
+  blob.height = static_cast<std::uint32_t>(h.height);
+  std::uint32_t offset = 0;
+  for (std::size_t i = 0; i < h.fields.size(); ++i) {
+    pcl::PCLPointField f;
+    f.name = h.fields[i];
+    f.offset = offset;
+    f.datatype = pclDatatype(h.types[i], h.sizes[i]);
+    f.count = static_cast<std::uint32_t>(h.counts[i]);
+    blob.fields.push_back(f);
+    offset += static_cast<std::uint32_t>(h.sizes[i] * h.counts[i]);
+  }
+  blob.point_step = offset;
+  blob.row_step = offset * blob.width;
+  blob.data.resize(static_cast<std::size_t>(h.points) * offset);
+  return blob;
+}
+
+std::vector<unsigned char> readAllBytes(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> bytes(fs::file_size(file));
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size())))
+    throw InputError(file, "cannot read the point data");
+  return bytes;
 }
 
 double readScalar(const std::uint8_t* p, std::uint8_t datatype) {
@@ -162,15 +214,24 @@ Cloud loadPcd(const std::string& file) {
   const PcdHeader header = readPcdHeader(file);
   checkPcdData(header, file);
 
+  // PCL decodes the body only: its own header parser reads on past DATA
+  // (PCD 0.6 compatibility) and would take binary data that happens to start
+  // with "COLUMNS" for a header line (a fuzz find: it crashed). The layout
+  // comes from the header checked above.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // errors come back as InputError instead
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
+  pcl::PCLPointCloud2 blob = emptyBlobFor(header);
   pcl::PCDReader reader;
   int status = -1;
   try {
-    status = reader.read(file, blob, origin, orientation, version);
+    if (header.data == "ascii") {
+      std::ifstream in(file, std::ios::binary);
+      in.seekg(static_cast<std::streamoff>(header.data_offset));
+      status = reader.readBodyASCII(in, blob, pcl::PCDReader::PCD_V7);
+    } else {
+      const std::vector<unsigned char> bytes = readAllBytes(file);
+      status = reader.readBodyBinary(bytes.data(), blob, pcl::PCDReader::PCD_V7, header.data == "binary_compressed",
+                                     static_cast<unsigned>(header.data_offset));
+    }
   } catch (const std::exception& e) {
     throw InputError(file, std::string("PCL could not read it: ") + e.what());
   }
@@ -199,9 +260,9 @@ Cloud loadPcd(const std::string& file) {
   if (flabel) cloud.labels.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t* p = blob.data.data() + i * blob.point_step;
-    cloud.points[i] = Eigen::Vector3f(static_cast<float>(readScalar(p + fx->offset, fx->datatype)),
-                                      static_cast<float>(readScalar(p + fy->offset, fy->datatype)),
-                                      static_cast<float>(readScalar(p + fz->offset, fz->datatype)));
+    cloud.points[i] = Eigen::Vector3f(detail::toFloat(readScalar(p + fx->offset, fx->datatype)),
+                                      detail::toFloat(readScalar(p + fy->offset, fy->datatype)),
+                                      detail::toFloat(readScalar(p + fz->offset, fz->datatype)));
     if (frgb) {
       std::uint32_t bits;
       std::memcpy(&bits, p + frgb->offset, 4);

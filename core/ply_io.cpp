@@ -149,6 +149,7 @@ Cloud loadPly(const std::string& file) {
 
   // Skip elements stored before the vertices.
   for (std::size_t e = 0; e < vertex_element; ++e) {
+    if (binary && elements[e].props.empty()) continue;  // nothing stored, however many
     for (unsigned long long k = 0; k < elements[e].count; ++k) {
       if (!binary) {
         if (!std::getline(in, line)) throw InputError(file, "truncated in element '" + elements[e].name + "'");
@@ -170,10 +171,13 @@ Cloud loadPly(const std::string& file) {
   Cloud cloud;
   cloud.source = file;
   const std::size_t n = vertex.count;
-  if (binary) {
+  {
     const auto pos = static_cast<unsigned long long>(in.tellg());
     const auto size = fs::file_size(file);
-    if (size < pos || size - pos < n * vertex_size)
+    // Text needs a character and a separator per value at least: bounds what
+    // a short file can make us reserve.
+    const unsigned long long need = binary ? n * vertex_size : n * 2 * vertex.props.size();
+    if (size < pos || size - pos < need)
       throw InputError(file, "truncated: the header declares " + std::to_string(n) + " vertices (" +
                                  std::to_string(n * vertex_size) + " bytes) but only " +
                                  std::to_string(size > pos ? size - pos : 0) + " bytes follow");
@@ -205,11 +209,12 @@ Cloud loadPly(const std::string& file) {
         s = end;
       }
     }
-    cloud.points[v] = Eigen::Vector3f(static_cast<float>(values[ix]), static_cast<float>(values[iy]),
-                                      static_cast<float>(values[iz]));
+    cloud.points[v] = Eigen::Vector3f(detail::toFloat(values[ix]), detail::toFloat(values[iy]),
+                                      detail::toFloat(values[iz]));
     cloud.colors[v] = {toByte(values[ir], vertex.props[ir].kind), toByte(values[ig], vertex.props[ig].kind),
                        toByte(values[ib], vertex.props[ib].kind)};
-    if (il >= 0) cloud.labels[v] = static_cast<std::uint16_t>(std::clamp(values[il], 0.0, 65535.0));
+    if (il >= 0)
+      cloud.labels[v] = std::isfinite(values[il]) ? static_cast<std::uint16_t>(std::clamp(values[il], 0.0, 65535.0)) : 0;
   }
   detail::checkLoadedCloud(cloud, file);
   return cloud;

@@ -77,6 +77,40 @@ void plySeeds(const fs::path& dir) {
             "0 0 0.4 200 30 20 1\n0.01 0 0.4 60 140 50 0\n0 0.01 0.4 1 2 3 0\n3 0 1 2\n");
 }
 
+// Binary little-endian values appended to `bytes`.
+template <typename T>
+void put(std::string& bytes, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  bytes.append(b, sizeof(T));
+}
+
+// Double coordinates, as photogrammetry and survey tools write them.
+void doubleSeeds(const fs::path& pcd_dir, const fs::path& ply_dir) {
+  const Cloud c = tiny(false, true);
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 6\nproperty double x\nproperty double y\n"
+      "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nproperty ushort label\n"
+      "end_header\n";
+  std::string pcd =
+      "VERSION 0.7\nFIELDS x y z rgb label\nSIZE 8 8 8 4 2\nTYPE F F F U U\nCOUNT 1 1 1 1 1\nWIDTH 6\n"
+      "HEIGHT 1\nPOINTS 6\nDATA binary\n";
+  std::string ascii = "ply\nformat ascii 1.0\nelement vertex 6\nproperty double x\nproperty double y\n"
+                      "property double z\nproperty float red\nproperty float green\nproperty float blue\nend_header\n";
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    for (int k = 0; k < 3; ++k) put<double>(ply, c.points[i][k]), put<double>(pcd, c.points[i][k]);
+    for (const std::uint8_t v : c.colors[i]) put<std::uint8_t>(ply, v);
+    put<std::uint16_t>(ply, c.labels[i]);
+    put<std::uint32_t>(pcd, (c.colors[i][0] << 16) | (c.colors[i][1] << 8) | c.colors[i][2]);
+    put<std::uint16_t>(pcd, c.labels[i]);
+    ascii += std::to_string(c.points[i].x()) + " " + std::to_string(c.points[i].y()) + " " +
+             std::to_string(c.points[i].z()) + " 0.8 0.1 0.05\n";
+  }
+  writeText(ply_dir / "binary-double.ply", ply);
+  writeText(ply_dir / "ascii-double-float-colour.ply", ascii);
+  writeText(pcd_dir / "binary-double.pcd", pcd);
+}
+
 void intrinsicsSeeds(const fs::path& dir) {
   Intrinsics k;
   k.width = 640, k.height = 480, k.fx = 615.2, k.fy = 615.4, k.cx = 320.5, k.cy = 240.1;
@@ -152,6 +186,7 @@ int main(int argc, char** argv) {
       fs::create_directories(out / name);
       write(out / name);
     }
+    doubleSeeds(out / "pcd", out / "ply");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_fuzz_corpus: %s\n", e.what());
     return 1;
