@@ -179,7 +179,7 @@ Cloud loadPly(const std::string& file) {
     const unsigned long long need = binary ? n * vertex_size : n * 2 * vertex.props.size();
     if (size < pos || size - pos < need)
       throw InputError(file, "truncated: the header declares " + std::to_string(n) + " vertices (" +
-                                 std::to_string(n * vertex_size) + " bytes) but only " +
+                                 std::to_string(need) + (binary ? " bytes" : " bytes of text at least") + ") but only " +
                                  std::to_string(size > pos ? size - pos : 0) + " bytes follow");
   }
   cloud.points.resize(n);

@@ -228,3 +228,39 @@ TEST_F(LoaderTest, ListsCapturesInAFolderSorted) {
   EXPECT_EQ(fs::path(files[2]).filename(), "c.rgbd.json");
   EXPECT_THROW(listCaptures((dir_ / "nope").string()), InputError);
 }
+
+// The files in tests/fuzz/regressions/ that a loader must reject before it
+// allocates what the header claims or converts what does not fit; the fuzz
+// replay tests check only that they do not crash, these check the reason.
+TEST(LoaderFuzzRegressions, RejectedWithTheReasonBeforeAllocating) {
+  const std::string dir = std::string(CUTPOINT_SOURCE_DIR) + "/tests/fuzz/regressions/";
+  const std::pair<const char*, const char*> cases[] = {
+      {"pcd/compressed-block-claims-4GB.pcd", "more than LZF can"},
+      {"pcd/ascii-rows-too-short-for-their-values.pcd", "more than 8 bytes of text can hold"},
+      {"pcd/double-coordinate-beyond-float.pcd", "out-of-range coordinates"},
+      {"pcd/binary-data-starting-with-COLUMNS.pcd", "no colour"},  // PCL crashed on it
+      {"ply/ascii-claims-200M-vertices.ply", "truncated"},
+      {"ply/double-coordinate-beyond-float.ply", "out-of-range coordinates"},
+  };
+  for (const auto& [name, reason] : cases) {
+    const std::string file = dir + name;
+    try {
+      loadCapture(file);
+      ADD_FAILURE() << file << " loaded";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), file);
+      EXPECT_NE(e.problem().find(reason), std::string::npos) << file << ": " << e.problem();
+    }
+  }
+}
+
+TEST(LoaderFuzzRegressions, OddButValidPlyFilesLoad) {
+  const std::string dir = std::string(CUTPOINT_SOURCE_DIR) + "/tests/fuzz/regressions/ply/";
+  // A NaN or out-of-range label becomes 0 / 65535 instead of an undefined cast.
+  const Cloud labelled = loadPly(dir + "label-nan.ply");
+  ASSERT_EQ(labelled.labels.size(), 2u);
+  EXPECT_EQ(labelled.labels[0], 0);
+  EXPECT_EQ(labelled.labels[1], 65535);
+  // 2^28 elements with no properties before the vertices: nothing to skip.
+  EXPECT_EQ(loadPly(dir + "empty-element-with-huge-count.ply").size(), 1u);
+}
