@@ -384,3 +384,24 @@ TEST(SynthGenerate, Table1ScenesCarryTheirPlannedTargetAndLoadBack) {
   }
   EXPECT_EQ(listCaptures(dir.string()).size(), 3u);
 }
+
+// data/ was made by `cutpoint generate --preset sample` with GCC; this build
+// (GCC Release, or the Clang sanitizer build) must make it byte for byte.
+// It failed under Clang until no call drew twice in its arguments (their
+// evaluation order is unspecified): a seed now means one scene everywhere.
+TEST(SynthGenerate, TheSamplePresetRemakesTheBundledDataByteForByteWithThisCompiler) {
+  PlanRequest request;
+  request.preset = "sample";
+  const fs::path out = freshDir("sample_again");
+  const fs::path data = fs::path(CUTPOINT_SOURCE_DIR) / "data";
+  int compared = 0;
+  for (const ScenePlan& plan : planScenes(request)) {
+    for (const std::string& file : writeScene(generateScene(plan), plan, out.string())) {
+      const std::string name = fs::path(file).filename().string();
+      ASSERT_TRUE(fs::exists(data / name)) << name;
+      EXPECT_TRUE(fileBytes(file) == fileBytes(data / name)) << name << " differs from data/" << name;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 8);
+}

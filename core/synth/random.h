@@ -2,6 +2,10 @@
 // are specified exactly by the standard, but the std:: distributions are not
 // (libstdc++ and libc++ differ), so uniform and normal draws are derived here
 // from the raw engine output: the same seed gives the same scene everywhere.
+// Callers draw at most once per function argument list or operator: the
+// order in which arguments and operands are evaluated is unspecified (GCC
+// and Clang differ), so two draws there made scenes depend on the compiler.
+// Draws go into named locals, one declarator or statement each, instead.
 #pragma once
 #include <Eigen/Core>
 #include <cmath>

@@ -222,7 +222,8 @@ RenderOutput render(const Scene& scene, const GeneratorParams& params, Rng& rng)
   // Colour: optics blur, exposure and white balance, sensor noise.
   if (params.blur_sigma_px > 0) cv::GaussianBlur(colour, colour, cv::Size(0, 0), params.blur_sigma_px);
   const float exposure = float(rng.uniform(0.88, 1.12));
-  const Vector3f balance(float(rng.uniform(0.95, 1.05)), 1.f, float(rng.uniform(0.95, 1.05)));
+  const float balance_b = float(rng.uniform(0.95, 1.05)), balance_r = float(rng.uniform(0.95, 1.05));
+  const Vector3f balance(balance_r, 1.f, balance_b);
   out.cloud.width = w;
   out.cloud.height = h;
   out.cloud.points.assign(n, Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));

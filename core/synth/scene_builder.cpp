@@ -184,8 +184,16 @@ BuildResult buildScene(const ScenePlan& plan, const GeneratorParams& params, Rng
     double az = 0;
     switch (primary.kind) {
       case PeduncleKind::Vertical: az = rng.uniform(-70, 70); break;
-      case PeduncleKind::Horizontal: az = rng.sign() * rng.uniform(55, 90); break;
-      case PeduncleKind::Adjacent: az = rng.sign() * rng.uniform(40, 100); break;
+      case PeduncleKind::Horizontal: {
+        const double side = rng.sign();
+        az = side * rng.uniform(55, 90);
+        break;
+      }
+      case PeduncleKind::Adjacent: {
+        const double side = rng.sign();
+        az = side * rng.uniform(40, 100);
+        break;
+      }
     }
     primary.outward = horizontal(az);
     primary.fruits = rng.integer(1, 6);
@@ -204,30 +212,39 @@ BuildResult buildScene(const ScenePlan& plan, const GeneratorParams& params, Rng
   cam.world_from_camera = cameraRotation(cam.yaw_deg, cam.pitch_deg, cam.roll_deg);
   out.distance = rng.uniform(params.min_distance, params.max_distance);
   const Intrinsics& k = cam.intrinsics;
-  aimCamera(cam, aim.cast<float>(), out.distance, k.cx + rng.uniform(-1, 1) * params.aim_offset * k.width,
-            k.cy + rng.uniform(-1, 1) * params.aim_offset * k.height);
+  const double aim_v = rng.uniform(-1, 1), aim_u = rng.uniform(-1, 1);
+  aimCamera(cam, aim.cast<float>(), out.distance, k.cx + aim_u * params.aim_offset * k.width,
+            k.cy + aim_v * params.aim_offset * k.height);
 
   // More trusses on the target plant: younger (green) above, sometimes one below.
   if (rng.chance(0.85)) addOtherTruss(scene, target_stem, rng.uniform(0.14, 0.28), false, plan, rng);
-  if (rng.chance(0.35)) addOtherTruss(scene, target_stem, -rng.uniform(0.14, 0.25), rng.chance(0.5), plan, rng);
+  if (rng.chance(0.35)) {
+    const bool ripe = rng.chance(0.5);
+    addOtherTruss(scene, target_stem, -rng.uniform(0.14, 0.25), ripe, plan, rng);
+  }
   addLeaves(scene, target_stem, rng.integer(3, 5), 0.4, rng);
 
   // Neighbours in the row.
   int plant = 1;
   for (double side : {-1.0, 1.0}) {
     if (!rng.chance(0.85)) continue;
-    const Vector3d at(side * rng.uniform(0.2, 0.45), rng.uniform(-0.08, 0.1), rng.uniform(-0.1, 0.1));
+    const double dz = rng.uniform(-0.1, 0.1), dy = rng.uniform(-0.08, 0.1), dx = rng.uniform(0.2, 0.45);
+    const Vector3d at(side * dx, dy, dz);
     const int stem = addPlant(scene, at, 20, plant++, rng);
     const int trusses = rng.integer(1, 2);
-    for (int i = 0; i < trusses; ++i) addOtherTruss(scene, stem, rng.uniform(-0.25, 0.25), rng.chance(kNeighbourRipe), plan, rng);
+    for (int i = 0; i < trusses; ++i) {
+      const bool ripe = rng.chance(kNeighbourRipe);
+      addOtherTruss(scene, stem, rng.uniform(-0.25, 0.25), ripe, plan, rng);
+    }
     addLeaves(scene, stem, rng.integer(2, 4), 0.4, rng);
   }
   // The other half of the double row, behind.
   const double back_y = rng.uniform(0.45, 0.8);
   for (double x = -1.0 + rng.uniform(0, 0.3); x < 1.0; x += rng.uniform(0.25, 0.45)) {
-    const int stem = addPlant(scene, Vector3d(x, back_y + rng.uniform(-0.05, 0.05), rng.uniform(-0.2, 0.2)), 20,
-                              plant++, rng);
-    addOtherTruss(scene, stem, rng.uniform(-0.3, 0.3), rng.chance(kBackRowRipe), plan, rng);
+    const double z = rng.uniform(-0.2, 0.2), y = back_y + rng.uniform(-0.05, 0.05);
+    const int stem = addPlant(scene, Vector3d(x, y, z), 20, plant++, rng);
+    const bool ripe = rng.chance(kBackRowRipe);
+    addOtherTruss(scene, stem, rng.uniform(-0.3, 0.3), ripe, plan, rng);
     addLeaves(scene, stem, rng.integer(2, 3), 0.4, rng);
   }
   GreenhouseSpec house;
