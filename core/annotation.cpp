@@ -197,10 +197,11 @@ CaptureLabels labelsFromJsonText(const std::string& text, const std::string& ori
   auto version = j.find("version");
   if (version == j.end() || !version->is_number_integer())
     throw InputError(origin, "missing integer 'version'");
-  if (version->get<int>() > kLabelsVersion)
-    throw InputError(origin, "labels version " + std::to_string(version->get<int>()) +
+  if (version->is_number_unsigned() ? version->get<std::uint64_t>() > kLabelsVersion
+                                    : version->get<std::int64_t>() > kLabelsVersion)
+    throw InputError(origin, "labels version " + version->dump() +
                                  " is newer than this cutpoint reads (" + std::to_string(kLabelsVersion) + ")");
-  if (version->get<int>() < 1) throw InputError(origin, "invalid labels version");
+  if (version->get<std::int64_t>() < 1) throw InputError(origin, "invalid labels version");
 
   CaptureLabels labels;
   if (auto it = j.find("capture"); it != j.end()) {

@@ -114,11 +114,13 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
         continue;
       }
       const double z = d[u] * k.depth_scale;
-      cloud.points[i] = Eigen::Vector3f(static_cast<float>((u - k.cx) * z / k.fx),
-                                        static_cast<float>((v - k.cy) * z / k.fy), static_cast<float>(z));
+      cloud.points[i] = Eigen::Vector3f(detail::toFloat((u - k.cx) * z / k.fx),
+                                        detail::toFloat((v - k.cy) * z / k.fy), static_cast<float>(z));
     }
   }
   if (cloud.countFinite() == 0) throw InputError(depth_file, "has zero valid points (all depth is 0)");
+  // Absurd intrinsics (fx = 1e-300) reproject to infinity: say so, naming them.
+  detail::checkLoadedCloud(cloud, intrinsics_file.empty() ? depth_file : intrinsics_file);
   return cloud;
 }
 
@@ -145,7 +147,8 @@ Capture loadManifest(const std::string& file) {
     if (!it->is_array() || it->size() != 3 || !(*it)[0].is_number() || !(*it)[1].is_number() ||
         !(*it)[2].is_number())
       throw InputError(file, "'up' must be [x, y, z]");
-    Eigen::Vector3f up((*it)[0].get<float>(), (*it)[1].get<float>(), (*it)[2].get<float>());
+    const Eigen::Vector3f up(detail::toFloat((*it)[0].get<double>()), detail::toFloat((*it)[1].get<double>()),
+                             detail::toFloat((*it)[2].get<double>()));
     if (!up.allFinite() || up.norm() < 1e-6f) throw InputError(file, "'up' must be a non-zero finite vector");
     capture.up = up.normalized();
   }

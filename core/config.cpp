@@ -46,13 +46,8 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("min_stem_clearance", c.min_stem_clearance);
 }
 
-void readValue(const json& j, Eigen::Vector3f& out, const std::string& key, const std::string& origin) {
-  if (!j.is_array() || j.size() != 3) throw InputError(origin, "'" + key + "' must be an array of 3 numbers");
-  for (int i = 0; i < 3; ++i) {
-    if (!j[i].is_number()) throw InputError(origin, "'" + key + "' must be an array of 3 numbers");
-    out[i] = j[i].get<float>();
-  }
-}
+// Numbers must fit their field: a cast of 1e300 to float is undefined and
+// one of 2^40 to int wraps silently (found reviewing the fuzz finds).
 template <class T>
 void readValue(const json& j, T& out, const std::string& key, const std::string& origin) {
   const bool ok = std::is_same_v<T, bool>          ? j.is_boolean()
@@ -60,9 +55,31 @@ void readValue(const json& j, T& out, const std::string& key, const std::string&
                   : std::is_floating_point_v<T>    ? j.is_number()
                                                    : j.is_number_integer();
   if (!ok) throw InputError(origin, "'" + key + "' has the wrong type");
-  if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>)
-    if (j.get<long long>() < 0) throw InputError(origin, "'" + key + "' must not be negative");
-  out = j.get<T>();
+  if constexpr (std::is_floating_point_v<T>) {
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || std::abs(v) > std::numeric_limits<T>::max())
+      throw InputError(origin, "'" + key + "' is out of range");
+    out = static_cast<T>(v);
+  } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    using Limits = std::numeric_limits<T>;
+    const bool fits = j.is_number_unsigned()
+                          ? j.get<std::uint64_t>() <= static_cast<std::uint64_t>(Limits::max())
+                          : j.get<std::int64_t>() >= static_cast<std::int64_t>(Limits::min()) &&
+                                j.get<std::int64_t>() <= static_cast<std::int64_t>(Limits::max());
+    if (!fits)
+      throw InputError(origin, "'" + key + "' must be a whole number from " + std::to_string(Limits::min()) + " to " +
+                                   std::to_string(Limits::max()));
+    out = j.get<T>();
+  } else {
+    out = j.get<T>();
+  }
+}
+void readValue(const json& j, Eigen::Vector3f& out, const std::string& key, const std::string& origin) {
+  if (!j.is_array() || j.size() != 3) throw InputError(origin, "'" + key + "' must be an array of 3 numbers");
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) throw InputError(origin, "'" + key + "' must be an array of 3 numbers");
+    readValue(j[i], out[i], key, origin);
+  }
 }
 
 json toJson(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }

@@ -66,7 +66,7 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"up": [0, 0]})", "3 numbers");
   expectError(R"({"up": [0, 0, 0]})", "non-zero");
   expectError(R"({"max_paths": 0})", "at least 1");
-  expectError(R"({"seed": -3})", "negative");
+  expectError(R"({"seed": -3})", "whole number from 0 to 4294967295");
   expectError(R"({"search_vertical": false, "search_horizontal": false})", "direction");
   EXPECT_THROW(loadConfig("/nonexistent/cfg.json"), InputError);
 }
@@ -85,4 +85,23 @@ TEST(Stats, LoadsSpecFileAndRejectsNonsense) {
   // The shipped defaults load.
   EXPECT_NO_THROW(loadStats(std::string(CUTPOINT_SOURCE_DIR) + "/assets/stats.json"));
   fs::remove(ok);
+}
+
+// Numbers that do not fit their field are errors, not undefined casts or
+// silent wrap-arounds (a float field of 1e300, an int of 2^40).
+TEST(Config, NumbersOutsideTheirFieldsRangeAreClearErrors) {
+  for (const char* text : {R"({"sparse_voxel_size": 1e300})", R"({"up": [0, -1e300, 0]})",
+                           R"({"max_paths": 1099511627776})", R"({"seed": -1})",
+                           R"({"seed": 18446744073709551615})", R"({"hill_climb_window": -9223372036854775808})"}) {
+    try {
+      configFromJsonText(text, "cfg.json");
+      ADD_FAILURE() << text << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "cfg.json");
+      EXPECT_TRUE(e.problem().find("out of range") != std::string::npos ||
+                  e.problem().find("whole number from") != std::string::npos)
+          << text << ": " << e.problem();
+    }
+  }
+  EXPECT_EQ(configFromJsonText(R"({"seed": 4294967295})", "cfg.json").seed, 4294967295u);
 }
