@@ -12,7 +12,12 @@ set -euo pipefail
 BIN=$1
 OUT=${2:-$(mktemp -d)}
 mkdir -p "$OUT"
-[ -f "$OUT/scenes/generate.json" ] || "$BIN/cutpoint" generate --preset table1 --out "$OUT/scenes" --quiet
+# Scenes are kept between runs, but remade whenever the binary is newer:
+# scenes from an older generator (or another compiler's) gave stale tables.
+if [ ! -f "$OUT/scenes/generate.json" ] || [ "$BIN/cutpoint" -nt "$OUT/scenes/generate.json" ]; then
+  rm -rf "$OUT/scenes" "$OUT/adjacent"
+  "$BIN/cutpoint" generate --preset table1 --out "$OUT/scenes" --quiet
+fi
 
 # The scenes whose main truss has its peduncle beside the stem, as links.
 mkdir -p "$OUT/adjacent"
