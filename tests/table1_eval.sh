@@ -14,7 +14,18 @@ OUT=${2:-$(mktemp -d)}
 mkdir -p "$OUT"
 # Scenes are kept between runs, but remade whenever the binary is newer:
 # scenes from an older generator (or another compiler's) gave stale tables.
-if [ ! -f "$OUT/scenes/generate.json" ] || [ "$BIN/cutpoint" -nt "$OUT/scenes/generate.json" ]; then
+# CUTPOINT_TABLE1_SCENES=DIR scores a set made before instead: .ci/sanitize
+# scores the Release build's set, since generating 150 scenes under ASan
+# takes many minutes and the generator makes the same bytes with either
+# compiler (tests/test_synth.cpp checks that).
+if [ -n "${CUTPOINT_TABLE1_SCENES:-}" ]; then
+  if [ ! -f "$CUTPOINT_TABLE1_SCENES/generate.json" ]; then
+    echo "CUTPOINT_TABLE1_SCENES=$CUTPOINT_TABLE1_SCENES holds no generated set (no generate.json)" >&2
+    exit 1
+  fi
+  rm -rf "$OUT/scenes" "$OUT/adjacent"
+  ln -s "$(cd "$CUTPOINT_TABLE1_SCENES" && pwd)" "$OUT/scenes"
+elif [ ! -f "$OUT/scenes/generate.json" ] || [ "$BIN/cutpoint" -nt "$OUT/scenes/generate.json" ]; then
   rm -rf "$OUT/scenes" "$OUT/adjacent"
   "$BIN/cutpoint" generate --preset table1 --out "$OUT/scenes" --quiet
 fi
