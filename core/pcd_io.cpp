@@ -1,7 +1,7 @@
 // PCD loading: our header check (counts, sizes, truncation), then PCL's
-// reader for the data (ascii, binary, binary_compressed), then conversion of
-// the fields SPEC allows (x y z; rgb | rgba packed as float or uint32 bits |
-// separate r g b; optional label) into a Cloud.
+// body readers for the data (ascii, binary, binary_compressed) laid out as
+// our header says, then conversion of the fields SPEC allows (x y z; rgb |
+// rgba packed as float or uint32 bits | separate r g b; optional label).
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>

@@ -147,24 +147,39 @@ Cloud loadPly(const std::string& file) {
   if (ir < 0 || ig < 0 || ib < 0) throw InputError(file, "no colour (PLY vertices need red green blue properties)");
   if (vertex.count == 0) throw InputError(file, "has zero valid points (the header declares no vertices)");
 
-  // Skip elements stored before the vertices.
+  // Skip elements stored before the vertices. Seeking past the end does not
+  // fail a stream, so every skip is checked against the file size (fuzz_ply:
+  // 26 M entries of a 2-byte element seeked one by one for half a minute).
+  const auto file_size = static_cast<unsigned long long>(fs::file_size(file));
+  auto truncatedIn = [&](const PlyElement& e) { return InputError(file, "truncated in element '" + e.name + "'"); };
   for (std::size_t e = 0; e < vertex_element; ++e) {
-    if (binary && elements[e].props.empty()) continue;  // nothing stored, however many
-    for (unsigned long long k = 0; k < elements[e].count; ++k) {
-      if (!binary) {
-        if (!std::getline(in, line)) throw InputError(file, "truncated in element '" + elements[e].name + "'");
-        continue;
-      }
-      for (const auto& p : elements[e].props) {
+    const PlyElement& element = elements[e];
+    if (!binary) {
+      for (unsigned long long k = 0; k < element.count; ++k)
+        if (!std::getline(in, line)) throw truncatedIn(element);
+      continue;
+    }
+    unsigned long long fixed_size = 0;
+    bool has_list = false;
+    for (const auto& p : element.props) fixed_size += p.size, has_list = has_list || p.is_list;
+    if (!has_list) {  // one seek for the whole element
+      const auto pos = static_cast<unsigned long long>(in.tellg());
+      if (pos > file_size || (file_size - pos) / (fixed_size ? fixed_size : 1) < (fixed_size ? element.count : 0))
+        throw truncatedIn(element);
+      in.seekg(static_cast<std::streamoff>(fixed_size * element.count), std::ios::cur);
+      continue;
+    }
+    for (unsigned long long k = 0; k < element.count; ++k) {
+      for (const auto& p : element.props) {
         std::size_t bytes = p.size;
         if (p.is_list) {
           char buf[8] = {0};
-          if (!in.read(buf, p.count_size)) throw InputError(file, "truncated in element '" + elements[e].name + "'");
+          if (!in.read(buf, p.count_size)) throw truncatedIn(element);
           bytes = static_cast<std::size_t>(decode(buf, p.count_size, 'u')) * p.size;
         }
         in.seekg(static_cast<std::streamoff>(bytes), std::ios::cur);
       }
-      if (!in) throw InputError(file, "truncated in element '" + elements[e].name + "'");
+      if (!in || static_cast<unsigned long long>(in.tellg()) > file_size) throw truncatedIn(element);
     }
   }
 
@@ -173,7 +188,7 @@ Cloud loadPly(const std::string& file) {
   const std::size_t n = vertex.count;
   {
     const auto pos = static_cast<unsigned long long>(in.tellg());
-    const auto size = fs::file_size(file);
+    const auto size = file_size;
     // Text needs a character and a separator per value at least: bounds what
     // a short file can make us reserve.
     const unsigned long long need = binary ? n * vertex_size : n * 2 * vertex.props.size();

@@ -241,6 +241,7 @@ TEST(LoaderFuzzRegressions, RejectedWithTheReasonBeforeAllocating) {
       {"pcd/binary-data-starting-with-COLUMNS.pcd", "no colour"},  // PCL crashed on it
       {"ply/ascii-claims-200M-vertices.ply", "truncated"},
       {"ply/double-coordinate-beyond-float.ply", "out-of-range coordinates"},
+      {"ply/binary-element-of-26M-entries-before-the-vertices.ply", "truncated in element 'nothing'"},  // was a hang
   };
   for (const auto& [name, reason] : cases) {
     const std::string file = dir + name;
