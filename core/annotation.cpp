@@ -293,12 +293,18 @@ double polylineLength(const std::vector<Eigen::Vector3d>& polyline) {
   return sum;
 }
 
+constexpr int kMaxResampleSteps = 1'000'000;  // per segment
+constexpr double kMaxCenterlineLength = 2.0;   // metres: the detector's whole max_range
+
 std::vector<Eigen::Vector3d> resamplePolyline(const std::vector<Eigen::Vector3d>& polyline, double spacing) {
   if (polyline.size() < 2 || !(spacing > 0)) return polyline;
   std::vector<Eigen::Vector3d> out{polyline.front()};
   for (std::size_t i = 1; i < polyline.size(); ++i) {
     const Eigen::Vector3d a = polyline[i - 1], b = polyline[i];
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    // Bounded before the cast: a segment of 1e308 m (fuzz_labels) made the
+    // int conversion undefined; callers reject such labels first.
+    const double n = std::ceil((b - a).norm() / spacing);
+    const int steps = n >= kMaxResampleSteps ? kMaxResampleSteps : std::max(1, static_cast<int>(n));
     for (int s = 1; s <= steps; ++s) out.push_back(a + (b - a) * (static_cast<double>(s) / steps));
   }
   return out;
@@ -324,6 +330,10 @@ GroundTruthTarget groundTruthTargetFromLabel(const LabelledTarget& target, int i
   std::vector<Eigen::Vector3d> picked;
   for (const auto& p : target.centerline) picked.push_back(p.position);
   g.peduncle_length_m = polylineLength(picked);
+  // Nothing on a truss is metres long: such a centreline is a unit slip.
+  if (!(g.peduncle_length_m <= kMaxCenterlineLength))
+    throw InputError(origin, "target " + std::to_string(id) + " centerline is " + std::to_string(g.peduncle_length_m) +
+                                 " m long (labels are in metres; at most " + std::to_string(kMaxCenterlineLength) + ")");
   g.peduncle_radius_m = *target.meanWidth() / 2.0;
   g.bin = binForLength(g.peduncle_length_m);
   g.peduncle_centerline = resamplePolyline(picked, params.centerline_spacing_m);
