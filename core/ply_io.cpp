@@ -164,7 +164,7 @@ Cloud loadPly(const std::string& file) {
     for (const auto& p : element.props) fixed_size += p.size, has_list = has_list || p.is_list;
     if (!has_list) {  // one seek for the whole element
       const auto pos = static_cast<unsigned long long>(in.tellg());
-      if (pos > file_size || (file_size - pos) / (fixed_size ? fixed_size : 1) < (fixed_size ? element.count : 0))
+      if (pos > file_size || (fixed_size > 0 && (file_size - pos) / fixed_size < element.count))
         throw truncatedIn(element);
       in.seekg(static_cast<std::streamoff>(fixed_size * element.count), std::ios::cur);
       continue;
