@@ -51,6 +51,20 @@ find_package(Threads REQUIRED)
 # when moved together with the source.
 set(CUTPOINT_ASSETS_DIR ${CMAKE_SOURCE_DIR}/assets)
 
+# Every header is included with its module's prefix
+# ("cutpoint/pipeline/trace.h", "cutpoint/scene/scene.h"), so two modules can
+# have headers of the same name. The build tree maps cutpoint/<module> to the
+# module's folder; libraries put this root on their public include path.
+set(CUTPOINT_INCLUDE_ROOT ${CMAKE_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${CUTPOINT_INCLUDE_ROOT}/cutpoint)
+foreach(module_dir core/io core/pipeline core/labels core/eval core/synth ui/scene ui/render ui/studio)
+  get_filename_component(module ${module_dir} NAME)
+  set(link ${CUTPOINT_INCLUDE_ROOT}/cutpoint/${module})
+  if(NOT IS_SYMLINK ${link})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${module_dir} ${link} SYMBOLIC)
+  endif()
+endforeach()
+
 add_subdirectory(core)
 if(CUTPOINT_BUILD_STUDIO)
   add_subdirectory(ui)

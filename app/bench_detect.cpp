@@ -12,10 +12,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "assets.h"
-#include "cloud_io.h"
-#include "detector.h"
-#include "expansion.h"
+#include "cutpoint/io/assets.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/pipeline/expansion.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "config.h"
-#include "errors.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::app {
 

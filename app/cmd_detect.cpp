@@ -3,12 +3,12 @@
 #include <filesystem>
 #include <iostream>
 
-#include "atomic_file.h"
+#include "cutpoint/io/atomic_file.h"
 #include "cli_common.h"
-#include "cloud_io.h"
+#include "cutpoint/io/cloud_io.h"
 #include "command.h"
-#include "detector.h"
-#include "errors.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::app {
 namespace {

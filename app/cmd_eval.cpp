@@ -1,5 +1,5 @@
 // `cutpoint eval GT_DIR [--pred DIR | --run]`: scores detections against
-// ground truth as the paper's Table 1 (core/evaluation.h has the rules).
+// ground truth as the paper's Table 1 (core/eval/evaluation.h has the rules).
 // With --run it runs the proposed detector or the layers baseline itself over
 // the set, one scene per worker thread.
 #include <unistd.h>
@@ -14,14 +14,14 @@
 #include <mutex>
 #include <thread>
 
-#include "atomic_file.h"
-#include "cloud_io.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/cloud_io.h"
 #include "command.h"
-#include "config.h"
-#include "detector.h"
-#include "errors.h"
-#include "evaluation.h"
-#include "layers_baseline.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/eval/evaluation.h"
+#include "cutpoint/pipeline/layers_baseline.h"
 
 namespace cutpoint::app {
 namespace {

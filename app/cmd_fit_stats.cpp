@@ -1,12 +1,12 @@
 // `cutpoint fit-stats DATASET... --out FILE [--hist] [--bins N]`: refits mu_w,
 // sigma_w, mu_d, sigma_d of eq. (1) from every *.labels.json and *.gt.json
-// under DATASET (core/stats_fit.h) and writes the SPEC statistics file.
+// under DATASET (core/eval/stats_fit.h) and writes the SPEC statistics file.
 #include <iostream>
 #include <memory>
 
 #include "command.h"
-#include "peduncle_stats.h"
-#include "stats_fit.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/eval/stats_fit.h"
 
 namespace cutpoint::app {
 namespace {

@@ -12,10 +12,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "atomic_file.h"
+#include "cutpoint/io/atomic_file.h"
 #include "command.h"
-#include "errors.h"
-#include "synth.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/synth/synth.h"
 
 namespace cutpoint::app {
 namespace {

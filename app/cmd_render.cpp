@@ -10,14 +10,14 @@
 #include <iostream>
 #include <sstream>
 
-#include "annotation.h"
+#include "cutpoint/labels/annotation.h"
 #include "cli_common.h"
-#include "cloud_io.h"
+#include "cutpoint/io/cloud_io.h"
 #include "command.h"
-#include "detector.h"
-#include "errors.h"
-#include "figure.h"
-#include "ground_truth.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/render/figure.h"
+#include "cutpoint/io/ground_truth.h"
 
 namespace cutpoint::app {
 namespace {

@@ -1,5 +1,5 @@
 // `cutpoint train-svm DATASET... --out FILE [--folds K] [--max-samples N]
-// [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/colour_samples.h),
+// [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/labels/colour_samples.h),
 // reports k-fold accuracy and the confusion matrix, trains the RGB SVM on all
 // of them and writes the OpenCV model the detector reads (SPEC "Colour model").
 #include <array>
@@ -8,9 +8,9 @@
 #include <memory>
 #include <sstream>
 
-#include "colour_model.h"
-#include "colour_samples.h"
-#include "colour_validation.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/eval/colour_validation.h"
 #include "command.h"
 
 namespace cutpoint::app {

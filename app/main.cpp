@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "command.h"
-#include "errors.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::app {
 std::vector<CommandEntry>& commandRegistry() {

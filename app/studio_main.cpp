@@ -8,11 +8,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "display.h"
-#include "errors.h"
-#include "script.h"
-#include "stage.h"
-#include "studio_app.h"
+#include "cutpoint/render/display.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/studio/script.h"
+#include "cutpoint/scene/stage.h"
+#include "cutpoint/studio/studio_app.h"
 
 namespace {
 

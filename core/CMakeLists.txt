@@ -3,9 +3,11 @@
 # includes it.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 
-file(GLOB CUTPOINT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB CUTPOINT_CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/labels/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
 add_library(cutpoint_core ${CUTPOINT_CORE_SOURCES})
-target_include_directories(cutpoint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(cutpoint_core PUBLIC ${CUTPOINT_INCLUDE_ROOT})
 target_compile_definitions(cutpoint_core PRIVATE CUTPOINT_ASSETS_DIR="${CUTPOINT_ASSETS_DIR}")
 target_link_libraries(cutpoint_core
   PUBLIC Eigen3::Eigen tsl::robin_map opencv_core

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include "cloud.h"
-#include "colour_model.h"
+#include "cutpoint/io/cloud.h"
+#include "cutpoint/pipeline/colour_model.h"
 
 namespace cutpoint::testing {
 

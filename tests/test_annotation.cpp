@@ -1,4 +1,4 @@
-// The annotation model (core/annotation.h): a scene labelled through the API
+// The annotation model (core/labels/annotation.h): a scene labelled through the API
 // survives save/reload, undo/redo restore exact states, the recovery journal
 // brings back unsaved edits after a crash, bad files are refused with the
 // file named, labels derive SPEC ground truth, and SIGKILL at random moments
@@ -17,15 +17,15 @@
 
 #include <Eigen/Geometry>
 
-#include "annotation.h"
-#include "annotation_detection.h"
-#include "atomic_file.h"
-#include "cloud_writer.h"
-#include "colour_samples.h"
-#include "detector.h"
-#include "errors.h"
-#include "stats_fit.h"
-#include "synth.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/labels/annotation_detection.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/eval/stats_fit.h"
+#include "cutpoint/synth/synth.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

@@ -1,4 +1,4 @@
-// Writers (core/cloud_writer.h) against the loaders (core/cloud_io.h): every
+// Writers (core/io/cloud_writer.h) against the loaders (core/io/cloud_io.h): every
 // format round-trips points, colours, NaN layout and labels.
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 #include <set>
 #include <opencv2/imgcodecs.hpp>
 
-#include "cloud_io.h"
-#include "cloud_writer.h"
-#include "errors.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/io/errors.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "config.h"
-#include "errors.h"
-#include "peduncle_stats.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
 
 using namespace cutpoint;
 namespace fs = std::filesystem;

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "detector.h"
+#include "cutpoint/pipeline/detector.h"
 #include "synthetic_shapes.h"
 
 using namespace cutpoint;

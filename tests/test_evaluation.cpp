@@ -1,4 +1,4 @@
-// Scoring (core/evaluation.h) against hand-placed predictions on hand-built
+// Scoring (core/eval/evaluation.h) against hand-placed predictions on hand-built
 // ground truth, the report files parsed back, and `cutpoint eval` end to end.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,10 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "atomic_file.h"
-#include "errors.h"
-#include "evaluation.h"
-#include "ground_truth.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/eval/evaluation.h"
+#include "cutpoint/io/ground_truth.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

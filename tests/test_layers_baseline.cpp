@@ -1,4 +1,4 @@
-// The layers baseline (core/layers_baseline.h) on hand-built voxels: a
+// The layers baseline (core/pipeline/layers_baseline.h) on hand-built voxels: a
 // peduncle rising from a fruit top with a stem beside it (the case the paper
 // says broke the previous method), and a peduncle alone under a branch.
 #include <gtest/gtest.h>
@@ -7,12 +7,12 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "cut_selection.h"
-#include "evaluation.h"
-#include "layers_baseline.h"
-#include "slice_graph.h"
-#include "trace.h"
-#include "voxel_grid.h"
+#include "cutpoint/pipeline/cut_selection.h"
+#include "cutpoint/eval/evaluation.h"
+#include "cutpoint/pipeline/layers_baseline.h"
+#include "cutpoint/pipeline/slice_graph.h"
+#include "cutpoint/pipeline/trace.h"
+#include "cutpoint/pipeline/voxel_grid.h"
 
 using namespace cutpoint;
 using Eigen::Vector3f;

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "cloud_io.h"
-#include "cloud_writer.h"
-#include "errors.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/io/errors.h"
 
 using namespace cutpoint;
 namespace fs = std::filesystem;

@@ -5,13 +5,13 @@
 #include <functional>
 #include <set>
 
-#include "cut_selection.h"
-#include "expansion.h"
-#include "peduncle_stats.h"
-#include "slice_graph.h"
+#include "cutpoint/pipeline/cut_selection.h"
+#include "cutpoint/pipeline/expansion.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/pipeline/slice_graph.h"
 #include "synthetic_shapes.h"
-#include "tomato_clusters.h"
-#include "voxel_grid.h"
+#include "cutpoint/pipeline/tomato_clusters.h"
+#include "cutpoint/pipeline/voxel_grid.h"
 
 using namespace cutpoint;
 using namespace cutpoint::testing;

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "cloud_io.h"
-#include "detector.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/pipeline/detector.h"
 
 using namespace cutpoint;
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-// Refitting eq. (1)'s statistics (core/stats_fit.h, `cutpoint fit-stats`):
+// Refitting eq. (1)'s statistics (core/eval/stats_fit.h, `cutpoint fit-stats`):
 // exact values on a hand-made set, the true mean and spread recovered from
 // ground truth drawn with a known spread, labels preferred over gt, clear
 // errors, and the command end to end.
@@ -12,13 +12,13 @@
 #include <fstream>
 #include <random>
 
-#include "annotation.h"
-#include "atomic_file.h"
-#include "errors.h"
-#include "ground_truth.h"
-#include "peduncle_stats.h"
-#include "stats_fit.h"
-#include "synth.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/io/ground_truth.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/eval/stats_fit.h"
+#include "cutpoint/synth/synth.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

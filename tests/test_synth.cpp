@@ -13,12 +13,12 @@
 #include <set>
 #include <sstream>
 
-#include "cloud_io.h"
-#include "errors.h"
-#include "ground_truth.h"
-#include "render.h"
-#include "scene_builder.h"
-#include "synth.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/io/ground_truth.h"
+#include "cutpoint/synth/render.h"
+#include "cutpoint/synth/scene_builder.h"
+#include "cutpoint/synth/synth.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

@@ -1,4 +1,4 @@
-// Colour samples and SVM training (core/colour_samples.h, colour_validation.h,
+// Colour samples and SVM training (core/labels/colour_samples.h, colour_validation.h,
 // `cutpoint train-svm`): sampling from each source kind, seeded balanced
 // subsampling, k-fold scores, the command end to end, and an SVM trained on
 // the real frames' fruit labels scored on a held-out frame next to the
@@ -12,13 +12,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
-#include "annotation.h"
-#include "atomic_file.h"
-#include "cloud_writer.h"
-#include "colour_model.h"
-#include "colour_samples.h"
-#include "colour_validation.h"
-#include "errors.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/io/errors.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

@@ -1,4 +1,4 @@
-#include "camera.h"
+#include "cutpoint/synth/camera.h"
 
 #include <Eigen/Geometry>
 

@@ -3,8 +3,8 @@
 #pragma once
 #include <Eigen/Core>
 
-#include "random.h"
-#include "scene.h"
+#include "cutpoint/synth/random.h"
+#include "cutpoint/synth/scene.h"
 
 namespace cutpoint::synth {
 

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "palette.h"
-#include "plant.h"
+#include "cutpoint/synth/palette.h"
+#include "cutpoint/synth/plant.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3d;

@@ -1,4 +1,4 @@
-#include "fruit.h"
+#include "cutpoint/synth/fruit.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

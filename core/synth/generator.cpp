@@ -4,10 +4,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "errors.h"
-#include "render.h"
-#include "scene_builder.h"
-#include "synth.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/synth/render.h"
+#include "cutpoint/synth/scene_builder.h"
+#include "cutpoint/synth/synth.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3d;

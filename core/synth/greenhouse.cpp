@@ -1,9 +1,9 @@
-#include "greenhouse.h"
+#include "cutpoint/synth/greenhouse.h"
 
 #include <algorithm>
 
-#include "palette.h"
-#include "plant.h"
+#include "cutpoint/synth/palette.h"
+#include "cutpoint/synth/plant.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3d;

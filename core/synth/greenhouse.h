@@ -2,8 +2,8 @@
 // rails), substrate slabs, posts, a distant hedge of plants with gaps, and
 // the far cover (beyond the sensor's range: colour but no depth).
 #pragma once
-#include "random.h"
-#include "scene.h"
+#include "cutpoint/synth/random.h"
+#include "cutpoint/synth/scene.h"
 
 namespace cutpoint::synth {
 

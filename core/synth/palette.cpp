@@ -1,4 +1,4 @@
-#include "palette.h"
+#include "cutpoint/synth/palette.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3f;

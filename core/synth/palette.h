@@ -11,8 +11,8 @@
 // (ripe red p10/50/90: 150/219/255 here, 113/204/255 there). Each draw is
 // varied per object.
 #pragma once
-#include "random.h"
-#include "scene.h"
+#include "cutpoint/synth/random.h"
+#include "cutpoint/synth/scene.h"
 
 namespace cutpoint::synth {
 

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <regex>
 
-#include "errors.h"
-#include "random.h"
-#include "synth.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/synth/random.h"
+#include "cutpoint/synth/synth.h"
 
 namespace cutpoint::synth {
 

@@ -1,10 +1,10 @@
-#include "primitives.h"
+#include "cutpoint/synth/primitives.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
-#include "noise.h"
+#include "cutpoint/synth/noise.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3f;

@@ -1,11 +1,11 @@
-#include "render.h"
+#include "cutpoint/synth/render.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
-#include "noise.h"
+#include "cutpoint/synth/noise.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3f;

@@ -4,8 +4,8 @@
 #pragma once
 #include <vector>
 
-#include "random.h"
-#include "scene.h"
+#include "cutpoint/synth/random.h"
+#include "cutpoint/synth/scene.h"
 
 namespace cutpoint::synth {
 

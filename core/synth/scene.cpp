@@ -1,4 +1,4 @@
-#include "scene.h"
+#include "cutpoint/synth/scene.h"
 
 #include <algorithm>
 

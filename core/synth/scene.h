@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "cloud_io.h"
-#include "primitives.h"
-#include "synth.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/synth/primitives.h"
+#include "cutpoint/synth/synth.h"
 
 namespace cutpoint::synth {
 

@@ -1,14 +1,14 @@
-#include "scene_builder.h"
+#include "cutpoint/synth/scene_builder.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <map>
 
-#include "camera.h"
-#include "greenhouse.h"
-#include "plant.h"
-#include "render.h"
+#include "cutpoint/synth/camera.h"
+#include "cutpoint/synth/greenhouse.h"
+#include "cutpoint/synth/plant.h"
+#include "cutpoint/synth/render.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3d;

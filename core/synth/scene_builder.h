@@ -3,8 +3,8 @@
 // plants, the second row and the greenhouse; then leaves that would cover the
 // lens or hide most of the target are taken away, as a picker would part them.
 #pragma once
-#include "random.h"
-#include "scene.h"
+#include "cutpoint/synth/random.h"
+#include "cutpoint/synth/scene.h"
 
 namespace cutpoint::synth {
 

@@ -29,10 +29,10 @@
 #include <string>
 #include <vector>
 
-#include "cloud.h"
-#include "cloud_io.h"
-#include "cloud_writer.h"
-#include "ground_truth.h"
+#include "cutpoint/io/cloud.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/io/ground_truth.h"
 
 namespace cutpoint::synth {
 

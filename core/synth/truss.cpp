@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "ground_truth.h"
-#include "palette.h"
-#include "fruit.h"
-#include "plant.h"
+#include "cutpoint/io/ground_truth.h"
+#include "cutpoint/synth/palette.h"
+#include "cutpoint/synth/fruit.h"
+#include "cutpoint/synth/plant.h"
 
 namespace cutpoint::synth {
 using Eigen::Vector3d;

@@ -3,7 +3,7 @@
 #pragma once
 #include <string>
 
-#include "cloud.h"
+#include "cutpoint/io/cloud.h"
 #include "fuzz_target.h"
 
 namespace cutpoint::fuzz {

@@ -1,6 +1,6 @@
 // The detector config JSON. A config that loads must be valid and must come
 // back unchanged through saving and loading.
-#include "config.h"
+#include "cutpoint/pipeline/config.h"
 #include "fuzz_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

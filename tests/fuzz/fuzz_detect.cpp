@@ -8,10 +8,10 @@
 #include <cmath>
 #include <cstring>
 
-#include "assets.h"
-#include "detector.h"
+#include "cutpoint/io/assets.h"
+#include "cutpoint/pipeline/detector.h"
 #include "fuzz_target.h"
-#include "peduncle_stats.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
 
 namespace {
 

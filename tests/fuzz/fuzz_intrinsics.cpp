@@ -2,7 +2,7 @@
 // depth_scale`). What loads must be usable for reprojection.
 #include <cmath>
 
-#include "cloud_io.h"
+#include "cutpoint/io/cloud_io.h"
 #include "fuzz_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

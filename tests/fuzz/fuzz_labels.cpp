@@ -1,7 +1,7 @@
 // The labels JSON the studio writes. Labels that load must survive what the
 // studio and `fit-stats` do next: saving them again gives the same labels,
 // and deriving ground truth either works or says why.
-#include "annotation.h"
+#include "cutpoint/labels/annotation.h"
 #include "fuzz_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,6 +1,6 @@
 // PCD in all three encodings (ascii, binary, binary_compressed): the seed
 // corpus holds each; the fuzzer mutates headers and data alike.
-#include "cloud_io.h"
+#include "cutpoint/io/cloud_io.h"
 #include "fuzz_cloud_checks.h"
 #include "fuzz_target.h"
 

@@ -1,5 +1,5 @@
 // PLY in both encodings (ascii, binary_little_endian).
-#include "cloud_io.h"
+#include "cutpoint/io/cloud_io.h"
 #include "fuzz_cloud_checks.h"
 #include "fuzz_target.h"
 

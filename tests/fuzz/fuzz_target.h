@@ -13,7 +13,7 @@
 #include <filesystem>
 #include <string>
 
-#include "errors.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::fuzz {
 

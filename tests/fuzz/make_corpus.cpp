@@ -9,9 +9,9 @@
 #include <fstream>
 #include <limits>
 
-#include "annotation.h"
-#include "cloud_writer.h"
-#include "config.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/pipeline/config.h"
 #include "synthetic_shapes.h"
 
 using namespace cutpoint;

@@ -13,14 +13,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "atomic_file.h"
-#include "camera.h"
-#include "display.h"
-#include "errors.h"
-#include "offscreen.h"
-#include "picking.h"
-#include "scene_builder.h"
-#include "svg_export.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/render/display.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/render/offscreen.h"
+#include "cutpoint/scene/picking.h"
+#include "cutpoint/scene/scene_builder.h"
+#include "cutpoint/scene/svg_export.h"
 #include "trace_fixture.h"
 
 using namespace cutpoint;

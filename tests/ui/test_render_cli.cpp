@@ -9,11 +9,11 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "camera.h"
-#include "cloud_io.h"
-#include "detector.h"
-#include "offscreen.h"
-#include "scene_builder.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/render/offscreen.h"
+#include "cutpoint/scene/scene_builder.h"
 
 using namespace cutpoint;
 using namespace cutpoint::scene;

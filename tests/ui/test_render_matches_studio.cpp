@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "offscreen.h"
+#include "cutpoint/render/offscreen.h"
 
 namespace fs = std::filesystem;
 using cutpoint::scene::Image;

@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <set>
 
-#include "camera.h"
-#include "colour_model.h"
-#include "curve.h"
-#include "errors.h"
-#include "ground_truth.h"
-#include "picking.h"
-#include "scene_builder.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/scene/curve.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/io/ground_truth.h"
+#include "cutpoint/scene/picking.h"
+#include "cutpoint/scene/scene_builder.h"
 #include "trace_fixture.h"
 
 using namespace cutpoint;

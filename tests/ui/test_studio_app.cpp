@@ -13,12 +13,12 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "config.h"
-#include "display.h"
-#include "errors.h"
-#include "inspect.h"
-#include "scene_builder.h"
-#include "studio_app.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/render/display.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/studio/inspect.h"
+#include "cutpoint/scene/scene_builder.h"
+#include "cutpoint/studio/studio_app.h"
 #include "trace_fixture.h"
 
 namespace cutpoint::studio {

@@ -11,13 +11,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cloud_io.h"
-#include "display.h"
-#include "errors.h"
-#include "ground_truth.h"
-#include "offscreen.h"
-#include "studio_app.h"
-#include "synth.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/render/display.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/io/ground_truth.h"
+#include "cutpoint/render/offscreen.h"
+#include "cutpoint/studio/studio_app.h"
+#include "cutpoint/synth/synth.h"
 
 namespace cutpoint::studio {
 namespace {

@@ -11,13 +11,13 @@
 #include <cfloat>
 #include <filesystem>
 
-#include "annotation.h"
-#include "cloud_io.h"
-#include "display.h"
-#include "ground_truth.h"
-#include "label_tools.h"
-#include "studio_app.h"
-#include "synth.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/render/display.h"
+#include "cutpoint/io/ground_truth.h"
+#include "cutpoint/studio/label_tools.h"
+#include "cutpoint/studio/studio_app.h"
+#include "cutpoint/synth/synth.h"
 
 namespace cutpoint::studio {
 namespace {

@@ -9,19 +9,19 @@
 
 #include <filesystem>
 
-#include "cloud_io.h"
-#include "colour_model.h"
-#include "colour_samples.h"
-#include "colour_validation.h"
-#include "detector.h"
-#include "display.h"
-#include "annotation.h"
-#include "evaluation.h"
-#include "peduncle_stats.h"
-#include "refit.h"
-#include "stats_fit.h"
-#include "studio_app.h"
-#include "synth.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/render/display.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/eval/evaluation.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/studio/refit.h"
+#include "cutpoint/eval/stats_fit.h"
+#include "cutpoint/studio/studio_app.h"
+#include "cutpoint/synth/synth.h"
 
 namespace cutpoint::studio {
 namespace {

@@ -14,7 +14,7 @@
 #include <memory>
 #include <numeric>
 
-#include "trace.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::fixture {
 

@@ -1,4 +1,4 @@
-#include "camera.h"
+#include "cutpoint/scene/camera.h"
 
 #include <Eigen/Geometry>
 
@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
-#include "errors.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::scene {
 

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "scene.h"
+#include "cutpoint/scene/scene.h"
 
 namespace cutpoint::scene {
 

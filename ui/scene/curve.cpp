@@ -1,8 +1,8 @@
-#include "curve.h"
+#include "cutpoint/scene/curve.h"
 
 #include <stdexcept>
 
-#include "trace.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::scene {
 

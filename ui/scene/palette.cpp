@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <array>
 
-#include "scene_builder.h"
+#include "cutpoint/scene/scene_builder.h"
 
 namespace cutpoint::scene::palette {
 

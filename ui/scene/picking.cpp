@@ -1,4 +1,4 @@
-#include "picking.h"
+#include "cutpoint/scene/picking.h"
 
 #include <algorithm>
 #include <cmath>

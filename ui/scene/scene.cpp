@@ -1,4 +1,4 @@
-#include "scene.h"
+#include "cutpoint/scene/scene.h"
 
 #include <algorithm>
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "stage.h"
+#include "cutpoint/scene/stage.h"
 
 namespace cutpoint::scene {
 

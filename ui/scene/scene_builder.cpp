@@ -1,9 +1,9 @@
 // buildScene: the raw cloud under the stage, the overlays, the stage's own
 // layer and the selection. The per-stage layers live in scene_layers.cpp.
-#include "scene_builder.h"
+#include "cutpoint/scene/scene_builder.h"
 
-#include "scene_layers.h"
-#include "trace.h"
+#include "cutpoint/scene/scene_layers.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::scene {
 

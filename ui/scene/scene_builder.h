@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "scene.h"
+#include "cutpoint/scene/scene.h"
 
 namespace cutpoint {
 struct Trace;

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <map>
 
-#include "scene_layers.h"
-#include "trace.h"
+#include "cutpoint/scene/scene_layers.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::scene::layers {
 

@@ -1,8 +1,8 @@
 // Layers of the first stages: the cloud, SVM labels, sparse voxels, clusters
 // and the expanded dense voxels.
-#include "scene_layers.h"
+#include "cutpoint/scene/scene_layers.h"
 
-#include "trace.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::scene::layers {
 

@@ -3,7 +3,7 @@
 #pragma once
 #include <vector>
 
-#include "scene_builder.h"
+#include "cutpoint/scene/scene_builder.h"
 
 namespace cutpoint {
 struct Trace;

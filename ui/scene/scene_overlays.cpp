@@ -2,10 +2,10 @@
 // ground truth, and the RGB scatter of the SVM (paper Fig. 5).
 #include <algorithm>
 
-#include "colour_model.h"
-#include "ground_truth.h"
-#include "scene_builder.h"
-#include "trace.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/io/ground_truth.h"
+#include "cutpoint/scene/scene_builder.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::scene {
 

@@ -1,4 +1,4 @@
-#include "shapes.h"
+#include "cutpoint/scene/shapes.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

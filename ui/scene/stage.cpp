@@ -1,4 +1,4 @@
-#include "stage.h"
+#include "cutpoint/scene/stage.h"
 
 namespace cutpoint::scene {
 

@@ -1,4 +1,4 @@
-#include "svg_export.h"
+#include "cutpoint/scene/svg_export.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <optional>
 #include <sstream>
 
-#include "shapes.h"
+#include "cutpoint/scene/shapes.h"
 
 namespace cutpoint::scene {
 

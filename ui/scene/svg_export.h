@@ -6,8 +6,8 @@
 #pragma once
 #include <string>
 
-#include "camera.h"
-#include "scene.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/scene/scene.h"
 
 namespace cutpoint::scene {
 

@@ -1,4 +1,4 @@
-#include "camera_controls.h"
+#include "cutpoint/studio/camera_controls.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -4,7 +4,7 @@
 #pragma once
 #include <Eigen/Core>
 
-#include "camera.h"
+#include "cutpoint/scene/camera.h"
 
 namespace cutpoint::studio {
 

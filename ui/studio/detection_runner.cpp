@@ -1,13 +1,13 @@
-#include "detection_runner.h"
+#include "cutpoint/studio/detection_runner.h"
 
 #include <chrono>
 #include <filesystem>
 
-#include "assets.h"
+#include "cutpoint/io/assets.h"
 
-#include "cloud_io.h"
-#include "detector.h"
-#include "errors.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::studio {
 namespace {

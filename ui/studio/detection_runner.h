@@ -11,11 +11,11 @@
 #include <optional>
 #include <string>
 
-#include "colour_model.h"
-#include "config.h"
-#include "peduncle_stats.h"
-#include "detector.h"
-#include "trace.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::studio {
 

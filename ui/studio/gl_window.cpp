@@ -1,4 +1,4 @@
-#include "gl_window.h"
+#include "cutpoint/studio/gl_window.h"
 
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>

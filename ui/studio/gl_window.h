@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "image.h"
+#include "cutpoint/studio/image.h"
 
 struct GLFWwindow;
 

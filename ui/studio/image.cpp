@@ -1,11 +1,11 @@
-#include "image.h"
+#include "cutpoint/studio/image.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "atomic_file.h"
-#include "errors.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::studio {
 

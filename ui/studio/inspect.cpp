@@ -1,4 +1,4 @@
-#include "inspect.h"
+#include "cutpoint/studio/inspect.h"
 
 #include <algorithm>
 #include <cstdio>

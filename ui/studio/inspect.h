@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "scene.h"
-#include "trace.h"
+#include "cutpoint/scene/scene.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::studio {
 

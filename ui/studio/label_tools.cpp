@@ -1,4 +1,4 @@
-#include "label_tools.h"
+#include "cutpoint/studio/label_tools.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,10 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "annotation.h"
-#include "camera.h"
-#include "cloud.h"
-#include "trace.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/io/cloud.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::studio {
 

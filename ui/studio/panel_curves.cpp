@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "inspect.h"
-#include "panel_util.h"
-#include "scene_builder.h"
+#include "cutpoint/studio/inspect.h"
+#include "cutpoint/studio/panel_util.h"
+#include "cutpoint/scene/scene_builder.h"
 
 namespace cutpoint::studio {
 using scene::PickId;

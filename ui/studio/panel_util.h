@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "scene.h"
-#include "studio_app.h"
+#include "cutpoint/scene/scene.h"
+#include "cutpoint/studio/studio_app.h"
 
 namespace cutpoint::studio {
 

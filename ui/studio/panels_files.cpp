@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "cloud_io.h"
-#include "panel_util.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/studio/panel_util.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

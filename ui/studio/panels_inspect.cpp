@@ -1,8 +1,8 @@
 // The Targets list (accepted / rejected with the reason; a click frames the
 // target) and the Inspector of the selected point, voxel, node or cut.
-#include "curve.h"
-#include "inspect.h"
-#include "panel_util.h"
+#include "cutpoint/scene/curve.h"
+#include "cutpoint/studio/inspect.h"
+#include "cutpoint/studio/panel_util.h"
 
 namespace cutpoint::studio {
 using scene::PickId;

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "errors.h"
-#include "inspect.h"
-#include "panel_util.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/studio/inspect.h"
+#include "cutpoint/studio/panel_util.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <variant>
 
-#include "panel_util.h"
+#include "cutpoint/studio/panel_util.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

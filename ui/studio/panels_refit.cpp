@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "panel_util.h"
-#include "studio_app.h"
+#include "cutpoint/studio/panel_util.h"
+#include "cutpoint/studio/studio_app.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

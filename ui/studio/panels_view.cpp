@@ -5,8 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "camera_controls.h"
-#include "panel_util.h"
+#include "cutpoint/studio/camera_controls.h"
+#include "cutpoint/studio/panel_util.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

@@ -1,12 +1,12 @@
-#include "preferences.h"
+#include "cutpoint/studio/preferences.h"
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
-#include "errors.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

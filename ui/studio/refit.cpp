@@ -1,13 +1,13 @@
-#include "refit.h"
+#include "cutpoint/studio/refit.h"
 
 #include <chrono>
 #include <exception>
 #include <filesystem>
 
-#include "cloud_io.h"
-#include "detector.h"
-#include "errors.h"
-#include "annotation.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/labels/annotation.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "colour_model.h"
-#include "colour_samples.h"
-#include "colour_validation.h"
-#include "config.h"
-#include "evaluation.h"
-#include "stats_fit.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/eval/evaluation.h"
+#include "cutpoint/eval/stats_fit.h"
 
 namespace cutpoint::studio {
 

@@ -1,4 +1,4 @@
-#include "scene_view.h"
+#include "cutpoint/studio/scene_view.h"
 
 #define GL_GLEXT_PROTOTYPES
 #include <GL/gl.h>
@@ -12,7 +12,7 @@
 
 #include <chrono>
 
-#include "vtk_scene.h"
+#include "cutpoint/render/vtk_scene.h"
 
 namespace cutpoint::studio {
 using scene::PickId;

@@ -19,12 +19,12 @@
 #include <optional>
 #include <vector>
 
-#include "camera.h"
-#include "image.h"
-#include "picking.h"
-#include "scene_builder.h"
-#include "stage.h"
-#include "trace.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/studio/image.h"
+#include "cutpoint/scene/picking.h"
+#include "cutpoint/scene/scene_builder.h"
+#include "cutpoint/scene/stage.h"
+#include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::studio {
 

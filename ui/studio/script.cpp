@@ -1,11 +1,11 @@
-#include "script.h"
+#include "cutpoint/studio/script.h"
 
 #include <cstdlib>
 #include <map>
 #include <sstream>
 
-#include "atomic_file.h"
-#include "errors.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
 
 namespace cutpoint::studio {
 namespace {

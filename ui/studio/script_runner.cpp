@@ -14,9 +14,9 @@
 #include <algorithm>
 #include <chrono>
 
-#include "errors.h"
-#include "inspect.h"
-#include "studio_app.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/studio/inspect.h"
+#include "cutpoint/studio/studio_app.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "studio_app.h"
+#include "cutpoint/studio/studio_app.h"
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -8,13 +8,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "assets.h"
-#include "camera.h"
-#include "camera_controls.h"
-#include "cloud_io.h"
-#include "curve.h"
-#include "errors.h"
-#include "inspect.h"
+#include "cutpoint/io/assets.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/studio/camera_controls.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/scene/curve.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/studio/inspect.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;

@@ -10,21 +10,21 @@
 #include <string>
 #include <vector>
 
-#include "config.h"
-#include "curve.h"
-#include "detection_runner.h"
-#include "frame_timer.h"
-#include "annotation.h"
-#include "label_tools.h"
-#include "gl_window.h"
-#include "image.h"
-#include "preferences.h"
-#include "refit.h"
-#include "scene.h"
-#include "scene_view.h"
-#include "script.h"
-#include "stage.h"
-#include "trace.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/scene/curve.h"
+#include "cutpoint/studio/detection_runner.h"
+#include "cutpoint/studio/frame_timer.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/studio/label_tools.h"
+#include "cutpoint/studio/gl_window.h"
+#include "cutpoint/studio/image.h"
+#include "cutpoint/studio/preferences.h"
+#include "cutpoint/studio/refit.h"
+#include "cutpoint/scene/scene.h"
+#include "cutpoint/studio/scene_view.h"
+#include "cutpoint/studio/script.h"
+#include "cutpoint/scene/stage.h"
+#include "cutpoint/pipeline/trace.h"
 
 struct ImDrawList;
 

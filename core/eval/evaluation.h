@@ -1,0 +1,130 @@
+// Scoring detections against ground truth the way the paper's Table 1 does
+// (SPEC "When a detection counts"). Pure: no detector, no threads; `cutpoint
+// eval` feeds it ground truth and reported cutting points.
+//
+// How every reported cutting point is counted — each point gets exactly one
+// outcome, so hits + stem cuts + false positives = reported points:
+//  1. Stem cut: the point lies within stem_radius + stem_margin of the stem
+//     axis (a segment) of any target in the scene. This wins over everything
+//     else, also when the point is on a peduncle too: a cut there kills the
+//     plant, so it never detects a target.
+//  2. Hit: otherwise, the point lies within peduncle_radius + peduncle_margin
+//     of a target's centerline (polyline distance) and its projection falls
+//     between min_fraction and max_fraction of the centerline's arc length.
+//     Of several such targets, the one with the nearest centerline gets it.
+//     A target is detected when it gets at least one hit; further hits on an
+//     already detected target are counted as duplicates, not false positives.
+//  3. False positive: anything else.
+// Targets count in their Table 1 bin ("short", "medium", "long") and in
+// "all"; a target with another or no bin counts in "all" only. A stem cut is
+// listed under the bin of the target whose stem tolerance it is deepest in.
+// The report also checks the ground truth against these rules: targets whose
+// own cutting_point is a stem cut, and targets no point can detect.
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "cutpoint/io/ground_truth.h"
+
+namespace cutpoint {
+
+struct MatchRules {
+  double peduncle_margin_m = 0.004;  // added to the peduncle radius
+  double stem_margin_m = 0.003;      // added to the stem radius
+  double min_fraction = 0.15;        // of the centerline's arc length, from the fruit end
+  double max_fraction = 0.85;
+};
+
+// Nearest point of a polyline to `p`.
+struct PolylineProjection {
+  double distance = 0;   // from p to the polyline
+  double arc = 0;        // arc length from the first vertex to the nearest point
+  double length = 0;     // total arc length
+  double fraction() const { return length > 0 ? arc / length : 0; }
+};
+PolylineProjection projectOntoPolyline(const std::vector<Eigen::Vector3d>& polyline,
+                                       const Eigen::Vector3d& p);
+double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p);
+
+// Reported cutting points of one `cutpoint detect` JSON (targets[].cutting_point).
+// Throws InputError naming `file` when it is unreadable or not that shape.
+std::vector<Eigen::Vector3d> loadPredictedPoints(const std::string& file);
+
+enum class PointOutcome { Hit, Duplicate, StemCut, FalsePositive };
+const char* outcomeName(PointOutcome outcome);
+
+struct PointScore {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  PointOutcome outcome = PointOutcome::FalsePositive;
+  int target = -1;        // index into the scene's targets: hit/duplicate target, or stem owner
+  double distance_m = 0;  // to that target's centerline (hit) or stem axis (stem cut)
+  double fraction = 0;    // projection along the centerline (hits only)
+  int peduncle_target = -1;  // stem cuts: the target it would have hit otherwise, or -1
+};
+
+struct SceneScore {
+  std::string name;             // scene stem, e.g. "scene_003"
+  std::string gt_file;
+  std::string prediction_file;  // empty when predictions came from memory
+  bool prediction_missing = false;
+  std::vector<std::string> target_bins;
+  std::vector<bool> target_detected;
+  // Checks of the ground truth against the rules: the target's own
+  // cutting_point scores as a stem cut / no centerline vertex inside the
+  // window is clear of every stem tolerance (no point can detect it).
+  std::vector<bool> target_gt_cut_is_stem_cut, target_undetectable;
+  std::vector<PointScore> points;
+  std::vector<std::string> notes;  // free text from the producer, e.g. the detector's rejections
+  int detected() const;
+  int count(PointOutcome outcome) const;
+};
+
+SceneScore scoreScene(const GroundTruth& gt, const std::vector<Eigen::Vector3d>& points,
+                      const MatchRules& rules = {});
+
+struct BinTally {
+  int samples = 0, detected = 0, stem_cuts = 0;
+  double percent() const { return samples > 0 ? 100.0 * detected / samples : 0.0; }
+};
+
+struct EvalReport {
+  std::string label;  // what was scored, e.g. "proposed (--run)" or "predictions in DIR"
+  MatchRules rules;
+  static constexpr std::array<const char*, 4> kBins{"short", "medium", "long", "all"};
+  std::array<BinTally, 4> bins;  // in kBins order
+  int stem_cuts = 0, false_positives = 0, duplicates = 0, reported_points = 0;
+  int stem_cuts_on_peduncle = 0;  // stem cuts that were also inside a peduncle's window
+  int gt_cuts_are_stem_cuts = 0, gt_undetectable = 0;  // targets failing the ground-truth checks
+  int missing_predictions = 0;
+  std::vector<SceneScore> scenes;
+};
+
+EvalReport tallyScenes(std::vector<SceneScore> scenes, const MatchRules& rules, std::string label);
+
+// Table 1 layout plus the counts and the legend, for stdout; `all_scenes`
+// lists every scene, otherwise only those with a miss, stem cut, false
+// positive or missing prediction file.
+std::string reportText(const EvalReport& report, bool all_scenes = false);
+// Rows metric,short,medium,long,all: samples, detected, detected_pct,
+// stem_cuts, then false_positives, duplicates, reported_points,
+// missing_predictions, stem_cuts_on_peduncle, gt_cuts_are_stem_cuts,
+// gt_undetectable, scenes (in the "all" column only).
+std::string reportCsv(const EvalReport& report);
+std::string reportMarkdown(const EvalReport& report);  // Table 1, counts, legend, every scene
+void writeReportCsv(const EvalReport& report, const std::string& file);       // atomic
+void writeReportMarkdown(const EvalReport& report, const std::string& file);  // atomic
+
+// A ground-truth folder: every `*.gt.json` in it (not recursive), sorted.
+struct EvalScene {
+  std::string name;     // stem of the scene's cloud (captureStem), else of the gt file
+  std::string gt_file;
+  std::string cloud_file;  // gt.cloud resolved against the gt file's folder ("" if none)
+  GroundTruth gt;
+};
+// Throws InputError naming the folder when it is missing or holds no gt file,
+// and naming the gt file when one does not load.
+std::vector<EvalScene> loadEvalScenes(const std::string& gt_dir);
+
+}  // namespace cutpoint

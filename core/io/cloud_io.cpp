@@ -1,0 +1,203 @@
+// Capture loading. PCD goes through PCL (it knows the LZF compression) after
+// our own header check, because PCL trusts the header's counts; PLY is
+// parsed here, since validating its header already means parsing it; RGB-D
+// images go through OpenCV.
+#include "cutpoint/io/cloud_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/cloud_io_detail.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/io/json_file.h"
+
+namespace cutpoint {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::size_t Cloud::countFinite() const {
+  return static_cast<std::size_t>(
+      std::count_if(points.begin(), points.end(), [](const Eigen::Vector3f& p) { return p.allFinite(); }));
+}
+
+namespace detail {
+
+void checkLoadedCloud(const Cloud& cloud, const std::string& file) {
+  if (cloud.colors.size() != cloud.points.size()) throw InputError(file, "internal: colour count mismatch");
+  std::size_t finite = 0;
+  for (const auto& p : cloud.points) {
+    if (p.allFinite()) {
+      ++finite;
+    } else if (!p.array().isNaN().any()) {
+      throw InputError(file, "contains infinite or out-of-range coordinates (only NaN may mark missing points)");
+    }
+  }
+  if (finite == 0) throw InputError(file, "has zero valid points");
+}
+
+}  // namespace detail
+
+Intrinsics loadIntrinsics(const std::string& file) {
+  nlohmann::json j = readJsonObject(file, "intrinsics");
+  Intrinsics k;
+  auto num = [&](const char* key, double& out, bool required) {
+    auto it = j.find(key);
+    if (it == j.end()) {
+      if (required) throw InputError(file, std::string("missing '") + key + "'");
+      return;
+    }
+    if (!it->is_number()) throw InputError(file, std::string("'") + key + "' must be a number");
+    out = it->get<double>();
+    if (!std::isfinite(out)) throw InputError(file, std::string("'") + key + "' is not finite");
+  };
+  double w = 0, h = 0;
+  num("width", w, true);
+  num("height", h, true);
+  num("fx", k.fx, true);
+  num("fy", k.fy, true);
+  num("cx", k.cx, true);
+  num("cy", k.cy, true);
+  num("depth_scale", k.depth_scale, false);
+  if (w < 1 || h < 1 || w > 16384 || h > 16384 || w != std::floor(w) || h != std::floor(h))
+    throw InputError(file, "width and height must be whole numbers from 1 to 16384");
+  if (k.fx <= 0 || k.fy <= 0) throw InputError(file, "fx and fy must be positive");
+  if (k.depth_scale <= 0 || k.depth_scale > 1) throw InputError(file, "depth_scale must be in (0, 1] metres per unit");
+  k.width = static_cast<int>(w);
+  k.height = static_cast<int>(h);
+  return k;
+}
+
+Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, const Intrinsics& k,
+               const std::string& intrinsics_file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(color_file, ec)) throw InputError(color_file, "no such colour image");
+  if (!fs::is_regular_file(depth_file, ec)) throw InputError(depth_file, "no such depth image");
+  cv::Mat color, depth;
+  try {
+    color = cv::imread(color_file, cv::IMREAD_COLOR);
+    depth = cv::imread(depth_file, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw InputError(color_file, std::string("cannot decode image: ") + e.err);
+  }
+  if (color.empty()) throw InputError(color_file, "not a readable PNG/JPG image");
+  if (depth.empty()) throw InputError(depth_file, "not a readable PNG image");
+  if (depth.type() != CV_16UC1) throw InputError(depth_file, "depth must be a single-channel 16-bit PNG");
+  if (color.size() != depth.size())
+    throw InputError(depth_file, "depth is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                                     " but colour is " + std::to_string(color.cols) + "x" +
+                                     std::to_string(color.rows));
+  if (color.cols != k.width || color.rows != k.height)
+    throw InputError(intrinsics_file.empty() ? color_file : intrinsics_file,
+                     "intrinsics are for " + std::to_string(k.width) + "x" + std::to_string(k.height) +
+                         " but the images are " + std::to_string(color.cols) + "x" + std::to_string(color.rows));
+  Cloud cloud;
+  cloud.width = color.cols;
+  cloud.height = color.rows;
+  cloud.source = color_file;
+  const std::size_t n = static_cast<std::size_t>(color.cols) * color.rows;
+  cloud.points.resize(n);
+  cloud.colors.resize(n);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < color.rows; ++v) {
+    const auto* c = color.ptr<cv::Vec3b>(v);
+    const auto* d = depth.ptr<std::uint16_t>(v);
+    for (int u = 0; u < color.cols; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * color.cols + u;
+      cloud.colors[i] = {c[u][2], c[u][1], c[u][0]};
+      if (d[u] == 0) {
+        cloud.points[i] = Eigen::Vector3f(nan, nan, nan);
+        continue;
+      }
+      const double z = d[u] * k.depth_scale;
+      cloud.points[i] = Eigen::Vector3f(detail::toFloat((u - k.cx) * z / k.fx),
+                                        detail::toFloat((v - k.cy) * z / k.fy), static_cast<float>(z));
+    }
+  }
+  if (cloud.countFinite() == 0) throw InputError(depth_file, "has zero valid points (all depth is 0)");
+  // Absurd intrinsics (fx = 1e-300) reproject to infinity: say so, naming them.
+  detail::checkLoadedCloud(cloud, intrinsics_file.empty() ? depth_file : intrinsics_file);
+  return cloud;
+}
+
+namespace {
+
+Capture loadManifest(const std::string& file) {
+  nlohmann::json j = readJsonObject(file, "an RGB-D manifest");
+  const fs::path dir = fs::path(file).parent_path();
+  auto path = [&](const char* key) {
+    auto it = j.find(key);
+    if (it == j.end() || !it->is_string()) throw InputError(file, std::string("missing string '") + key + "'");
+    const fs::path p(it->get<std::string>());
+    return (p.is_absolute() ? p : dir / p).string();
+  };
+  const std::string color = path("color"), depth = path("depth"), intr = path("intrinsics");
+  Capture capture;
+  try {
+    capture.cloud = loadRgbd(color, depth, loadIntrinsics(intr), intr);
+  } catch (const InputError& e) {
+    throw InputError(file, std::string("cannot load its RGB-D pair: ") + e.what());
+  }
+  capture.cloud.source = file;
+  if (auto it = j.find("up"); it != j.end()) {
+    if (!it->is_array() || it->size() != 3 || !(*it)[0].is_number() || !(*it)[1].is_number() ||
+        !(*it)[2].is_number())
+      throw InputError(file, "'up' must be [x, y, z]");
+    const Eigen::Vector3f up(detail::toFloat((*it)[0].get<double>()), detail::toFloat((*it)[1].get<double>()),
+                             detail::toFloat((*it)[2].get<double>()));
+    if (!up.allFinite() || up.norm() < 1e-6f) throw InputError(file, "'up' must be a non-zero finite vector");
+    capture.up = up.normalized();
+  }
+  return capture;
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  if (s.size() < suffix.size()) return false;
+  return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(),
+                    [](char a, char b) { return std::tolower(a) == std::tolower(b); });
+}
+
+}  // namespace
+
+bool isCaptureFile(const std::string& file) {
+  return endsWith(file, ".pcd") || endsWith(file, ".ply") || endsWith(file, ".rgbd.json");
+}
+
+std::string captureStem(const std::string& file) {
+  std::string name = fs::path(file).filename().string();
+  for (const char* ext : {".rgbd.json", ".pcd", ".ply"})
+    if (endsWith(name, ext)) return name.substr(0, name.size() - std::strlen(ext));
+  return fs::path(file).stem().string();
+}
+
+Capture loadCapture(const std::string& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw InputError(file, "no such file");
+  if (fs::is_directory(file, ec)) throw InputError(file, "is a folder, not a capture file");
+  Capture capture;
+  if (endsWith(file, ".rgbd.json")) return loadManifest(file);
+  if (endsWith(file, ".pcd")) {
+    capture.cloud = loadPcd(file);
+  } else if (endsWith(file, ".ply")) {
+    capture.cloud = loadPly(file);
+  } else {
+    throw InputError(file, "unknown capture type (expected .pcd, .ply or .rgbd.json)");
+  }
+  return capture;
+}
+
+std::vector<std::string> listCaptures(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw InputError(folder, "not a folder");
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(folder, ec))
+    if (entry.is_regular_file(ec) && isCaptureFile(entry.path().string())) files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace cutpoint

@@ -1,0 +1,318 @@
+#include "cutpoint/io/cloud_writer.h"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <unistd.h>
+
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
+
+namespace cutpoint {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void checkConsistent(const Cloud& cloud, const std::string& file) {
+  if (cloud.colors.size() != cloud.points.size())
+    throw InputError(file, "cannot write: " + std::to_string(cloud.points.size()) + " points but " +
+                               std::to_string(cloud.colors.size()) + " colours");
+  if (!cloud.labels.empty() && cloud.labels.size() != cloud.points.size())
+    throw InputError(file, "cannot write: labels do not match the point count");
+  if (cloud.organized() &&
+      static_cast<std::size_t>(cloud.width) * static_cast<std::size_t>(cloud.height) != cloud.size())
+    throw InputError(file, "cannot write: organized size " + std::to_string(cloud.width) + "x" +
+                               std::to_string(cloud.height) + " does not match " +
+                               std::to_string(cloud.size()) + " points");
+}
+
+// Indices of the points to write: all of them for an organized cloud kept
+// organized, else only the finite ones.
+std::vector<std::size_t> pointsToWrite(const Cloud& cloud, bool keep_organized) {
+  std::vector<std::size_t> index;
+  index.reserve(cloud.size());
+  const bool all = keep_organized && cloud.organized();
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (all || isFinitePoint(cloud.points[i])) index.push_back(i);
+  return index;
+}
+
+float packRgb(const Rgb& c) {
+  const std::uint32_t bits = (std::uint32_t(c[0]) << 16) | (std::uint32_t(c[1]) << 8) | std::uint32_t(c[2]);
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+pcl::PCLPointCloud2 toPcl(const Cloud& cloud, const std::vector<std::size_t>& index, bool organized,
+                          bool labels) {
+  pcl::PCLPointCloud2 out;
+  auto field = [&](const char* name, std::uint32_t offset, std::uint8_t type) {
+    pcl::PCLPointField f;
+    f.name = name;
+    f.offset = offset;
+    f.datatype = type;
+    f.count = 1;
+    out.fields.push_back(f);
+  };
+  field("x", 0, pcl::PCLPointField::FLOAT32);
+  field("y", 4, pcl::PCLPointField::FLOAT32);
+  field("z", 8, pcl::PCLPointField::FLOAT32);
+  field("rgb", 12, pcl::PCLPointField::FLOAT32);
+  out.point_step = 16;
+  if (labels) {
+    field("label", 16, pcl::PCLPointField::UINT16);
+    out.point_step = 18;  // packed: PCD has no alignment requirement
+  }
+  out.width = organized ? static_cast<std::uint32_t>(cloud.width) : static_cast<std::uint32_t>(index.size());
+  out.height = organized ? static_cast<std::uint32_t>(cloud.height) : 1u;
+  out.row_step = out.point_step * out.width;
+  out.is_bigendian = false;
+  out.is_dense = true;
+  out.data.resize(static_cast<std::size_t>(out.point_step) * index.size());
+  std::uint8_t* dst = out.data.data();
+  for (std::size_t i : index) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    const float xyzrgb[4] = {p.x(), p.y(), p.z(), packRgb(cloud.colors[i])};
+    std::memcpy(dst, xyzrgb, sizeof xyzrgb);
+    if (labels) std::memcpy(dst + 16, &cloud.labels[i], sizeof(std::uint16_t));
+    if (!isFinitePoint(p)) out.is_dense = false;
+    dst += out.point_step;
+  }
+  return out;
+}
+
+// PCL's ascii writer only writes to a path: give it a temp name in the same
+// folder, fsync it, then rename over the target.
+void writeViaTempFile(const std::string& file, const std::function<int(const std::string&)>& write) {
+  const fs::path target(file);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) throw InputError(file, std::string("cannot create temporary file: ") + std::strerror(errno));
+  ::close(fd);
+  int status = -1;
+  try {
+    status = write(tmpl);
+  } catch (const std::exception& e) {
+    ::unlink(tmpl.c_str());
+    throw InputError(file, std::string("write failed: ") + e.what());
+  }
+  if (status != 0) {
+    ::unlink(tmpl.c_str());
+    throw InputError(file, "write failed (PCL status " + std::to_string(status) + ")");
+  }
+  const int sync_fd = ::open(tmpl.c_str(), O_RDONLY);
+  if (sync_fd >= 0) {
+    ::fchmod(sync_fd, 0644);
+    ::fsync(sync_fd);
+    ::close(sync_fd);
+  }
+  if (::rename(tmpl.c_str(), file.c_str()) != 0) {
+    const std::string why = std::string("rename failed: ") + std::strerror(errno);
+    ::unlink(tmpl.c_str());
+    throw InputError(file, why);
+  }
+}
+
+std::string pngBytes(const cv::Mat& image, const std::string& file) {
+  std::vector<std::uint8_t> buffer;
+  try {
+    if (!cv::imencode(".png", image, buffer)) throw InputError(file, "PNG encoding failed");
+  } catch (const cv::Exception& e) {
+    throw InputError(file, std::string("PNG encoding failed: ") + e.what());
+  }
+  return std::string(buffer.begin(), buffer.end());
+}
+
+}  // namespace
+
+CloudFormat parseCloudFormat(const std::string& name, const std::string& origin) {
+  if (name == "pcd-ascii") return CloudFormat::PcdAscii;
+  if (name == "pcd-binary") return CloudFormat::PcdBinary;
+  if (name == "pcd-compressed") return CloudFormat::PcdCompressed;
+  if (name == "ply-ascii") return CloudFormat::PlyAscii;
+  if (name == "ply-binary") return CloudFormat::PlyBinary;
+  if (name == "rgbd") return CloudFormat::Rgbd;
+  throw InputError(origin, "unknown format '" + name +
+                               "' (pcd-ascii, pcd-binary, pcd-compressed, ply-ascii, ply-binary, rgbd)");
+}
+
+std::string cloudFormatName(CloudFormat format) {
+  switch (format) {
+    case CloudFormat::PcdAscii: return "pcd-ascii";
+    case CloudFormat::PcdBinary: return "pcd-binary";
+    case CloudFormat::PcdCompressed: return "pcd-compressed";
+    case CloudFormat::PlyAscii: return "ply-ascii";
+    case CloudFormat::PlyBinary: return "ply-binary";
+    case CloudFormat::Rgbd: return "rgbd";
+  }
+  return "";
+}
+
+std::string cloudFormatExtension(CloudFormat format) {
+  switch (format) {
+    case CloudFormat::PcdAscii:
+    case CloudFormat::PcdBinary:
+    case CloudFormat::PcdCompressed: return ".pcd";
+    case CloudFormat::PlyAscii:
+    case CloudFormat::PlyBinary: return ".ply";
+    case CloudFormat::Rgbd: return ".rgbd.json";
+  }
+  return "";
+}
+
+void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format, const PcdWriteOptions& options) {
+  checkConsistent(cloud, file);
+  const bool organized = options.keep_organized && cloud.organized();
+  const bool labels = options.write_labels && !cloud.labels.empty();
+  const pcl::PCLPointCloud2 pc = toPcl(cloud, pointsToWrite(cloud, options.keep_organized), organized, labels);
+  pcl::PCDWriter writer;
+  const Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  const Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  switch (format) {
+    case CloudFormat::PcdAscii:
+      writeViaTempFile(file, [&](const std::string& tmp) { return writer.writeASCII(tmp, pc, origin, orientation, 8); });
+      return;
+    case CloudFormat::PcdBinary: {
+      // PCL's writeBinary appends the DATA line itself; so do we.
+      std::string bytes = writer.generateHeaderBinary(pc, origin, orientation) + "DATA binary\n";
+      bytes.append(reinterpret_cast<const char*>(pc.data.data()), pc.data.size());
+      writeFileAtomic(file, bytes);
+      return;
+    }
+    case CloudFormat::PcdCompressed: {
+      std::ostringstream os;
+      const int status = writer.writeBinaryCompressed(os, pc, origin, orientation);
+      if (status != 0) throw InputError(file, "binary_compressed encoding failed (PCL status " + std::to_string(status) + ")");
+      writeFileAtomic(file, os.str());
+      return;
+    }
+    default: throw InputError(file, "writePcd called with a non-PCD format");
+  }
+}
+
+void writePly(const Cloud& cloud, const std::string& file, bool binary, bool write_labels) {
+  checkConsistent(cloud, file);
+  const std::vector<std::size_t> index = pointsToWrite(cloud, false);
+  const bool labels = write_labels && !cloud.labels.empty();
+  std::string out = "ply\nformat " + std::string(binary ? "binary_little_endian" : "ascii") +
+                    " 1.0\ncomment written by cutpoint\nelement vertex " + std::to_string(index.size()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\n"
+                    "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (labels) out += "property ushort label\n";
+  out += "end_header\n";
+  char line[128];
+  for (std::size_t i : index) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    const Rgb& c = cloud.colors[i];
+    if (binary) {
+      // x86/ARM are little endian, as the format says; write the bytes as they are.
+      const float xyz[3] = {p.x(), p.y(), p.z()};
+      out.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+      out.append(reinterpret_cast<const char*>(c.data()), 3);
+      if (labels) out.append(reinterpret_cast<const char*>(&cloud.labels[i]), sizeof(std::uint16_t));
+    } else {
+      // %.9g round-trips every float exactly.
+      int n = std::snprintf(line, sizeof line, "%.9g %.9g %.9g %u %u %u", p.x(), p.y(), p.z(), unsigned(c[0]),
+                            unsigned(c[1]), unsigned(c[2]));
+      out.append(line, static_cast<std::size_t>(n));
+      if (labels) {
+        n = std::snprintf(line, sizeof line, " %u", unsigned(cloud.labels[i]));
+        out.append(line, static_cast<std::size_t>(n));
+      }
+      out += '\n';
+    }
+  }
+  writeFileAtomic(file, out);
+}
+
+RgbdFiles rgbdFilesFor(const std::string& manifest_file) {
+  const std::string suffix = ".rgbd.json";
+  std::string stem = manifest_file;
+  if (stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0)
+    stem.resize(stem.size() - suffix.size());
+  RgbdFiles f;
+  f.manifest = manifest_file;
+  f.color = stem + ".color.png";
+  f.depth = stem + ".depth.png";
+  f.intrinsics = stem + ".intrinsics.json";
+  f.label = stem + ".label.png";
+  return f;
+}
+
+void writeIntrinsics(const Intrinsics& k, const std::string& file) {
+  const json j{{"width", k.width}, {"height", k.height}, {"fx", k.fx},          {"fy", k.fy},
+               {"cx", k.cx},       {"cy", k.cy},         {"depth_scale", k.depth_scale}};
+  writeFileAtomic(file, j.dump(2) + "\n");
+}
+
+RgbdFiles writeRgbd(const Cloud& cloud, const std::string& manifest_file, const RgbdWriteOptions& options) {
+  checkConsistent(cloud, manifest_file);
+  const Intrinsics& k = options.intrinsics;
+  if (!cloud.organized() || cloud.width != k.width || cloud.height != k.height)
+    throw InputError(manifest_file, "an RGB-D pair needs an organized cloud of the intrinsics' size " +
+                                        std::to_string(k.width) + "x" + std::to_string(k.height) + " (got " +
+                                        std::to_string(cloud.width) + "x" + std::to_string(cloud.height) + ")");
+  if (!(k.depth_scale > 0)) throw InputError(manifest_file, "depth_scale must be positive");
+  RgbdFiles files = rgbdFilesFor(manifest_file);
+  const bool labels = options.write_labels && !cloud.labels.empty();
+  if (!labels) files.label.clear();
+
+  cv::Mat color(k.height, k.width, CV_8UC3), depth(k.height, k.width, CV_16UC1), label;
+  if (labels) label.create(k.height, k.width, CV_8UC1);
+  const double max_units = std::numeric_limits<std::uint16_t>::max();
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+      const Rgb& c = cloud.colors[i];
+      color.at<cv::Vec3b>(v, u) = cv::Vec3b(c[2], c[1], c[0]);  // OpenCV is BGR
+      const Eigen::Vector3f& p = cloud.points[i];
+      const double units = isFinitePoint(p) ? std::round(p.z() / k.depth_scale) : 0.0;
+      depth.at<std::uint16_t>(v, u) = (units >= 1.0 && units <= max_units) ? static_cast<std::uint16_t>(units) : 0;
+      if (labels) label.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(std::min<int>(cloud.labels[i], 255));
+    }
+  }
+  writeFileAtomic(files.color, pngBytes(color, files.color));
+  writeFileAtomic(files.depth, pngBytes(depth, files.depth));
+  if (labels) writeFileAtomic(files.label, pngBytes(label, files.label));
+  writeIntrinsics(k, files.intrinsics);
+
+  auto name = [](const std::string& path) { return fs::path(path).filename().string(); };
+  json manifest{{"color", name(files.color)}, {"depth", name(files.depth)}, {"intrinsics", name(files.intrinsics)}};
+  if (labels) manifest["label"] = name(files.label);
+  if (options.up) manifest["up"] = json::array({options.up->x(), options.up->y(), options.up->z()});
+  // The manifest goes last: it only ever names files that already exist.
+  writeFileAtomic(files.manifest, manifest.dump(2) + "\n");
+  return files;
+}
+
+void writeCloud(const Cloud& cloud, const std::string& file, CloudFormat format, const PcdWriteOptions& pcd,
+                const RgbdWriteOptions* rgbd) {
+  switch (format) {
+    case CloudFormat::PcdAscii:
+    case CloudFormat::PcdBinary:
+    case CloudFormat::PcdCompressed: writePcd(cloud, file, format, pcd); return;
+    case CloudFormat::PlyAscii: writePly(cloud, file, false, pcd.write_labels); return;
+    case CloudFormat::PlyBinary: writePly(cloud, file, true, pcd.write_labels); return;
+    case CloudFormat::Rgbd:
+      if (!rgbd) throw InputError(file, "writing an RGB-D pair needs intrinsics");
+      writeRgbd(cloud, file, *rgbd);
+      return;
+  }
+}
+
+}  // namespace cutpoint

@@ -1,0 +1,167 @@
+#include "cutpoint/pipeline/config.h"
+
+#include <cmath>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <limits>
+#include <set>
+
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
+
+namespace cutpoint {
+using nlohmann::json;
+
+namespace {
+
+// One list of the fields serves reading, writing and the unknown-key check.
+template <class Visitor>
+void visitFields(DetectorConfig& c, Visitor&& v) {
+  v("sparse_voxel_size", c.sparse_voxel_size);
+  v("dense_voxel_size", c.dense_voxel_size);
+  v("max_range", c.max_range);
+  v("min_points_per_sparse_voxel", c.min_points_per_sparse_voxel);
+  v("min_points_per_dense_voxel", c.min_points_per_dense_voxel);
+  v("svm_file", c.svm_file);
+  v("colour_lut_bits", c.colour_lut_bits);
+  v("min_cluster_voxels", c.min_cluster_voxels);
+  v("up", c.up);
+  v("max_growth_height", c.max_growth_height);
+  v("max_growth_radius", c.max_growth_radius);
+  v("growth_floor_below_top", c.growth_floor_below_top);
+  v("occlusion_bridge_depth", c.occlusion_bridge_depth);
+  v("growth_steps_never_down", c.growth_steps_never_down);
+  v("slice_thickness", c.slice_thickness);
+  v("end_effector_angle_deg", c.end_effector_angle_deg);
+  v("search_vertical", c.search_vertical);
+  v("search_horizontal", c.search_horizontal);
+  v("stats_file", c.stats_file);
+  v("max_paths", c.max_paths);
+  v("hill_climb_window", c.hill_climb_window);
+  v("hill_climb_restarts", c.hill_climb_restarts);
+  v("seed", c.seed);
+  v("peduncle_max_mahalanobis", c.peduncle_max_mahalanobis);
+  v("stem_min_width_sigmas", c.stem_min_width_sigmas);
+  v("calyx_height", c.calyx_height);
+  v("min_stem_clearance", c.min_stem_clearance);
+}
+
+// Numbers must fit their field: a cast of 1e300 to float is undefined and
+// one of 2^40 to int wraps silently (found reviewing the fuzz finds).
+template <class T>
+void readValue(const json& j, T& out, const std::string& key, const std::string& origin) {
+  const bool ok = std::is_same_v<T, bool>          ? j.is_boolean()
+                  : std::is_same_v<T, std::string> ? j.is_string()
+                  : std::is_floating_point_v<T>    ? j.is_number()
+                                                   : j.is_number_integer();
+  if (!ok) throw InputError(origin, "'" + key + "' has the wrong type");
+  if constexpr (std::is_floating_point_v<T>) {
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || std::abs(v) > std::numeric_limits<T>::max())
+      throw InputError(origin, "'" + key + "' is out of range");
+    out = static_cast<T>(v);
+  } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    using Limits = std::numeric_limits<T>;
+    const bool fits = j.is_number_unsigned()
+                          ? j.get<std::uint64_t>() <= static_cast<std::uint64_t>(Limits::max())
+                          : j.get<std::int64_t>() >= static_cast<std::int64_t>(Limits::min()) &&
+                                j.get<std::int64_t>() <= static_cast<std::int64_t>(Limits::max());
+    if (!fits)
+      throw InputError(origin, "'" + key + "' must be a whole number from " + std::to_string(Limits::min()) + " to " +
+                                   std::to_string(Limits::max()));
+    out = j.get<T>();
+  } else {
+    out = j.get<T>();
+  }
+}
+void readValue(const json& j, Eigen::Vector3f& out, const std::string& key, const std::string& origin) {
+  if (!j.is_array() || j.size() != 3) throw InputError(origin, "'" + key + "' must be an array of 3 numbers");
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) throw InputError(origin, "'" + key + "' must be an array of 3 numbers");
+    readValue(j[i], out[i], key, origin);
+  }
+}
+
+json toJson(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+template <class T>
+json toJson(const T& v) { return v; }
+
+}  // namespace
+
+void validateConfig(const DetectorConfig& c, const std::string& origin) {
+  auto positive = [&](float v, const char* name) {
+    if (!(std::isfinite(v) && v > 0.f)) throw InputError(origin, std::string("'") + name + "' must be a positive number of metres");
+  };
+  positive(c.sparse_voxel_size, "sparse_voxel_size");
+  positive(c.dense_voxel_size, "dense_voxel_size");
+  positive(c.max_growth_height, "max_growth_height");
+  positive(c.max_range, "max_range");
+  positive(c.max_growth_radius, "max_growth_radius");
+  if (c.dense_voxel_size > c.sparse_voxel_size)
+    throw InputError(origin, "'dense_voxel_size' must not exceed 'sparse_voxel_size'");
+  if (c.sparse_voxel_size / c.dense_voxel_size > 64.f)
+    throw InputError(origin, "'sparse_voxel_size' / 'dense_voxel_size' must be at most 64");
+  if (!(std::isfinite(c.slice_thickness) && c.slice_thickness >= 0.f))
+    throw InputError(origin, "'slice_thickness' must be >= 0 (0 = dense voxel size)");
+  if (!(std::isfinite(c.occlusion_bridge_depth) && c.occlusion_bridge_depth >= 0.f && c.occlusion_bridge_depth <= 0.1f))
+    throw InputError(origin, "'occlusion_bridge_depth' must be from 0 to 0.1 m");
+  if (!(std::isfinite(c.growth_floor_below_top) && c.growth_floor_below_top >= 0.f))
+    throw InputError(origin, "'growth_floor_below_top' must be >= 0");
+  if (!std::isfinite(c.end_effector_angle_deg)) throw InputError(origin, "'end_effector_angle_deg' must be finite");
+  if (!c.up.allFinite() || c.up.norm() < 1e-6f) throw InputError(origin, "'up' must be a non-zero finite vector");
+  if (c.min_points_per_sparse_voxel < 1 || c.min_points_per_dense_voxel < 1)
+    throw InputError(origin, "'min_points_per_*_voxel' must be at least 1");
+  if (c.colour_lut_bits < 0 || c.colour_lut_bits > 7) throw InputError(origin, "'colour_lut_bits' must be 0..7");
+  if (c.min_cluster_voxels < 1) throw InputError(origin, "'min_cluster_voxels' must be at least 1");
+  if (c.max_paths < 1) throw InputError(origin, "'max_paths' must be at least 1");
+  if (c.hill_climb_window < 1) throw InputError(origin, "'hill_climb_window' must be at least 1");
+  if (c.hill_climb_restarts < 1) throw InputError(origin, "'hill_climb_restarts' must be at least 1");
+  if (!(c.peduncle_max_mahalanobis > 0.f)) throw InputError(origin, "'peduncle_max_mahalanobis' must be positive");
+  if (!(std::isfinite(c.calyx_height) && c.calyx_height >= 0.f)) throw InputError(origin, "'calyx_height' must be >= 0");
+  if (!(std::isfinite(c.min_stem_clearance) && c.min_stem_clearance >= 0.f))
+    throw InputError(origin, "'min_stem_clearance' must be >= 0");
+  if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
+  if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
+  if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");
+}
+
+DetectorConfig configFromJsonText(const std::string& text, const std::string& origin,
+                                  const DetectorConfig& base) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError(origin, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw InputError(origin, "a config must be a JSON object");
+  DetectorConfig c = base;
+  std::set<std::string> known;
+  visitFields(c, [&](const char* key, auto& field) {
+    known.insert(key);
+    if (auto it = j.find(key); it != j.end()) readValue(*it, field, key, origin);
+  });
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!known.count(it.key())) throw InputError(origin, "unknown config key '" + it.key() + "'");
+  // A vector already unit to float precision is kept as written, so saving
+  // and loading a config never drifts it (normalize() moves the last bit).
+  if (std::abs(c.up.cast<double>().norm() - 1.0) > 4 * std::numeric_limits<float>::epsilon()) c.up.normalize();
+  validateConfig(c, origin);
+  return c;
+}
+
+DetectorConfig loadConfig(const std::string& file) {
+  return configFromJsonText(readFileText(file), file);
+}
+
+std::string configToJsonText(const DetectorConfig& config) {
+  DetectorConfig c = config;
+  json j = json::object();
+  visitFields(c, [&](const char* key, auto& field) { j[key] = toJson(field); });
+  return j.dump(2) + "\n";
+}
+
+void saveConfig(const DetectorConfig& config, const std::string& file) {
+  writeFileAtomic(file, configToJsonText(config));
+}
+
+}  // namespace cutpoint

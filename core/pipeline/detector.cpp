@@ -1,0 +1,158 @@
+#include "cutpoint/pipeline/detector.h"
+
+#include <chrono>
+
+#include "cutpoint/io/assets.h"
+#include "cutpoint/pipeline/expansion.h"
+
+namespace cutpoint {
+
+namespace {
+
+class StageClock {
+ public:
+  double lap() {  // milliseconds since the previous lap
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+const Eigen::Vector3f kViewAxis(0.f, 0.f, 1.f);
+
+// Points the dense grid needs: those of sparse voxels that are in a cluster
+// or close enough to a cluster's growth cylinder to hold a voxel of it.
+std::vector<int> denseRegionPoints(const Trace& t) {
+  const DetectorConfig& c = t.config;
+  const float margin = t.sparse.voxelSize() * 0.8661f + c.dense_voxel_size;  // half a sparse diagonal + a dense voxel
+  std::vector<int> subset;
+  for (int v = 0; v < t.sparse.size(); ++v) {
+    bool near = t.sparse_cluster[v] >= 0;
+    for (std::size_t k = 0; !near && k < t.clusters.size(); ++k) {
+      const Eigen::Vector3f rel = t.sparse.center(v) - t.clusters[k].fruit_top;
+      const float h = rel.dot(t.up);
+      near = h >= -c.growth_floor_below_top - margin && h <= c.max_growth_height + margin &&
+             (rel - h * t.up).norm() <= c.max_growth_radius + margin;
+    }
+    if (near) subset.insert(subset.end(), t.sparse.pointsBegin(v), t.sparse.pointsEnd(v));
+  }
+  return subset;
+}
+
+std::string combineReasons(const std::vector<DirectionTrace>& directions) {
+  std::string out;
+  for (const auto& d : directions) {
+    if (!out.empty()) out += "; ";
+    out += d.name + ": " + d.choice.reason;
+  }
+  return out;
+}
+
+}  // namespace
+
+Detector::Detector(DetectorConfig config, PeduncleStats stats, ColourModel colour)
+    : config_(std::move(config)), stats_(std::move(stats)), colour_(std::move(colour)) {}
+
+Detector Detector::fromConfig(const DetectorConfig& config) {
+  validateConfig(config, "config");
+  return Detector(config, loadStats(resolveAsset(config.stats_file)),
+                  ColourModel::load(resolveAsset(config.svm_file), config.colour_lut_bits));
+}
+
+Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& up) const {
+  Trace t;
+  t.cloud = cloud;
+  t.config = config_;
+  t.stats = stats_;
+  t.up = up.normalized();
+  StageClock clock, total;
+
+  // Step 1 (sparse half) and step 2.
+  t.sparse = VoxelGrid::build(*cloud, config_.sparse_voxel_size, config_.min_points_per_sparse_voxel, nullptr,
+                              config_.max_range);
+  t.timings.voxelize += clock.lap();
+  t.sparse_is_tomato = classifyVoxels(t.sparse, colour_);
+  t.timings.classify += clock.lap();
+  t.clusters = growTomatoClusters(*cloud, t.sparse, t.sparse_is_tomato, colour_, t.up, config_.min_cluster_voxels,
+                                  &t.sparse_cluster);
+  t.timings.cluster += clock.lap();
+
+  // Step 1 (dense half), only where step 3 can reach.
+  const std::vector<int> region = denseRegionPoints(t);
+  t.dense = VoxelGrid::build(*cloud, config_.dense_voxel_size, config_.min_points_per_dense_voxel, &region);
+  t.timings.voxelize += clock.lap();
+  t.dense_is_tomato = classifyVoxels(t.dense, colour_);
+  t.timings.classify += clock.lap();
+
+  const auto directions = searchDirections(config_, t.up);
+  for (std::size_t k = 0; k < t.clusters.size(); ++k) {
+    const TomatoCluster& cluster = t.clusters[k];
+    TargetTrace target;
+    target.cluster = static_cast<int>(k);
+    target.fruit_top = cluster.fruit_top;
+    // Step 3.
+    target.cluster_dense_voxels = denseVoxelsOfCluster(t.sparse, t.dense, cluster.sparse_voxels);
+    const Expansion expansion = expandUpward(t.dense, target.cluster_dense_voxels, cluster.fruit_top, t.up, config_);
+    target.expanded_voxels = expansion.voxels;
+    target.expanded_cluster_count = expansion.cluster_voxel_count;
+    // The graph is built above the fruit top: lower cluster voxels are the
+    // fruit's body, which the search must not start inside.
+    std::vector<int> graph_voxels;
+    for (int v : target.expanded_voxels)
+      if ((t.dense.center(v) - cluster.fruit_top).dot(t.up) >= -config_.growth_floor_below_top) graph_voxels.push_back(v);
+    t.timings.expand += clock.lap();
+
+    for (std::size_t di = 0; di < directions.size() && !graph_voxels.empty(); ++di) {
+      DirectionTrace d;
+      d.name = directions[di].name;
+      // Step 4.
+      d.graph = buildSliceGraph(t.dense, graph_voxels, directions[di].axis, kViewAxis,
+                                config_.effectiveSliceThickness(), config_.occlusionBridgeSteps());
+      measureNodes(d.graph, t.dense, *cloud, cluster.fruit_top, t.up, stats_);
+      std::vector<std::uint8_t> node_is_fruit(d.graph.nodes.size(), 0);
+      for (std::size_t n = 0; n < d.graph.nodes.size(); ++n)
+        for (int v : d.graph.nodes[n].voxels)
+          if (t.dense_is_tomato[v]) node_is_fruit[n] = 1;
+      d.node_roles = classifyNodes(d.graph, node_is_fruit, stats_, config_);
+      t.timings.graph += clock.lap();
+      // Step 5.
+      d.paths = enumerateLongestPaths(d.graph, config_.max_paths);
+      t.timings.paths += clock.lap();
+      const std::uint32_t seed = config_.seed ^ static_cast<std::uint32_t>(0x27D4EB2Fu * (k + 1) + 0x165667B1u * di);
+      d.choice = choosePathNode(d.graph, d.paths, d.node_roles, config_, seed, &t.dense);
+      if (d.choice.accepted) d.cutting_point = d.graph.nodes[d.choice.node].center;
+      t.timings.select += clock.lap();
+      target.directions.push_back(std::move(d));
+    }
+    // Keep the direction whose candidate has the lower Mahalanobis distance.
+    for (std::size_t di = 0; di < target.directions.size(); ++di) {
+      const DirectionTrace& d = target.directions[di];
+      if (d.choice.accepted &&
+          (target.chosen_direction < 0 || d.choice.mahalanobis < target.directions[target.chosen_direction].choice.mahalanobis))
+        target.chosen_direction = static_cast<int>(di);
+    }
+    if (target.chosen_direction >= 0) {
+      const DirectionTrace& d = target.directions[target.chosen_direction];
+      const SliceNode& node = d.graph.nodes[d.choice.node];
+      target.accepted = true;
+      target.cutting_point = d.cutting_point;
+      target.mahalanobis = d.choice.mahalanobis;
+      target.width = node.width;
+      target.distance = node.distance;
+    } else {
+      target.reason = target.cluster_dense_voxels.empty() ? "cluster has no dense voxels (too few points per dense voxel)"
+                      : graph_voxels.empty()          ? "no dense voxels at or above the fruit top to slice"
+                                                      : combineReasons(target.directions);
+    }
+    t.targets.push_back(std::move(target));
+  }
+  t.timings.select += clock.lap();
+  t.timings.total = total.lap();
+  return t;
+}
+
+}  // namespace cutpoint

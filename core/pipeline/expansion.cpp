@@ -1,0 +1,69 @@
+#include "cutpoint/pipeline/expansion.h"
+
+#include <cmath>
+
+#include "cutpoint/pipeline/voxel_scratch.h"
+
+namespace cutpoint {
+
+std::vector<int> denseVoxelsOfCluster(const VoxelGrid& sparse, const VoxelGrid& dense,
+                                      const std::vector<int>& cluster_sparse_voxels) {
+  // Dense voxel j lies in sparse voxel i when its centre (j + 1/2) * ds falls
+  // in [i * ss, (i + 1) * ss): j from ceil(i * ss / ds - 1/2) up to the next.
+  const double ratio = static_cast<double>(sparse.voxelSize()) / dense.voxelSize();
+  std::vector<int> out;
+  for (int s : cluster_sparse_voxels) {
+    const Eigen::Vector3i c = sparse.coord(s);
+    Eigen::Vector3i lo, hi;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = static_cast<int>(std::ceil(c[a] * ratio - 0.5));
+      hi[a] = static_cast<int>(std::ceil((c[a] + 1) * ratio - 0.5));  // exclusive
+    }
+    for (int z = lo.z(); z < hi.z(); ++z)
+      for (int y = lo.y(); y < hi.y(); ++y)
+        for (int x = lo.x(); x < hi.x(); ++x) {
+          const int d = dense.find(Eigen::Vector3i(x, y, z));
+          if (d >= 0) out.push_back(d);
+        }
+  }
+  return out;
+}
+
+Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,
+                       const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up,
+                       const DetectorConfig& config) {
+  Expansion result;
+  result.voxels = cluster_dense_voxels;
+  result.cluster_voxel_count = static_cast<int>(cluster_dense_voxels.size());
+  VoxelScratch taken(dense.size(), 0);
+  for (int v : cluster_dense_voxels) taken.set(v, 1);
+
+  const float floor_height = -config.growth_floor_below_top;
+  const float radius2 = config.max_growth_radius * config.max_growth_radius;
+  auto admissible = [&](int n) {
+    const Eigen::Vector3f rel = dense.center(n) - fruit_top;
+    const float h = rel.dot(up);
+    if (h < floor_height || h > config.max_growth_height) return false;
+    return (rel - h * up).squaredNorm() <= radius2;
+  };
+  // Seeds are the cluster's voxels. With growth_steps_never_down a step may
+  // go up or sideways but not down (a millionth of a voxel absorbs rounding).
+  const float eps = 1e-6f * dense.voxelSize();
+  std::vector<int> frontier = cluster_dense_voxels;
+  while (!frontier.empty()) {
+    const int v = frontier.back();
+    frontier.pop_back();
+    const Eigen::Vector3f cv = dense.center(v);
+    dense.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int n) {
+      if (taken.get(n)) return;
+      if (config.growth_steps_never_down && (dense.center(n) - cv).dot(up) < -eps) return;
+      if (!admissible(n)) return;
+      taken.set(n, 1);
+      result.voxels.push_back(n);
+      frontier.push_back(n);
+    });
+  }
+  return result;
+}
+
+}  // namespace cutpoint

@@ -1,0 +1,156 @@
+#include "cutpoint/pipeline/trace.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace cutpoint {
+using nlohmann::json;
+
+namespace {
+
+const Eigen::Vector3f kViewAxis(0.f, 0.f, 1.f);  // the camera looks along +z
+
+Eigen::Vector3f rotateAboutView(const Eigen::Vector3f& v, float degrees) {
+  const float a = degrees * static_cast<float>(M_PI) / 180.f;
+  return Eigen::AngleAxisf(a, kViewAxis) * v;
+}
+
+json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+json ivec(const Eigen::Vector3i& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json timingsJson(const StageTimings& t) {
+  return {{"voxelize", t.voxelize}, {"classify", t.classify}, {"cluster", t.cluster}, {"expand", t.expand},
+          {"graph", t.graph},       {"paths", t.paths},       {"select", t.select},   {"total", t.total}};
+}
+
+}  // namespace
+
+std::vector<SearchDirection> searchDirections(const DetectorConfig& config, const Eigen::Vector3f& up_in) {
+  const Eigen::Vector3f up = up_in.normalized();
+  Eigen::Vector3f horizontal = kViewAxis.cross(up);  // camera x when up is -y
+  horizontal = horizontal.norm() < 1e-6f ? up.unitOrthogonal() : horizontal.normalized();
+  std::vector<SearchDirection> out;
+  if (config.search_vertical) out.push_back({"vertical", rotateAboutView(up, config.end_effector_angle_deg).normalized()});
+  if (config.search_horizontal) {
+    const Eigen::Vector3f h = rotateAboutView(horizontal, config.end_effector_angle_deg).normalized();
+    out.push_back({"horizontal+", h});
+    out.push_back({"horizontal-", -h});
+  }
+  return out;
+}
+
+std::string detectionJson(const Trace& trace, const std::string& input) {
+  json targets = json::array(), rejected = json::array();
+  for (const TargetTrace& t : trace.targets) {
+    const int cluster_voxels = static_cast<int>(trace.clusters[t.cluster].sparse_voxels.size());
+    if (!t.accepted) {
+      rejected.push_back({{"fruit_top", vec(t.fruit_top)}, {"reason", t.reason}, {"cluster_voxels", cluster_voxels}});
+      continue;
+    }
+    const DirectionTrace& d = t.directions[t.chosen_direction];
+    targets.push_back({{"cutting_point", vec(t.cutting_point)},
+                       {"direction", d.name.rfind("horizontal", 0) == 0 ? "horizontal" : "vertical"},
+                       {"direction_sign", d.name},
+                       {"search_axis", vec(d.graph.axis)},
+                       {"mahalanobis", t.mahalanobis},
+                       {"width_m", t.width},
+                       {"distance_m", t.distance},
+                       {"fruit_top", vec(t.fruit_top)},
+                       {"cluster_voxels", cluster_voxels}});
+  }
+  json j{{"input", input},
+         {"up", vec(trace.up)},
+         {"targets", targets},
+         {"rejected", rejected},
+         {"timings_ms", timingsJson(trace.timings)}};
+  return j.dump(2) + "\n";
+}
+
+std::string traceJson(const Trace& trace, const std::string& input) {
+  json sparse = json::array();
+  for (int v = 0; v < trace.sparse.size(); ++v) {
+    const Rgb& c = trace.sparse.meanColor(v);
+    sparse.push_back({{"coord", ivec(trace.sparse.coord(v))},
+                      {"points", trace.sparse.pointCount(v)},
+                      {"rgb", json::array({c[0], c[1], c[2]})},
+                      {"tomato", trace.sparse_is_tomato[v] != 0},
+                      {"cluster", trace.sparse_cluster[v]}});
+  }
+  json dense = json::array();
+  for (int v = 0; v < trace.dense.size(); ++v)
+    dense.push_back({{"coord", ivec(trace.dense.coord(v))},
+                     {"points", trace.dense.pointCount(v)},
+                     {"tomato", trace.dense_is_tomato[v] != 0}});
+  json clusters = json::array();
+  for (const auto& c : trace.clusters)
+    clusters.push_back({{"sparse_voxels", c.sparse_voxels},
+                        {"centroid", vec(c.centroid)},
+                        {"fruit_top", vec(c.fruit_top)},
+                        {"fruit_top_point", c.fruit_top_point}});
+  json targets = json::array();
+  for (const TargetTrace& t : trace.targets) {
+    json directions = json::array();
+    for (const DirectionTrace& d : t.directions) {
+      json nodes = json::array();
+      for (std::size_t i = 0; i < d.graph.nodes.size(); ++i) {
+        const SliceNode& n = d.graph.nodes[i];
+        nodes.push_back({{"slice", n.slice},
+                         {"voxels", n.voxels},
+                         {"center", vec(n.center)},
+                         {"w", n.width},
+                         {"d", n.distance},
+                         {"D", n.mahalanobis},
+                         {"role", roleName(d.node_roles[i])}});
+      }
+      json edges = json::array();
+      for (const auto& [a, b] : d.graph.edges) edges.push_back({a, b});
+      directions.push_back({{"name", d.name},
+                            {"axis", vec(d.graph.axis)},
+                            {"width_axis", vec(d.graph.width_axis)},
+                            {"slice_thickness", d.graph.thickness},
+                            {"slice_count", d.graph.slice_count},
+                            {"voxel_slice", d.graph.voxel_slice},
+                            {"nodes", nodes},
+                            {"edges", edges},
+                            {"path_count", d.paths.total_paths},
+                            {"longest_path_count", d.paths.longest_paths},
+                            {"dropped_short_paths", d.paths.dropped_short},
+                            {"paths_truncated", d.paths.truncated},
+                            {"paths", d.paths.paths},
+                            {"chosen_path", d.choice.path},
+                            {"chosen_position", d.choice.position},
+                            {"chosen_node", d.choice.node},
+                            {"segment", json::array({d.choice.segment_begin, d.choice.segment_end})},
+                            {"local_minima", d.choice.local_minima},
+                            {"accepted", d.choice.accepted},
+                            {"mahalanobis", d.choice.mahalanobis},
+                            {"reason", d.choice.reason},
+                            {"cutting_point", vec(d.cutting_point)}});
+    }
+    targets.push_back({{"cluster", t.cluster},
+                       {"fruit_top", vec(t.fruit_top)},
+                       {"expanded_voxels", t.expanded_voxels},
+                       {"expanded_cluster_count", t.expanded_cluster_count},
+                       {"directions", directions},
+                       {"chosen_direction", t.chosen_direction},
+                       {"accepted", t.accepted},
+                       {"reason", t.reason},
+                       {"cutting_point", vec(t.cutting_point)},
+                       {"mahalanobis", t.mahalanobis}});
+  }
+  const auto& s = trace.stats;
+  json j{{"input", input},
+         {"up", vec(trace.up)},
+         {"points", trace.cloud ? trace.cloud->size() : 0},
+         {"stats", {{"mu_w", s.mu_w}, {"sigma_w", s.sigma_w}, {"mu_d", s.mu_d}, {"sigma_d", s.sigma_d}}},
+         {"config", json::parse(configToJsonText(trace.config))},
+         {"sparse", {{"voxel_size", trace.sparse.voxelSize()}, {"voxels", sparse}}},
+         {"dense", {{"voxel_size", trace.dense.voxelSize()}, {"voxels", dense}}},
+         {"clusters", clusters},
+         {"targets", targets},
+         {"timings_ms", timingsJson(trace.timings)}};
+  return j.dump() + "\n";
+}
+
+}  // namespace cutpoint

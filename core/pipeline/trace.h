@@ -1,0 +1,77 @@
+// Every intermediate result of one detection, kept for the studio, the
+// figures and the tests. The pipeline fills it; nobody else recomputes it.
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cutpoint/io/cloud.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/cut_selection.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/pipeline/slice_graph.h"
+#include "cutpoint/pipeline/tomato_clusters.h"
+#include "cutpoint/pipeline/voxel_grid.h"
+
+namespace cutpoint {
+
+struct DirectionTrace {
+  std::string name;      // "vertical", "horizontal+", "horizontal-"
+  SliceGraph graph;      // over the target's expanded voxels
+  PathSet paths;
+  std::vector<NodeRole> node_roles;  // per graph node
+  PathChoice choice;
+  Eigen::Vector3f cutting_point = Eigen::Vector3f::Zero();  // centre of the chosen node
+};
+
+struct TargetTrace {
+  int cluster = -1;
+  Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();
+  std::vector<int> cluster_dense_voxels;
+  std::vector<int> expanded_voxels;  // dense ids; the cluster's own first
+  int expanded_cluster_count = 0;    // the first this many of expanded_voxels
+  std::vector<DirectionTrace> directions;
+  int chosen_direction = -1;         // index into directions, -1 if none accepted
+  bool accepted = false;
+  std::string reason;                // why rejected
+  Eigen::Vector3f cutting_point = Eigen::Vector3f::Zero();
+  double mahalanobis = 0;
+  float width = 0, distance = 0;
+};
+
+struct StageTimings {
+  double voxelize = 0, classify = 0, cluster = 0, expand = 0, graph = 0, paths = 0, select = 0,
+         total = 0;  // milliseconds
+};
+
+struct Trace {
+  std::shared_ptr<const Cloud> cloud;
+  DetectorConfig config;
+  PeduncleStats stats;
+  Eigen::Vector3f up = Eigen::Vector3f(0, -1, 0);
+  VoxelGrid sparse;
+  std::vector<std::uint8_t> sparse_is_tomato;  // SVM label per sparse voxel
+  std::vector<int> sparse_cluster;             // cluster per sparse voxel, -1 none
+  std::vector<TomatoCluster> clusters;
+  VoxelGrid dense;  // only where expansion can reach (around the clusters)
+  std::vector<std::uint8_t> dense_is_tomato;  // SVM label per dense voxel
+  std::vector<TargetTrace> targets;  // one per cluster, same order
+  StageTimings timings;
+};
+
+// Search directions for `up` and the end-effector angle (degrees, about the
+// viewing axis): vertical = up, horizontal = +/- the in-image perpendicular.
+struct SearchDirection {
+  std::string name;
+  Eigen::Vector3f axis;
+};
+std::vector<SearchDirection> searchDirections(const DetectorConfig& config, const Eigen::Vector3f& up);
+
+// The `cutpoint detect` JSON of SPEC, plus extra keys; `input` names the file.
+std::string detectionJson(const Trace& trace, const std::string& input);
+// Everything in the trace, for --trace FILE.
+std::string traceJson(const Trace& trace, const std::string& input);
+
+}  // namespace cutpoint
