@@ -89,7 +89,8 @@ void BM_OursVoxelizeAndCluster(benchmark::State& state, const BenchCapture* cap)
   for (auto _ : state) {
     const VoxelGrid g = VoxelGrid::build(*cap->cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel);
     const auto labels = classifyVoxels(g, detector().colour());
-    auto clusters = growTomatoClusters(*cap->cloud, g, labels, detector().colour(), cap->up, c.min_cluster_voxels, nullptr);
+    auto clusters =
+        growTomatoClusters(*cap->cloud, g, labels, detector().colour(), cap->up, c.min_cluster_voxels, nullptr);
     benchmark::DoNotOptimize(clusters.data());
   }
   setCounters(state, *cap->cloud);
@@ -169,15 +170,20 @@ int main(int argc, char** argv) {
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--capture" && i + 1 < argc) specs.push_back(argv[++i]);
-    else rest.push_back(argv[i]);
+    if (a == "--capture" && i + 1 < argc)
+      specs.push_back(argv[++i]);
+    else
+      rest.push_back(argv[i]);
   }
   if (specs.empty()) {
     if (auto s = defaultSample(); !s.empty()) specs.push_back(s);
-    const fs::path real = fs::path(CUTPOINT_SOURCE_DIR) / ".." / "shared" / "real" / "20230628_p5" / "capture.rgbd.json";
+    const fs::path real =
+        fs::path(CUTPOINT_SOURCE_DIR) / ".." / "shared" / "real" / "20230628_p5" / "capture.rgbd.json";
     std::error_code ec;
-    if (fs::exists(real, ec)) specs.push_back(real.string() + "@-1,0,0");
-    else std::cerr << "note: " << real << " absent, benchmarking without a real frame\n";
+    if (fs::exists(real, ec))
+      specs.push_back(real.string() + "@-1,0,0");
+    else
+      std::cerr << "note: " << real << " absent, benchmarking without a real frame\n";
   }
   try {
     for (const auto& spec : specs) {
@@ -191,7 +197,8 @@ int main(int argc, char** argv) {
         ss >> up.x() >> c >> up.y() >> c >> up.z();
         up.normalize();
       }
-      const std::string name = captureStem(file) + "_" + std::to_string(cap.cloud.width) + "x" + std::to_string(cap.cloud.height);
+      const std::string name =
+          captureStem(file) + "_" + std::to_string(cap.cloud.width) + "x" + std::to_string(cap.cloud.height);
       captures().push_back({name, std::make_shared<const Cloud>(std::move(cap.cloud)), up});
     }
     detector();  // load the default stats and SVM before timing
@@ -202,12 +209,19 @@ int main(int argc, char** argv) {
   for (const auto& cap : captures()) {
     const BenchCapture* p = &cap;
     benchmark::RegisterBenchmark(("DetectTotal/" + cap.name).c_str(), BM_DetectTotal, p)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("OursSparseVoxelize/" + cap.name).c_str(), BM_OursSparseVoxelize, p)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("OursVoxelizeAndCluster/" + cap.name).c_str(), BM_OursVoxelizeAndCluster, p)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("PclVoxelGrid/" + cap.name).c_str(), BM_PclVoxelGrid, p)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("PclVoxelGridPlusRegionGrowingRGB/" + cap.name).c_str(), BM_PclVoxelGridPlusRegionGrowingRGB, p)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("PclRegionGrowingRGBFullCloud/" + cap.name).c_str(), BM_PclRegionGrowingRGBFullCloud, p)
-        ->Unit(benchmark::kMillisecond)->Iterations(1);
+    benchmark::RegisterBenchmark(("OursSparseVoxelize/" + cap.name).c_str(), BM_OursSparseVoxelize, p)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("OursVoxelizeAndCluster/" + cap.name).c_str(), BM_OursVoxelizeAndCluster, p)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("PclVoxelGrid/" + cap.name).c_str(), BM_PclVoxelGrid, p)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("PclVoxelGridPlusRegionGrowingRGB/" + cap.name).c_str(),
+                                 BM_PclVoxelGridPlusRegionGrowingRGB, p)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("PclRegionGrowingRGBFullCloud/" + cap.name).c_str(), BM_PclRegionGrowingRGBFullCloud,
+                                 p)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
   }
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());

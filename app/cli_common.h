@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "cutpoint/pipeline/config.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/config.h"
 
 namespace cutpoint::app {
 

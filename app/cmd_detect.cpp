@@ -3,12 +3,12 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cutpoint/io/atomic_file.h"
 #include "cli_common.h"
-#include "cutpoint/io/cloud_io.h"
 #include "command.h"
-#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/detector.h"
 
 namespace cutpoint::app {
 namespace {
@@ -38,7 +38,8 @@ int runDetect(const DetectOptions& o) {
   const bool pair = !o.color.empty() || !o.depth.empty() || !o.intrinsics.empty();
   if (pair && (o.color.empty() || o.depth.empty() || o.intrinsics.empty()))
     throw InputError("--color/--depth/--intrinsics", "all three are needed for one RGB-D pair");
-  if (pair && !files.empty()) throw InputError("INPUT", "give either INPUT files or --color/--depth/--intrinsics, not both");
+  if (pair && !files.empty())
+    throw InputError("INPUT", "give either INPUT files or --color/--depth/--intrinsics, not both");
   if (!pair && files.empty()) throw InputError("INPUT", "no input given (see --help)");
   const bool batch = files.size() > 1 || (!o.inputs.empty() && fs::is_directory(o.inputs.front()));
   if (batch && o.out.empty()) throw InputError("--out", "several inputs need --out DIR");
@@ -65,7 +66,8 @@ int runDetect(const DetectOptions& o) {
       writeFileAtomic(path, traceJson(trace, fs::path(name).filename().string()));
     }
     std::cerr << name << ": " << trace.targets.size() << " cluster(s), "
-              << std::count_if(trace.targets.begin(), trace.targets.end(), [](const TargetTrace& t) { return t.accepted; })
+              << std::count_if(trace.targets.begin(), trace.targets.end(),
+                               [](const TargetTrace& t) { return t.accepted; })
               << " cutting point(s), " << trace.timings.total << " ms\n";
   };
 

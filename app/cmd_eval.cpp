@@ -14,13 +14,13 @@
 #include <mutex>
 #include <thread>
 
+#include "command.h"
+#include "cutpoint/eval/evaluation.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_io.h"
-#include "command.h"
+#include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/detector.h"
-#include "cutpoint/io/errors.h"
-#include "cutpoint/eval/evaluation.h"
 #include "cutpoint/pipeline/layers_baseline.h"
 
 namespace cutpoint::app {
@@ -87,14 +87,18 @@ SceneRun detectScene(const EvalScene& scene, const Detector& detector, const Eva
   if (o.method == "layers") {
     const LayersResult layers = runLayersBaseline(trace);
     for (const LayersTarget& t : layers.targets) {
-      if (t.accepted) run.points.push_back(t.cutting_point.cast<double>());
-      else run.rejections.push_back(rejection(t.fruit_top, t.reason));
+      if (t.accepted)
+        run.points.push_back(t.cutting_point.cast<double>());
+      else
+        run.rejections.push_back(rejection(t.fruit_top, t.reason));
     }
     if (!o.out_pred_dir.empty()) json_text = layersDetectionJson(trace, layers, input);
   } else {
     for (const TargetTrace& t : trace.targets) {
-      if (t.accepted) run.points.push_back(t.cutting_point.cast<double>());
-      else run.rejections.push_back(rejection(t.fruit_top, t.reason));
+      if (t.accepted)
+        run.points.push_back(t.cutting_point.cast<double>());
+      else
+        run.rejections.push_back(rejection(t.fruit_top, t.reason));
     }
     if (!o.out_pred_dir.empty()) json_text = detectionJson(trace, input);
   }
@@ -110,7 +114,8 @@ std::vector<SceneScore> runAll(const std::vector<EvalScene>& scenes, const EvalO
   for (const EvalScene& scene : scenes) {
     std::error_code ec;
     if (scene.cloud_file.empty()) throw InputError(scene.gt_file, "names no 'cloud' to run on");
-    if (!fs::exists(scene.cloud_file, ec)) throw InputError(scene.cloud_file, "no such file (named by " + scene.gt_file + ")");
+    if (!fs::exists(scene.cloud_file, ec))
+      throw InputError(scene.cloud_file, "no such file (named by " + scene.gt_file + ")");
   }
   DetectorConfig config = o.config_file.empty() ? DetectorConfig{} : loadConfig(o.config_file);
   if (!o.stats_file.empty()) config.stats_file = o.stats_file;

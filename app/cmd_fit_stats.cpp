@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "command.h"
-#include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/eval/stats_fit.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
 
 namespace cutpoint::app {
 namespace {
@@ -28,10 +28,9 @@ int runFitStats(const FitStatsOptions& o) {
 
 const CommandRegistrar kRegistrar("fit-stats", 60, [](CLI::App& root, int& exit_code) {
   auto o = std::make_shared<FitStatsOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "fit-stats", "Refit the peduncle width/distance statistics from labels and ground truth");
-  cmd->add_option("DATASET", o->datasets,
-                  "Folders (searched recursively) or *.labels.json / *.gt.json files")
+  CLI::App* cmd =
+      root.add_subcommand("fit-stats", "Refit the peduncle width/distance statistics from labels and ground truth");
+  cmd->add_option("DATASET", o->datasets, "Folders (searched recursively) or *.labels.json / *.gt.json files")
       ->required();
   cmd->add_option("--out", o->out, "Statistics JSON to write (SPEC format, metres)")->required();
   cmd->add_flag("--hist", o->histograms, "Also print histograms of width, distance and length");

@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "cutpoint/io/atomic_file.h"
 #include "command.h"
+#include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/synth/synth.h"
 
@@ -33,7 +33,8 @@ int runGenerate(const GenerateOptions& o) {
   const std::vector<synth::ScenePlan> plans = synth::planScenes(o.request);
   std::error_code ec;
   fs::create_directories(o.out, ec);
-  if (ec || !fs::is_directory(o.out)) throw InputError(o.out, "cannot create output folder" + (ec ? ": " + ec.message() : ""));
+  if (ec || !fs::is_directory(o.out))
+    throw InputError(o.out, "cannot create output folder" + (ec ? ": " + ec.message() : ""));
 
   const auto start = std::chrono::steady_clock::now();
   std::vector<json> summary(plans.size());
@@ -77,8 +78,9 @@ int runGenerate(const GenerateOptions& o) {
         const std::size_t k = ++done;
         if (!o.quiet) {
           char line[256];
-          std::snprintf(line, sizeof line, "[%zu/%zu] %s  %-6s %4.1f mm  %-10s %-14s targets %zu  (build %.0f ms, render %.0f ms)\n",
-                        k, plans.size(), plan.name.c_str(), plan.bin.c_str(), plan.peduncle_length_m * 1000,
+          std::snprintf(line, sizeof line,
+                        "[%zu/%zu] %s  %-6s %4.1f mm  %-10s %-14s targets %zu  (build %.0f ms, render %.0f ms)\n", k,
+                        plans.size(), plan.name.c_str(), plan.bin.c_str(), plan.peduncle_length_m * 1000,
                         synth::kindName(primary.kind).c_str(), cloudFormatName(plan.format).c_str(),
                         scene.gt.targets.size(), scene.build_ms, scene.render_ms);
           std::cout << line << std::flush;

@@ -10,14 +10,14 @@
 #include <iostream>
 #include <sstream>
 
-#include "cutpoint/labels/annotation.h"
 #include "cli_common.h"
-#include "cutpoint/io/cloud_io.h"
 #include "command.h"
-#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
-#include "cutpoint/render/figure.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/render/figure.h"
 
 namespace cutpoint::app {
 namespace {
@@ -85,8 +85,8 @@ std::pair<int, int> parseSize(const std::string& text) {
   if (text.empty()) return {kDefaultWidth, kDefaultHeight};
   int w = 0, h = 0;
   char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
-      h < 16 || w > 16384 || h > 16384)
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
+      w > 16384 || h > 16384)
     throw InputError("--size", "expected WxH with 16..16384 pixels per side, got '" + text + "'");
   return {w, h};
 }
@@ -114,8 +114,8 @@ int parseDirection(const std::string& text) {
     if (used == text.size() && d >= 0) return d;
   } catch (const std::exception&) {
   }
-  throw InputError("--direction", "expected chosen, all, a direction index or vertical/horizontal+/horizontal-, got '" +
-                                      text + "'");
+  throw InputError("--direction",
+                   "expected chosen, all, a direction index or vertical/horizontal+/horizontal-, got '" + text + "'");
 }
 
 constexpr int kFirstAccepted = -2;
@@ -157,8 +157,10 @@ int runRender(const RenderOptions& o) {
   fo.scene.target = fo.curve_target = target;
   fo.scene.direction = parseDirection(o.direction);
   fo.curve_direction = fo.scene.direction;
-  if (o.dag_colour == "d" || o.dag_colour == "mahalanobis") fo.scene.dag_coloring = DagColoring::Mahalanobis;
-  else if (o.dag_colour != "role") throw InputError("--dag-colour", "expected role or d, got '" + o.dag_colour + "'");
+  if (o.dag_colour == "d" || o.dag_colour == "mahalanobis")
+    fo.scene.dag_coloring = DagColoring::Mahalanobis;
+  else if (o.dag_colour != "role")
+    throw InputError("--dag-colour", "expected role or d, got '" + o.dag_colour + "'");
   for (const std::string& name : split(o.with)) {
     const auto stage = stageFromName(name);
     if (!stage) throw InputError("--with", "unknown stage '" + name + "' (one of: " + stageNameList() + ")");
@@ -226,7 +228,8 @@ int runRender(const RenderOptions& o) {
         jo.scene.target = jo.curve_target = first;
       }
       if (o.labels) {
-        const std::string gt_file = besideCapture(job.capture, ".gt.json"), labels_file = labelsPathForCapture(job.capture);
+        const std::string gt_file = besideCapture(job.capture, ".gt.json"),
+                          labels_file = labelsPathForCapture(job.capture);
         if (fs::exists(gt_file, ec)) jo.ground_truth = &(gt = loadGroundTruth(gt_file));
         if (fs::exists(labels_file, ec)) jo.labels = &(labels = loadLabels(labels_file));
         if (!jo.ground_truth && !jo.labels)
@@ -238,8 +241,7 @@ int runRender(const RenderOptions& o) {
       for (std::size_t i = 0; i < job.figures.size(); ++i) {
         const FigureSpec& f = job.figures[i];
         const auto r0 = Clock::now();
-        if (!job.outputs.empty())
-          renderFigureToFile(renderer, trace, f, jo, &detector.colour(), job.outputs[i]);
+        if (!job.outputs.empty()) renderFigureToFile(renderer, trace, f, jo, &detector.colour(), job.outputs[i]);
         if (!job.sheet.empty()) {
           FigureOptions tile = jo;  // the sheet captions each tile below it
           tile.scene.caption = false;
@@ -247,7 +249,8 @@ int runRender(const RenderOptions& o) {
           captions.push_back(f.kind == FigureKind::Stage ? stageTitle(f.stage) : f.name);
         }
         const double render_s = std::chrono::duration<double>(Clock::now() - r0).count();
-        if (dataset) progress.step(captureStem(job.capture) + " " + f.name);
+        if (dataset)
+          progress.step(captureStem(job.capture) + " " + f.name);
         else
           std::cerr << (job.outputs.empty() ? job.sheet : job.outputs[i]) << ": " << f.name << " " << width << "x"
                     << height << " rendered in " << render_s << " s (detection " << detect_s << " s)\n";
@@ -257,8 +260,10 @@ int runRender(const RenderOptions& o) {
         so.columns = std::min<int>(kSheetColumns, tiles.size());
         so.background = fo.scene.background;
         writePng(tileImages(tiles, captions, so), job.sheet);
-        if (dataset) progress.step(captureStem(job.capture) + " sheet");
-        else std::cerr << job.sheet << ": sheet of " << tiles.size() << " figures\n";
+        if (dataset)
+          progress.step(captureStem(job.capture) + " sheet");
+        else
+          std::cerr << job.sheet << ": sheet of " << tiles.size() << " figures\n";
       }
     } catch (const InputError& e) {
       if (!dataset) throw;
@@ -271,20 +276,21 @@ int runRender(const RenderOptions& o) {
 
 const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code) {
   auto o = std::make_shared<RenderOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "render", "Render pipeline stages off-screen to PNG/SVG/PDF (same scenes as the studio)");
+  CLI::App* cmd =
+      root.add_subcommand("render", "Render pipeline stages off-screen to PNG/SVG/PDF (same scenes as the studio)");
   cmd->add_option("CAPTURE", o->input, "Capture (.pcd, .ply, .rgbd.json) or a dataset folder")->required();
-  cmd->add_option("--stage", o->stages,
-                  "Stage(s), comma separated: " + figureNameList() + ", or all (default cut)");
+  cmd->add_option("--stage", o->stages, "Stage(s), comma separated: " + figureNameList() + ", or all (default cut)");
   cmd->add_option("--out", o->out,
                   "Output file (one capture, one stage; .png/.svg/.pdf/.eps) or folder (<stem>_<stage>.<format>)");
   cmd->add_option("--sheet", o->sheet, "Figure sheet PNG tiling the stages with captions (a folder for datasets)");
   cmd->add_option("--size", o->size, "Image (or sheet tile) size WxH, default 1280x720");
-  cmd->add_option("--camera", o->camera, "front | side | top | target (the first accepted) | 'target N' | camera JSON file (default front)");
+  cmd->add_option("--camera", o->camera,
+                  "front | side | top | target (the first accepted) | 'target N' | camera JSON file (default front)");
   cmd->add_option("--format", o->format, "Format of files written into a folder: png, svg, pdf, eps (default png)");
   cmd->add_option("--target", o->target,
                   "Show only target N, or 'accepted' (the first accepted one), and plot its curve; default all");
-  cmd->add_option("--direction", o->direction, "chosen (default) / all, an index, or vertical, horizontal+, horizontal-");
+  cmd->add_option("--direction", o->direction,
+                  "chosen (default) / all, an index, or vertical, horizontal+, horizontal-");
   cmd->add_option("--with", o->with, "Extra stage layers drawn under the stage, comma separated");
   cmd->add_option("--dag-colour", o->dag_colour, "DAG node colours: role (default) or d (Mahalanobis)");
   cmd->add_option("--background", o->background, "white (default), black, dark (the studio's) or R,G,B in 0..1");

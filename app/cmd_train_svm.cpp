@@ -8,10 +8,10 @@
 #include <memory>
 #include <sstream>
 
-#include "cutpoint/pipeline/colour_model.h"
-#include "cutpoint/labels/colour_samples.h"
-#include "cutpoint/eval/colour_validation.h"
 #include "command.h"
+#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/pipeline/colour_model.h"
 
 namespace cutpoint::app {
 namespace {
@@ -39,8 +39,7 @@ int runTrainSvm(TrainSvmOptions o) {
   std::size_t tomato = 0;
   for (const auto& s : gathered.samples) tomato += s.tomato ? 1 : 0;
   std::cout << "Gathered " << gathered.samples.size() << " colour samples (" << tomato << " tomato, "
-            << gathered.samples.size() - tomato << " background) from " << gathered.sources.size()
-            << " sources\n";
+            << gathered.samples.size() - tomato << " background) from " << gathered.sources.size() << " sources\n";
   if (o.verbose) {
     for (const auto& s : gathered.sources)
       std::cout << "  " << s.file << " [" << s.kind << "]: " << s.tomato << " tomato, " << s.background
@@ -52,9 +51,8 @@ int runTrainSvm(TrainSvmOptions o) {
   const std::vector<ColourSample> samples = subsamplePerClass(gathered.samples, o.max_samples / 2, o.seed);
   std::size_t used_tomato = 0;
   for (const auto& s : samples) used_tomato += s.tomato ? 1 : 0;
-  std::cout << "Training on " << samples.size() << " (" << used_tomato << " tomato, "
-            << samples.size() - used_tomato << " background; seed " << o.seed << "), C = " << o.svm.c
-            << ", gamma = " << o.svm.gamma << "\n";
+  std::cout << "Training on " << samples.size() << " (" << used_tomato << " tomato, " << samples.size() - used_tomato
+            << " background; seed " << o.seed << "), C = " << o.svm.c << ", gamma = " << o.svm.gamma << "\n";
 
   const CrossValidation cv = crossValidate(samples, o.svm, o.folds, o.seed);
   std::cout << o.folds << "-fold cross-validation: accuracy " << percent(cv.confusion.accuracy()) << " (folds:";
@@ -92,8 +90,7 @@ std::vector<int> parseLabelList(const std::string& text) {
 
 const CommandRegistrar kRegistrar("train-svm", 61, [](CLI::App& root, int& exit_code) {
   auto o = std::make_shared<TrainSvmOptions>();
-  auto lists = std::make_shared<std::array<std::string, 4>>(
-      std::array<std::string, 4>{"2", "", "2", ""});
+  auto lists = std::make_shared<std::array<std::string, 4>>(std::array<std::string, 4>{"2", "", "2", ""});
   CLI::App* cmd = root.add_subcommand("train-svm", "Train the RGB colour SVM from labelled colour samples");
   cmd->add_option("DATASET", o->datasets,
                   "Folders (recursive), *.labels.json, labelled clouds, or colour images with a label image")

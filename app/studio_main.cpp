@@ -3,15 +3,14 @@
 // frame of the whole window at a stage and exits; --script runs an action
 // script (ui/studio/script.h) against the real application.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <iostream>
 #include <sstream>
 
-#include "cutpoint/render/display.h"
 #include "cutpoint/io/errors.h"
-#include "cutpoint/studio/script.h"
+#include "cutpoint/render/display.h"
 #include "cutpoint/scene/stage.h"
+#include "cutpoint/studio/script.h"
 #include "cutpoint/studio/studio_app.h"
 
 namespace {

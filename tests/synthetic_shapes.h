@@ -55,7 +55,8 @@ inline ColourModel trainedRedModel(int lut_bits = 5) {
   std::uniform_int_distribution<int> u(0, 255);
   std::vector<ColourSample> samples;
   for (int i = 0; i < 600; ++i) {
-    const Rgb rgb{static_cast<std::uint8_t>(u(rng)), static_cast<std::uint8_t>(u(rng)), static_cast<std::uint8_t>(u(rng))};
+    const Rgb rgb{static_cast<std::uint8_t>(u(rng)), static_cast<std::uint8_t>(u(rng)),
+                  static_cast<std::uint8_t>(u(rng))};
     // "Tomato": clearly red, red well above green and blue.
     const bool red = rgb[0] > 120 && rgb[0] > rgb[1] + 60 && rgb[0] > rgb[2] + 60;
     samples.push_back({rgb, red});

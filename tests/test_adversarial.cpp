@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/detector.h"
-#include "cutpoint/io/errors.h"
 #include "synthetic_shapes.h"
 
 using namespace cutpoint;

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -15,16 +16,14 @@
 #include <random>
 #include <thread>
 
-#include <Eigen/Geometry>
-
-#include "cutpoint/labels/annotation.h"
-#include "cutpoint/labels/annotation_detection.h"
+#include "cutpoint/eval/stats_fit.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/labels/annotation_detection.h"
 #include "cutpoint/labels/colour_samples.h"
 #include "cutpoint/pipeline/detector.h"
-#include "cutpoint/io/errors.h"
-#include "cutpoint/eval/stats_fit.h"
 #include "cutpoint/synth/synth.h"
 
 namespace fs = std::filesystem;
@@ -60,8 +59,7 @@ Cloud handBuiltScene() {
   }
   for (int i = 0; i < 800; ++i) {
     const float t = i / 800.f, a = 6.2832f * (i % 16) / 16.f;
-    add(Eigen::Vector3f(0.03f + 0.006f * std::cos(a), -0.1f + 0.2f * t, 0.4f + 0.006f * std::sin(a)),
-        Rgb{70, 120, 45});
+    add(Eigen::Vector3f(0.03f + 0.006f * std::cos(a), -0.1f + 0.2f * t, 0.4f + 0.006f * std::sin(a)), Rgb{70, 120, 45});
   }
   c.width = static_cast<int>(c.points.size());
   return c;
@@ -83,7 +81,8 @@ std::vector<Edit> labellingSession(const Cloud& c) {
   std::vector<Edit> e;
   e.push_back(edits::AddTarget{});
   e.push_back(edits::SetPoint{{0, PointRole::FruitTop}, pick(c, {0, -0.02, 0.4})});
-  for (double y : {-0.02, -0.028, -0.036, -0.044}) e.push_back(edits::InsertCenterlinePoint{0, -1, pick(c, {0, y, 0.4})});
+  for (double y : {-0.02, -0.028, -0.036, -0.044})
+    e.push_back(edits::InsertCenterlinePoint{0, -1, pick(c, {0, y, 0.4})});
   e.push_back(edits::AddWidth{0, -1, {pick(c, {-0.002, -0.03, 0.4}), pick(c, {0.002, -0.03, 0.4})}});
   e.push_back(edits::AddWidth{0, -1, {pick(c, {-0.002, -0.038, 0.4}), pick(c, {0.002, -0.038, 0.4})}});
   e.push_back(edits::SetPoint{{0, PointRole::CuttingPoint}, pick(c, {0, -0.032, 0.4})});
@@ -195,7 +194,8 @@ TEST(Annotation, GeneratedSceneLabelledSavesReloadsAndDerivesItsGroundTruth) {
       for (std::size_t k = 0; k < m; k += std::max<std::size_t>(1, m / 6))
         doc.apply(edits::InsertCenterlinePoint{ti, -1, LabelPoint{g.peduncle_centerline[k], -1}});
       doc.apply(edits::InsertCenterlinePoint{ti, -1, LabelPoint{g.peduncle_centerline.back(), -1}});
-      const Vector3d mid = g.cutting_point, along = (g.peduncle_centerline.back() - g.peduncle_centerline.front()).normalized();
+      const Vector3d mid = g.cutting_point,
+                     along = (g.peduncle_centerline.back() - g.peduncle_centerline.front()).normalized();
       const Vector3d across = along.cross(Vector3d(0, 0, 1)).normalized() * g.peduncle_radius_m;
       doc.apply(edits::AddWidth{ti, -1, {LabelPoint{mid - across, -1}, LabelPoint{mid + across, -1}}});
       doc.apply(edits::SetPoint{{ti, PointRole::CuttingPoint}, snap(g.cutting_point)});
@@ -302,19 +302,33 @@ TEST(Annotation, RandomEditSequenceUndoesExactly) {
     const int nt = static_cast<int>(labels.targets.size());
     Edit e;
     switch (nt == 0 ? 0 : rnd(8)) {
-      case 0: e = edits::AddTarget{LabelledTarget{}, rnd(nt + 1)}; break;
-      case 1: e = edits::InsertCenterlinePoint{rnd(nt), -1, point()}; break;
-      case 2: e = edits::AddWidth{rnd(nt), -1, {point(), point()}}; break;
-      case 3: e = edits::SetPoint{{rnd(nt), rnd(2) ? PointRole::FruitTop : PointRole::CuttingPoint}, point()}; break;
+      case 0:
+        e = edits::AddTarget{LabelledTarget{}, rnd(nt + 1)};
+        break;
+      case 1:
+        e = edits::InsertCenterlinePoint{rnd(nt), -1, point()};
+        break;
+      case 2:
+        e = edits::AddWidth{rnd(nt), -1, {point(), point()}};
+        break;
+      case 3:
+        e = edits::SetPoint{{rnd(nt), rnd(2) ? PointRole::FruitTop : PointRole::CuttingPoint}, point()};
+        break;
       case 4: {
         std::vector<std::uint32_t> idx;
         for (int k = 0; k < 20; ++k) idx.push_back(static_cast<std::uint32_t>(rnd(1000)));
         e = setSamplesEdit(idx, static_cast<SampleClass>(rnd(3)));
         break;
       }
-      case 5: e = edits::SetNote{rnd(nt), std::to_string(step)}; break;
-      case 6: e = edits::DeleteCenterlinePoint{rnd(nt), rnd(3)}; break;  // often misfits
-      default: e = edits::DeleteTarget{rnd(nt)}; break;
+      case 5:
+        e = edits::SetNote{rnd(nt), std::to_string(step)};
+        break;
+      case 6:
+        e = edits::DeleteCenterlinePoint{rnd(nt), rnd(3)};
+        break;  // often misfits
+      default:
+        e = edits::DeleteTarget{rnd(nt)};
+        break;
     }
     try {
       inverses.push_back(applyEdit(labels, e));
@@ -641,9 +655,10 @@ TEST(AnnotationKill, SigkillDuringSaveLeavesOldOrNewFile) {
         EXPECT_EQ(datasetLabelFiles({dir.string()}), std::vector<std::string>{file}) << "a temp file taken as labels";
         for (const auto& f : left) fs::remove(f);
       });
-  std::printf("[ kill    ] %d kills (window %.1f ms): %d landed mid-write (temp file left), %d saw a newer version, "
-              "last version %d\n",
-              kKills, ks.window_ms, mid_write, newer, last);
+  std::printf(
+      "[ kill    ] %d kills (window %.1f ms): %d landed mid-write (temp file left), %d saw a newer version, "
+      "last version %d\n",
+      kKills, ks.window_ms, mid_write, newer, last);
   if (kKillShare == 1) EXPECT_GT(mid_write, 0) << "no kill landed inside a write: the test did not test anything";
   EXPECT_GT(newer, 0);
 }
@@ -692,8 +707,9 @@ TEST(AnnotationKill, SigkillDuringEditsLosesAtMostTheEditInFlight) {
         for (const auto& f : strays(dir, "big.labels.json"))
           if (f != doc.recoveryFile()) fs::remove(f);
       });
-  std::printf("[ kill    ] %d kills while editing (window %.1f ms): %d reopened from the journal, %d edits in the end\n",
-              kKills, ks.window_ms, recovered, last);
+  std::printf(
+      "[ kill    ] %d kills while editing (window %.1f ms): %d reopened from the journal, %d edits in the end\n",
+      kKills, ks.window_ms, recovered, last);
   EXPECT_GT(recovered, 0);
   EXPECT_GT(last, 0);
 }

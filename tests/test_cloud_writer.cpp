@@ -1,20 +1,19 @@
 // Writers (core/io/cloud_writer.h) against the loaders (core/io/cloud_io.h): every
 // format round-trips points, colours, NaN layout and labels.
 #include <gtest/gtest.h>
-
-#include "scratch_dir.h"
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <set>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/cloud_writer.h"
 #include "cutpoint/io/errors.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cutpoint/pipeline/config.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 
 using namespace cutpoint;
@@ -72,7 +72,8 @@ TEST(Config, RejectsBadFiles) {
 }
 
 TEST(Stats, LoadsSpecFileAndRejectsNonsense) {
-  const std::string ok = tempFile("s.json", R"({"mu_w": 0.0045, "sigma_w": 0.001, "mu_d": 0.012, "sigma_d": 0.005, "samples": 3})");
+  const std::string ok =
+      tempFile("s.json", R"({"mu_w": 0.0045, "sigma_w": 0.001, "mu_d": 0.012, "sigma_d": 0.005, "samples": 3})");
   const PeduncleStats s = loadStats(ok);
   EXPECT_DOUBLE_EQ(s.mu_d, 0.012);
   EXPECT_EQ(s.samples, 3);
@@ -90,9 +91,9 @@ TEST(Stats, LoadsSpecFileAndRejectsNonsense) {
 // Numbers that do not fit their field are errors, not undefined casts or
 // silent wrap-arounds (a float field of 1e300, an int of 2^40).
 TEST(Config, NumbersOutsideTheirFieldsRangeAreClearErrors) {
-  for (const char* text : {R"({"sparse_voxel_size": 1e300})", R"({"up": [0, -1e300, 0]})",
-                           R"({"max_paths": 1099511627776})", R"({"seed": -1})",
-                           R"({"seed": 18446744073709551615})", R"({"hill_climb_window": -9223372036854775808})"}) {
+  for (const char* text :
+       {R"({"sparse_voxel_size": 1e300})", R"({"up": [0, -1e300, 0]})", R"({"max_paths": 1099511627776})",
+        R"({"seed": -1})", R"({"seed": 18446744073709551615})", R"({"hill_climb_window": -9223372036854775808})"}) {
     try {
       configFromJsonText(text, "cfg.json");
       ADD_FAILURE() << text << " was accepted";

@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cutpoint/eval/evaluation.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
-#include "cutpoint/eval/evaluation.h"
 #include "cutpoint/io/ground_truth.h"
 
 namespace fs = std::filesystem;
@@ -61,9 +61,7 @@ fs::path freshDir(const std::string& name) {
   return dir;
 }
 
-void writeText(const fs::path& file, const std::string& text) {
-  std::ofstream(file) << text;
-}
+void writeText(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
 
 std::string predictionJson(const std::vector<Vector3d>& points) {
   nlohmann::json targets = nlohmann::json::array();
@@ -202,7 +200,7 @@ TEST(Scoring, APointMatchingTwoPeduncleGoesToTheNearest) {
   GroundTruth gt;
   gt.targets.push_back(makeTarget(0, 0.0, "short"));
   gt.targets.push_back(makeTarget(1, 0.004, "long"));  // 4 mm to the right, its own stem further right
-  gt.targets[0].stem_axis = gt.targets[1].stem_axis;  // one shared stem, far from both midpoints
+  gt.targets[0].stem_axis = gt.targets[1].stem_axis;   // one shared stem, far from both midpoints
   const Vector3d p = along(gt.targets[1], 0.5) + Vector3d(-0.0015, 0, 0);  // 1.5 mm from t1, 2.5 mm from t0
   const SceneScore s = scoreScene(gt, {p});
   EXPECT_EQ(s.points[0].outcome, PointOutcome::Hit);
@@ -233,8 +231,8 @@ class Tally : public ::testing::Test {
     b.prediction_missing = true;
     b.prediction_file = "pred/b.json";
     const GroundTruth longs = oneTarget("long");
-    SceneScore c = scoreScene(longs, {along(longs.targets[0], 0.3), along(longs.targets[0], 0.7),
-                                      Vector3d(-0.1, 0, 0.4)});
+    SceneScore c =
+        scoreScene(longs, {along(longs.targets[0], 0.3), along(longs.targets[0], 0.7), Vector3d(-0.1, 0, 0.4)});
     c.name = "c";
     SceneScore d = scoreScene(oneTarget(""), {});
     d.name = "d";
@@ -371,7 +369,8 @@ struct RunResult {
 
 RunResult runCutpoint(const std::string& args, const fs::path& scratch) {
   const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  const std::string cmd = std::string(CUTPOINT_BIN_DIR "/cutpoint ") + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd =
+      std::string(CUTPOINT_BIN_DIR "/cutpoint ") + args + " >" + out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
   RunResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -404,9 +403,8 @@ TEST(EvalCommand, ScoresAPredictionFolder) {
   writeText(pred / "scene_2.json", predictionJson({along(t, 0.95, 0.0)}));
 
   const fs::path csv = root / "t1.csv", md = root / "t1.md";
-  const RunResult r = runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " +
-                                      csv.string() + " --md " + md.string(),
-                                  root);
+  const RunResult r = runCutpoint(
+      "eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string() + " --md " + md.string(), root);
   ASSERT_EQ(r.status, 0) << r.err;
   auto rows = parseCsv(readFileText(csv.string()));
   EXPECT_EQ(rows["samples"], (std::vector<std::string>{"1", "1", "2", "4"}));
@@ -422,7 +420,8 @@ TEST(EvalCommand, ScoresAPredictionFolder) {
   // A broken prediction file: one line naming it, non-zero exit, no report written.
   writeText(pred / "scene_3.json", "{\"targets\": [{\"cutting_point\": [0, 0]}]}");
   fs::remove(csv);
-  const RunResult bad = runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string(), root);
+  const RunResult bad =
+      runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string(), root);
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.err.find((pred / "scene_3.json").string()), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(csv));
@@ -456,8 +455,9 @@ Vector3d clearWindowPoint(const GroundTruth& gt, const GroundTruthTarget& t) {
     if (arc < 0.2 * length || arc > 0.8 * length) continue;
     double clearance = 1e9;
     for (const auto& u : gt.targets)
-      clearance = std::min(clearance, distanceToSegment(u.stem_axis.first, u.stem_axis.second, t.peduncle_centerline[k]) -
-                                          u.stem_radius_m - 0.003);
+      clearance =
+          std::min(clearance, distanceToSegment(u.stem_axis.first, u.stem_axis.second, t.peduncle_centerline[k]) -
+                                  u.stem_radius_m - 0.003);
     if (clearance > best_clearance) {
       best_clearance = clearance;
       best = t.peduncle_centerline[k];
@@ -521,7 +521,8 @@ TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
   end_points = static_cast<int>(points[3].size());
 
   const fs::path csv = root / "t1.csv";
-  const RunResult r = runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string(), root);
+  const RunResult r =
+      runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string(), root);
   ASSERT_EQ(r.status, 0) << r.err;
   auto rows = parseCsv(readFileText(csv.string()));
   const std::vector<std::string> bins{"short", "medium", "long"};
@@ -537,7 +538,8 @@ TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
   EXPECT_GE(fps, 1);
   EXPECT_EQ(stem_cuts + fps, stem_points + 1 + end_points);
   EXPECT_EQ(rows["duplicates"][3], "0");
-  EXPECT_EQ(rows["reported_points"][3], std::to_string(static_cast<int>(points[0].size()) + stem_points + 1 + end_points));
+  EXPECT_EQ(rows["reported_points"][3],
+            std::to_string(static_cast<int>(points[0].size()) + stem_points + 1 + end_points));
 }
 
 // --run on generated scenes: the predictions it writes, scored again with
@@ -558,10 +560,10 @@ TEST(EvalCommand, RunWritesPredictionsThatScoreTheSameWithPred) {
   for (const std::string method : {"proposed", "layers"}) {
     const fs::path out = root / ("pred_" + method), run_csv = root / (method + "_run.csv"),
                    pred_csv = root / (method + "_pred.csv");
-    const RunResult run = runCutpoint("eval " + gt_dir.string() + " --run --method " + method + " --svm " +
-                                          svm.string() + " --jobs 2 --out-pred " + out.string() + " --csv " +
-                                          run_csv.string(),
-                                      root);
+    const RunResult run =
+        runCutpoint("eval " + gt_dir.string() + " --run --method " + method + " --svm " + svm.string() +
+                        " --jobs 2 --out-pred " + out.string() + " --csv " + run_csv.string(),
+                    root);
     ASSERT_EQ(run.status, 0) << run.err;
     EXPECT_NE(run.err.find("eval: 3/3 scenes"), std::string::npos) << run.err;  // plain progress lines off a tty
     for (const char* name : {"scene_000", "scene_001", "scene_002"}) {
@@ -569,7 +571,8 @@ TEST(EvalCommand, RunWritesPredictionsThatScoreTheSameWithPred) {
       EXPECT_TRUE(j["targets"].is_array());
       EXPECT_EQ(j.value("method", "proposed"), method);
     }
-    const RunResult again = runCutpoint("eval " + gt_dir.string() + " --pred " + out.string() + " --csv " + pred_csv.string(), root);
+    const RunResult again =
+        runCutpoint("eval " + gt_dir.string() + " --pred " + out.string() + " --csv " + pred_csv.string(), root);
     ASSERT_EQ(again.status, 0) << again.err;
     EXPECT_EQ(readFileText(run_csv.string()), readFileText(pred_csv.string())) << method;
     EXPECT_EQ(parseCsv(readFileText(run_csv.string()))["samples"][3], std::to_string([&] {

@@ -7,8 +7,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "cutpoint/pipeline/cut_selection.h"
 #include "cutpoint/eval/evaluation.h"
+#include "cutpoint/pipeline/cut_selection.h"
 #include "cutpoint/pipeline/layers_baseline.h"
 #include "cutpoint/pipeline/slice_graph.h"
 #include "cutpoint/pipeline/trace.h"
@@ -28,7 +28,8 @@ const Rgb kGreen{40, 140, 40}, kRed{220, 30, 20};
 // Points on the z = kDepth plane every kStep over [x0, x1] x [y_high, y_low]
 // (camera frame: up is -y, so y_low > y_high is the lower edge).
 void addSheet(Cloud& cloud, float x0, float x1, float y_low, float y_high, const Rgb& colour) {
-  const int nx = static_cast<int>(std::lround((x1 - x0) / kStep)), ny = static_cast<int>(std::lround((y_low - y_high) / kStep));
+  const int nx = static_cast<int>(std::lround((x1 - x0) / kStep)),
+            ny = static_cast<int>(std::lround((y_low - y_high) / kStep));
   for (int i = 0; i <= nx; ++i)
     for (int j = 0; j <= ny; ++j) {
       cloud.points.emplace_back(x0 + i * kStep, y_low - j * kStep, kDepth);
@@ -52,9 +53,9 @@ struct Scene {
 
 Scene makeScene(bool stem_beside) {
   Scene s;
-  addSheet(*s.cloud, -0.00775f, 0.00775f, 0.01975f, 0.00025f, kRed);     // fruit
-  addSheet(*s.cloud, -0.00175f, 0.00175f, -0.00025f, -0.02675f, kGreen);  // peduncle, 0-27 mm up
-  addSheet(*s.cloud, -0.00175f, 0.01975f, -0.02725f, -0.02975f, kGreen);  // bridge, 27-30 mm
+  addSheet(*s.cloud, -0.00775f, 0.00775f, 0.01975f, 0.00025f, kRed);                     // fruit
+  addSheet(*s.cloud, -0.00175f, 0.00175f, -0.00025f, -0.02675f, kGreen);                 // peduncle, 0-27 mm up
+  addSheet(*s.cloud, -0.00175f, 0.01975f, -0.02725f, -0.02975f, kGreen);                 // bridge, 27-30 mm
   if (stem_beside) addSheet(*s.cloud, 0.00925f, 0.01975f, 0.01975f, -0.05975f, kGreen);  // stem, -20..60 mm
   s.cloud->width = static_cast<int>(s.cloud->points.size());
   s.dense = VoxelGrid::build(*s.cloud, kVoxel, 1);
@@ -102,8 +103,8 @@ TEST(LayersBaseline, StemBesideThePeduncleWidensEveryLayerAndTheBaselineMissesIt
   const Scene s = makeScene(true);
   const PeduncleStats stats;  // mu_w 4.5 mm, sigma_w 1 mm, mu_d 13 mm, sigma_d 4 mm
   const DetectorConfig config = testConfig();
-  const LayersTarget t = layersForTarget(s.dense, *s.cloud, s.is_tomato, s.voxels, s.fruit_top, Vector3f(0, -1, 0),
-                                         stats, config, 1);
+  const LayersTarget t =
+      layersForTarget(s.dense, *s.cloud, s.is_tomato, s.voxels, s.fruit_top, Vector3f(0, -1, 0), stats, config, 1);
 
   // Layer 0 is the fruit's top row (with the stem beside it), layers 1-9 the
   // peduncle with the stem, 10 the bridge, 11-20 the stem alone; one node

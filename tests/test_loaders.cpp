@@ -48,8 +48,8 @@ std::string pcdHeader(const std::string& fields, const std::string& size, const 
   s << "# .PCD v0.7\nVERSION 0.7\nFIELDS " << fields << "\nSIZE " << size << "\nTYPE " << type << "\nCOUNT";
   std::istringstream f(fields);
   for (std::string x; f >> x;) s << " 1";
-  s << "\nWIDTH " << w << "\nHEIGHT " << h << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << (points < 0 ? static_cast<long long>(w) * h : points)
-    << "\nDATA " << data << "\n";
+  s << "\nWIDTH " << w << "\nHEIGHT " << h << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS "
+    << (points < 0 ? static_cast<long long>(w) * h : points) << "\nDATA " << data << "\n";
   return s.str();
 }
 
@@ -82,11 +82,12 @@ TEST_F(LoaderTest, PcdBinaryOrganizedWithNaNAndUintRgbaAndExtraFields) {
     put<float>(body, missing ? nan : 0.01f * i);
     put<float>(body, missing ? nan : 0.f);
     put<float>(body, missing ? nan : 0.5f);
-    put<float>(body, 0.f);                       // normal_x, ignored
-    put<std::uint32_t>(body, 0xFF0A141Eu + i);   // rgba: alpha in the top byte
-    put<std::uint32_t>(body, 7);                 // label
+    put<float>(body, 0.f);                      // normal_x, ignored
+    put<std::uint32_t>(body, 0xFF0A141Eu + i);  // rgba: alpha in the top byte
+    put<std::uint32_t>(body, 7);                // label
   }
-  const auto f = write("b.pcd", pcdHeader("x y z normal_x rgba label", "4 4 4 4 4 4", "F F F F U U", 3, 2, "binary") + body);
+  const auto f =
+      write("b.pcd", pcdHeader("x y z normal_x rgba label", "4 4 4 4 4 4", "F F F F U U", 3, 2, "binary") + body);
   const Cloud c = loadCapture(f).cloud;
   EXPECT_EQ(c.width, 3);
   EXPECT_EQ(c.height, 2);
@@ -138,8 +139,9 @@ TEST_F(LoaderTest, PlyAsciiAndBinaryWithDoubles) {
   EXPECT_FLOAT_EQ(ca.points[1].x(), 0.4f);
   EXPECT_EQ(ca.colors[1], (Rgb{40, 50, 60}));
 
-  std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
-                  "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  std::string b =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+      "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
   for (int i = 0; i < 2; ++i) {
     put<double>(b, 0.25 * i);
     put<double>(b, -0.5);
@@ -159,7 +161,8 @@ TEST_F(LoaderTest, RgbdPairAndManifest) {
   cv::imwrite((dir_ / "color.png").string(), color);
   cv::imwrite((dir_ / "depth.png").string(), depth);
   write("intr.json", R"({"width": 3, "height": 2, "fx": 100, "fy": 100, "cx": 1, "cy": 0.5, "depth_scale": 0.001})");
-  const auto m = write("x.rgbd.json", R"({"color": "color.png", "depth": "depth.png", "intrinsics": "intr.json", "up": [-1, 0, 0]})");
+  const auto m = write("x.rgbd.json",
+                       R"({"color": "color.png", "depth": "depth.png", "intrinsics": "intr.json", "up": [-1, 0, 0]})");
   const Capture cap = loadCapture(m);
   EXPECT_EQ(cap.cloud.width, 3);
   EXPECT_EQ(cap.cloud.height, 2);
@@ -182,22 +185,28 @@ TEST_F(LoaderTest, BadInputsGiveClearErrors) {
               "truncated");
   // A header that lies about the point count.
   expectError(write("lie.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 3, 1, "binary", 5) + body), "POINTS");
-  expectError(write("lie2.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1000000, 1, "binary") + body), "truncated");
-  expectError(write("lie.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
-                               "property float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
-                               "property uchar blue\nend_header\n" + std::string(30, '\0')),
+  expectError(write("lie2.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1000000, 1, "binary") + body),
+              "truncated");
+  expectError(write("lie.ply",
+                    "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+                    "property float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+                    "property uchar blue\nend_header\n" +
+                        std::string(30, '\0')),
               "truncated");
   expectError(write("ascii_short.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 3, 1, "ascii") + "0 0 1 0\n"),
               "truncated");
   // No colour.
   expectError(write("nocolour.pcd", pcdHeader("x y z", "4 4 4", "F F F", 1, 1, "ascii") + "0 0 1\n"), "no colour");
-  expectError(write("nocolour.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                    "property float z\nend_header\n0 0 1\n"),
+  expectError(write("nocolour.ply",
+                    "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                    "property float z\nend_header\n0 0 1\n"),
               "no colour");
   // All NaN, and infinite coordinates.
-  expectError(write("nan.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 2, 1, "ascii") + "nan nan nan 0\nnan nan nan 0\n"),
-              "zero valid points");
-  expectError(write("inf.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1, 1, "ascii") + "inf 0 1 0\n"), "infinite");
+  expectError(
+      write("nan.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 2, 1, "ascii") + "nan nan nan 0\nnan nan nan 0\n"),
+      "zero valid points");
+  expectError(write("inf.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1, 1, "ascii") + "inf 0 1 0\n"),
+              "infinite");
   // Absurd sizes and unsupported encodings.
   expectError(write("huge.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 2000000000, 2, "binary")), "absurd");
   expectError(write("enc.pcd", pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 1, 1, "lzma") + body), "encoding");
@@ -205,7 +214,8 @@ TEST_F(LoaderTest, BadInputsGiveClearErrors) {
   // RGB-D: a manifest whose files are missing, or whose depth is 8-bit.
   expectError(write("m.rgbd.json", R"({"color": "nope.png", "depth": "nope.png", "intrinsics": "nope.json"})"), "nope");
   expectError(write("notjson.rgbd.json", "{not json"), "not valid JSON");
-  EXPECT_THROW(loadIntrinsics(write("i.json", R"({"width": 3, "height": 2, "fx": -1, "fy": 1, "cx": 0, "cy": 0})")), InputError);
+  EXPECT_THROW(loadIntrinsics(write("i.json", R"({"width": 3, "height": 2, "fx": -1, "fy": 1, "cx": 0, "cy": 0})")),
+               InputError);
   cv::imwrite((dir_ / "c8.png").string(), cv::Mat(2, 2, CV_8UC3, cv::Scalar(1, 2, 3)));
   write("i2.json", R"({"width": 2, "height": 2, "fx": 1, "fy": 1, "cx": 0, "cy": 0})");
   try {

@@ -9,9 +9,9 @@
 #include "cutpoint/pipeline/expansion.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/slice_graph.h"
-#include "synthetic_shapes.h"
 #include "cutpoint/pipeline/tomato_clusters.h"
 #include "cutpoint/pipeline/voxel_grid.h"
+#include "synthetic_shapes.h"
 
 using namespace cutpoint;
 using namespace cutpoint::testing;
@@ -93,7 +93,7 @@ TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {
   addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
   addSphere(c, {0.1f, 0.f, 0.5f}, 0.02f, kRed);
   addSphere(c, {-0.1f, 0.f, 0.5f}, 0.02f, kGreen);  // unripe: not tomato
-  addSphere(c, {0.f, 0.1f, 0.5f}, 0.003f, kRed);     // a red speck: too small
+  addSphere(c, {0.f, 0.1f, 0.5f}, 0.003f, kRed);    // a red speck: too small
   finish(c);
   const VoxelGrid g = VoxelGrid::build(c, 0.012f, 1);
   const auto labels = classifyVoxels(g, model);
@@ -126,10 +126,10 @@ TEST(Expansion, GrowsUpTheStemAndNeverBelowTheFruitTop) {
   Cloud c;
   const Eigen::Vector3f up(0, -1, 0);
   addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
-  addTube(c, {0.f, -0.02f, 0.5f}, {0.f, -0.045f, 0.5f}, 0.002f, kGreen);          // peduncle
-  addTube(c, {0.02f, 0.06f, 0.5f}, {0.02f, -0.2f, 0.5f}, 0.006f, kGreen);         // stem beside, far above and below
-  addTube(c, {0.f, -0.045f, 0.5f}, {0.014f, -0.045f, 0.5f}, 0.002f, kGreen);      // peduncle joins stem
-  addTube(c, {-0.03f, 0.0f, 0.5f}, {-0.03f, 0.05f, 0.5f}, 0.003f, kGreen);        // hangs below, touches nothing above
+  addTube(c, {0.f, -0.02f, 0.5f}, {0.f, -0.045f, 0.5f}, 0.002f, kGreen);      // peduncle
+  addTube(c, {0.02f, 0.06f, 0.5f}, {0.02f, -0.2f, 0.5f}, 0.006f, kGreen);     // stem beside, far above and below
+  addTube(c, {0.f, -0.045f, 0.5f}, {0.014f, -0.045f, 0.5f}, 0.002f, kGreen);  // peduncle joins stem
+  addTube(c, {-0.03f, 0.0f, 0.5f}, {-0.03f, 0.05f, 0.5f}, 0.003f, kGreen);    // hangs below, touches nothing above
   finish(c);
   const VoxelGrid dense = VoxelGrid::build(c, 0.003f, 1);
   const Eigen::Vector3f top(0.f, -0.02f, 0.5f);
@@ -216,8 +216,8 @@ TEST(Paths, BacktrackingFindsEveryLongestPathAndDropsCalyxTips) {
   //               \-> 2 -> 4 -> 5      (diamond: two full paths through 1/2..)
   //                   2 -> 6 (slice 2, dead end: a calyx tip)
   //             7 -> 2                  (second source)
-  const SliceGraph g = handGraph({0, 1, 1, 2, 2, 3, 2, 0},
-                                 {{0, 1}, {0, 2}, {1, 3}, {2, 4}, {2, 3}, {3, 5}, {4, 5}, {2, 6}, {7, 2}});
+  const SliceGraph g =
+      handGraph({0, 1, 1, 2, 2, 3, 2, 0}, {{0, 1}, {0, 2}, {1, 3}, {2, 4}, {2, 3}, {3, 5}, {4, 5}, {2, 6}, {7, 2}});
   const PathSet ps = enumerateLongestPaths(g, 100);
   // Brute force: every source-to-sink path, keep those ending on slice 3.
   std::vector<std::vector<int>> brute, path_buf;
@@ -262,8 +262,8 @@ TEST(Mahalanobis, MatchesHandComputedValues) {
   s.mu_d = 0.013;
   s.sigma_d = 0.004;
   EXPECT_NEAR(mahalanobis(s, 0.0045, 0.013), 0.0, 1e-12);
-  EXPECT_NEAR(mahalanobis(s, 0.0065, 0.013), 4.0, 1e-9);   // two sigma in w
-  EXPECT_NEAR(mahalanobis(s, 0.0065, 0.005), 8.0, 1e-9);   // plus two sigma in d
+  EXPECT_NEAR(mahalanobis(s, 0.0065, 0.013), 4.0, 1e-9);  // two sigma in w
+  EXPECT_NEAR(mahalanobis(s, 0.0065, 0.005), 8.0, 1e-9);  // plus two sigma in d
   EXPECT_NEAR(mahalanobis(s, 0.0035, 0.019), 1.0 + 2.25, 1e-9);
 }
 
@@ -342,8 +342,11 @@ TEST(CutSelection, CalyxNextToTheFruitAnchorsTheFruitSideOnly) {
   PeduncleStats stats;
   // Nodes along one path: fruit, calyx (wide, low), three peduncle nodes,
   // then stem (wide, high). Heights in metres above the fruit top.
-  struct Spec { float w, h, d; bool fruit; };
-  const std::vector<Spec> specs{{0.02f, 0.f, 0.002f, true},   {0.012f, 0.004f, 0.005f, false},
+  struct Spec {
+    float w, h, d;
+    bool fruit;
+  };
+  const std::vector<Spec> specs{{0.02f, 0.f, 0.002f, true},       {0.012f, 0.004f, 0.005f, false},
                                 {0.0045f, 0.008f, 0.009f, false}, {0.0045f, 0.012f, 0.013f, false},
                                 {0.0045f, 0.016f, 0.017f, false}, {0.012f, 0.02f, 0.021f, false}};
   SliceGraph g;

@@ -37,9 +37,8 @@ TEST(RealFrames, LoadsAsRgbdPairAndDetectRunsWithoutError) {
   EXPECT_LT(valid, 0.35);
 
   int status = -1;
-  const std::string out = run(std::string(CUTPOINT_BIN_DIR) + "/cutpoint detect '" + manifest.string() +
-                                  "' --up -1,0,0 2>/dev/null",
-                              status);
+  const std::string out = run(
+      std::string(CUTPOINT_BIN_DIR) + "/cutpoint detect '" + manifest.string() + "' --up -1,0,0 2>/dev/null", status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["input"], "capture.rgbd.json");

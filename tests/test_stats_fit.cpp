@@ -12,12 +12,12 @@
 #include <fstream>
 #include <random>
 
-#include "cutpoint/labels/annotation.h"
+#include "cutpoint/eval/stats_fit.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
-#include "cutpoint/eval/stats_fit.h"
 #include "cutpoint/synth/synth.h"
 
 namespace fs = std::filesystem;
@@ -67,7 +67,8 @@ struct Normal {
 
 int run(const std::string& args, std::string* err = nullptr) {
   const std::string err_file = (fs::temp_directory_path() / ("fit_stats_err_" + std::to_string(getpid()))).string();
-  const int status = std::system((std::string(CUTPOINT_BIN_DIR) + "/cutpoint " + args + " > /dev/null 2> " + err_file).c_str());
+  const int status =
+      std::system((std::string(CUTPOINT_BIN_DIR) + "/cutpoint " + args + " > /dev/null 2> " + err_file).c_str());
   if (err) *err = readFileText(err_file);
   fs::remove(err_file);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -176,11 +177,11 @@ TEST(StatsFit, RecoversTheGeneratorsWidthAndHalfLengthFromGeneratedScenes) {
   constexpr double kMuW = 0.0045, kSigmaW = 0.003 / 3.4641016151377544;
   constexpr double kMuHalf = 0.01725, kSigmaHalf = 0.0075 / 3.4641016151377544;
   const double se_mean = 4.0 / std::sqrt(n), se_sd = 4.0 / std::sqrt(2.0 * (n - 1));
-  std::printf("[ fit     ] %d generated targets: mu_w %.3f (true %.3f) sigma_w %.3f (%.3f); half-length mean %.3f "
-              "(true %.3f) sd %.3f (%.3f); mu_d %.3f sigma_d %.3f mm\n",
-              n, fit.stats.mu_w * 1e3, kMuW * 1e3, fit.stats.sigma_w * 1e3, kSigmaW * 1e3, fit.mu_half_length * 1e3,
-              kMuHalf * 1e3, fit.sigma_half_length * 1e3, kSigmaHalf * 1e3, fit.stats.mu_d * 1e3,
-              fit.stats.sigma_d * 1e3);
+  std::printf(
+      "[ fit     ] %d generated targets: mu_w %.3f (true %.3f) sigma_w %.3f (%.3f); half-length mean %.3f "
+      "(true %.3f) sd %.3f (%.3f); mu_d %.3f sigma_d %.3f mm\n",
+      n, fit.stats.mu_w * 1e3, kMuW * 1e3, fit.stats.sigma_w * 1e3, kSigmaW * 1e3, fit.mu_half_length * 1e3,
+      kMuHalf * 1e3, fit.sigma_half_length * 1e3, kSigmaHalf * 1e3, fit.stats.mu_d * 1e3, fit.stats.sigma_d * 1e3);
   EXPECT_NEAR(fit.stats.mu_w, kMuW, kSigmaW * se_mean);
   EXPECT_NEAR(fit.stats.sigma_w, kSigmaW, kSigmaW * se_sd);
   EXPECT_NEAR(fit.mu_half_length, kMuHalf, kSigmaHalf * se_mean);
@@ -225,7 +226,7 @@ TEST(StatsFit, LabelsWinOverGroundTruthAndIncompleteTargetsAreSkipped) {
   saveLabels(labels, (dir / "s1.labels.json").string());
   fs::create_directories(dir / "sub");
   writeGt(dir / "sub" / "s3.gt.json", {peduncle(0, 0, 0.006, 0.012, 0.020)});  // found recursively
-  writeFileAtomic((dir / ".s4.labels.recovery.json").string(), "{ broken");  // hidden: never read
+  writeFileAtomic((dir / ".s4.labels.recovery.json").string(), "{ broken");    // hidden: never read
 
   const StatsFit fit = fitStatsFromDataset({dir.string()});
   ASSERT_EQ(fit.stats.samples, 3);

@@ -1,8 +1,6 @@
 // The generator (core/synth): plans, determinism, and ground truth that
 // agrees with the cloud it describes.
 #include <gtest/gtest.h>
-
-#include "scratch_dir.h"
 #include <unistd.h>
 
 #include <Eigen/Geometry>
@@ -19,6 +17,7 @@
 #include "cutpoint/synth/render.h"
 #include "cutpoint/synth/scene_builder.h"
 #include "cutpoint/synth/synth.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;
@@ -269,7 +268,8 @@ TEST(SynthGenerate, GroundTruthAgreesWithTheCloud) {
         int close = 0;
         for (const Vector3d& p : cl)
           if (distanceToLine(p, primary.stem_axis.first, primary.stem_axis.second) - primary.stem_radius_m -
-                  primary.peduncle_radius_m <= 0.003)
+                  primary.peduncle_radius_m <=
+              0.003)
             ++close;
         if (close >= int(cl.size()) / 5) ++adjacent_touching;
       }

@@ -12,13 +12,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
-#include "cutpoint/labels/annotation.h"
+#include "cutpoint/eval/colour_validation.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_writer.h"
-#include "cutpoint/pipeline/colour_model.h"
-#include "cutpoint/labels/colour_samples.h"
-#include "cutpoint/eval/colour_validation.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/pipeline/colour_model.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;
@@ -43,8 +43,8 @@ std::vector<ColourSample> redVersusGreen(int n, std::uint64_t seed) {
     const bool tomato = i % 2 == 0;
     const double base[3][3] = {{190, 40, 30}, {70, 130, 50}, {110, 90, 60}};
     const double* b = tomato ? base[0] : base[1 + (i / 2) % 2];
-    out.push_back({Rgb{clampByte(b[0] + noise(rng)), clampByte(b[1] + noise(rng)), clampByte(b[2] + noise(rng))},
-                   tomato});
+    out.push_back(
+        {Rgb{clampByte(b[0] + noise(rng)), clampByte(b[1] + noise(rng)), clampByte(b[2] + noise(rng))}, tomato});
   }
   return out;
 }
@@ -56,7 +56,8 @@ std::size_t countTomato(const std::vector<ColourSample>& s) {
 int run(const std::string& args, std::string* out = nullptr, std::string* err = nullptr) {
   const fs::path base = fs::temp_directory_path() / ("train_svm_cli_" + std::to_string(getpid()));
   const std::string o = base.string() + ".out", e = base.string() + ".err";
-  const int status = std::system((std::string(CUTPOINT_BIN_DIR) + "/cutpoint " + args + " > " + o + " 2> " + e).c_str());
+  const int status =
+      std::system((std::string(CUTPOINT_BIN_DIR) + "/cutpoint " + args + " > " + o + " 2> " + e).c_str());
   if (out) *out = readFileText(o);
   if (err) *err = readFileText(e);
   fs::remove(o);
@@ -81,7 +82,7 @@ Cloud labelledCloud() {
 
 TEST(ColourSamples, SubsamplingIsCappedSeededAndKeepsOrder) {
   std::vector<ColourSample> all = redVersusGreen(1000, 1);
-  all.resize(700);  // 350 tomato, 350 other
+  all.resize(700);                                                     // 350 tomato, 350 other
   for (int i = 0; i < 300; ++i) all.push_back({Rgb{1, 2, 3}, false});  // 650 background
   const auto a = subsamplePerClass(all, 400, 7), b = subsamplePerClass(all, 400, 7), c = subsamplePerClass(all, 400, 8);
   EXPECT_EQ(countTomato(a), 350u);  // fewer than the cap: all kept
@@ -117,8 +118,8 @@ TEST(ColourSamples, EverySourceKindIsRead) {
   color.at<cv::Vec4b>(3, 4) = cv::Vec4b(0, 0, 0, 0);
   cv::imwrite((dir / "frame" / "color.png").string(), color);
   cv::imwrite((dir / "frame" / "label.png").string(), label);
-  const auto from_image = samplesFromLabelImage((dir / "frame" / "color.png").string(),
-                                                (dir / "frame" / "label.png").string(), {});
+  const auto from_image =
+      samplesFromLabelImage((dir / "frame" / "color.png").string(), (dir / "frame" / "label.png").string(), {});
   EXPECT_EQ(from_image.size(), 19u);
   EXPECT_EQ(countTomato(from_image), 2u);
   EXPECT_EQ(from_image[0].rgb, (Rgb{200, 40, 30}));  // BGR on disk, RGB in the sample
@@ -238,10 +239,11 @@ TEST(TrainSvmReal, HeldOutFrameAccuracyNextToTheDefaultModel) {
     for (bool with_depth_only : {false, true}) {
       const auto test = frameSamples(real / held_out, with_depth_only);
       const ConfusionMatrix t = scoreColourModel(trained, test), d = scoreColourModel(shipped, test);
-      std::printf("[ real    ] held-out %s, %s: %zu samples, %.2f %% fruit; trained on %zu balanced samples of the "
-                  "other %zu frames\n",
-                  held_out.c_str(), with_depth_only ? "pixels with depth" : "all pixels", test.size(),
-                  100.0 * t.tomatoes() / t.total(), balanced.size(), paths.size());
+      std::printf(
+          "[ real    ] held-out %s, %s: %zu samples, %.2f %% fruit; trained on %zu balanced samples of the "
+          "other %zu frames\n",
+          held_out.c_str(), with_depth_only ? "pixels with depth" : "all pixels", test.size(),
+          100.0 * t.tomatoes() / t.total(), balanced.size(), paths.size());
       std::printf("[ real    ] trained model (precision %.2f %%):\n%s", 100 * precision(t), confusionText(t).c_str());
       std::printf("[ real    ] default assets/svm.yml (precision %.2f %%):\n%s", 100 * precision(d),
                   confusionText(d).c_str());

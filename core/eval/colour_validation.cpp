@@ -41,8 +41,10 @@ ConfusionMatrix scoreColourModel(const ColourModel& model, const std::vector<Col
       if (decided[key] < 0) decided[key] = model.predictExact(s.rgb) ? 1 : 0;
       tomato = decided[key] == 1;
     }
-    if (s.tomato) (tomato ? m.tomato_as_tomato : m.tomato_as_background)++;
-    else (tomato ? m.background_as_tomato : m.background_as_background)++;
+    if (s.tomato)
+      (tomato ? m.tomato_as_tomato : m.tomato_as_background)++;
+    else
+      (tomato ? m.background_as_tomato : m.background_as_background)++;
   }
   return m;
 }
@@ -50,8 +52,7 @@ ConfusionMatrix scoreColourModel(const ColourModel& model, const std::vector<Col
 CrossValidation crossValidate(const std::vector<ColourSample>& samples, const SvmTrainParams& params, int folds,
                               std::uint64_t seed) {
   if (folds < 2) throw std::invalid_argument("cross-validation needs at least 2 folds");
-  if (samples.size() < static_cast<std::size_t>(folds))
-    throw std::invalid_argument("fewer samples than folds");
+  if (samples.size() < static_cast<std::size_t>(folds)) throw std::invalid_argument("fewer samples than folds");
   std::vector<ColourSample> shuffled = samples;
   shuffleSamples(shuffled, seed);
   CrossValidation cv;

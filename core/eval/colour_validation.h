@@ -32,7 +32,7 @@ ConfusionMatrix scoreColourModel(const ColourModel& model, const std::vector<Col
 
 struct CrossValidation {
   int folds = 0;
-  ConfusionMatrix confusion;           // summed over the held-out folds
+  ConfusionMatrix confusion;  // summed over the held-out folds
   std::vector<double> fold_accuracy;
 };
 // Shuffles with `seed`, splits into `folds` nearly equal parts, trains on all

@@ -41,8 +41,7 @@ std::string legend(const MatchRules& r) {
   s << "A target is detected when a reported point lies within peduncle radius + "
     << fixed(r.peduncle_margin_m * 1000, 1) << " mm of its centerline and projects between "
     << fixed(r.min_fraction * 100, 0) << " % and " << fixed(r.max_fraction * 100, 0)
-    << " % of its length. Each reported point counts once: within stem radius + "
-    << fixed(r.stem_margin_m * 1000, 1)
+    << " % of its length. Each reported point counts once: within stem radius + " << fixed(r.stem_margin_m * 1000, 1)
     << " mm of a stem axis it is a stem cut (even if it is also on a peduncle; it detects nothing);"
        " else a hit on the nearest matching peduncle (further hits on a detected target are"
        " duplicates); else a false positive. A missing prediction file counts as no points.";
@@ -117,10 +116,14 @@ std::vector<Eigen::Vector3d> loadPredictedPoints(const std::string& file) {
 
 const char* outcomeName(PointOutcome outcome) {
   switch (outcome) {
-    case PointOutcome::Hit: return "hit";
-    case PointOutcome::Duplicate: return "duplicate";
-    case PointOutcome::StemCut: return "stem cut";
-    case PointOutcome::FalsePositive: return "false positive";
+    case PointOutcome::Hit:
+      return "hit";
+    case PointOutcome::Duplicate:
+      return "duplicate";
+    case PointOutcome::StemCut:
+      return "stem cut";
+    case PointOutcome::FalsePositive:
+      return "false positive";
   }
   return "?";
 }
@@ -129,8 +132,8 @@ int SceneScore::detected() const {
   return static_cast<int>(std::count(target_detected.begin(), target_detected.end(), true));
 }
 int SceneScore::count(PointOutcome outcome) const {
-  return static_cast<int>(std::count_if(points.begin(), points.end(),
-                                        [&](const PointScore& p) { return p.outcome == outcome; }));
+  return static_cast<int>(
+      std::count_if(points.begin(), points.end(), [&](const PointScore& p) { return p.outcome == outcome; }));
 }
 
 namespace {
@@ -336,8 +339,7 @@ std::string reportMarkdown(const EvalReport& r) {
   row("Stem cuts", [&](int b) { return std::to_string(r.bins[b].stem_cuts); });
   o << "\n- Scenes: " << r.scenes.size() << "\n- Stem cuts: " << r.stem_cuts
     << "\n- False positives: " << r.false_positives << "\n- Duplicate hits: " << r.duplicates
-    << "\n- Reported points: " << r.reported_points
-    << "\n- Missing prediction files: " << r.missing_predictions
+    << "\n- Reported points: " << r.reported_points << "\n- Missing prediction files: " << r.missing_predictions
     << "\n- Stem cuts also inside a peduncle's window: " << r.stem_cuts_on_peduncle
     << "\n- Ground-truth cutting points that are stem cuts: " << r.gt_cuts_are_stem_cuts
     << "\n- Undetectable targets (no window point clear of the stems): " << r.gt_undetectable << "\n\n"
@@ -356,9 +358,7 @@ std::string reportMarkdown(const EvalReport& r) {
 }
 
 void writeReportCsv(const EvalReport& r, const std::string& file) { writeFileAtomic(file, reportCsv(r)); }
-void writeReportMarkdown(const EvalReport& r, const std::string& file) {
-  writeFileAtomic(file, reportMarkdown(r));
-}
+void writeReportMarkdown(const EvalReport& r, const std::string& file) { writeFileAtomic(file, reportMarkdown(r)); }
 
 std::vector<EvalScene> loadEvalScenes(const std::string& gt_dir) {
   std::error_code ec;

@@ -39,13 +39,12 @@ struct MatchRules {
 
 // Nearest point of a polyline to `p`.
 struct PolylineProjection {
-  double distance = 0;   // from p to the polyline
-  double arc = 0;        // arc length from the first vertex to the nearest point
-  double length = 0;     // total arc length
+  double distance = 0;  // from p to the polyline
+  double arc = 0;       // arc length from the first vertex to the nearest point
+  double length = 0;    // total arc length
   double fraction() const { return length > 0 ? arc / length : 0; }
 };
-PolylineProjection projectOntoPolyline(const std::vector<Eigen::Vector3d>& polyline,
-                                       const Eigen::Vector3d& p);
+PolylineProjection projectOntoPolyline(const std::vector<Eigen::Vector3d>& polyline, const Eigen::Vector3d& p);
 double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p);
 
 // Reported cutting points of one `cutpoint detect` JSON (targets[].cutting_point).
@@ -58,14 +57,14 @@ const char* outcomeName(PointOutcome outcome);
 struct PointScore {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   PointOutcome outcome = PointOutcome::FalsePositive;
-  int target = -1;        // index into the scene's targets: hit/duplicate target, or stem owner
-  double distance_m = 0;  // to that target's centerline (hit) or stem axis (stem cut)
-  double fraction = 0;    // projection along the centerline (hits only)
+  int target = -1;           // index into the scene's targets: hit/duplicate target, or stem owner
+  double distance_m = 0;     // to that target's centerline (hit) or stem axis (stem cut)
+  double fraction = 0;       // projection along the centerline (hits only)
   int peduncle_target = -1;  // stem cuts: the target it would have hit otherwise, or -1
 };
 
 struct SceneScore {
-  std::string name;             // scene stem, e.g. "scene_003"
+  std::string name;  // scene stem, e.g. "scene_003"
   std::string gt_file;
   std::string prediction_file;  // empty when predictions came from memory
   bool prediction_missing = false;
@@ -81,8 +80,7 @@ struct SceneScore {
   int count(PointOutcome outcome) const;
 };
 
-SceneScore scoreScene(const GroundTruth& gt, const std::vector<Eigen::Vector3d>& points,
-                      const MatchRules& rules = {});
+SceneScore scoreScene(const GroundTruth& gt, const std::vector<Eigen::Vector3d>& points, const MatchRules& rules = {});
 
 struct BinTally {
   int samples = 0, detected = 0, stem_cuts = 0;
@@ -95,7 +93,7 @@ struct EvalReport {
   static constexpr std::array<const char*, 4> kBins{"short", "medium", "long", "all"};
   std::array<BinTally, 4> bins;  // in kBins order
   int stem_cuts = 0, false_positives = 0, duplicates = 0, reported_points = 0;
-  int stem_cuts_on_peduncle = 0;  // stem cuts that were also inside a peduncle's window
+  int stem_cuts_on_peduncle = 0;                       // stem cuts that were also inside a peduncle's window
   int gt_cuts_are_stem_cuts = 0, gt_undetectable = 0;  // targets failing the ground-truth checks
   int missing_predictions = 0;
   std::vector<SceneScore> scenes;
@@ -112,13 +110,13 @@ std::string reportText(const EvalReport& report, bool all_scenes = false);
 // missing_predictions, stem_cuts_on_peduncle, gt_cuts_are_stem_cuts,
 // gt_undetectable, scenes (in the "all" column only).
 std::string reportCsv(const EvalReport& report);
-std::string reportMarkdown(const EvalReport& report);  // Table 1, counts, legend, every scene
+std::string reportMarkdown(const EvalReport& report);                         // Table 1, counts, legend, every scene
 void writeReportCsv(const EvalReport& report, const std::string& file);       // atomic
 void writeReportMarkdown(const EvalReport& report, const std::string& file);  // atomic
 
 // A ground-truth folder: every `*.gt.json` in it (not recursive), sorted.
 struct EvalScene {
-  std::string name;     // stem of the scene's cloud (captureStem), else of the gt file
+  std::string name;  // stem of the scene's cloud (captureStem), else of the gt file
   std::string gt_file;
   std::string cloud_file;  // gt.cloud resolved against the gt file's folder ("" if none)
   GroundTruth gt;

@@ -48,8 +48,8 @@ void appendHistogram(std::ostringstream& o, const char* title, const Histogram& 
   for (std::size_t i = 0; i < h.counts.size(); ++i) {
     const double a = h.lo + h.binWidth() * static_cast<double>(i), b = a + h.binWidth();
     const int bar = peak > 0 ? (h.counts[i] * kHistogramBarWidth + peak - 1) / peak : 0;
-    o << "  " << std::setw(7) << mm(a) << " - " << std::setw(7) << mm(b) << " | " << std::setw(4) << h.counts[i]
-      << " " << std::string(static_cast<std::size_t>(bar), '#') << "\n";
+    o << "  " << std::setw(7) << mm(a) << " - " << std::setw(7) << mm(b) << " | " << std::setw(4) << h.counts[i] << " "
+      << std::string(static_cast<std::size_t>(bar), '#') << "\n";
   }
 }
 
@@ -73,14 +73,17 @@ std::vector<PeduncleSample> peduncleSamplesFromGroundTruth(const GroundTruth& gt
 }
 
 std::vector<PeduncleSample> peduncleSamplesFromLabels(const CaptureLabels& labels, const std::string& file,
-                                              std::vector<std::string>* skipped) {
+                                                      std::vector<std::string>* skipped) {
   std::vector<PeduncleSample> out;
   for (std::size_t i = 0; i < labels.targets.size(); ++i) {
     const LabelledTarget& t = labels.targets[i];
     std::string why;
-    if (t.widths.empty()) why = "no width measurement";
-    else if (!t.cutting_point) why = "no cutting point";
-    else if (!t.fruit_top && t.centerline.empty()) why = "no fruit top";
+    if (t.widths.empty())
+      why = "no width measurement";
+    else if (!t.cutting_point)
+      why = "no cutting point";
+    else if (!t.fruit_top && t.centerline.empty())
+      why = "no fruit top";
     if (!why.empty()) {
       if (skipped) skipped->push_back(file + " target " + std::to_string(i) + ": " + why);
       continue;
@@ -161,10 +164,14 @@ StatsFit fitStats(std::vector<PeduncleSample> samples, const std::string& origin
     w.push_back(s.width_m);
     d.push_back(s.distance_m);
     if (s.length_m > 0) len.push_back(s.length_m);
-    if (s.bin == "short") ++fit.short_count;
-    else if (s.bin == "medium") ++fit.medium_count;
-    else if (s.bin == "long") ++fit.long_count;
-    else ++fit.unbinned_count;
+    if (s.bin == "short")
+      ++fit.short_count;
+    else if (s.bin == "medium")
+      ++fit.medium_count;
+    else if (s.bin == "long")
+      ++fit.long_count;
+    else
+      ++fit.unbinned_count;
   }
   auto meanSd = [&](const std::vector<double>& v, double& mean, double& sd) {
     mean = 0;
@@ -177,8 +184,9 @@ StatsFit fitStats(std::vector<PeduncleSample> samples, const std::string& origin
   meanSd(w, fit.stats.mu_w, fit.stats.sigma_w);
   meanSd(d, fit.stats.mu_d, fit.stats.sigma_d);
   if (!(fit.stats.sigma_w > 0) || !(fit.stats.sigma_d > 0))
-    throw InputError(origin, "all peduncles have the same width or distance: a standard deviation of zero "
-                             "cannot be used in eq. (1)");
+    throw InputError(origin,
+                     "all peduncles have the same width or distance: a standard deviation of zero "
+                     "cannot be used in eq. (1)");
   fit.stats.samples = static_cast<int>(n);
   fit.length_samples = static_cast<int>(len.size());
   if (len.size() >= 2) {
@@ -228,12 +236,11 @@ std::string statsFitReport(const StatsFit& fit, bool histograms) {
     << "  distance d: mu_d = " << mm(s.mu_d) << " mm, sigma_d = " << mm(s.sigma_d)
     << " mm  (fruit top to cutting point)\n";
   if (fit.length_samples >= 2)
-    o << "  half-length (for comparison, " << fit.length_samples << " centrelines): mean "
-      << mm(fit.mu_half_length) << " mm, sd " << mm(fit.sigma_half_length) << " mm\n";
-  o
-    << "Peduncles per length bin (Table 1): short (11-23 mm) " << fit.short_count << ", medium (23-26 mm) "
-    << fit.medium_count << ", long (27-42 mm) " << fit.long_count << ", outside or unknown "
-    << fit.unbinned_count << "\n";
+    o << "  half-length (for comparison, " << fit.length_samples << " centrelines): mean " << mm(fit.mu_half_length)
+      << " mm, sd " << mm(fit.sigma_half_length) << " mm\n";
+  o << "Peduncles per length bin (Table 1): short (11-23 mm) " << fit.short_count << ", medium (23-26 mm) "
+    << fit.medium_count << ", long (27-42 mm) " << fit.long_count << ", outside or unknown " << fit.unbinned_count
+    << "\n";
   if (!fit.skipped.empty()) {
     o << "Skipped " << fit.skipped.size() << " incomplete labelled target(s):\n";
     for (const auto& why : fit.skipped) o << "  " << why << "\n";

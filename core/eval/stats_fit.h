@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/labels/annotation.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 
 namespace cutpoint {
@@ -52,7 +52,7 @@ struct StatsFit {
 // is skipped with its reason appended to `skipped`.
 std::vector<PeduncleSample> peduncleSamplesFromGroundTruth(const GroundTruth& gt, const std::string& file);
 std::vector<PeduncleSample> peduncleSamplesFromLabels(const CaptureLabels& labels, const std::string& file,
-                                              std::vector<std::string>* skipped = nullptr);
+                                                      std::vector<std::string>* skipped = nullptr);
 
 // Every `*.labels.json` and `*.gt.json` under `paths` (folders are searched
 // recursively, hidden files and folders skipped; files are taken as given),
@@ -64,8 +64,7 @@ std::vector<std::string> datasetLabelFiles(const std::vector<std::string>& paths
 Histogram makeHistogram(const std::vector<double>& values, int bins);
 // Mean and sample standard deviation; InputError(origin, ...) if fewer than
 // 2 samples or a spread of zero (eq. 1 divides by it).
-StatsFit fitStats(std::vector<PeduncleSample> samples, const std::string& origin,
-                  const StatsFitParams& params = {});
+StatsFit fitStats(std::vector<PeduncleSample> samples, const std::string& origin, const StatsFitParams& params = {});
 StatsFit fitStatsFromDataset(const std::vector<std::string>& paths, const StatsFitParams& params = {});
 
 // Human-readable report: the fit in mm, per-bin counts, and (if `histograms`)

@@ -89,8 +89,7 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
   if (depth.type() != CV_16UC1) throw InputError(depth_file, "depth must be a single-channel 16-bit PNG");
   if (color.size() != depth.size())
     throw InputError(depth_file, "depth is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
-                                     " but colour is " + std::to_string(color.cols) + "x" +
-                                     std::to_string(color.rows));
+                                     " but colour is " + std::to_string(color.cols) + "x" + std::to_string(color.rows));
   if (color.cols != k.width || color.rows != k.height)
     throw InputError(intrinsics_file.empty() ? color_file : intrinsics_file,
                      "intrinsics are for " + std::to_string(k.width) + "x" + std::to_string(k.height) +
@@ -114,8 +113,8 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
         continue;
       }
       const double z = d[u] * k.depth_scale;
-      cloud.points[i] = Eigen::Vector3f(detail::toFloat((u - k.cx) * z / k.fx),
-                                        detail::toFloat((v - k.cy) * z / k.fy), static_cast<float>(z));
+      cloud.points[i] = Eigen::Vector3f(detail::toFloat((u - k.cx) * z / k.fx), detail::toFloat((v - k.cy) * z / k.fy),
+                                        static_cast<float>(z));
     }
   }
   if (cloud.countFinite() == 0) throw InputError(depth_file, "has zero valid points (all depth is 0)");
@@ -144,8 +143,7 @@ Capture loadManifest(const std::string& file) {
   }
   capture.cloud.source = file;
   if (auto it = j.find("up"); it != j.end()) {
-    if (!it->is_array() || it->size() != 3 || !(*it)[0].is_number() || !(*it)[1].is_number() ||
-        !(*it)[2].is_number())
+    if (!it->is_array() || it->size() != 3 || !(*it)[0].is_number() || !(*it)[1].is_number() || !(*it)[2].is_number())
       throw InputError(file, "'up' must be [x, y, z]");
     const Eigen::Vector3f up(detail::toFloat((*it)[0].get<double>()), detail::toFloat((*it)[1].get<double>()),
                              detail::toFloat((*it)[2].get<double>()));

@@ -25,8 +25,8 @@ struct Capture {
 Intrinsics loadIntrinsics(const std::string& file);
 Cloud loadPcd(const std::string& file);
 Cloud loadPly(const std::string& file);
-Cloud loadRgbd(const std::string& color_file, const std::string& depth_file,
-               const Intrinsics& intrinsics, const std::string& intrinsics_file = "");
+Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, const Intrinsics& intrinsics,
+               const std::string& intrinsics_file = "");
 // Dispatches on the name: *.pcd, *.ply, *.rgbd.json.
 Capture loadCapture(const std::string& file);
 

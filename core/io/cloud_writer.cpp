@@ -1,13 +1,14 @@
 #include "cutpoint/io/cloud_writer.h"
 
+#include <fcntl.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -15,7 +16,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
@@ -35,8 +35,8 @@ void checkConsistent(const Cloud& cloud, const std::string& file) {
   if (cloud.organized() &&
       static_cast<std::size_t>(cloud.width) * static_cast<std::size_t>(cloud.height) != cloud.size())
     throw InputError(file, "cannot write: organized size " + std::to_string(cloud.width) + "x" +
-                               std::to_string(cloud.height) + " does not match " +
-                               std::to_string(cloud.size()) + " points");
+                               std::to_string(cloud.height) + " does not match " + std::to_string(cloud.size()) +
+                               " points");
 }
 
 // Indices of the points to write: all of them for an organized cloud kept
@@ -57,8 +57,7 @@ float packRgb(const Rgb& c) {
   return f;
 }
 
-pcl::PCLPointCloud2 toPcl(const Cloud& cloud, const std::vector<std::size_t>& index, bool organized,
-                          bool labels) {
+pcl::PCLPointCloud2 toPcl(const Cloud& cloud, const std::vector<std::size_t>& index, bool organized, bool labels) {
   pcl::PCLPointCloud2 out;
   auto field = [&](const char* name, std::uint32_t offset, std::uint8_t type) {
     pcl::PCLPointField f;
@@ -147,18 +146,24 @@ CloudFormat parseCloudFormat(const std::string& name, const std::string& origin)
   if (name == "ply-ascii") return CloudFormat::PlyAscii;
   if (name == "ply-binary") return CloudFormat::PlyBinary;
   if (name == "rgbd") return CloudFormat::Rgbd;
-  throw InputError(origin, "unknown format '" + name +
-                               "' (pcd-ascii, pcd-binary, pcd-compressed, ply-ascii, ply-binary, rgbd)");
+  throw InputError(
+      origin, "unknown format '" + name + "' (pcd-ascii, pcd-binary, pcd-compressed, ply-ascii, ply-binary, rgbd)");
 }
 
 std::string cloudFormatName(CloudFormat format) {
   switch (format) {
-    case CloudFormat::PcdAscii: return "pcd-ascii";
-    case CloudFormat::PcdBinary: return "pcd-binary";
-    case CloudFormat::PcdCompressed: return "pcd-compressed";
-    case CloudFormat::PlyAscii: return "ply-ascii";
-    case CloudFormat::PlyBinary: return "ply-binary";
-    case CloudFormat::Rgbd: return "rgbd";
+    case CloudFormat::PcdAscii:
+      return "pcd-ascii";
+    case CloudFormat::PcdBinary:
+      return "pcd-binary";
+    case CloudFormat::PcdCompressed:
+      return "pcd-compressed";
+    case CloudFormat::PlyAscii:
+      return "ply-ascii";
+    case CloudFormat::PlyBinary:
+      return "ply-binary";
+    case CloudFormat::Rgbd:
+      return "rgbd";
   }
   return "";
 }
@@ -167,10 +172,13 @@ std::string cloudFormatExtension(CloudFormat format) {
   switch (format) {
     case CloudFormat::PcdAscii:
     case CloudFormat::PcdBinary:
-    case CloudFormat::PcdCompressed: return ".pcd";
+    case CloudFormat::PcdCompressed:
+      return ".pcd";
     case CloudFormat::PlyAscii:
-    case CloudFormat::PlyBinary: return ".ply";
-    case CloudFormat::Rgbd: return ".rgbd.json";
+    case CloudFormat::PlyBinary:
+      return ".ply";
+    case CloudFormat::Rgbd:
+      return ".rgbd.json";
   }
   return "";
 }
@@ -185,7 +193,8 @@ void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format, c
   const Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   switch (format) {
     case CloudFormat::PcdAscii:
-      writeViaTempFile(file, [&](const std::string& tmp) { return writer.writeASCII(tmp, pc, origin, orientation, 8); });
+      writeViaTempFile(file,
+                       [&](const std::string& tmp) { return writer.writeASCII(tmp, pc, origin, orientation, 8); });
       return;
     case CloudFormat::PcdBinary: {
       // PCL's writeBinary appends the DATA line itself; so do we.
@@ -197,11 +206,13 @@ void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format, c
     case CloudFormat::PcdCompressed: {
       std::ostringstream os;
       const int status = writer.writeBinaryCompressed(os, pc, origin, orientation);
-      if (status != 0) throw InputError(file, "binary_compressed encoding failed (PCL status " + std::to_string(status) + ")");
+      if (status != 0)
+        throw InputError(file, "binary_compressed encoding failed (PCL status " + std::to_string(status) + ")");
       writeFileAtomic(file, os.str());
       return;
     }
-    default: throw InputError(file, "writePcd called with a non-PCD format");
+    default:
+      throw InputError(file, "writePcd called with a non-PCD format");
   }
 }
 
@@ -255,8 +266,8 @@ RgbdFiles rgbdFilesFor(const std::string& manifest_file) {
 }
 
 void writeIntrinsics(const Intrinsics& k, const std::string& file) {
-  const json j{{"width", k.width}, {"height", k.height}, {"fx", k.fx},          {"fy", k.fy},
-               {"cx", k.cx},       {"cy", k.cy},         {"depth_scale", k.depth_scale}};
+  const json j{{"width", k.width}, {"height", k.height},          {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx},
+               {"cy", k.cy},       {"depth_scale", k.depth_scale}};
   writeFileAtomic(file, j.dump(2) + "\n");
 }
 
@@ -305,9 +316,15 @@ void writeCloud(const Cloud& cloud, const std::string& file, CloudFormat format,
   switch (format) {
     case CloudFormat::PcdAscii:
     case CloudFormat::PcdBinary:
-    case CloudFormat::PcdCompressed: writePcd(cloud, file, format, pcd); return;
-    case CloudFormat::PlyAscii: writePly(cloud, file, false, pcd.write_labels); return;
-    case CloudFormat::PlyBinary: writePly(cloud, file, true, pcd.write_labels); return;
+    case CloudFormat::PcdCompressed:
+      writePcd(cloud, file, format, pcd);
+      return;
+    case CloudFormat::PlyAscii:
+      writePly(cloud, file, false, pcd.write_labels);
+      return;
+    case CloudFormat::PlyBinary:
+      writePly(cloud, file, true, pcd.write_labels);
+      return;
     case CloudFormat::Rgbd:
       if (!rgbd) throw InputError(file, "writing an RGB-D pair needs intrinsics");
       writeRgbd(cloud, file, *rgbd);

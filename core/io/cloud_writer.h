@@ -31,8 +31,7 @@ struct PcdWriteOptions {
 };
 
 // PCD v0.7 with fields x y z rgb (packed float, PCL's convention) [label].
-void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format,
-              const PcdWriteOptions& options = {});
+void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format, const PcdWriteOptions& options = {});
 
 // PLY 1.0 (ascii or binary_little_endian): x y z float, red green blue uchar
 // and, when cloud.labels is filled and write_labels is set, `label` ushort.
@@ -40,9 +39,9 @@ void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format,
 void writePly(const Cloud& cloud, const std::string& file, bool binary, bool write_labels = true);
 
 struct RgbdWriteOptions {
-  Intrinsics intrinsics;                // width/height must match the organized cloud
-  std::optional<Eigen::Vector3f> up;    // stored in the manifest when given
-  bool write_labels = true;             // NAME.label.png (uint8) when cloud.labels is filled
+  Intrinsics intrinsics;              // width/height must match the organized cloud
+  std::optional<Eigen::Vector3f> up;  // stored in the manifest when given
+  bool write_labels = true;           // NAME.label.png (uint8) when cloud.labels is filled
 };
 
 // The files of one RGB-D capture, all beside the manifest.
@@ -59,15 +58,14 @@ RgbdFiles rgbdFilesFor(const std::string& manifest_file);
 // range); the colour image takes every pixel's colour, NaN points included.
 // x and y are not stored: the loader reprojects them through the intrinsics,
 // so they are exact only for clouds whose points lie on their pixel's ray.
-RgbdFiles writeRgbd(const Cloud& organized, const std::string& manifest_file,
-                    const RgbdWriteOptions& options);
+RgbdFiles writeRgbd(const Cloud& organized, const std::string& manifest_file, const RgbdWriteOptions& options);
 
 // Writes `intrinsics` as the JSON the loaders read (`width height fx fy cx cy
 // depth_scale`).
 void writeIntrinsics(const Intrinsics& intrinsics, const std::string& file);
 
 // Dispatches on `format`; `rgbd` is required for CloudFormat::Rgbd.
-void writeCloud(const Cloud& cloud, const std::string& file, CloudFormat format,
-                const PcdWriteOptions& pcd = {}, const RgbdWriteOptions* rgbd = nullptr);
+void writeCloud(const Cloud& cloud, const std::string& file, CloudFormat format, const PcdWriteOptions& pcd = {},
+                const RgbdWriteOptions* rgbd = nullptr);
 
 }  // namespace cutpoint

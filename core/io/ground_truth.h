@@ -17,8 +17,7 @@ struct GroundTruthTarget {
   Eigen::Vector3d fruit_center = Eigen::Vector3d::Zero();
   double fruit_radius_m = 0;
   Eigen::Vector3d fruit_top = Eigen::Vector3d::Zero();
-  std::pair<Eigen::Vector3d, Eigen::Vector3d> stem_axis{Eigen::Vector3d::Zero(),
-                                                        Eigen::Vector3d::Zero()};
+  std::pair<Eigen::Vector3d, Eigen::Vector3d> stem_axis{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   double stem_radius_m = 0;
 };
 
@@ -28,8 +27,8 @@ struct GroundTruth {
   std::vector<GroundTruthTarget> targets;
 };
 
-GroundTruth loadGroundTruth(const std::string& file);  // throws InputError
+GroundTruth loadGroundTruth(const std::string& file);                  // throws InputError
 void saveGroundTruth(const GroundTruth& gt, const std::string& file);  // atomic
-std::string binForLength(double length_m);  // Table 1 bins; "" outside 11-42 mm
+std::string binForLength(double length_m);                             // Table 1 bins; "" outside 11-42 mm
 
 }  // namespace cutpoint

@@ -59,15 +59,27 @@ PcdHeader readPcdHeader(const std::string& file) {
     std::vector<std::string> values;
     for (std::string v; ss >> v;) values.push_back(v);
     if (key == "VERSION" || key == "VIEWPOINT") continue;
-    if (key == "FIELDS") h.fields = values;
-    else if (key == "SIZE") for (auto& v : values) h.sizes.push_back(static_cast<int>(parseCount(v, file, key)));
-    else if (key == "TYPE") for (auto& v : values) h.types.push_back(v.size() == 1 ? v[0] : '?');
-    else if (key == "COUNT") for (auto& v : values) h.counts.push_back(static_cast<int>(parseCount(v, file, key)));
-    else if (key == "WIDTH" && values.size() == 1) h.width = parseCount(values[0], file, key);
-    else if (key == "HEIGHT" && values.size() == 1) h.height = parseCount(values[0], file, key);
-    else if (key == "POINTS" && values.size() == 1) { h.points = parseCount(values[0], file, key); h.has_points = true; }
-    else if (key == "DATA" && values.size() == 1) { h.data = values[0]; have_data = true; break; }
-    else throw InputError(file, "not a PCD file (unexpected header line '" + line.substr(0, 40) + "')");
+    if (key == "FIELDS")
+      h.fields = values;
+    else if (key == "SIZE")
+      for (auto& v : values) h.sizes.push_back(static_cast<int>(parseCount(v, file, key)));
+    else if (key == "TYPE")
+      for (auto& v : values) h.types.push_back(v.size() == 1 ? v[0] : '?');
+    else if (key == "COUNT")
+      for (auto& v : values) h.counts.push_back(static_cast<int>(parseCount(v, file, key)));
+    else if (key == "WIDTH" && values.size() == 1)
+      h.width = parseCount(values[0], file, key);
+    else if (key == "HEIGHT" && values.size() == 1)
+      h.height = parseCount(values[0], file, key);
+    else if (key == "POINTS" && values.size() == 1) {
+      h.points = parseCount(values[0], file, key);
+      h.has_points = true;
+    } else if (key == "DATA" && values.size() == 1) {
+      h.data = values[0];
+      have_data = true;
+      break;
+    } else
+      throw InputError(file, "not a PCD file (unexpected header line '" + line.substr(0, 40) + "')");
   }
   if (!have_data) throw InputError(file, "not a PCD file (no DATA line in the header)");
   h.data_offset = offset;
@@ -84,8 +96,8 @@ PcdHeader readPcdHeader(const std::string& file) {
   }
   if (h.height == 0) h.height = 1;
   if (h.width > detail::kMaxPoints || h.height > detail::kMaxPoints || h.width * h.height > detail::kMaxPoints)
-    throw InputError(file, "PCD header claims an absurd size (" + std::to_string(h.width) + " x " +
-                               std::to_string(h.height) + ")");
+    throw InputError(
+        file, "PCD header claims an absurd size (" + std::to_string(h.width) + " x " + std::to_string(h.height) + ")");
   if (!h.has_points) h.points = h.width * h.height;
   if (h.points != h.width * h.height)
     throw InputError(file, "PCD header POINTS " + std::to_string(h.points) + " != WIDTH x HEIGHT " +
@@ -144,11 +156,18 @@ void checkPcdData(const PcdHeader& h, const std::string& file) {
 
 std::uint8_t pclDatatype(char type, int size) {
   switch (type) {
-    case 'F': return size == 4 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::FLOAT64;
-    case 'I': return size == 1 ? pcl::PCLPointField::INT8 : size == 2 ? pcl::PCLPointField::INT16
-                   : size == 4 ? pcl::PCLPointField::INT32 : pcl::PCLPointField::INT64;
-    default: return size == 1 ? pcl::PCLPointField::UINT8 : size == 2 ? pcl::PCLPointField::UINT16
-                   : size == 4 ? pcl::PCLPointField::UINT32 : pcl::PCLPointField::UINT64;
+    case 'F':
+      return size == 4 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::FLOAT64;
+    case 'I':
+      return size == 1   ? pcl::PCLPointField::INT8
+             : size == 2 ? pcl::PCLPointField::INT16
+             : size == 4 ? pcl::PCLPointField::INT32
+                         : pcl::PCLPointField::INT64;
+    default:
+      return size == 1   ? pcl::PCLPointField::UINT8
+             : size == 2 ? pcl::PCLPointField::UINT16
+             : size == 4 ? pcl::PCLPointField::UINT32
+                         : pcl::PCLPointField::UINT64;
   }
 }
 
@@ -183,15 +202,45 @@ std::vector<unsigned char> readAllBytes(const std::string& file) {
 
 double readScalar(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
-    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::UINT8: return *p;
-    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
-    default: return std::numeric_limits<double>::quiet_NaN();
+    case pcl::PCLPointField::INT8: {
+      std::int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::UINT8:
+      return *p;
+    case pcl::PCLPointField::INT16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::UINT16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::INT32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::UINT32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+    default:
+      return std::numeric_limits<double>::quiet_NaN();
   }
 }
 

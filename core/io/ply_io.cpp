@@ -18,8 +18,8 @@ namespace {
 
 struct PlyProperty {
   std::string name;
-  int size = 0;      // bytes of the value (or of the list's items)
-  char kind = 'f';   // 'i' signed, 'u' unsigned, 'f' float
+  int size = 0;     // bytes of the value (or of the list's items)
+  char kind = 'f';  // 'i' signed, 'u' unsigned, 'f' float
   bool is_list = false;
   int count_size = 0;
 };
@@ -30,11 +30,14 @@ struct PlyElement {
 };
 
 bool typeOf(const std::string& t, int& size, char& kind) {
-  static const struct { const char* name; int size; char kind; } table[] = {
-      {"char", 1, 'i'},  {"int8", 1, 'i'},   {"uchar", 1, 'u'},  {"uint8", 1, 'u'},   {"short", 2, 'i'},
-      {"int16", 2, 'i'}, {"ushort", 2, 'u'}, {"uint16", 2, 'u'}, {"int", 4, 'i'},     {"int32", 4, 'i'},
-      {"uint", 4, 'u'},  {"uint32", 4, 'u'}, {"float", 4, 'f'},  {"float32", 4, 'f'}, {"double", 8, 'f'},
-      {"float64", 8, 'f'}};
+  static const struct {
+    const char* name;
+    int size;
+    char kind;
+  } table[] = {{"char", 1, 'i'},  {"int8", 1, 'i'},    {"uchar", 1, 'u'},  {"uint8", 1, 'u'},
+               {"short", 2, 'i'}, {"int16", 2, 'i'},   {"ushort", 2, 'u'}, {"uint16", 2, 'u'},
+               {"int", 4, 'i'},   {"int32", 4, 'i'},   {"uint", 4, 'u'},   {"uint32", 4, 'u'},
+               {"float", 4, 'f'}, {"float32", 4, 'f'}, {"double", 8, 'f'}, {"float64", 8, 'f'}};
   for (const auto& e : table)
     if (t == e.name) {
       size = e.size;
@@ -46,16 +49,37 @@ bool typeOf(const std::string& t, int& size, char& kind) {
 
 double decode(const char* p, int size, char kind) {
   switch (kind) {
-    case 'f': if (size == 4) { float v; std::memcpy(&v, p, 4); return v; } else { double v; std::memcpy(&v, p, 8); return v; }
+    case 'f':
+      if (size == 4) {
+        float v;
+        std::memcpy(&v, p, 4);
+        return v;
+      } else {
+        double v;
+        std::memcpy(&v, p, 8);
+        return v;
+      }
     case 'i': {
       if (size == 1) return static_cast<std::int8_t>(*p);
-      if (size == 2) { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-      std::int32_t v; std::memcpy(&v, p, 4); return v;
+      if (size == 2) {
+        std::int16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      }
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
     }
     default: {
       if (size == 1) return static_cast<std::uint8_t>(*p);
-      if (size == 2) { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-      std::uint32_t v; std::memcpy(&v, p, 4); return v;
+      if (size == 2) {
+        std::uint16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      }
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
     }
   }
 }
@@ -74,7 +98,8 @@ Cloud loadPly(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file, "cannot open for reading");
   std::string line;
-  if (!std::getline(in, line) || (line != "ply" && line != "ply\r")) throw InputError(file, "not a PLY file (no 'ply' magic)");
+  if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
+    throw InputError(file, "not a PLY file (no 'ply' magic)");
   bool binary = false, have_format = false, have_end = false;
   std::vector<PlyElement> elements;
   for (int lines = 0; lines < 1000 && std::getline(in, line); ++lines) {
@@ -85,9 +110,12 @@ Cloud loadPly(const std::string& file) {
     if (key == "format") {
       std::string fmt, ver;
       ss >> fmt >> ver;
-      if (fmt == "ascii") binary = false;
-      else if (fmt == "binary_little_endian") binary = true;
-      else throw InputError(file, "PLY format '" + fmt + "' is not supported (ascii or binary_little_endian)");
+      if (fmt == "ascii")
+        binary = false;
+      else if (fmt == "binary_little_endian")
+        binary = true;
+      else
+        throw InputError(file, "PLY format '" + fmt + "' is not supported (ascii or binary_little_endian)");
       have_format = true;
     } else if (key == "element") {
       PlyElement e;
@@ -112,7 +140,8 @@ Cloud loadPly(const std::string& file) {
         p.is_list = true;
       } else {
         ss >> p.name;
-        if (!typeOf(type, p.size, p.kind)) throw InputError(file, "PLY property '" + p.name + "' has unknown type '" + type + "'");
+        if (!typeOf(type, p.size, p.kind))
+          throw InputError(file, "PLY property '" + p.name + "' has unknown type '" + type + "'");
       }
       elements.back().props.push_back(p);
     } else if (key == "end_header") {
@@ -135,13 +164,20 @@ Cloud loadPly(const std::string& file) {
     const auto& p = vertex.props[i];
     if (p.is_list) throw InputError(file, "PLY vertex list properties are not supported");
     vertex_size += p.size;
-    if (p.name == "x") ix = i;
-    else if (p.name == "y") iy = i;
-    else if (p.name == "z") iz = i;
-    else if (p.name == "red" || p.name == "r") ir = i;
-    else if (p.name == "green" || p.name == "g") ig = i;
-    else if (p.name == "blue" || p.name == "b") ib = i;
-    else if (p.name == "label") il = i;
+    if (p.name == "x")
+      ix = i;
+    else if (p.name == "y")
+      iy = i;
+    else if (p.name == "z")
+      iz = i;
+    else if (p.name == "red" || p.name == "r")
+      ir = i;
+    else if (p.name == "green" || p.name == "g")
+      ig = i;
+    else if (p.name == "blue" || p.name == "b")
+      ib = i;
+    else if (p.name == "label")
+      il = i;
   }
   if (ix < 0 || iy < 0 || iz < 0) throw InputError(file, "PLY vertices have no x y z properties");
   if (ir < 0 || ig < 0 || ib < 0) throw InputError(file, "no colour (PLY vertices need red green blue properties)");
@@ -194,8 +230,8 @@ Cloud loadPly(const std::string& file) {
     const unsigned long long need = binary ? n * vertex_size : n * 2 * vertex.props.size();
     if (size < pos || size - pos < need)
       throw InputError(file, "truncated: the header declares " + std::to_string(n) + " vertices (" +
-                                 std::to_string(need) + (binary ? " bytes" : " bytes of text at least") + ") but only " +
-                                 std::to_string(size > pos ? size - pos : 0) + " bytes follow");
+                                 std::to_string(need) + (binary ? " bytes" : " bytes of text at least") +
+                                 ") but only " + std::to_string(size > pos ? size - pos : 0) + " bytes follow");
   }
   cloud.points.resize(n);
   cloud.colors.resize(n);
@@ -224,12 +260,13 @@ Cloud loadPly(const std::string& file) {
         s = end;
       }
     }
-    cloud.points[v] = Eigen::Vector3f(detail::toFloat(values[ix]), detail::toFloat(values[iy]),
-                                      detail::toFloat(values[iz]));
+    cloud.points[v] =
+        Eigen::Vector3f(detail::toFloat(values[ix]), detail::toFloat(values[iy]), detail::toFloat(values[iz]));
     cloud.colors[v] = {toByte(values[ir], vertex.props[ir].kind), toByte(values[ig], vertex.props[ig].kind),
                        toByte(values[ib], vertex.props[ib].kind)};
     if (il >= 0)
-      cloud.labels[v] = std::isfinite(values[il]) ? static_cast<std::uint16_t>(std::clamp(values[il], 0.0, 65535.0)) : 0;
+      cloud.labels[v] =
+          std::isfinite(values[il]) ? static_cast<std::uint16_t>(std::clamp(values[il], 0.0, 65535.0)) : 0;
   }
   detail::checkLoadedCloud(cloud, file);
   return cloud;

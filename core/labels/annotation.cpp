@@ -35,8 +35,7 @@ Eigen::Vector3d parseVec3(const json& j, const std::string& origin, const std::s
 json vec3Json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 LabelPoint parsePoint(const json& j, const std::string& origin, const std::string& what) {
-  if (!j.is_object() || !j.contains("xyz"))
-    throw InputError(origin, what + " must be an object {\"xyz\": [x, y, z]}");
+  if (!j.is_object() || !j.contains("xyz")) throw InputError(origin, what + " must be an object {\"xyz\": [x, y, z]}");
   LabelPoint p;
   p.position = parseVec3(j["xyz"], origin, what + " xyz");
   if (auto it = j.find("index"); it != j.end() && !it->is_null()) {
@@ -60,8 +59,7 @@ std::optional<LabelPoint> optionalPoint(const json& t, const char* key, const st
   return parsePoint(*it, origin, what);
 }
 
-void readSampleList(const json& cs, const char* key, SampleClass c, CaptureLabels& labels,
-                    const std::string& origin) {
+void readSampleList(const json& cs, const char* key, SampleClass c, CaptureLabels& labels, const std::string& origin) {
   auto it = cs.find(key);
   if (it == cs.end()) return;
   if (!it->is_array()) throw InputError(origin, std::string("colour_samples.") + key + " must be an array");
@@ -195,12 +193,11 @@ CaptureLabels labelsFromJsonText(const std::string& text, const std::string& ori
   if (schema == j.end() || !schema->is_string() || schema->get<std::string>() != kLabelsSchema)
     throw InputError(origin, std::string("not a labels file (missing \"schema\": \"") + kLabelsSchema + "\")");
   auto version = j.find("version");
-  if (version == j.end() || !version->is_number_integer())
-    throw InputError(origin, "missing integer 'version'");
+  if (version == j.end() || !version->is_number_integer()) throw InputError(origin, "missing integer 'version'");
   if (version->is_number_unsigned() ? version->get<std::uint64_t>() > kLabelsVersion
                                     : version->get<std::int64_t>() > kLabelsVersion)
-    throw InputError(origin, "labels version " + version->dump() +
-                                 " is newer than this cutpoint reads (" + std::to_string(kLabelsVersion) + ")");
+    throw InputError(origin, "labels version " + version->dump() + " is newer than this cutpoint reads (" +
+                                 std::to_string(kLabelsVersion) + ")");
   if (version->get<std::int64_t>() < 1) throw InputError(origin, "invalid labels version");
 
   CaptureLabels labels;
@@ -233,8 +230,8 @@ CaptureLabels labelsFromJsonText(const std::string& text, const std::string& ori
         for (const json& w : *it) {
           if (!w.is_object() || !w.contains("a") || !w.contains("b"))
             throw InputError(origin, name + " width must be {\"a\": point, \"b\": point}");
-          target.widths.push_back({parsePoint(w["a"], origin, name + " width end"),
-                                   parsePoint(w["b"], origin, name + " width end")});
+          target.widths.push_back(
+              {parsePoint(w["a"], origin, name + " width end"), parsePoint(w["b"], origin, name + " width end")});
         }
       }
       if (auto it = tj.find("note"); it != tj.end() && !it->is_null()) {
@@ -245,7 +242,8 @@ CaptureLabels labelsFromJsonText(const std::string& text, const std::string& ori
     }
   }
   if (auto it = j.find("colour_samples"); it != j.end() && !it->is_null()) {
-    if (!it->is_object()) throw InputError(origin, "'colour_samples' must be {\"tomato\": [...], \"background\": [...]}");
+    if (!it->is_object())
+      throw InputError(origin, "'colour_samples' must be {\"tomato\": [...], \"background\": [...]}");
     readSampleList(*it, "tomato", SampleClass::Tomato, labels, origin);
     readSampleList(*it, "background", SampleClass::Background, labels, origin);
   }
@@ -269,7 +267,8 @@ std::string labelsToJsonText(const CaptureLabels& labels) {
     targets.push_back(std::move(tj));
   }
   json tomato = json::array(), background = json::array();
-  for (const auto& [index, cls] : labels.colour_samples) (cls == SampleClass::Tomato ? tomato : background).push_back(index);
+  for (const auto& [index, cls] : labels.colour_samples)
+    (cls == SampleClass::Tomato ? tomato : background).push_back(index);
   json j{{"schema", kLabelsSchema}, {"version", kLabelsVersion}, {"capture", labels.capture}};
   if (labels.up) j["up"] = vec3Json(*labels.up);
   if (labels.point_count >= 0) j["point_count"] = labels.point_count;
@@ -294,7 +293,7 @@ double polylineLength(const std::vector<Eigen::Vector3d>& polyline) {
 }
 
 constexpr int kMaxResampleSteps = 1'000'000;  // per segment
-constexpr double kMaxCenterlineLength = 2.0;   // metres: the detector's whole max_range
+constexpr double kMaxCenterlineLength = 2.0;  // metres: the detector's whole max_range
 
 std::vector<Eigen::Vector3d> resamplePolyline(const std::vector<Eigen::Vector3d>& polyline, double spacing) {
   if (polyline.size() < 2 || !(spacing > 0)) return polyline;
@@ -333,7 +332,8 @@ GroundTruthTarget groundTruthTargetFromLabel(const LabelledTarget& target, int i
   // Nothing on a truss is metres long: such a centreline is a unit slip.
   if (!(g.peduncle_length_m <= kMaxCenterlineLength))
     throw InputError(origin, "target " + std::to_string(id) + " centerline is " + std::to_string(g.peduncle_length_m) +
-                                 " m long (labels are in metres; at most " + std::to_string(kMaxCenterlineLength) + ")");
+                                 " m long (labels are in metres; at most " + std::to_string(kMaxCenterlineLength) +
+                                 ")");
   g.peduncle_radius_m = *target.meanWidth() / 2.0;
   g.bin = binForLength(g.peduncle_length_m);
   g.peduncle_centerline = resamplePolyline(picked, params.centerline_spacing_m);

@@ -106,8 +106,7 @@ std::string missingForGroundTruth(const LabelledTarget& target);
 // centreline point if none was placed), the cutting point. No stem is
 // labelled: stem_radius_m = 0 and a zero-length stem axis, which eval reads as
 // "no stem given". Throws InputError(origin, "target N: ...") for an incomplete one.
-GroundTruthTarget groundTruthTargetFromLabel(const LabelledTarget& target, int id,
-                                             const std::string& origin,
+GroundTruthTarget groundTruthTargetFromLabel(const LabelledTarget& target, int id, const std::string& origin,
                                              const DerivationParams& params = {});
 GroundTruth groundTruthFromLabels(const CaptureLabels& labels, const std::string& origin,
                                   const DerivationParams& params = {});
@@ -132,17 +131,49 @@ struct PointRef {
 const LabelPoint* findPoint(const CaptureLabels& labels, const PointRef& ref);  // nullptr if absent
 
 namespace edits {
-struct AddTarget { LabelledTarget target; int at = -1; };          // -1: append
-struct DeleteTarget { int target = -1; };
-struct ReplaceTarget { int target = -1; LabelledTarget value; };   // relabel / accept a detection
-struct SetPoint { PointRef ref; std::optional<LabelPoint> point; };  // place or move; nullopt clears a fruit top / cutting point
-struct InsertCenterlinePoint { int target = -1; int at = -1; LabelPoint point; };  // -1: append at the stem end
-struct DeleteCenterlinePoint { int target = -1; int at = -1; };
-struct AddWidth { int target = -1; int at = -1; WidthMeasurement width; };  // -1: append
-struct DeleteWidth { int target = -1; int at = -1; };
-struct SetNote { int target = -1; std::string note; };
-struct SetSamples { std::vector<std::pair<std::uint32_t, SampleClass>> changes; };  // None removes
-struct SetUp { std::optional<Eigen::Vector3d> up; };
+struct AddTarget {
+  LabelledTarget target;
+  int at = -1;
+};  // -1: append
+struct DeleteTarget {
+  int target = -1;
+};
+struct ReplaceTarget {
+  int target = -1;
+  LabelledTarget value;
+};  // relabel / accept a detection
+struct SetPoint {
+  PointRef ref;
+  std::optional<LabelPoint> point;
+};  // place or move; nullopt clears a fruit top / cutting point
+struct InsertCenterlinePoint {
+  int target = -1;
+  int at = -1;
+  LabelPoint point;
+};  // -1: append at the stem end
+struct DeleteCenterlinePoint {
+  int target = -1;
+  int at = -1;
+};
+struct AddWidth {
+  int target = -1;
+  int at = -1;
+  WidthMeasurement width;
+};  // -1: append
+struct DeleteWidth {
+  int target = -1;
+  int at = -1;
+};
+struct SetNote {
+  int target = -1;
+  std::string note;
+};
+struct SetSamples {
+  std::vector<std::pair<std::uint32_t, SampleClass>> changes;
+};  // None removes
+struct SetUp {
+  std::optional<Eigen::Vector3d> up;
+};
 }  // namespace edits
 
 using Edit = std::variant<edits::AddTarget, edits::DeleteTarget, edits::ReplaceTarget, edits::SetPoint,

@@ -17,7 +17,8 @@ std::optional<LabelledTarget> labelFromDetection(const TargetTrace& target) {
   label.centerline.push_back(free(target.fruit_top));
   for (int node : d.paths.paths[d.choice.path]) {
     const NodeRole role = node < static_cast<int>(d.node_roles.size()) ? d.node_roles[node] : NodeRole::Other;
-    if (role == NodeRole::Peduncle || node == d.choice.node) label.centerline.push_back(free(d.graph.nodes[node].center));
+    if (role == NodeRole::Peduncle || node == d.choice.node)
+      label.centerline.push_back(free(d.graph.nodes[node].center));
     if (role == NodeRole::Stem) {
       label.centerline.push_back(free(d.graph.nodes[node].center));
       break;

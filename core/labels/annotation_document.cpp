@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "cutpoint/labels/annotation.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/labels/annotation.h"
 
 namespace cutpoint {
 namespace fs = std::filesystem;
@@ -18,8 +18,7 @@ namespace {
 [[noreturn]] void misfit(const std::string& why) { throw std::invalid_argument(why); }
 
 LabelledTarget& targetAt(CaptureLabels& labels, int t) {
-  if (t < 0 || t >= static_cast<int>(labels.targets.size()))
-    misfit("there is no target " + std::to_string(t));
+  if (t < 0 || t >= static_cast<int>(labels.targets.size())) misfit("there is no target " + std::to_string(t));
   return labels.targets[t];
 }
 
@@ -168,10 +167,14 @@ struct Applier {
 
 const char* roleName(PointRole r) {
   switch (r) {
-    case PointRole::FruitTop: return "fruit top";
-    case PointRole::Centerline: return "centerline point";
-    case PointRole::WidthEnd: return "width end";
-    case PointRole::CuttingPoint: return "cutting point";
+    case PointRole::FruitTop:
+      return "fruit top";
+    case PointRole::Centerline:
+      return "centerline point";
+    case PointRole::WidthEnd:
+      return "width end";
+    case PointRole::CuttingPoint:
+      return "cutting point";
   }
   return "point";
 }
@@ -182,8 +185,10 @@ const LabelPoint* findPoint(const CaptureLabels& labels, const PointRef& ref) {
   if (ref.target < 0 || ref.target >= static_cast<int>(labels.targets.size())) return nullptr;
   const LabelledTarget& t = labels.targets[ref.target];
   switch (ref.role) {
-    case PointRole::FruitTop: return t.fruit_top ? &*t.fruit_top : nullptr;
-    case PointRole::CuttingPoint: return t.cutting_point ? &*t.cutting_point : nullptr;
+    case PointRole::FruitTop:
+      return t.fruit_top ? &*t.fruit_top : nullptr;
+    case PointRole::CuttingPoint:
+      return t.cutting_point ? &*t.cutting_point : nullptr;
     case PointRole::Centerline:
       return ref.item >= 0 && ref.item < static_cast<int>(t.centerline.size()) ? &t.centerline[ref.item] : nullptr;
     case PointRole::WidthEnd:
@@ -221,9 +226,12 @@ std::string describeEdit(const Edit& edit) {
 Edit deletePointEdit(const PointRef& ref) {
   switch (ref.role) {
     case PointRole::FruitTop:
-    case PointRole::CuttingPoint: return edits::SetPoint{ref, std::nullopt};
-    case PointRole::Centerline: return edits::DeleteCenterlinePoint{ref.target, ref.item};
-    case PointRole::WidthEnd: return edits::DeleteWidth{ref.target, ref.item};
+    case PointRole::CuttingPoint:
+      return edits::SetPoint{ref, std::nullopt};
+    case PointRole::Centerline:
+      return edits::DeleteCenterlinePoint{ref.target, ref.item};
+    case PointRole::WidthEnd:
+      return edits::DeleteWidth{ref.target, ref.item};
   }
   misfit("unknown point role");
 }
@@ -254,8 +262,7 @@ AnnotationDocument AnnotationDocument::open(const std::string& labels_file, cons
       if (point_count >= 0) {
         if (recovered.point_count < 0) recovered.point_count = point_count;
         validateLabels(recovered, journal);
-        if (recovered.point_count != point_count)
-          throw InputError(journal, "was made for a capture of another size");
+        if (recovered.point_count != point_count) throw InputError(journal, "was made for a capture of another size");
       }
       if (recovered != doc.labels_) {
         doc.labels_ = std::move(recovered);
@@ -274,8 +281,7 @@ AnnotationDocument AnnotationDocument::open(const std::string& labels_file, cons
 
 AnnotationDocument AnnotationDocument::openForCapture(const std::string& capture_file, std::int64_t point_count,
                                                       const DocumentOptions& options) {
-  return open(labelsPathForCapture(capture_file), fs::path(capture_file).filename().string(), point_count,
-              options);
+  return open(labelsPathForCapture(capture_file), fs::path(capture_file).filename().string(), point_count, options);
 }
 
 void AnnotationDocument::loadFromDisk() {

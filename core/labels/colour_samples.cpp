@@ -63,9 +63,12 @@ void listInto(const fs::path& root, std::vector<std::string>& labels, std::vecto
   std::sort(entries.begin(), entries.end());
   for (const auto& p : entries) {
     const std::string f = p.string();
-    if (isLabelsFile(f)) labels.push_back(f);
-    else if (isCaptureFile(f)) captures.push_back(f);
-    else if (isColourImage(p)) images.push_back(f);
+    if (isLabelsFile(f))
+      labels.push_back(f);
+    else if (isCaptureFile(f))
+      captures.push_back(f);
+    else if (isColourImage(p))
+      images.push_back(f);
   }
 }
 
@@ -168,10 +171,14 @@ GatheredSamples gatherColourSamples(const std::vector<std::string>& paths, const
   for (const auto& path : paths) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw InputError(path, "no such file or folder");
-    if (fs::is_directory(path, ec)) listInto(path, labels_files, captures, images);
-    else if (isLabelsFile(path)) labels_files.push_back(path);
-    else if (isCaptureFile(path)) captures.push_back(path);
-    else if (isColourImage(path)) images.push_back(path);
+    if (fs::is_directory(path, ec))
+      listInto(path, labels_files, captures, images);
+    else if (isLabelsFile(path))
+      labels_files.push_back(path);
+    else if (isCaptureFile(path))
+      captures.push_back(path);
+    else if (isColourImage(path))
+      images.push_back(path);
     else
       throw InputError(path, "not a labels file, a capture, or a colour image with a label image beside it");
   }

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/labels/annotation.h"
 #include "cutpoint/io/cloud.h"
+#include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/colour_model.h"
 
 namespace cutpoint {
@@ -37,7 +37,7 @@ struct GatherOptions {
 
 struct SampleSource {
   std::string file;
-  std::string kind;  // "labels", "point labels", "label image"
+  std::string kind;                        // "labels", "point labels", "label image"
   std::size_t tomato = 0, background = 0;  // after the per-source cap
 };
 
@@ -48,7 +48,7 @@ struct GatheredSamples {
 };
 
 std::vector<ColourSample> colourSamplesFromLabels(const CaptureLabels& labels, const Cloud& cloud,
-                                            const std::string& origin);  // InputError if indices misfit
+                                                  const std::string& origin);  // InputError if indices misfit
 std::vector<ColourSample> samplesFromPointLabels(const Cloud& cloud, const PointLabelClasses& classes);
 // Pixels of `color_file` (RGB or RGBA; alpha 0 = no colour) labelled by
 // `label_file` (8-bit single channel of the same size).

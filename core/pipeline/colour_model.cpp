@@ -41,8 +41,7 @@ ColourModel ColourModel::load(const std::string& file, int lut_bits) {
   return fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
 }
 
-ColourModel ColourModel::train(const std::vector<ColourSample>& samples, const SvmTrainParams& p,
-                               int lut_bits) {
+ColourModel ColourModel::train(const std::vector<ColourSample>& samples, const SvmTrainParams& p, int lut_bits) {
   int positives = 0;
   for (const auto& s : samples) positives += s.tomato ? 1 : 0;
   if (positives == 0 || positives == static_cast<int>(samples.size()))
@@ -58,8 +57,7 @@ ColourModel ColourModel::train(const std::vector<ColourSample>& samples, const S
   svm->setKernel(cv::ml::SVM::RBF);
   svm->setC(p.c);
   svm->setGamma(p.gamma);
-  svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS,
-                                        p.max_iterations, 1e-6));
+  svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, p.max_iterations, 1e-6));
   svm->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y));
   return fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
 }

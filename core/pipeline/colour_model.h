@@ -29,12 +29,11 @@ class ColourModel {
   ColourModel& operator=(const ColourModel&);
 
   static ColourModel load(const std::string& file, int lut_bits);  // throws InputError
-  static ColourModel train(const std::vector<ColourSample>& samples, const SvmTrainParams& params,
-                           int lut_bits);
+  static ColourModel train(const std::vector<ColourSample>& samples, const SvmTrainParams& params, int lut_bits);
   void save(const std::string& file) const;  // atomic
 
-  bool isTomato(const Rgb& rgb) const;       // cached decision
-  bool predictExact(const Rgb& rgb) const;   // straight from the SVM
+  bool isTomato(const Rgb& rgb) const;      // cached decision
+  bool predictExact(const Rgb& rgb) const;  // straight from the SVM
   bool valid() const;
 
  private:

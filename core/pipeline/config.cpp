@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "cutpoint/io/atomic_file.h"
@@ -62,10 +62,9 @@ void readValue(const json& j, T& out, const std::string& key, const std::string&
     out = static_cast<T>(v);
   } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
     using Limits = std::numeric_limits<T>;
-    const bool fits = j.is_number_unsigned()
-                          ? j.get<std::uint64_t>() <= static_cast<std::uint64_t>(Limits::max())
-                          : j.get<std::int64_t>() >= static_cast<std::int64_t>(Limits::min()) &&
-                                j.get<std::int64_t>() <= static_cast<std::int64_t>(Limits::max());
+    const bool fits = j.is_number_unsigned() ? j.get<std::uint64_t>() <= static_cast<std::uint64_t>(Limits::max())
+                                             : j.get<std::int64_t>() >= static_cast<std::int64_t>(Limits::min()) &&
+                                                   j.get<std::int64_t>() <= static_cast<std::int64_t>(Limits::max());
     if (!fits)
       throw InputError(origin, "'" + key + "' must be a whole number from " + std::to_string(Limits::min()) + " to " +
                                    std::to_string(Limits::max()));
@@ -84,13 +83,16 @@ void readValue(const json& j, Eigen::Vector3f& out, const std::string& key, cons
 
 json toJson(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
 template <class T>
-json toJson(const T& v) { return v; }
+json toJson(const T& v) {
+  return v;
+}
 
 }  // namespace
 
 void validateConfig(const DetectorConfig& c, const std::string& origin) {
   auto positive = [&](float v, const char* name) {
-    if (!(std::isfinite(v) && v > 0.f)) throw InputError(origin, std::string("'") + name + "' must be a positive number of metres");
+    if (!(std::isfinite(v) && v > 0.f))
+      throw InputError(origin, std::string("'") + name + "' must be a positive number of metres");
   };
   positive(c.sparse_voxel_size, "sparse_voxel_size");
   positive(c.dense_voxel_size, "dense_voxel_size");
@@ -117,7 +119,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   if (c.hill_climb_window < 1) throw InputError(origin, "'hill_climb_window' must be at least 1");
   if (c.hill_climb_restarts < 1) throw InputError(origin, "'hill_climb_restarts' must be at least 1");
   if (!(c.peduncle_max_mahalanobis > 0.f)) throw InputError(origin, "'peduncle_max_mahalanobis' must be positive");
-  if (!(std::isfinite(c.calyx_height) && c.calyx_height >= 0.f)) throw InputError(origin, "'calyx_height' must be >= 0");
+  if (!(std::isfinite(c.calyx_height) && c.calyx_height >= 0.f))
+    throw InputError(origin, "'calyx_height' must be >= 0");
   if (!(std::isfinite(c.min_stem_clearance) && c.min_stem_clearance >= 0.f))
     throw InputError(origin, "'min_stem_clearance' must be >= 0");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
@@ -125,8 +128,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");
 }
 
-DetectorConfig configFromJsonText(const std::string& text, const std::string& origin,
-                                  const DetectorConfig& base) {
+DetectorConfig configFromJsonText(const std::string& text, const std::string& origin, const DetectorConfig& base) {
   json j;
   try {
     j = json::parse(text);
@@ -149,9 +151,7 @@ DetectorConfig configFromJsonText(const std::string& text, const std::string& or
   return c;
 }
 
-DetectorConfig loadConfig(const std::string& file) {
-  return configFromJsonText(readFileText(file), file);
-}
+DetectorConfig loadConfig(const std::string& file) { return configFromJsonText(readFileText(file), file); }
 
 std::string configToJsonText(const DetectorConfig& config) {
   DetectorConfig c = config;

@@ -26,9 +26,9 @@ struct DetectorConfig {
   int min_cluster_voxels = 4;        // sparse voxels; smaller clusters are dropped
 
   // --- Step 3: upward expansion on dense voxels.
-  Eigen::Vector3f up{0.f, -1.f, 0.f};  // against gravity, camera frame
-  float max_growth_height = 0.08f;     // above the fruit top
-  float max_growth_radius = 0.08f;     // horizontal distance from the fruit top
+  Eigen::Vector3f up{0.f, -1.f, 0.f};     // against gravity, camera frame
+  float max_growth_height = 0.08f;        // above the fruit top
+  float max_growth_radius = 0.08f;        // horizontal distance from the fruit top
   float growth_floor_below_top = 0.003f;  // grown voxels stay above top - this
   // true: every growth step goes up or sideways, never down; false: growth
   // goes anywhere in the half-space above the floor, so a landscape
@@ -45,12 +45,12 @@ struct DetectorConfig {
   float slice_thickness = 0.0f;        // 0 = the dense voxel size
   float end_effector_angle_deg = 0.f;  // rotates the search directions about the view axis
   bool search_vertical = true;
-  bool search_horizontal = true;       // both signs of the horizontal axis
+  bool search_horizontal = true;  // both signs of the horizontal axis
 
   // --- Step 5: paths, Mahalanobis distance, hill climbing.
   std::string stats_file = "stats.json";
-  int max_paths = 2000;                 // enumeration cap per direction
-  int hill_climb_window = 2;            // half-width of the random local window
+  int max_paths = 2000;       // enumeration cap per direction
+  int hill_climb_window = 2;  // half-width of the random local window
   int hill_climb_restarts = 16;
   unsigned seed = 1;
   float peduncle_max_mahalanobis = 9.21f;  // chi-square, 2 dof, 99 %
@@ -66,16 +66,13 @@ struct DetectorConfig {
   int occlusionBridgeSteps() const {  // in dense voxels
     return static_cast<int>(std::ceil(occlusion_bridge_depth / dense_voxel_size - 1e-4f));
   }
-  float effectiveSliceThickness() const {
-    return slice_thickness > 0.f ? slice_thickness : dense_voxel_size;
-  }
+  float effectiveSliceThickness() const { return slice_thickness > 0.f ? slice_thickness : dense_voxel_size; }
 };
 
 // Throws InputError naming `file` on unreadable JSON, unknown keys, wrong
 // types or invalid values. Keys absent from the file keep their defaults.
 DetectorConfig loadConfig(const std::string& file);
-DetectorConfig configFromJsonText(const std::string& text, const std::string& origin,
-                                  const DetectorConfig& base = {});
+DetectorConfig configFromJsonText(const std::string& text, const std::string& origin, const DetectorConfig& base = {});
 std::string configToJsonText(const DetectorConfig& config);
 void saveConfig(const DetectorConfig& config, const std::string& file);  // atomic
 // Throws InputError(origin, ...) if a value is out of range.

@@ -23,11 +23,16 @@ int findRoot(std::vector<int>& parent, int x) {
 
 const char* roleName(NodeRole role) {
   switch (role) {
-    case NodeRole::Peduncle: return "peduncle";
-    case NodeRole::Stem: return "stem";
-    case NodeRole::Fruit: return "fruit";
-    case NodeRole::Calyx: return "calyx";
-    default: return "other";
+    case NodeRole::Peduncle:
+      return "peduncle";
+    case NodeRole::Stem:
+      return "stem";
+    case NodeRole::Fruit:
+      return "fruit";
+    case NodeRole::Calyx:
+      return "calyx";
+    default:
+      return "other";
   }
 }
 
@@ -163,9 +168,12 @@ std::vector<NodeRole> classifyNodes(const SliceGraph& g, const std::vector<std::
   std::vector<NodeRole> roles(g.nodes.size(), NodeRole::Other);
   const double stem_width = stats.mu_w + c.stem_min_width_sigmas * stats.sigma_w;
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
-    if (node_is_fruit[i]) roles[i] = NodeRole::Fruit;
-    else if (g.nodes[i].width > stem_width) roles[i] = g.nodes[i].height <= c.calyx_height ? NodeRole::Calyx : NodeRole::Stem;
-    else if (g.nodes[i].mahalanobis <= c.peduncle_max_mahalanobis) roles[i] = NodeRole::Peduncle;
+    if (node_is_fruit[i])
+      roles[i] = NodeRole::Fruit;
+    else if (g.nodes[i].width > stem_width)
+      roles[i] = g.nodes[i].height <= c.calyx_height ? NodeRole::Calyx : NodeRole::Stem;
+    else if (g.nodes[i].mahalanobis <= c.peduncle_max_mahalanobis)
+      roles[i] = NodeRole::Peduncle;
   }
   return roles;
 }
@@ -242,7 +250,8 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
         std::vector<double> values;
         for (int q : positions) values.push_back(g.nodes[path[q]].mahalanobis);
         const std::uint32_t s = seed ^ static_cast<std::uint32_t>(0x9E3779B9u * (pi + 1) + 0x85EBCA6Bu * j);
-        const HillClimbResult hc = hillClimbFirstMinimum(values, config.hill_climb_window, config.hill_climb_restarts, s);
+        const HillClimbResult hc =
+            hillClimbFirstMinimum(values, config.hill_climb_window, config.hill_climb_restarts, s);
         // The first local minimum that is a peduncle node is the cut.
         for (int m : hc.local_minima) {
           const int node = path[positions[m]];
@@ -274,9 +283,10 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
     best.reason = "path does not pass from the fruit through a peduncle to a stem node";
   } else {
     char text[160];
-    std::snprintf(text, sizeof(text),
-                  "no node between fruit and stem, clear of the stem, matches the peduncle statistics (lowest D = %.2f)",
-                  lowest_rejected);
+    std::snprintf(
+        text, sizeof(text),
+        "no node between fruit and stem, clear of the stem, matches the peduncle statistics (lowest D = %.2f)",
+        lowest_rejected);
     best.reason = text;
   }
   best.mahalanobis = 0;

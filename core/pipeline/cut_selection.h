@@ -14,12 +14,12 @@
 namespace cutpoint {
 
 struct PathSet {
-  double total_paths = 0;        // source-to-sink paths, counted by DP (saturates at 1e300)
-  double longest_paths = 0;      // of those, how many are full length, counted by DP
-  int longest_length = 0;        // nodes on a longest path
-  bool truncated = false;        // enumeration hit the cap
+  double total_paths = 0;               // source-to-sink paths, counted by DP (saturates at 1e300)
+  double longest_paths = 0;             // of those, how many are full length, counted by DP
+  int longest_length = 0;               // nodes on a longest path
+  bool truncated = false;               // enumeration hit the cap
   std::vector<std::vector<int>> paths;  // enumerated longest paths (node ids, low to high)
-  double dropped_short = 0;      // source-to-sink paths that end before the top slice (DP)
+  double dropped_short = 0;             // source-to-sink paths that end before the top slice (DP)
 };
 
 // Longest paths within each weakly connected part of the graph: a path must
@@ -33,14 +33,13 @@ PathSet enumerateLongestPaths(const SliceGraph& graph, int max_paths);
 int firstLocalMinimum(const std::vector<double>& values);
 
 struct HillClimbResult {
-  int position = -1;               // index into the sequence
-  std::vector<int> local_minima;   // every distinct minimum the restarts reached, sorted
+  int position = -1;              // index into the sequence
+  std::vector<int> local_minima;  // every distinct minimum the restarts reached, sorted
 };
 // The paper's search: pick a random position, move to the smallest value in a
 // window of consecutive values around it, repeat until it stays; restart
 // several times and keep the earliest minimum reached. Deterministic in `seed`.
-HillClimbResult hillClimbFirstMinimum(const std::vector<double>& values, int window, int restarts,
-                                      std::uint32_t seed);
+HillClimbResult hillClimbFirstMinimum(const std::vector<double>& values, int window, int restarts, std::uint32_t seed);
 
 // Fruit: holds a tomato-coloured dense voxel. Stem: wider than any peduncle
 // (w > mu_w + k sigma_w). Calyx: that wide but within calyx_height above the
@@ -55,12 +54,12 @@ const char* roleName(NodeRole role);
 // peduncle node to the stem node"; it also keeps the horizontal search off
 // calyx sepals and the fruit-top cap, which slice into thin, near nodes.
 struct PathChoice {
-  int path = -1;           // index into PathSet::paths
-  int position = -1;       // position of the chosen node on that path
-  int node = -1;           // node id
+  int path = -1;      // index into PathSet::paths
+  int position = -1;  // position of the chosen node on that path
+  int node = -1;      // node id
   double mahalanobis = 0;
   bool accepted = false;
-  std::string reason;      // why it was rejected (empty when accepted)
+  std::string reason;                        // why it was rejected (empty when accepted)
   int segment_begin = -1, segment_end = -1;  // the fruit-to-stem stretch (positions, inclusive)
   std::vector<int> local_minima;             // positions on the chosen path
 };

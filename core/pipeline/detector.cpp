@@ -103,7 +103,8 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
     // fruit's body, which the search must not start inside.
     std::vector<int> graph_voxels;
     for (int v : target.expanded_voxels)
-      if ((t.dense.center(v) - cluster.fruit_top).dot(t.up) >= -config_.growth_floor_below_top) graph_voxels.push_back(v);
+      if ((t.dense.center(v) - cluster.fruit_top).dot(t.up) >= -config_.growth_floor_below_top)
+        graph_voxels.push_back(v);
     t.timings.expand += clock.lap();
 
     for (std::size_t di = 0; di < directions.size() && !graph_voxels.empty(); ++di) {
@@ -131,8 +132,8 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
     // Keep the direction whose candidate has the lower Mahalanobis distance.
     for (std::size_t di = 0; di < target.directions.size(); ++di) {
       const DirectionTrace& d = target.directions[di];
-      if (d.choice.accepted &&
-          (target.chosen_direction < 0 || d.choice.mahalanobis < target.directions[target.chosen_direction].choice.mahalanobis))
+      if (d.choice.accepted && (target.chosen_direction < 0 ||
+                                d.choice.mahalanobis < target.directions[target.chosen_direction].choice.mahalanobis))
         target.chosen_direction = static_cast<int>(di);
     }
     if (target.chosen_direction >= 0) {
@@ -144,9 +145,10 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
       target.width = node.width;
       target.distance = node.distance;
     } else {
-      target.reason = target.cluster_dense_voxels.empty() ? "cluster has no dense voxels (too few points per dense voxel)"
-                      : graph_voxels.empty()          ? "no dense voxels at or above the fruit top to slice"
-                                                      : combineReasons(target.directions);
+      target.reason = target.cluster_dense_voxels.empty()
+                          ? "cluster has no dense voxels (too few points per dense voxel)"
+                      : graph_voxels.empty() ? "no dense voxels at or above the fruit top to slice"
+                                             : combineReasons(target.directions);
     }
     t.targets.push_back(std::move(target));
   }

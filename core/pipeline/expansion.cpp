@@ -30,8 +30,7 @@ std::vector<int> denseVoxelsOfCluster(const VoxelGrid& sparse, const VoxelGrid& 
 }
 
 Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,
-                       const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up,
-                       const DetectorConfig& config) {
+                       const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const DetectorConfig& config) {
   Expansion result;
   result.voxels = cluster_dense_voxels;
   result.cluster_voxel_count = static_cast<int>(cluster_dense_voxels.size());

@@ -15,12 +15,11 @@ std::vector<int> denseVoxelsOfCluster(const VoxelGrid& sparse, const VoxelGrid& 
                                       const std::vector<int>& cluster_sparse_voxels);
 
 struct Expansion {
-  std::vector<int> voxels;       // dense voxel ids: the cluster's first, grown ones after
-  int cluster_voxel_count = 0;   // how many of `voxels` are the cluster's own
+  std::vector<int> voxels;      // dense voxel ids: the cluster's first, grown ones after
+  int cluster_voxel_count = 0;  // how many of `voxels` are the cluster's own
 };
 
 Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,
-                       const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up,
-                       const DetectorConfig& config);
+                       const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const DetectorConfig& config);
 
 }  // namespace cutpoint

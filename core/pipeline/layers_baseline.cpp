@@ -52,8 +52,8 @@ SliceGraph layerChain(const VoxelGrid& dense, const std::vector<int>& voxels, co
 
 LayersTarget layersForTarget(const VoxelGrid& dense, const Cloud& cloud,
                              const std::vector<std::uint8_t>& dense_is_tomato, const std::vector<int>& voxels,
-                             const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up,
-                             const PeduncleStats& stats, const DetectorConfig& config, std::uint32_t seed) {
+                             const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const PeduncleStats& stats,
+                             const DetectorConfig& config, std::uint32_t seed) {
   LayersTarget t;
   t.fruit_top = fruit_top;
   if (voxels.empty()) {
@@ -110,8 +110,7 @@ LayersResult runLayersBaseline(const Trace& trace) {
     t.cluster = target.cluster;
     result.targets.push_back(std::move(t));
   }
-  result.layers_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  result.layers_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 
@@ -122,10 +121,9 @@ std::string layersDetectionJson(const Trace& trace, const LayersResult& result, 
       rejected.push_back({{"fruit_top", toJson(t.fruit_top)}, {"reason", t.reason}});
       continue;
     }
-    const int cluster_voxels =
-        t.cluster >= 0 && t.cluster < static_cast<int>(trace.clusters.size())
-            ? static_cast<int>(trace.clusters[t.cluster].sparse_voxels.size())
-            : 0;
+    const int cluster_voxels = t.cluster >= 0 && t.cluster < static_cast<int>(trace.clusters.size())
+                                   ? static_cast<int>(trace.clusters[t.cluster].sparse_voxels.size())
+                                   : 0;
     targets.push_back({{"cutting_point", toJson(t.cutting_point)},
                        {"direction", "vertical"},
                        {"search_axis", toJson(t.layers.axis)},
@@ -139,9 +137,9 @@ std::string layersDetectionJson(const Trace& trace, const LayersResult& result, 
   }
   const StageTimings& s = trace.timings;
   const double shared = s.voxelize + s.classify + s.cluster + s.expand;
-  json timings{{"voxelize", s.voxelize}, {"classify", s.classify}, {"cluster", s.cluster},
+  json timings{{"voxelize", s.voxelize}, {"classify", s.classify},     {"cluster", s.cluster},
                {"expand", s.expand},     {"layers", result.layers_ms}, {"total", shared + result.layers_ms}};
-  json j{{"input", input},      {"method", "layers"},      {"up", toJson(result.up)},
+  json j{{"input", input},     {"method", "layers"},   {"up", toJson(result.up)},
          {"targets", targets}, {"rejected", rejected}, {"timings_ms", timings}};
   return j.dump(2) + "\n";
 }

@@ -31,9 +31,9 @@ struct LayersTarget {
   // distance and D measured; edges chain layer i to layer i + 1.
   SliceGraph layers;
   std::vector<NodeRole> layer_roles;  // classifyNodes of each layer
-  PathChoice choice;  // over the one path through every layer
+  PathChoice choice;                  // over the one path through every layer
   bool accepted = false;
-  std::string reason;  // why rejected
+  std::string reason;                                       // why rejected
   Eigen::Vector3f cutting_point = Eigen::Vector3f::Zero();  // centre of the chosen layer
   double mahalanobis = 0;
   float width = 0, distance = 0;
@@ -49,8 +49,8 @@ struct LayersResult {
 // `dense_is_tomato` is the colour label per dense voxel (empty: none is).
 LayersTarget layersForTarget(const VoxelGrid& dense, const Cloud& cloud,
                              const std::vector<std::uint8_t>& dense_is_tomato, const std::vector<int>& voxels,
-                             const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up,
-                             const PeduncleStats& stats, const DetectorConfig& config, std::uint32_t seed);
+                             const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const PeduncleStats& stats,
+                             const DetectorConfig& config, std::uint32_t seed);
 
 // Every target of a proposed-method trace.
 LayersResult runLayersBaseline(const Trace& trace);

@@ -12,7 +12,7 @@ struct PeduncleStats {
   std::string source;
 };
 
-PeduncleStats loadStats(const std::string& file);  // throws InputError
+PeduncleStats loadStats(const std::string& file);                     // throws InputError
 void saveStats(const PeduncleStats& stats, const std::string& file);  // atomic
 
 // Eq. (1) of the paper.

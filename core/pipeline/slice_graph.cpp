@@ -1,7 +1,6 @@
 #include "cutpoint/pipeline/slice_graph.h"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -14,7 +14,7 @@ struct TomatoCluster {
   std::vector<int> sparse_voxels;
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
   Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();  // its highest point along up
-  int fruit_top_point = -1;                               // index into the cloud
+  int fruit_top_point = -1;                             // index into the cloud
 };
 
 std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColourModel& model);
@@ -24,8 +24,8 @@ std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColourMode
 // `voxel_cluster` gets each voxel's cluster index or -1.
 // The fruit top is found on points whose own colour `model` calls tomato.
 std::vector<TomatoCluster> growTomatoClusters(const Cloud& cloud, const VoxelGrid& grid,
-                                              const std::vector<std::uint8_t>& is_tomato,
-                                              const ColourModel& model, const Eigen::Vector3f& up,
-                                              int min_cluster_voxels, std::vector<int>* voxel_cluster);
+                                              const std::vector<std::uint8_t>& is_tomato, const ColourModel& model,
+                                              const Eigen::Vector3f& up, int min_cluster_voxels,
+                                              std::vector<int>* voxel_cluster);
 
 }  // namespace cutpoint

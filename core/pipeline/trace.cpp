@@ -31,7 +31,8 @@ std::vector<SearchDirection> searchDirections(const DetectorConfig& config, cons
   Eigen::Vector3f horizontal = kViewAxis.cross(up);  // camera x when up is -y
   horizontal = horizontal.norm() < 1e-6f ? up.unitOrthogonal() : horizontal.normalized();
   std::vector<SearchDirection> out;
-  if (config.search_vertical) out.push_back({"vertical", rotateAboutView(up, config.end_effector_angle_deg).normalized()});
+  if (config.search_vertical)
+    out.push_back({"vertical", rotateAboutView(up, config.end_effector_angle_deg).normalized()});
   if (config.search_horizontal) {
     const Eigen::Vector3f h = rotateAboutView(horizontal, config.end_effector_angle_deg).normalized();
     out.push_back({"horizontal+", h});

@@ -18,8 +18,8 @@
 namespace cutpoint {
 
 struct DirectionTrace {
-  std::string name;      // "vertical", "horizontal+", "horizontal-"
-  SliceGraph graph;      // over the target's expanded voxels
+  std::string name;  // "vertical", "horizontal+", "horizontal-"
+  SliceGraph graph;  // over the target's expanded voxels
   PathSet paths;
   std::vector<NodeRole> node_roles;  // per graph node
   PathChoice choice;
@@ -33,9 +33,9 @@ struct TargetTrace {
   std::vector<int> expanded_voxels;  // dense ids; the cluster's own first
   int expanded_cluster_count = 0;    // the first this many of expanded_voxels
   std::vector<DirectionTrace> directions;
-  int chosen_direction = -1;         // index into directions, -1 if none accepted
+  int chosen_direction = -1;  // index into directions, -1 if none accepted
   bool accepted = false;
-  std::string reason;                // why rejected
+  std::string reason;  // why rejected
   Eigen::Vector3f cutting_point = Eigen::Vector3f::Zero();
   double mahalanobis = 0;
   float width = 0, distance = 0;
@@ -55,9 +55,9 @@ struct Trace {
   std::vector<std::uint8_t> sparse_is_tomato;  // SVM label per sparse voxel
   std::vector<int> sparse_cluster;             // cluster per sparse voxel, -1 none
   std::vector<TomatoCluster> clusters;
-  VoxelGrid dense;  // only where expansion can reach (around the clusters)
+  VoxelGrid dense;                            // only where expansion can reach (around the clusters)
   std::vector<std::uint8_t> dense_is_tomato;  // SVM label per dense voxel
-  std::vector<TargetTrace> targets;  // one per cluster, same order
+  std::vector<TargetTrace> targets;           // one per cluster, same order
   StageTimings timings;
 };
 

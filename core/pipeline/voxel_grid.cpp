@@ -50,8 +50,8 @@ std::vector<int> VoxelGrid::neighbours(int v) const {
   return out;
 }
 
-VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
-                           const std::vector<int>* point_subset, float max_range) {
+VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points, const std::vector<int>* point_subset,
+                           float max_range) {
   VoxelGrid grid;
   grid.size_ = voxel_size;
   const float inv = 1.f / voxel_size;

@@ -4,10 +4,11 @@
 // All grids share the origin (0,0,0), so a dense voxel lies inside the sparse
 // voxel that contains its centre.
 #pragma once
+#include <tsl/robin_map.h>
+
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
-#include <tsl/robin_map.h>
 #include <vector>
 
 #include "cutpoint/io/cloud.h"

@@ -13,7 +13,7 @@ using Eigen::Vector3f;
 
 namespace {
 
-constexpr double kStemSegment = 0.03;   // m per capsule (tight screen bins)
+constexpr double kStemSegment = 0.03;  // m per capsule (tight screen bins)
 constexpr double kTwineRadius = 0.0008;
 constexpr int kLeafletRows = 7, kLeafletColumns = 5;
 const Vector3d kUp(0, 0, 1);
@@ -25,7 +25,7 @@ void addLeaflet(Scene& scene, const Vector3d& base, const Vector3d& along, const
   v = Eigen::AngleAxisd(degToRad(rng.uniform(-40, 40)), u) * v;  // roll about the midrib
   const Vector3d n = u.cross(v);
   const double fold = rng.uniform(0.05, 0.35);  // V-shape across the midrib
-  const double sag = rng.uniform(0.05, 0.3);     // droop towards the tip
+  const double sag = rng.uniform(0.05, 0.3);    // droop towards the tip
   auto point = [&](double s, double t) {
     const double w = half_width * std::pow(std::sin(3.14159265 * std::min(s, 0.999)), 0.75) * (1 - 0.25 * s);
     return Vector3d(base + u * (s * length) + v * (t * w) + n * (fold * std::abs(t) * w) -

@@ -19,7 +19,9 @@ Vector3d Fruit::top() const {
   return centre + sigma_up / std::sqrt(kUp.dot(sigma_up));
 }
 
-bool clearOfStem(const StemRecord& stem, const Fruit& f) { return stem.distance(f.centre) >= f.radius + stem.radius + kFruitStemGap; }
+bool clearOfStem(const StemRecord& stem, const Fruit& f) {
+  return stem.distance(f.centre) >= f.radius + stem.radius + kFruitStemGap;
+}
 
 Fruit hangingFrom(const Vector3d& calyx, double radius, double flatness, const Vector3d& toward_stem, double lean_rad) {
   Fruit f{Vector3d::Zero(), radius, flatness};
@@ -75,8 +77,8 @@ void addCalyx(Scene& scene, const Fruit& f, int object, Rng& rng) {
       const double seg_len = length * 0.5;
       const Vector3d centre = p + dir * (seg_len * 0.5);
       const double w = seg == 0 ? half_width : half_width * 0.7;
-      scene.add(makeEllipsoid(centre.cast<float>(), axes,
-                              Vector3f(float(seg_len * 0.6), float(w), float(half_thick)), object));
+      scene.add(makeEllipsoid(centre.cast<float>(), axes, Vector3f(float(seg_len * 0.6), float(w), float(half_thick)),
+                              object));
       p += dir * seg_len;
     }
   }

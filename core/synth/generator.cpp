@@ -14,10 +14,10 @@ using Eigen::Vector3d;
 
 namespace {
 
-constexpr int kSceneAttempts = 8;            // rebuilds until the primary target is visible
-constexpr std::uint32_t kSceneStream = 0;    // Rng streams: geometry, sensor (+ attempt * 2)
+constexpr int kSceneAttempts = 8;          // rebuilds until the primary target is visible
+constexpr std::uint32_t kSceneStream = 0;  // Rng streams: geometry, sensor (+ attempt * 2)
 constexpr std::uint32_t kSensorStream = 1;
-constexpr double kStemSampleStep = 0.002;    // m, for the visible stem segment
+constexpr double kStemSampleStep = 0.002;  // m, for the visible stem segment
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -131,7 +131,8 @@ GeneratedScene generateScene(const ScenePlan& plan, const GeneratorParams& param
     out.cloud = std::move(rendered.cloud);
     return out;
   }
-  throw InputError(plan.name, "no build in " + std::to_string(kSceneAttempts) + " attempts showed the target peduncle with " +
+  throw InputError(plan.name, "no build in " + std::to_string(kSceneAttempts) +
+                                  " attempts showed the target peduncle with " +
                                   std::to_string(params.min_primary_peduncle_points) + " points with depth (" +
                                   std::to_string(plan.width) + "x" + std::to_string(plan.height) +
                                   " may be too small an image; try a larger --size)");

@@ -11,8 +11,8 @@ using Eigen::Vector3f;
 
 namespace {
 
-constexpr double kPipeRadius = 0.0255;   // 51 mm heating pipe
-constexpr double kRunSegment = 0.4;      // long runs split for tight screen bins
+constexpr double kPipeRadius = 0.0255;  // 51 mm heating pipe
+constexpr double kRunSegment = 0.4;     // long runs split for tight screen bins
 
 void addRun(Scene& scene, double y, double z, double half_length, double radius, int object) {
   std::vector<Vector3d> axis;
@@ -33,8 +33,8 @@ void addGreenhouse(Scene& scene, const GreenhouseSpec& spec, Rng& rng) {
   scene.add(makePlane(Vector3f(0, float(spec.far_y), 0), -Vector3f::UnitY(), object(cover)));
 
   // The next rows: a hedge of foliage with gaps onto the far cover.
-  Primitive hedge = makePlane(Vector3f(0, float(spec.hedge_y), 0), -Vector3f::UnitY(),
-                              object(hedgeMaterial(rng), kLabelLeaf));
+  Primitive hedge =
+      makePlane(Vector3f(0, float(spec.hedge_y), 0), -Vector3f::UnitY(), object(hedgeMaterial(rng), kLabelLeaf));
   hedge.cutout_scale = float(rng.uniform(5, 12));
   hedge.cutout_threshold = float(rng.uniform(0.35, 0.55));
   hedge.cutout_seed = rng.bits();

@@ -8,7 +8,7 @@
 namespace cutpoint::synth {
 
 struct GreenhouseSpec {
-  double row_y = 0;          // the target row's plane
+  double row_y = 0;  // the target row's plane
   double floor_z = -1.0;
   double slab_top = -0.35;   // substrate slabs stay at least this far below the target truss
   double hedge_y = 1.8;      // next rows, seen as one mottled wall

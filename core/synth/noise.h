@@ -8,8 +8,8 @@
 namespace cutpoint::synth {
 
 inline float latticeValue(int x, int y, int z, std::uint32_t seed) {
-  std::uint32_t h = seed ^ (std::uint32_t(x) * 73856093u) ^ (std::uint32_t(y) * 19349663u) ^
-                    (std::uint32_t(z) * 83492791u);
+  std::uint32_t h =
+      seed ^ (std::uint32_t(x) * 73856093u) ^ (std::uint32_t(y) * 19349663u) ^ (std::uint32_t(z) * 83492791u);
   h ^= h >> 13;
   h *= 0x5bd1e995u;
   h ^= h >> 15;
@@ -34,8 +34,7 @@ inline float valueNoise(const Eigen::Vector3f& p, std::uint32_t seed) {
 
 // Three octaves, still in [0, 1].
 inline float fractalNoise(const Eigen::Vector3f& p, std::uint32_t seed) {
-  return (valueNoise(p, seed) * 4.f + valueNoise(p * 2.03f, seed + 1) * 2.f + valueNoise(p * 4.11f, seed + 2)) /
-         7.f;
+  return (valueNoise(p, seed) * 4.f + valueNoise(p * 2.03f, seed + 1) * 2.f + valueNoise(p * 4.11f, seed + 2)) / 7.f;
 }
 
 }  // namespace cutpoint::synth

@@ -23,8 +23,8 @@ Material stemMaterial(Rng& rng);
 Material peduncleMaterial(Rng& rng, const Material& stem);
 Material calyxMaterial(Rng& rng);
 Material twineMaterial(Rng& rng);
-Material plasticMaterial(Rng& rng);   // white/grey floor cover, slabs, greenhouse film
-Material metalMaterial(Rng& rng);     // heating pipes, posts
-Material hedgeMaterial(Rng& rng);     // far plants, seen as a mottled wall
+Material plasticMaterial(Rng& rng);  // white/grey floor cover, slabs, greenhouse film
+Material metalMaterial(Rng& rng);    // heating pipes, posts
+Material hedgeMaterial(Rng& rng);    // far plants, seen as a mottled wall
 
 }  // namespace cutpoint::synth

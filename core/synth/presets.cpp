@@ -47,7 +47,8 @@ Preset presetFor(const std::string& name) {
 void parseSize(const std::string& text, int& width, int& height) {
   static const std::regex pattern("^([0-9]{1,5})x([0-9]{1,5})$");
   std::smatch m;
-  if (!std::regex_match(text, m, pattern)) throw InputError("--size", "expected WxH (e.g. 640x480), got '" + text + "'");
+  if (!std::regex_match(text, m, pattern))
+    throw InputError("--size", "expected WxH (e.g. 640x480), got '" + text + "'");
   width = std::stoi(m[1]);
   height = std::stoi(m[2]);
   if (width < kMinSide || height < kMinSide || width > kMaxSide || height > kMaxSide)
@@ -66,19 +67,26 @@ PeduncleKind parseKind(const std::string& kind) {
 
 std::string kindName(PeduncleKind kind) {
   switch (kind) {
-    case PeduncleKind::Vertical: return "vertical";
-    case PeduncleKind::Horizontal: return "horizontal";
-    case PeduncleKind::Adjacent: return "adjacent";
+    case PeduncleKind::Vertical:
+      return "vertical";
+    case PeduncleKind::Horizontal:
+      return "horizontal";
+    case PeduncleKind::Adjacent:
+      return "adjacent";
   }
   return "";
 }
 
 void binRange(const std::string& bin, double& lo, double& hi) {
   // Table 1: short 11-23, medium 23-26, long 27-42 mm (binForLength counts 23 as short).
-  if (bin == "short") lo = 0.011, hi = 0.023;
-  else if (bin == "medium") lo = 0.02301, hi = 0.026;
-  else if (bin == "long") lo = 0.027, hi = 0.042;
-  else throw InputError("--bin", "unknown bin '" + bin + "' (short, medium, long, any)");
+  if (bin == "short")
+    lo = 0.011, hi = 0.023;
+  else if (bin == "medium")
+    lo = 0.02301, hi = 0.026;
+  else if (bin == "long")
+    lo = 0.027, hi = 0.042;
+  else
+    throw InputError("--bin", "unknown bin '" + bin + "' (short, medium, long, any)");
 }
 
 std::vector<ScenePlan> planScenes(const PlanRequest& request) {
@@ -120,8 +128,10 @@ std::vector<ScenePlan> planScenes(const PlanRequest& request) {
     const bool cycling = bin == "cycle";
     const int per_bin_index = cycling ? i / 3 : i;
     if (!kind.empty()) p.kind = kind == "mixed" ? kKinds[per_bin_index % 3] : parseKind(kind);
-    if (format == "mixed") p.format = kAllFormats[i % 6];
-    else if (!format.empty()) p.format = parseCloudFormat(format);
+    if (format == "mixed")
+      p.format = kAllFormats[i % 6];
+    else if (!format.empty())
+      p.format = parseCloudFormat(format);
     std::string scene_bin = cycling ? kBins[i % 3] : (bin != "any" ? bin : "");
     if (sample) {
       // The bundled sample shows each loader path once, and the three kinds:

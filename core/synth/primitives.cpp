@@ -90,8 +90,8 @@ void store(Hit& hit, float t, Vector3f n, const Ray& ray) {
 // Inigo Quilez's ray-capsule intersection, nearest root only.
 bool capsule(const Primitive& p, const Ray& ray, float tmin, Hit& hit) {
   const Vector3f ba = p.b - p.a, oa = ray.origin - p.a;
-  const float baba = ba.dot(ba), bard = ba.dot(ray.dir), baoa = ba.dot(oa), rdoa = ray.dir.dot(oa),
-              oaoa = oa.dot(oa), r2 = p.radius * p.radius;
+  const float baba = ba.dot(ba), bard = ba.dot(ray.dir), baoa = ba.dot(oa), rdoa = ray.dir.dot(oa), oaoa = oa.dot(oa),
+              r2 = p.radius * p.radius;
   const float qa = baba - bard * bard, qb = baba * rdoa - baoa * bard, qc = baba * oaoa - baoa * baoa - r2 * baba;
   float h = qb * qb - qa * qc;
   if (h < 0.f) return false;
@@ -131,7 +131,8 @@ bool intersect(const Primitive& p, const Ray& ray, float tmin, Hit& hit) {
       store(hit, t, (ray.origin + t * ray.dir - p.a) / p.radius, ray);
       return true;
     }
-    case Shape::Capsule: return capsule(p, ray, tmin, hit);
+    case Shape::Capsule:
+      return capsule(p, ray, tmin, hit);
     case Shape::Ellipsoid: {
       const Vector3f o = p.to_unit * (ray.origin - p.a), d = p.to_unit * ray.dir;
       const float qa = d.dot(d), qb = o.dot(d), qc = o.dot(o) - 1.f, h = qb * qb - qa * qc;

@@ -35,11 +35,11 @@ enum class Shape : std::uint8_t { Sphere, Capsule, Ellipsoid, Triangle, Plane };
 
 struct Primitive {
   Shape shape = Shape::Sphere;
-  int object = -1;               // index into Scene::objects
-  Eigen::Vector3f a{0, 0, 0};    // sphere/ellipsoid centre, capsule end, triangle vertex, plane point
-  Eigen::Vector3f b{0, 0, 0};    // capsule end, triangle vertex, plane normal
-  Eigen::Vector3f c{0, 0, 0};    // triangle vertex
-  float radius = 0;              // sphere, capsule
+  int object = -1;             // index into Scene::objects
+  Eigen::Vector3f a{0, 0, 0};  // sphere/ellipsoid centre, capsule end, triangle vertex, plane point
+  Eigen::Vector3f b{0, 0, 0};  // capsule end, triangle vertex, plane normal
+  Eigen::Vector3f c{0, 0, 0};  // triangle vertex
+  float radius = 0;            // sphere, capsule
   Eigen::Matrix3f to_unit = Eigen::Matrix3f::Identity();  // ellipsoid: world offset -> unit sphere
   // Plane cut-out: the plane is absent where fractalNoise(p * cutout_scale) <
   // cutout_threshold (gaps in a distant hedge of plants).

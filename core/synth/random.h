@@ -18,8 +18,8 @@ class Rng {
  public:
   // One independent stream per (seed, scene index, purpose).
   Rng(std::uint64_t seed, std::uint64_t index, std::uint32_t stream = 0) {
-    std::seed_seq seq{std::uint32_t(seed), std::uint32_t(seed >> 32), std::uint32_t(index),
-                      std::uint32_t(index >> 32), stream};
+    std::seed_seq seq{std::uint32_t(seed), std::uint32_t(seed >> 32), std::uint32_t(index), std::uint32_t(index >> 32),
+                      stream};
     engine_.seed(seq);
   }
 

@@ -30,7 +30,9 @@ ScreenBins binPrimitives(const Scene& scene) {
   bins.tiles_x = (w + kTile - 1) / kTile;
   bins.tiles_y = (h + kTile - 1) / kTile;
   const int tiles = bins.tiles_x * bins.tiles_y;
-  struct Range { int x0, y0, x1, y1; };
+  struct Range {
+    int x0, y0, x1, y1;
+  };
   std::vector<Range> ranges(scene.primitives.size(), Range{0, 0, -1, -1});
   std::vector<int> count(tiles + 1, 0);
   for (std::size_t i = 0; i < scene.primitives.size(); ++i) {

@@ -10,15 +10,15 @@
 namespace cutpoint::synth {
 
 struct RenderOutput {
-  Cloud cloud;                // organized, camera frame, NaN without depth; labels filled
-  std::vector<int> objects;   // object seen at each pixel (-1: nothing)
-  std::vector<bool> flying;   // depth mixed across an edge
+  Cloud cloud;               // organized, camera frame, NaN without depth; labels filled
+  std::vector<int> objects;  // object seen at each pixel (-1: nothing)
+  std::vector<bool> flying;  // depth mixed across an edge
 };
 
 // What each pixel's primary ray hit, before the sensor model.
 struct RayCast {
-  std::vector<float> t;           // distance along the unit ray (inf: miss)
-  std::vector<int> primitive;     // -1: miss
+  std::vector<float> t;        // distance along the unit ray (inf: miss)
+  std::vector<int> primitive;  // -1: miss
   std::vector<Eigen::Vector3f> normal;
 };
 

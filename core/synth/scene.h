@@ -18,7 +18,7 @@ namespace cutpoint::synth {
 
 struct Material {
   Eigen::Vector3f albedo{0.5f, 0.5f, 0.5f};  // display-space RGB in 0..1 under average light
-  float specular = 0.f;                       // Blinn-Phong strength (white highlight)
+  float specular = 0.f;                      // Blinn-Phong strength (white highlight)
   float shininess = 16.f;
   float texture_amplitude = 0.1f;  // relative brightness variation
   float texture_scale = 100.f;     // noise features per metre
@@ -35,13 +35,13 @@ struct SceneObject {
   std::uint16_t label = kLabelBackground;
   int material = 0;
   Role role = Role::Background;
-  int truss = -1;   // owning truss record, if any
-  int group = -1;   // removal group: a whole leaf or a whole truss goes at once
+  int truss = -1;  // owning truss record, if any
+  int group = -1;  // removal group: a whole leaf or a whole truss goes at once
   bool removed = false;
 };
 
 struct StemRecord {
-  Eigen::Vector3d bottom, top;  // axis end points (world)
+  Eigen::Vector3d bottom, top;         // axis end points (world)
   Eigen::Vector3d through, direction;  // a point on the axis, unit axis towards the tip
   double radius = 0;
   int plant = 0;
@@ -56,7 +56,7 @@ struct TrussRecord {
   bool ripe = false;
   bool primary = false;  // the truss the camera was aimed at
   PeduncleKind kind = PeduncleKind::Vertical;
-  std::string bin;       // binForLength(length)
+  std::string bin;  // binForLength(length)
   double length = 0, radius = 0, max_radius = 0;
   std::vector<Eigen::Vector3d> centerline;  // fruit top -> stem surface, world, dense
   std::vector<Eigen::Vector3d> tube_axis;   // what was rendered (extends into fruit and stem)

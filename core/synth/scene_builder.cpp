@@ -87,8 +87,9 @@ int addPlant(Scene& scene, const Vector3d& at, double max_tilt_deg, int plant, R
 bool removable(const Scene& scene, int group, int primary_group, int keep_stem_group) {
   if (group == primary_group || group == keep_stem_group) return false;
   for (const SceneObject& o : scene.objects)
-    if (o.group == group) return o.role == Role::Leaf || o.role == Role::Fruit || o.role == Role::Peduncle ||
-                                 o.role == Role::Calyx || o.role == Role::Pedicel;
+    if (o.group == group)
+      return o.role == Role::Leaf || o.role == Role::Fruit || o.role == Role::Peduncle || o.role == Role::Calyx ||
+             o.role == Role::Pedicel;
   return false;
 }
 
@@ -183,7 +184,9 @@ BuildResult buildScene(const ScenePlan& plan, const GeneratorParams& params, Rng
     primary.kind = attempt < kPrimaryAttempts / 2 ? plan.kind : PeduncleKind::Horizontal;
     double az = 0;
     switch (primary.kind) {
-      case PeduncleKind::Vertical: az = rng.uniform(-70, 70); break;
+      case PeduncleKind::Vertical:
+        az = rng.uniform(-70, 70);
+        break;
       case PeduncleKind::Horizontal: {
         const double side = rng.sign();
         az = side * rng.uniform(55, 90);

@@ -10,8 +10,8 @@ namespace cutpoint::synth {
 
 struct BuildResult {
   Scene scene;
-  int primary = -1;          // truss the camera aims at
-  double distance = 0;       // camera centre to the aim point
+  int primary = -1;                            // truss the camera aims at
+  double distance = 0;                         // camera centre to the aim point
   PeduncleKind kind = PeduncleKind::Vertical;  // what the primary became (short ones cannot stand upright)
 };
 

@@ -53,23 +53,23 @@ std::string kindName(PeduncleKind kind);
 struct ScenePlan {
   int index = 0;
   std::uint64_t seed = 1;
-  std::string name;           // "scene_003"
-  std::string bin;            // short | medium | long
+  std::string name;  // "scene_003"
+  std::string bin;   // short | medium | long
   PeduncleKind kind = PeduncleKind::Vertical;
   double peduncle_length_m = 0;  // drawn uniformly from the bin
   CloudFormat format = CloudFormat::PcdBinary;
-  bool organized = true;      // PCD only; PLY is never organized, RGB-D always
+  bool organized = true;  // PCD only; PLY is never organized, RGB-D always
   int width = 640, height = 480;
 };
 
 struct PlanRequest {
-  std::string preset;      // "" | "table1" | "sample"
-  int count = -1;          // -1: the preset's count (table1 150, sample 4, none 10)
+  std::string preset;  // "" | "table1" | "sample"
+  int count = -1;      // -1: the preset's count (table1 150, sample 4, none 10)
   std::uint64_t seed = 1;
-  std::string format;      // "" = the preset's; pcd-ascii ... rgbd | mixed
-  std::string size;        // "" = the preset's, else "WxH"
-  std::string bin;         // "" = the preset's; short | medium | long | any
-  std::string kind;        // "" = the preset's; vertical | horizontal | adjacent | mixed
+  std::string format;        // "" = the preset's; pcd-ascii ... rgbd | mixed
+  std::string size;          // "" = the preset's, else "WxH"
+  std::string bin;           // "" = the preset's; short | medium | long | any
+  std::string kind;          // "" = the preset's; vertical | horizontal | adjacent | mixed
   bool unorganized = false;  // PCD without NaN points
 };
 
@@ -82,32 +82,32 @@ std::vector<ScenePlan> planScenes(const PlanRequest& request);
 // Camera/sensor and scene-content knobs; defaults are the calibrated model.
 struct GeneratorParams {
   // Sensor (metres unless noted).
-  double noise_k = 0.006;              // sigma_z = k z^2: 1.5 mm at 0.5 m
-  double noise_correlated = 0.5;       // share of sigma that is spatially smooth
-  double noise_correlation_px = 6.0;   // feature size of the smooth part
-  double depth_unit = 0.001;           // quantisation (and RGB-D depth_scale)
+  double noise_k = 0.006;             // sigma_z = k z^2: 1.5 mm at 0.5 m
+  double noise_correlated = 0.5;      // share of sigma that is spatially smooth
+  double noise_correlation_px = 6.0;  // feature size of the smooth part
+  double depth_unit = 0.001;          // quantisation (and RGB-D depth_scale)
   double min_range = 0.2, max_range = 3.0;
-  double dropout_rate = 0.02;          // random missing depth
-  double dark_luminance = 0.12;        // darker than this loses depth ...
-  double dark_dropout = 0.6;           // ... with this probability
-  double grazing_cos = 0.22;           // |cos incidence| below this ...
-  double grazing_dropout = 0.85;       // ... loses depth with up to this probability
-  double specular_level = 0.55;        // highlights brighter than this ...
-  double specular_dropout = 0.35;      // ... lose depth (saturated IR) with this probability
-  double edge_jump_m = 0.012;          // depth edge: neighbour differs by more than
-  double edge_jump_rel = 0.03;         // ... this + rel * z
+  double dropout_rate = 0.02;                               // random missing depth
+  double dark_luminance = 0.12;                             // darker than this loses depth ...
+  double dark_dropout = 0.6;                                // ... with this probability
+  double grazing_cos = 0.22;                                // |cos incidence| below this ...
+  double grazing_dropout = 0.85;                            // ... loses depth with up to this probability
+  double specular_level = 0.55;                             // highlights brighter than this ...
+  double specular_dropout = 0.35;                           // ... lose depth (saturated IR) with this probability
+  double edge_jump_m = 0.012;                               // depth edge: neighbour differs by more than
+  double edge_jump_rel = 0.03;                              // ... this + rel * z
   double edge_dropout_near = 0.3, edge_flying_near = 0.15;  // foreground side of an edge
   double edge_dropout_far = 0.35, edge_flying_far = 0.3;    // background side
-  double colour_noise = 3.5;           // 8-bit sigma
-  double blur_sigma_px = 0.6;          // optics + demosaicing
-  double focal_per_width = 0.96;       // fx = fy = this * width (about 55 deg HFOV)
+  double colour_noise = 3.5;                                // 8-bit sigma
+  double blur_sigma_px = 0.6;                               // optics + demosaicing
+  double focal_per_width = 0.96;                            // fx = fy = this * width (about 55 deg HFOV)
   // Camera placement.
   double min_distance = 0.30, max_distance = 0.60;
   double max_roll_deg = 8, max_pitch_deg = 8, max_yaw_deg = 12;
-  double aim_offset = 0.15;            // target within +-this fraction of the image centre
+  double aim_offset = 0.15;  // target within +-this fraction of the image centre
   // Visibility.
-  int min_visible_peduncle_points = 3;    // "visible": a few points with depth
-  int min_primary_peduncle_points = 20;   // the aimed-at target is rebuilt until this visible
+  int min_visible_peduncle_points = 3;       // "visible": a few points with depth
+  int min_primary_peduncle_points = 20;      // the aimed-at target is rebuilt until this visible
   double min_target_visible_fraction = 0.6;  // of the primary peduncle, after clean-up
   double camera_clearance = 0.08;            // leaves closer to the lens are removed
 };
@@ -121,13 +121,13 @@ struct TrussInfo {  // camera frame
 };
 
 struct GeneratedScene {
-  Cloud cloud;                 // organized width x height, NaN without depth, labels filled
-  GroundTruth gt;              // camera frame
+  Cloud cloud;     // organized width x height, NaN without depth, labels filled
+  GroundTruth gt;  // camera frame
   Intrinsics intrinsics;
   Eigen::Vector3f up{0, -1, 0};
   double camera_distance = 0, roll_deg = 0, pitch_deg = 0;
   std::vector<TrussInfo> trusses;
-  int attempts = 1;            // scene builds until the primary target was visible
+  int attempts = 1;  // scene builds until the primary target was visible
   double build_ms = 0, render_ms = 0;
 };
 

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "cutpoint/io/ground_truth.h"
-#include "cutpoint/synth/palette.h"
 #include "cutpoint/synth/fruit.h"
+#include "cutpoint/synth/palette.h"
 #include "cutpoint/synth/plant.h"
 
 namespace cutpoint::synth {
@@ -16,11 +16,11 @@ using Eigen::Vector3f;
 
 namespace {
 
-constexpr double kTurtleStep = 0.00025;    // m; the gt centerline keeps every 2nd point (0.5 mm)
-constexpr double kMaxVerticalChordDeg = 40;   // "near-vertical": fruit top -> stem end within this of up
-constexpr double kMinHorizontalChordDeg = 55; // "landscape": at least this far from up
-constexpr double kAdjacentGap = 0.002;     // peduncle surface within this of the stem surface (under one
-constexpr double kAdjacentShare = 0.2;     // 3 mm voxel) along at least this share of its length
+constexpr double kTurtleStep = 0.00025;        // m; the gt centerline keeps every 2nd point (0.5 mm)
+constexpr double kMaxVerticalChordDeg = 40;    // "near-vertical": fruit top -> stem end within this of up
+constexpr double kMinHorizontalChordDeg = 55;  // "landscape": at least this far from up
+constexpr double kAdjacentGap = 0.002;         // peduncle surface within this of the stem surface (under one
+constexpr double kAdjacentShare = 0.2;         // 3 mm voxel) along at least this share of its length
 // SPEC scores a cut within stem radius + 3 mm of the stem axis as a stem cut,
 // so the cutting point (mid-length) keeps that much plus a margin: a harvester
 // could not cut closer without hurting the plant either.
@@ -66,8 +66,8 @@ std::vector<Knot> profileFor(PeduncleKind kind, Rng& rng) {
 }
 
 // Points from the stem surface outwards, kTurtleStep apart.
-std::vector<Vector3d> growPeduncle(const Vector3d& start, const Vector3d& axis, const Vector3d& outward,
-                                   double length, const std::vector<Knot>& knots, double twist_rad) {
+std::vector<Vector3d> growPeduncle(const Vector3d& start, const Vector3d& axis, const Vector3d& outward, double length,
+                                   const std::vector<Knot>& knots, double twist_rad) {
   const int steps = std::max(8, int(std::ceil(length / kTurtleStep)));
   const double ds = length / steps;
   std::vector<Vector3d> pts{start};
@@ -82,7 +82,9 @@ std::vector<Vector3d> growPeduncle(const Vector3d& start, const Vector3d& axis, 
   return pts;
 }
 
-double angleFromUpDeg(const Vector3d& v) { return std::acos(std::clamp(v.normalized().dot(kUp), -1.0, 1.0)) / degToRad(1); }
+double angleFromUpDeg(const Vector3d& v) {
+  return std::acos(std::clamp(v.normalized().dot(kUp), -1.0, 1.0)) / degToRad(1);
+}
 
 Vector3d horizontalPart(const Vector3d& v, const Vector3d& axis) { return (v - axis * v.dot(axis)).normalized(); }
 
@@ -90,7 +92,8 @@ Vector3d horizontalPart(const Vector3d& v, const Vector3d& axis) { return (v - a
 
 void addTube(Scene& scene, const std::vector<Vector3d>& axis, const std::vector<double>& radii, int object) {
   for (std::size_t i = 0; i + 1 < axis.size(); ++i)
-    scene.add(makeCapsule(axis[i].cast<float>(), axis[i + 1].cast<float>(), float(0.5 * (radii[i] + radii[i + 1])), object));
+    scene.add(
+        makeCapsule(axis[i].cast<float>(), axis[i + 1].cast<float>(), float(0.5 * (radii[i] + radii[i + 1])), object));
 }
 
 int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
@@ -148,7 +151,8 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
     for (int n = 1; n < spec.fruits; ++n) {
       for (int tries = 0; tries < 25; ++tries) {
         const int p = rng.integer(std::max(0, int(fruits.size()) - 2), int(fruits.size()) - 1);
-        const double r = std::clamp(fruits[p].radius * rng.uniform(0.85, 1.1), spec.min_fruit_radius, spec.max_fruit_radius + 0.002);
+        const double r =
+            std::clamp(fruits[p].radius * rng.uniform(0.85, 1.1), spec.min_fruit_radius, spec.max_fruit_radius + 0.002);
         const double az = degToRad(rng.uniform(-80, 80)), el = degToRad(rng.uniform(-70, 0));
         const Vector3d h = Eigen::AngleAxisd(az, kUp) * horizontalPart(outward, kUp);
         const Vector3d dir = std::cos(el) * h + std::sin(el) * kUp;

@@ -3,15 +3,14 @@
 // point: int16 x, y, z in quarter millimetres (z about 0.4 m ahead) and
 // 8-bit r, g, b. The run must end with a result whose JSON parses and whose
 // accepted cut points are finite; the path caps keep it bounded.
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <cstring>
+#include <nlohmann/json.hpp>
 
 #include "cutpoint/io/assets.h"
 #include "cutpoint/pipeline/detector.h"
-#include "fuzz_target.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
+#include "fuzz_target.h"
 
 namespace {
 

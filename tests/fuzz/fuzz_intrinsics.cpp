@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (k.width <= 0 || k.height <= 0) fuzz::contractBroken("intrinsics loaded with a non-positive size");
     for (const double v : {k.fx, k.fy, k.cx, k.cy, k.depth_scale})
       if (!std::isfinite(v)) fuzz::contractBroken("intrinsics loaded with a non-finite value");
-    if (k.fx <= 0 || k.fy <= 0 || k.depth_scale <= 0) fuzz::contractBroken("intrinsics loaded with fx, fy or depth_scale <= 0");
+    if (k.fx <= 0 || k.fy <= 0 || k.depth_scale <= 0)
+      fuzz::contractBroken("intrinsics loaded with fx, fy or depth_scale <= 0");
   }
   return 0;
 }

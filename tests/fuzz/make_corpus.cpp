@@ -9,8 +9,8 @@
 #include <fstream>
 #include <limits>
 
-#include "cutpoint/labels/annotation.h"
 #include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/config.h"
 #include "synthetic_shapes.h"
 
@@ -55,9 +55,10 @@ void pcdSeeds(const fs::path& dir) {
     writePcd(truss(0.004f), (dir / (name + "-truss.pcd")).string(), f);
   }
   // Layouts only other tools write: separate r g b, rgba as uint32, doubles.
-  writeText(dir / "ascii-rgb-fields.pcd",
-            "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z r g b\nSIZE 4 4 4 1 1 1\nTYPE F F F U U U\nCOUNT 1 1 1 1 1 1\n"
-            "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0.4 200 30 20\n0.01 0 0.4 60 140 50\n");
+  writeText(
+      dir / "ascii-rgb-fields.pcd",
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z r g b\nSIZE 4 4 4 1 1 1\nTYPE F F F U U U\nCOUNT 1 1 1 1 1 1\n"
+      "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 0.4 200 30 20\n0.01 0 0.4 60 140 50\n");
   writeText(dir / "ascii-rgba-double.pcd",
             "VERSION 0.7\nFIELDS x y z rgba label\nSIZE 8 8 8 4 4\nTYPE F F F U U\nCOUNT 1 1 1 1 1\n"
             "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 0.4 4294901760 1\n0.01 0 0.4 4278255360 2\n");
@@ -95,8 +96,9 @@ void doubleSeeds(const fs::path& pcd_dir, const fs::path& ply_dir) {
   std::string pcd =
       "VERSION 0.7\nFIELDS x y z rgb label\nSIZE 8 8 8 4 2\nTYPE F F F U U\nCOUNT 1 1 1 1 1\nWIDTH 6\n"
       "HEIGHT 1\nPOINTS 6\nDATA binary\n";
-  std::string ascii = "ply\nformat ascii 1.0\nelement vertex 6\nproperty double x\nproperty double y\n"
-                      "property double z\nproperty float red\nproperty float green\nproperty float blue\nend_header\n";
+  std::string ascii =
+      "ply\nformat ascii 1.0\nelement vertex 6\nproperty double x\nproperty double y\n"
+      "property double z\nproperty float red\nproperty float green\nproperty float blue\nend_header\n";
   for (std::size_t i = 0; i < c.points.size(); ++i) {
     for (int k = 0; k < 3; ++k) put<double>(ply, c.points[i][k]), put<double>(pcd, c.points[i][k]);
     for (const std::uint8_t v : c.colors[i]) put<std::uint8_t>(ply, v);
@@ -165,7 +167,7 @@ void writeDetectInput(const fs::path& file, const Cloud& c, std::uint8_t knobs) 
 }
 
 void detectSeeds(const fs::path& dir) {
-  writeDetectInput(dir / "truss.bin", truss(0.0015f), 0x05);   // 12 mm / 3 mm
+  writeDetectInput(dir / "truss.bin", truss(0.0015f), 0x05);  // 12 mm / 3 mm
   writeDetectInput(dir / "truss-vertical-only.bin", truss(0.0015f), 0x25);
 }
 

@@ -14,10 +14,10 @@
 #include <fstream>
 
 #include "cutpoint/io/atomic_file.h"
-#include "cutpoint/scene/camera.h"
-#include "cutpoint/render/display.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/render/display.h"
 #include "cutpoint/render/offscreen.h"
+#include "cutpoint/scene/camera.h"
 #include "cutpoint/scene/picking.h"
 #include "cutpoint/scene/scene_builder.h"
 #include "cutpoint/scene/svg_export.h"
@@ -97,9 +97,9 @@ double pickedColourAgreement(const Scene& scene, const Camera& cam, const Image&
 }  // namespace
 
 TEST_F(RenderTest, VoxelStagesShowTheirElementColoursWhereTheyProject) {
-  const std::pair<Stage, const char*> cases[] = {{Stage::Svm, "svm"},        {Stage::Sparse, "sparse"},
+  const std::pair<Stage, const char*> cases[] = {{Stage::Svm, "svm"},           {Stage::Sparse, "sparse"},
                                                  {Stage::Clusters, "clusters"}, {Stage::Expanded, "expanded"},
-                                                 {Stage::Slices, "slices"},  {Stage::Dag, "dag_nodes"},
+                                                 {Stage::Slices, "slices"},     {Stage::Dag, "dag_nodes"},
                                                  {Stage::Paths, "kept_nodes"}};
   for (const auto& [stage, name] : cases) {
     SCOPED_TRACE(stageName(stage));
@@ -283,7 +283,7 @@ TEST_F(RenderTest, FigureSheetTilesImagesWithCaptions) {
   EXPECT_EQ(sheet.width, 2 * 40 + 3 * o.gap);
   EXPECT_EQ(sheet.height, 30 + o.caption_height + 2 * o.gap);
   EXPECT_EQ(sheet.at(o.gap + 40 + o.gap + 5, o.gap + 5)[0], 0);  // the black tile in column 2
-  int ink = 0;  // caption text under the tiles
+  int ink = 0;                                                   // caption text under the tiles
   for (int y = o.gap + 30; y < o.gap + 30 + o.caption_height; ++y)
     for (int x = 0; x < sheet.width; ++x) ink += sheet.at(x, y)[0] < 128;
   EXPECT_GT(ink, 0);

@@ -9,10 +9,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "cutpoint/scene/camera.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/render/offscreen.h"
+#include "cutpoint/scene/camera.h"
 #include "cutpoint/scene/scene_builder.h"
 
 using namespace cutpoint;
@@ -93,7 +93,7 @@ TEST_F(RenderCli, TheCutFigureIsTheSceneBuildersPicture) {
     const int w = 640, h = 360;
     const fs::path png = out("cut_" + captureStem(file) + ".png");
     const CliRun r = run("render " + q(file) + " --stage cut --size 640x360 --camera 'target " +
-                      std::to_string(accepted) + "' --out " + q(png));
+                         std::to_string(accepted) + "' --out " + q(png));
     ASSERT_EQ(r.status, 0) << r.err;
     const Image image = readPng(png.string());
     const Scene scene = buildScene(trace, Stage::Cut);
@@ -119,7 +119,8 @@ TEST_F(RenderCli, TheCutFigureIsTheSceneBuildersPicture) {
 }
 
 TEST_F(RenderCli, DatasetBatchWritesEveryStageOfEveryCapture) {
-  const CliRun r = run("render " + q(scenes()) + " --stage raw,curve,svm-scatter --size 160x120 --out " + q(out("batch")));
+  const CliRun r =
+      run("render " + q(scenes()) + " --stage raw,curve,svm-scatter --size 160x120 --out " + q(out("batch")));
   ASSERT_EQ(r.status, 0) << r.err;
   for (const std::string& file : captures())
     for (const char* stage : {"raw", "curve", "svm-scatter"}) {
@@ -133,8 +134,8 @@ TEST_F(RenderCli, DatasetBatchWritesEveryStageOfEveryCapture) {
 TEST_F(RenderCli, SheetTilesStagesAndVectorFilesAreWritten) {
   const auto files = captures();
   ASSERT_FALSE(files.empty());
-  const CliRun r = run("render " + q(files[0]) + " --stage raw,svm,clusters,cut --size 200x150 --sheet " +
-                    q(out("sheet.png")));
+  const CliRun r =
+      run("render " + q(files[0]) + " --stage raw,svm,clusters,cut --size 200x150 --sheet " + q(out("sheet.png")));
   ASSERT_EQ(r.status, 0) << r.err;
   const Image sheet = readPng(out("sheet.png").string());
   EXPECT_GT(sheet.width, 3 * 200);   // 3 columns

@@ -77,10 +77,11 @@ TEST(RenderMatchesStudioControl, ADifferentStageIsNotTheSameImage) {
   }
   ASSERT_EQ(run(kBin + "/cutpoint-studio --script " + (dir / "view.script").string() + " --size 1600x900"), 0);
   const Image studio = cutpoint::scene::readPng((dir / "studio.png").string());
-  ASSERT_EQ(run(kBin + "/cutpoint render " + kCapture + " --stage clusters --camera front --background dark --no-caption" +
-                " --size " + std::to_string(studio.width) + "x" + std::to_string(studio.height) + " --out " +
-                (dir / "render.png").string()),
-            0);
+  ASSERT_EQ(
+      run(kBin + "/cutpoint render " + kCapture + " --stage clusters --camera front --background dark --no-caption" +
+          " --size " + std::to_string(studio.width) + "x" + std::to_string(studio.height) + " --out " +
+          (dir / "render.png").string()),
+      0);
   const Image render = cutpoint::scene::readPng((dir / "render.png").string());
   EXPECT_LT(sameShare(studio, render, 8), 0.99);
   fs::remove_all(dir);

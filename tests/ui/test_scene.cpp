@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <set>
 
-#include "cutpoint/scene/camera.h"
-#include "cutpoint/pipeline/colour_model.h"
-#include "cutpoint/scene/curve.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/scene/curve.h"
 #include "cutpoint/scene/picking.h"
 #include "cutpoint/scene/scene_builder.h"
 #include "trace_fixture.h"

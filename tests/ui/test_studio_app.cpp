@@ -3,9 +3,8 @@
 // synthetic key presses, nodes are selected by synthetic clicks at their
 // projected positions, and every check reads the pixels of a captured frame
 // of the whole window, not only internal state.
-#include <gtest/gtest.h>
-
 #include <GLFW/glfw3.h>
+#include <gtest/gtest.h>
 
 #include <cfloat>
 #include <cmath>
@@ -13,11 +12,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/render/display.h"
-#include "cutpoint/io/errors.h"
-#include "cutpoint/studio/inspect.h"
 #include "cutpoint/scene/scene_builder.h"
+#include "cutpoint/studio/inspect.h"
 #include "cutpoint/studio/studio_app.h"
 #include "trace_fixture.h"
 
@@ -40,8 +39,8 @@ StudioOptions headlessOptions() {
 }
 
 bool near(const std::array<std::uint8_t, 3>& px, const scene::Color& c, int tolerance) {
-  return std::abs(px[0] - std::lround(c.r * 255)) <= tolerance && std::abs(px[1] - std::lround(c.g * 255)) <= tolerance &&
-         std::abs(px[2] - std::lround(c.b * 255)) <= tolerance;
+  return std::abs(px[0] - std::lround(c.r * 255)) <= tolerance &&
+         std::abs(px[1] - std::lround(c.g * 255)) <= tolerance && std::abs(px[2] - std::lround(c.b * 255)) <= tolerance;
 }
 
 // Pixels within `radius` of (x, y) satisfying `pred`.
@@ -186,7 +185,9 @@ TEST_F(StudioAppTest, ClickOnAProjectedNodeSelectsItAndDrawsTheHighlight) {
   EXPECT_EQ(s.direction, 0);
   EXPECT_EQ(s.index, node);
   const RgbImage image = capture();
-  EXPECT_GT(countAround(image, p.x(), p.y(), 10, [](const auto& px) { return near(px, scene::palette::selection(), 30); }), 10);
+  EXPECT_GT(
+      countAround(image, p.x(), p.y(), 10, [](const auto& px) { return near(px, scene::palette::selection(), 30); }),
+      10);
   // The inspector explains the chosen node.
   const SelectionInfo info = describeSelection(*trace_, s);
   ASSERT_FALSE(info.why.empty());
@@ -195,7 +196,9 @@ TEST_F(StudioAppTest, ClickOnAProjectedNodeSelectsItAndDrawsTheHighlight) {
   pressKey(GLFW_KEY_ESCAPE);
   EXPECT_FALSE(app_->selection().valid());
   const RgbImage cleared = capture();
-  EXPECT_EQ(countAround(cleared, p.x(), p.y(), 10, [](const auto& px) { return near(px, scene::palette::selection(), 30); }), 0);
+  EXPECT_EQ(
+      countAround(cleared, p.x(), p.y(), 10, [](const auto& px) { return near(px, scene::palette::selection(), 30); }),
+      0);
 }
 
 TEST_F(StudioAppTest, CutStageDrawsTheMarkerAtTheTracesCuttingPoint) {
@@ -232,7 +235,8 @@ TEST_F(StudioAppTest, HoveringTheCurveHighlightsThatNodeInTheViewAndClickSelects
   RgbImage image;
   app_->frame(&in, &image);
   const Eigen::Vector2f p = pixelOf(direction0().graph.nodes[hovered->index].center);
-  EXPECT_GT(countAround(image, p.x(), p.y(), 10, [](const auto& px) { return near(px, scene::palette::selection(), 30); }), 5)
+  EXPECT_GT(
+      countAround(image, p.x(), p.y(), 10, [](const auto& px) { return near(px, scene::palette::selection(), 30); }), 5)
       << "hovered node " << hovered->index << " not highlighted at " << p.transpose();
   in.buttons[0] = true;
   app_->frame(&in);
@@ -290,8 +294,9 @@ TEST(StudioParameters, PanelCoversEveryConfigKey) {
 }
 
 TEST_F(StudioAppTest, ConfigSavedFromTheAppLoadsBackWithTheChangedKnob) {
-  const std::string file = (std::filesystem::temp_directory_path() /
-                            ("cutpoint_studio_config_" + std::to_string(::getpid()) + ".json")).string();
+  const std::string file =
+      (std::filesystem::temp_directory_path() / ("cutpoint_studio_config_" + std::to_string(::getpid()) + ".json"))
+          .string();
   DetectorConfig changed = app_->config();
   changed.hill_climb_restarts = 33;
   changed.calyx_height = 0.012f;

@@ -2,9 +2,8 @@
 // frame from ../shared/real, loaded and detected by the core on the worker
 // thread; the command line's --screenshot and --script paths; datasets,
 // drag and drop, and preferences that persist between runs.
-#include <gtest/gtest.h>
-
 #include <GLFW/glfw3.h>
+#include <gtest/gtest.h>
 
 #include <cfloat>
 #include <cstdlib>
@@ -12,9 +11,9 @@
 #include <fstream>
 
 #include "cutpoint/io/cloud_io.h"
-#include "cutpoint/render/display.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/render/display.h"
 #include "cutpoint/render/offscreen.h"
 #include "cutpoint/studio/studio_app.h"
 #include "cutpoint/synth/synth.h"
@@ -110,7 +109,8 @@ TEST_F(StudioCaptureTest, GeneratedCaptureShowsRedFruitWhereTheGroundTruthSays) 
     ASSERT_TRUE(p.has_value());
     int red = 0;
     for (int dy = -3; dy <= 3; ++dy)
-      for (int dx = -3; dx <= 3; ++dx) red += isRedPixel(image.at(static_cast<int>(p->x()) + dx, static_cast<int>(p->y()) + dy));
+      for (int dx = -3; dx <= 3; ++dx)
+        red += isRedPixel(image.at(static_cast<int>(p->x()) + dx, static_cast<int>(p->y()) + dy));
     fruits_seen += red > 10;
   }
   EXPECT_GE(fruits_seen, 1) << "no ground-truth fruit is red on screen";
@@ -139,8 +139,8 @@ TEST_F(StudioCaptureTest, GeneratedCaptureShowsRedFruitWhereTheGroundTruthSays) 
     }
   ASSERT_GT(in, 0);
   const double density_in = double(in_red) / in, density_out = double(out_red) / std::max(1L, out);
-  EXPECT_GT(density_in, 5 * density_out) << in_red << "/" << in << " red inside the fruit discs, " << out_red << "/" << out
-                                         << " outside";
+  EXPECT_GT(density_in, 5 * density_out) << in_red << "/" << in << " red inside the fruit discs, " << out_red << "/"
+                                         << out << " outside";
 }
 
 TEST_F(StudioCaptureTest, ParameterChangeRerunsOnTheWorkerWhileFramesKeepComing) {
@@ -203,7 +203,9 @@ TEST_F(StudioCaptureTest, DroppedFilesOpen) {
 TEST_F(StudioCaptureTest, ScreenshotCommandSavesTheWholeWindowAtTheStage) {
   const fs::path out = *dir_ / "shot_dag.png";
   fs::remove(out);
-  ASSERT_EQ(run(studioBinary() + " " + captures_->front() + " --stage dag --screenshot " + out.string() + " --size 1024x640"), 0);
+  ASSERT_EQ(
+      run(studioBinary() + " " + captures_->front() + " --stage dag --screenshot " + out.string() + " --size 1024x640"),
+      0);
   const scene::Image image = scene::readPng(out.string());
   EXPECT_EQ(image.width, 1024);
   EXPECT_EQ(image.height, 640);
@@ -220,9 +222,13 @@ TEST_F(StudioCaptureTest, ScreenshotCommandSavesTheWholeWindowAtTheStage) {
 TEST_F(StudioCaptureTest, CommandLineRefusesBadInputWithoutWritingAFile) {
   const fs::path out = *dir_ / "never.png";
   fs::remove(out);
-  EXPECT_NE(run(studioBinary() + " " + (*dir_ / "missing.ply").string() + " --screenshot " + out.string() + " 2>/dev/null"), 0);
+  EXPECT_NE(
+      run(studioBinary() + " " + (*dir_ / "missing.ply").string() + " --screenshot " + out.string() + " 2>/dev/null"),
+      0);
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(run(studioBinary() + " " + captures_->front() + " --stage nonsense --screenshot " + out.string() + " 2>/dev/null"), 2);
+  EXPECT_EQ(run(studioBinary() + " " + captures_->front() + " --stage nonsense --screenshot " + out.string() +
+                " 2>/dev/null"),
+            2);
   EXPECT_FALSE(fs::exists(out));
   const fs::path broken = *dir_ / "broken.ply";
   std::ofstream(broken) << "ply\nformat binary_little_endian 1.0\nelement vertex 100\nend_header\n";
@@ -276,8 +282,10 @@ TEST_F(StudioCaptureTest, PreferencesAndRecentFilesPersistBetweenRuns) {
     EXPECT_FLOAT_EQ(app.layers().point_size, 5.f);
     EXPECT_EQ(app.stage(), Stage::Clusters);
   }
-  if (old) setenv("XDG_CONFIG_HOME", saved.c_str(), 1);
-  else unsetenv("XDG_CONFIG_HOME");
+  if (old)
+    setenv("XDG_CONFIG_HOME", saved.c_str(), 1);
+  else
+    unsetenv("XDG_CONFIG_HOME");
   fs::remove_all(home);
 }
 

@@ -3,18 +3,17 @@
 // read back from the labels document and seen in the captured frame; Ctrl+Z
 // and Ctrl+Shift+Z undo and redo it; a handle is dragged; the brush adds
 // colour samples; Ctrl+S saves a file that loads back identical.
+#include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <GLFW/glfw3.h>
-
 #include <cfloat>
 #include <filesystem>
 
-#include "cutpoint/labels/annotation.h"
 #include "cutpoint/io/cloud_io.h"
-#include "cutpoint/render/display.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/render/display.h"
 #include "cutpoint/studio/label_tools.h"
 #include "cutpoint/studio/studio_app.h"
 #include "cutpoint/synth/synth.h"
@@ -130,13 +129,16 @@ class StudioLabelsTest : public ::testing::Test {
     // ImGui floors the mouse position, so the clicks land on whole pixels.
     return {floorPixel(a.value_or(Eigen::Vector2f::Zero())), floorPixel(b.value_or(Eigen::Vector2f::Zero()))};
   }
-  static Eigen::Vector2f floorPixel(const Eigen::Vector2f& p) { return Eigen::Vector2f(std::floor(p.x()), std::floor(p.y())); }
+  static Eigen::Vector2f floorPixel(const Eigen::Vector2f& p) {
+    return Eigen::Vector2f(std::floor(p.x()), std::floor(p.y()));
+  }
   int widthPixelsNear(const Eigen::Vector2f& p) {
     RgbImage image;
     app_->frame(&input_, &image);
     int n = 0;
     for (int dy = -4; dy <= 4; ++dy)
-      for (int dx = -4; dx <= 4; ++dx) n += isWidthColour(image.at(static_cast<int>(p.x()) + dx, static_cast<int>(p.y()) + dy));
+      for (int dx = -4; dx <= 4; ++dx)
+        n += isWidthColour(image.at(static_cast<int>(p.x()) + dx, static_cast<int>(p.y()) + dy));
     return n;
   }
   const CaptureLabels& labels() { return app_->labels()->labels(); }
@@ -156,7 +158,7 @@ TEST_F(StudioLabelsTest, WidthByTwoClicksReadsBackAndUndoRedoRestoreIt) {
   ASSERT_TRUE(sa && sb) << "no cloud point under the peduncle's projection";
   ASSERT_NE(sa->index, sb->index);
   click(pa.x(), pa.y());
-  ASSERT_EQ(labels().targets.size(), 1u);  // the first click started a target
+  ASSERT_EQ(labels().targets.size(), 1u);           // the first click started a target
   EXPECT_TRUE(labels().targets[0].widths.empty());  // half a measurement is not an edit
   click(pb.x(), pb.y());
   park();
@@ -284,7 +286,8 @@ TEST(LabelTools, SnappingUsesTheViewsProjectionAndPrefersTheFrontPoint) {
     EXPECT_EQ(snapped->index, i);  // for point 0, the front one of the two on its ray
     EXPECT_FALSE(snapToCloud(cloud, view, p->pixel.x() + 40, p->pixel.y()).has_value() &&
                  snapToCloud(cloud, view, p->pixel.x() + 40, p->pixel.y())->index == i);
-    const auto box = pointsInRectangle(cloud, view, p->pixel.x() - 1, p->pixel.y() - 1, p->pixel.x() + 1, p->pixel.y() + 1);
+    const auto box =
+        pointsInRectangle(cloud, view, p->pixel.x() - 1, p->pixel.y() - 1, p->pixel.x() + 1, p->pixel.y() + 1);
     EXPECT_NE(std::find(box.begin(), box.end(), static_cast<std::uint32_t>(i)), box.end());
   }
   // The hidden point 1 is not selected by a brush over both.

@@ -6,20 +6,19 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <filesystem>
 
-#include "cutpoint/io/cloud_io.h"
-#include "cutpoint/pipeline/colour_model.h"
-#include "cutpoint/labels/colour_samples.h"
 #include "cutpoint/eval/colour_validation.h"
-#include "cutpoint/pipeline/detector.h"
-#include "cutpoint/render/display.h"
-#include "cutpoint/labels/annotation.h"
 #include "cutpoint/eval/evaluation.h"
-#include "cutpoint/pipeline/peduncle_stats.h"
-#include "cutpoint/studio/refit.h"
 #include "cutpoint/eval/stats_fit.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/labels/annotation.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/render/display.h"
+#include "cutpoint/studio/refit.h"
 #include "cutpoint/studio/studio_app.h"
 #include "cutpoint/synth/synth.h"
 
@@ -181,8 +180,9 @@ TEST_F(StudioRefitTest, LabelsWinOverGroundTruthInTheLoop) {
   target.fruit_top = LabelPoint{t.fruit_top, -1};
   for (const auto& p : t.peduncle_centerline) target.centerline.push_back(LabelPoint{p, -1});
   const Eigen::Vector3d mid = t.peduncle_centerline[t.peduncle_centerline.size() / 2];
-  const Eigen::Vector3d across = first.gt.up.cross(t.peduncle_centerline.back() - t.peduncle_centerline.front())
-                                     .normalized() * t.peduncle_radius_m;
+  const Eigen::Vector3d across =
+      first.gt.up.cross(t.peduncle_centerline.back() - t.peduncle_centerline.front()).normalized() *
+      t.peduncle_radius_m;
   target.widths.push_back({LabelPoint{mid - across, -1}, LabelPoint{mid + across, -1}});
   target.cutting_point = LabelPoint{t.cutting_point, -1};
   labels.targets.push_back(target);

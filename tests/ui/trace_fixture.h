@@ -39,8 +39,8 @@ inline void addFrontSurface(Cloud& cloud, const Eigen::Vector3f& c, float r, con
     }
 }
 
-inline void addCylinder(Cloud& cloud, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r,
-                        const Rgb& colour, float spacing) {
+inline void addCylinder(Cloud& cloud, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r, const Rgb& colour,
+                        float spacing) {
   const Eigen::Vector3f axis = (b - a).normalized();
   const Eigen::Vector3f u = axis.unitOrthogonal(), v = axis.cross(u);
   const float len = (b - a).norm();
@@ -150,10 +150,10 @@ inline DirectionTrace makeDirection(const Trace& trace, const TargetTrace& targe
     bool fruit = false;
     for (int v : g.nodes[i].voxels) fruit = fruit || isRed(trace.dense.meanColor(v));
     const SliceNode& node = g.nodes[i];
-    d.node_roles.push_back(fruit ? NodeRole::Fruit
-                           : node.width > trace.stats.mu_w + 3 * trace.stats.sigma_w ? NodeRole::Stem
+    d.node_roles.push_back(fruit                                                       ? NodeRole::Fruit
+                           : node.width > trace.stats.mu_w + 3 * trace.stats.sigma_w   ? NodeRole::Stem
                            : node.mahalanobis <= trace.config.peduncle_max_mahalanobis ? NodeRole::Peduncle
-                                                                                        : NodeRole::Other);
+                                                                                       : NodeRole::Other);
   }
   // Longest source-to-sink paths by depth-first search (the graphs are tiny).
   std::vector<std::vector<int>> all;

@@ -4,8 +4,8 @@
 #include <vtkBrush.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
-#include <vtkContextScene.h>
 #include <vtkContextActor.h>
+#include <vtkContextScene.h>
 #include <vtkFloatArray.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
@@ -22,8 +22,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "cutpoint/render/display.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/render/display.h"
 #include "cutpoint/scene/scene_builder.h"
 
 namespace cutpoint::scene {
@@ -33,9 +33,9 @@ constexpr float kLineWidth = 2.f;
 constexpr float kMinimumMarker = 10.f, kChosenMarker = 18.f;
 constexpr unsigned char kBandAlpha = 50;
 constexpr int kTitleFont = 14;
-constexpr double kMmHeadroom = 1.1;  // right axis top over the largest w, d or band
+constexpr double kMmHeadroom = 1.1;                            // right axis top over the largest w, d or band
 constexpr double kLimitHeadroom = 1.5, kMaxShownLimits = 5.0;  // D axis top, in peduncle limits
-constexpr std::size_t kMaxReasonChars = 44;  // fits a third of a 1280-pixel figure
+constexpr std::size_t kMaxReasonChars = 44;                    // fits a third of a 1280-pixel figure
 
 unsigned char b(float v) { return static_cast<unsigned char>(std::clamp(v, 0.f, 1.f) * 255.f + 0.5f); }
 
@@ -74,8 +74,8 @@ void band(vtkChartXY* chart, vtkTable* table, const char* lo, const char* hi, co
   chart->SetPlotCorner(area, 1);
 }
 
-void markers(vtkChartXY* chart, const CurveData& c, const std::vector<int>& positions, const Color& colour,
-             int style, float size, const char* label) {
+void markers(vtkChartXY* chart, const CurveData& c, const std::vector<int>& positions, const Color& colour, int style,
+             float size, const char* label) {
   if (positions.empty()) return;
   auto t = makeTable({"position", "D"}, static_cast<int>(positions.size()));
   for (std::size_t i = 0; i < positions.size(); ++i) {
@@ -121,17 +121,22 @@ void addChart(vtkContextScene* scene, const CurveData& c, const vtkRectf& rect) 
   if (n == 0) return;
   auto t = makeTable({"position", "D", "w", "d", "w_lo", "w_hi", "d_lo", "d_hi", "threshold"}, n);
   for (int i = 0; i < n; ++i) {
-    const float row[] = {float(i), float(c.mahalanobis[i]), float(c.width_mm[i]), float(c.distance_mm[i]),
-                         float(c.mu_w_mm - c.sigma_w_mm), float(c.mu_w_mm + c.sigma_w_mm),
-                         float(c.mu_d_mm - c.sigma_d_mm), float(c.mu_d_mm + c.sigma_d_mm),
+    const float row[] = {float(i),
+                         float(c.mahalanobis[i]),
+                         float(c.width_mm[i]),
+                         float(c.distance_mm[i]),
+                         float(c.mu_w_mm - c.sigma_w_mm),
+                         float(c.mu_w_mm + c.sigma_w_mm),
+                         float(c.mu_d_mm - c.sigma_d_mm),
+                         float(c.mu_d_mm + c.sigma_d_mm),
                          float(c.max_mahalanobis)};
     for (int k = 0; k < 9; ++k) t->SetValue(i, k, row[k]);
   }
   // D explodes on fruit and stem nodes; the axis shows the range around the
   // peduncle limit where the choice is made (lines above are clipped).
   const double d_max = *std::max_element(c.mahalanobis.begin(), c.mahalanobis.end());
-  const double d_top = std::max(c.max_mahalanobis * kLimitHeadroom,
-                                std::min(d_max, c.max_mahalanobis * kMaxShownLimits));
+  const double d_top =
+      std::max(c.max_mahalanobis * kLimitHeadroom, std::min(d_max, c.max_mahalanobis * kMaxShownLimits));
   vtkAxis* bottom = chart->GetAxis(vtkAxis::BOTTOM);
   bottom->SetBehavior(vtkAxis::FIXED);
   bottom->SetRange(-0.5, n - 0.5);

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/scene/curve.h"
 #include "cutpoint/render/offscreen.h"
+#include "cutpoint/scene/curve.h"
 
 class vtkRenderWindow;
 
@@ -13,8 +13,7 @@ namespace cutpoint::scene {
 
 Image renderCurveImage(const std::vector<CurveData>& curves, int width, int height);
 // .png raster or .svg/.pdf/.eps vector; atomic.
-void renderCurveFile(const std::vector<CurveData>& curves, int width, int height,
-                     const std::string& file);
+void renderCurveFile(const std::vector<CurveData>& curves, int width, int height, const std::string& file);
 
 // Shared with offscreen.cpp.
 Image grabWindow(vtkRenderWindow* window);

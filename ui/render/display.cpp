@@ -82,8 +82,8 @@ std::string startXvfb(const DisplayOptions& options) {
       dup2(null, STDOUT_FILENO);
       dup2(null, STDERR_FILENO);
     }
-    execl(xvfb.c_str(), "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", screen.c_str(), "-nolisten",
-          "tcp", "-noreset", static_cast<char*>(nullptr));
+    execl(xvfb.c_str(), "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", screen.c_str(), "-nolisten", "tcp",
+          "-noreset", static_cast<char*>(nullptr));
     _exit(127);
   }
   close(fds[1]);
@@ -92,12 +92,12 @@ std::string startXvfb(const DisplayOptions& options) {
   std::atexit(stopXvfb);
 
   std::string number;
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(static_cast<long>(options.start_timeout_s * 1000));
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(options.start_timeout_s * 1000));
   bool done = false;
   while (!done) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                          deadline - std::chrono::steady_clock::now()).count();
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
     if (left <= 0) break;
     pollfd p{fds[0], POLLIN, 0};
     if (poll(&p, 1, static_cast<int>(left)) <= 0) continue;
@@ -105,16 +105,17 @@ std::string startXvfb(const DisplayOptions& options) {
     const ssize_t n = read(fds[0], buf, sizeof buf);
     if (n <= 0) break;  // Xvfb exited before telling its display
     for (ssize_t i = 0; i < n; ++i) {
-      if (buf[i] == '\n') done = true;
-      else if (buf[i] >= '0' && buf[i] <= '9') number += buf[i];
+      if (buf[i] == '\n')
+        done = true;
+      else if (buf[i] >= '0' && buf[i] <= '9')
+        number += buf[i];
     }
   }
   close(fds[0]);
   if (!done || number.empty()) {
     stopXvfb();
-    throw DisplayError("no X display: DISPLAY is unset and the Xvfb started at " + xvfb +
-                       " did not come up within " + std::to_string(options.start_timeout_s) +
-                       " s; run under xvfb-run -a instead");
+    throw DisplayError("no X display: DISPLAY is unset and the Xvfb started at " + xvfb + " did not come up within " +
+                       std::to_string(options.start_timeout_s) + " s; run under xvfb-run -a instead");
   }
   return ":" + number;
 }
@@ -153,8 +154,10 @@ std::string ensureDisplay(const DisplayOptions& options) {
   g_keepalive = XOpenDisplay(nullptr);
   if (!g_keepalive) {
     stopXvfb();
-    if (was.empty()) unsetenv("DISPLAY");
-    else setenv("DISPLAY", was.c_str(), 1);
+    if (was.empty())
+      unsetenv("DISPLAY");
+    else
+      setenv("DISPLAY", was.c_str(), 1);
     throw DisplayError("no X display: our Xvfb on " + display + " cannot be opened; run under xvfb-run -a");
   }
   return display;

@@ -3,9 +3,9 @@
 #include <stdexcept>
 
 #include "cutpoint/labels/annotation.h"
-#include "cutpoint/scene/curve.h"
-#include "cutpoint/render/curve_chart.h"
 #include "cutpoint/pipeline/trace.h"
+#include "cutpoint/render/curve_chart.h"
+#include "cutpoint/scene/curve.h"
 
 namespace cutpoint::scene {
 
@@ -43,8 +43,7 @@ std::vector<FigureSpec> allFigures() {
 
 std::string figureNameList() { return stageNameList() + ", " + kCurve + ", " + kScatter; }
 
-Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options,
-                  const ColourModel* model) {
+Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColourModel* model) {
   if (spec.kind == FigureKind::Curve) throw std::logic_error("figureScene: a curve is not a 3D scene");
   if (spec.kind == FigureKind::SvmScatter) {
     ScatterOptions so = options.scatter;
@@ -92,8 +91,7 @@ void renderFigureToFile(OffscreenRenderer& renderer, const Trace& trace, const F
     return;
   }
   const Scene scene = figureScene(trace, spec, options, model);
-  renderer.renderToFile(scene, figureCamera(scene, spec, options, double(renderer.width()) / renderer.height()),
-                        file);
+  renderer.renderToFile(scene, figureCamera(scene, spec, options, double(renderer.width()) / renderer.height()), file);
 }
 
 void addLabels(Scene& scene, const CaptureLabels& labels) {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/scene/camera.h"
 #include "cutpoint/render/offscreen.h"
+#include "cutpoint/scene/camera.h"
 #include "cutpoint/scene/scene_builder.h"
 
 namespace cutpoint {
@@ -32,16 +32,15 @@ std::string figureNameList();  // "raw, svm, ..., cut, curve, svm-scatter"
 struct FigureOptions {
   SceneOptions scene;
   ScatterOptions scatter;
-  CameraSpec camera;           // 3D figures; the scatter uses its own view unless a file is given
-  int curve_target = -1;       // -1: defaultCurveTarget
-  int curve_direction = -1;    // -1: every direction side by side
-  const GroundTruth* ground_truth = nullptr;   // overlaid on 3D stages when set
-  const CaptureLabels* labels = nullptr;       // overlaid on 3D stages when set
+  CameraSpec camera;                          // 3D figures; the scatter uses its own view unless a file is given
+  int curve_target = -1;                      // -1: defaultCurveTarget
+  int curve_direction = -1;                   // -1: every direction side by side
+  const GroundTruth* ground_truth = nullptr;  // overlaid on 3D stages when set
+  const CaptureLabels* labels = nullptr;      // overlaid on 3D stages when set
 };
 
 // The Scene of a 3D figure (stages and scatter); throws std::logic_error for Curve.
-Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options,
-                  const ColourModel* model);
+Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColourModel* model);
 // The curves of a curve figure (one entry, possibly empty, when nothing can be plotted).
 std::vector<CurveData> figureCurves(const Trace& trace, const FigureOptions& options);
 // The camera a 3D figure uses at this aspect.

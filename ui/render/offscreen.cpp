@@ -11,11 +11,11 @@
 #include <random>
 
 #include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
 #include "cutpoint/render/curve_chart.h"
 #include "cutpoint/render/display.h"
-#include "cutpoint/io/errors.h"
-#include "cutpoint/scene/svg_export.h"
 #include "cutpoint/render/vtk_scene.h"
+#include "cutpoint/scene/svg_export.h"
 
 namespace cutpoint::scene {
 
@@ -60,11 +60,16 @@ void exportVector(vtkRenderWindow* window, const std::string& file) {
   const std::string ext = lowerExtension(file);
   auto exporter = vtkSmartPointer<vtkGL2PSExporter>::New();
   exporter->SetRenderWindow(window);
-  if (ext == ".svg") exporter->SetFileFormatToSVG();
-  else if (ext == ".pdf") exporter->SetFileFormatToPDF();
-  else if (ext == ".eps") exporter->SetFileFormatToEPS();
-  else if (ext == ".ps") exporter->SetFileFormatToPS();
-  else throw InputError(file, "unknown vector format '" + ext + "' (use .svg, .pdf, .eps or .png)");
+  if (ext == ".svg")
+    exporter->SetFileFormatToSVG();
+  else if (ext == ".pdf")
+    exporter->SetFileFormatToPDF();
+  else if (ext == ".eps")
+    exporter->SetFileFormatToEPS();
+  else if (ext == ".ps")
+    exporter->SetFileFormatToPS();
+  else
+    throw InputError(file, "unknown vector format '" + ext + "' (use .svg, .pdf, .eps or .png)");
   exporter->CompressOff();
   exporter->DrawBackgroundOn();
   exporter->SetSortToBSP();

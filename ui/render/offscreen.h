@@ -60,9 +60,7 @@ class OffscreenRenderer {
 
 // One-shot helpers.
 Image renderToImage(const Scene& scene, const Camera& camera, int width, int height);
-void renderToPng(const Scene& scene, const Camera& camera, int width, int height,
-                 const std::string& file);
-void renderToFile(const Scene& scene, const Camera& camera, int width, int height,
-                  const std::string& file);
+void renderToPng(const Scene& scene, const Camera& camera, int width, int height, const std::string& file);
+void renderToFile(const Scene& scene, const Camera& camera, int width, int height, const std::string& file);
 
 }  // namespace cutpoint::scene

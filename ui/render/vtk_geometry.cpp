@@ -1,7 +1,5 @@
 #include "cutpoint/render/vtk_geometry.h"
 
-#include "cutpoint/scene/shapes.h"
-
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkFloatArray.h>
@@ -13,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include "cutpoint/scene/shapes.h"
 
 namespace cutpoint::scene::vtkgeom {
 

@@ -25,7 +25,7 @@ namespace cutpoint::scene {
 namespace {
 constexpr double kCaptionFontSize = 18;
 constexpr double kCaptionMargin = 0.008;  // of the view width, from the top-left corner
-constexpr float kMarkerOutline = 4.f;  // pixels of contrasting ring around markers
+constexpr float kMarkerOutline = 4.f;     // pixels of contrasting ring around markers
 constexpr double kAmbient = 0.3;
 
 std::string fontFile() {
@@ -47,8 +47,10 @@ vtkSmartPointer<vtkActor> meshActor(vtkPolyData* data, bool cell_colors) {
   auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
   mapper->SetInputData(data);
   mapper->SetColorModeToDirectScalars();
-  if (cell_colors) mapper->SetScalarModeToUseCellData();
-  else mapper->SetScalarModeToUsePointData();
+  if (cell_colors)
+    mapper->SetScalarModeToUseCellData();
+  else
+    mapper->SetScalarModeToUsePointData();
   mapper->ScalarVisibilityOn();
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
@@ -283,12 +285,8 @@ void VtkScene::setCamera(const Camera& camera) {
 
 Camera VtkScene::camera() const { return impl_->renderer ? readCamera(impl_->renderer) : Camera{}; }
 
-int VtkScene::viewportWidth() const {
-  return impl_->renderer ? std::max(1, impl_->renderer->GetSize()[0]) : 1;
-}
-int VtkScene::viewportHeight() const {
-  return impl_->renderer ? std::max(1, impl_->renderer->GetSize()[1]) : 1;
-}
+int VtkScene::viewportWidth() const { return impl_->renderer ? std::max(1, impl_->renderer->GetSize()[0]) : 1; }
+int VtkScene::viewportHeight() const { return impl_->renderer ? std::max(1, impl_->renderer->GetSize()[1]) : 1; }
 double VtkScene::aspect() const { return double(viewportWidth()) / viewportHeight(); }
 
 PickResult VtkScene::pick(double px, double py, const PickOptions& options) const {

@@ -46,7 +46,7 @@ class VtkScene {
   const Scene& scene() const;
 
   // Cheap updates without rebuilding geometry.
-  bool setVisible(const std::string& structure, bool visible);   // false: no such structure
+  bool setVisible(const std::string& structure, bool visible);  // false: no such structure
   bool setOpacity(const std::string& structure, float opacity);
   void setPointSize(float pixels);  // every Points structure
   void setBackground(const Color& color);

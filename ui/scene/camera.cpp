@@ -1,7 +1,6 @@
 #include "cutpoint/scene/camera.h"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -18,8 +17,7 @@ constexpr double kDegenerate = 1e-9;
 double toRad(double deg) { return deg * kPi / 180.0; }
 
 // `v` made perpendicular to `axis`; `fallback` if that leaves nothing.
-Eigen::Vector3d perpendicular(const Eigen::Vector3d& v, const Eigen::Vector3d& axis,
-                              const Eigen::Vector3d& fallback) {
+Eigen::Vector3d perpendicular(const Eigen::Vector3d& v, const Eigen::Vector3d& axis, const Eigen::Vector3d& fallback) {
   Eigen::Vector3d p = v - axis * axis.dot(v);
   if (p.norm() < 1e-6) p = fallback - axis * axis.dot(fallback);
   if (p.norm() < 1e-6) p = axis.unitOrthogonal();
@@ -31,8 +29,7 @@ bool sensorGeometry(StructureKind k) {
 }
 }  // namespace
 
-void cameraFrame(const Camera& c, Eigen::Vector3d* right, Eigen::Vector3d* up,
-                 Eigen::Vector3d* forward) {
+void cameraFrame(const Camera& c, Eigen::Vector3d* right, Eigen::Vector3d* up, Eigen::Vector3d* forward) {
   Eigen::Vector3d f = c.focal_point - c.position;
   f = f.norm() > kDegenerate ? f.normalized() : Eigen::Vector3d(0, 0, 1);
   const Eigen::Vector3d u0 = perpendicular(c.view_up, f, Eigen::Vector3d(0, -1, 0));
@@ -42,8 +39,7 @@ void cameraFrame(const Camera& c, Eigen::Vector3d* right, Eigen::Vector3d* up,
   if (forward) *forward = f;
 }
 
-std::optional<Projection> projectToPixel(const Camera& c, const Eigen::Vector3d& world, int width,
-                                         int height) {
+std::optional<Projection> projectToPixel(const Camera& c, const Eigen::Vector3d& world, int width, int height) {
   Eigen::Vector3d r, u, f;
   cameraFrame(c, &r, &u, &f);
   const Eigen::Vector3d d = world - c.position;
@@ -81,12 +77,11 @@ void pixelRay(const Camera& c, double px, double py, int width, int height, Eige
   }
 }
 
-Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction,
-                   const Eigen::Vector3d& view_up, double aspect, const CameraFit& fit) {
+Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction, const Eigen::Vector3d& view_up,
+                   double aspect, const CameraFit& fit) {
   Camera cam;
   cam.view_angle_deg = fit.view_angle_deg;
-  const Eigen::Vector3d f = direction.norm() > kDegenerate ? direction.normalized()
-                                                           : Eigen::Vector3d(0, 0, 1);
+  const Eigen::Vector3d f = direction.norm() > kDegenerate ? direction.normalized() : Eigen::Vector3d(0, 0, 1);
   cam.view_up = perpendicular(view_up, f, Eigen::Vector3d(0, -1, 0));
   const Eigen::Vector3d r = f.cross(cam.view_up).normalized();
   const Eigen::Vector3d c = bounds.valid() ? bounds.center().cast<double>() : Eigen::Vector3d(0, 0, 1);
@@ -95,8 +90,7 @@ Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction,
   double dist = 1e-3;
   if (bounds.valid())
     for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d corner((k & 1) ? bounds.max.x() : bounds.min.x(),
-                                   (k & 2) ? bounds.max.y() : bounds.min.y(),
+      const Eigen::Vector3d corner((k & 1) ? bounds.max.x() : bounds.min.x(), (k & 2) ? bounds.max.y() : bounds.min.y(),
                                    (k & 4) ? bounds.max.z() : bounds.min.z());
       const Eigen::Vector3d o = (corner - c) * fit.margin;
       const double z = o.dot(f);
@@ -110,8 +104,7 @@ Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction,
 
 Camera frontCamera(const Scene& scene, double aspect, const CameraFit& fit) {
   const Eigen::Vector3d up = scene.up.cast<double>();
-  if (scene.front_direction)
-    return frameBounds(scene.bounds(), scene.front_direction->cast<double>(), up, aspect, fit);
+  if (scene.front_direction) return frameBounds(scene.bounds(), scene.front_direction->cast<double>(), up, aspect, fit);
   Camera cam;
   cam.position = Eigen::Vector3d::Zero();
   const Eigen::Vector3d f(0, 0, 1);
@@ -125,8 +118,7 @@ Camera frontCamera(const Scene& scene, double aspect, const CameraFit& fit) {
     for (const auto& pf : s.positions) {
       const Eigen::Vector3d p = pf.cast<double>();
       if (!p.allFinite() || p.z() <= 1e-3) continue;
-      need.push_back(std::max(std::abs(p.dot(cam.view_up)), std::abs(p.dot(r)) / std::max(aspect, 1e-3)) /
-                     p.z());
+      need.push_back(std::max(std::abs(p.dot(cam.view_up)), std::abs(p.dot(r)) / std::max(aspect, 1e-3)) / p.z());
       depths.push_back(p.z());
     }
   }
@@ -155,8 +147,7 @@ Camera topCamera(const Scene& scene, double aspect, const CameraFit& fit) {
 }
 
 Camera targetCamera(const Scene& scene, int target, double aspect, const CameraFit& fit) {
-  if (target < 0 || target >= static_cast<int>(scene.target_bounds.size()) ||
-      !scene.target_bounds[target].valid())
+  if (target < 0 || target >= static_cast<int>(scene.target_bounds.size()) || !scene.target_bounds[target].valid())
     throw InputError("--camera", "no target " + std::to_string(target) + " (the capture has " +
                                      std::to_string(scene.target_bounds.size()) + " targets)");
   const Bounds& b = scene.target_bounds[target];
@@ -167,12 +158,16 @@ Camera targetCamera(const Scene& scene, int target, double aspect, const CameraF
 
 Camera presetCamera(const CameraSpec& spec, const Scene& scene, double aspect, const CameraFit& fit) {
   switch (spec.preset) {
-    case CameraPreset::Front: return frontCamera(scene, aspect, fit);
-    case CameraPreset::Side: return sideCamera(scene, aspect, fit);
-    case CameraPreset::Top: return topCamera(scene, aspect, fit);
+    case CameraPreset::Front:
+      return frontCamera(scene, aspect, fit);
+    case CameraPreset::Side:
+      return sideCamera(scene, aspect, fit);
+    case CameraPreset::Top:
+      return topCamera(scene, aspect, fit);
     case CameraPreset::Target:
       return targetCamera(scene, spec.target >= 0 ? spec.target : std::max(0, scene.preferred_target), aspect, fit);
-    case CameraPreset::File: return loadCamera(spec.file);
+    case CameraPreset::File:
+      return loadCamera(spec.file);
   }
   return frontCamera(scene, aspect, fit);
 }
@@ -203,7 +198,8 @@ CameraSpec parseCameraSpec(const std::string& text) {
     return spec;
   }
   if (!std::filesystem::is_regular_file(text))
-    throw InputError("--camera", "'" + text + "' is not front, side, top, target, 'target N' or an existing camera JSON file");
+    throw InputError("--camera",
+                     "'" + text + "' is not front, side, top, target, 'target N' or an existing camera JSON file");
   spec.preset = CameraPreset::File;
   spec.file = text;
   return spec;
@@ -211,9 +207,9 @@ CameraSpec parseCameraSpec(const std::string& text) {
 
 std::string cameraToJson(const Camera& c) {
   const auto arr = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-  nlohmann::json j = {{"position", arr(c.position)},   {"focal_point", arr(c.focal_point)},
-                      {"view_up", arr(c.view_up)},     {"view_angle", c.view_angle_deg},
-                      {"parallel", c.parallel},        {"parallel_scale", c.parallel_scale}};
+  nlohmann::json j = {{"position", arr(c.position)}, {"focal_point", arr(c.focal_point)},
+                      {"view_up", arr(c.view_up)},   {"view_angle", c.view_angle_deg},
+                      {"parallel", c.parallel},      {"parallel_scale", c.parallel_scale}};
   return j.dump(2) + "\n";
 }
 
@@ -242,14 +238,18 @@ Camera cameraFromJson(const std::string& text, const std::string& origin) {
   vec("view_up", &c.view_up, false);
   for (const auto& [key, value] : j.items()) {
     if (key == "position" || key == "focal_point" || key == "view_up") continue;
-    if (key == "view_angle" && value.is_number()) c.view_angle_deg = value.get<double>();
-    else if (key == "parallel" && value.is_boolean()) c.parallel = value.get<bool>();
-    else if (key == "parallel_scale" && value.is_number()) c.parallel_scale = value.get<double>();
-    else throw InputError(origin, "unknown or mistyped key \"" + key + "\"");
+    if (key == "view_angle" && value.is_number())
+      c.view_angle_deg = value.get<double>();
+    else if (key == "parallel" && value.is_boolean())
+      c.parallel = value.get<bool>();
+    else if (key == "parallel_scale" && value.is_number())
+      c.parallel_scale = value.get<double>();
+    else
+      throw InputError(origin, "unknown or mistyped key \"" + key + "\"");
   }
-  if ((c.focal_point - c.position).norm() < kDegenerate)
-    throw InputError(origin, "position and focal_point coincide");
-  if (c.view_up.norm() < kDegenerate || c.view_up.normalized().cross((c.focal_point - c.position).normalized()).norm() < 1e-6)
+  if ((c.focal_point - c.position).norm() < kDegenerate) throw InputError(origin, "position and focal_point coincide");
+  if (c.view_up.norm() < kDegenerate ||
+      c.view_up.normalized().cross((c.focal_point - c.position).normalized()).norm() < 1e-6)
     throw InputError(origin, "view_up is zero or parallel to the viewing direction");
   if (!(c.view_angle_deg > 0 && c.view_angle_deg < 180))
     throw InputError(origin, "view_angle must be in (0, 180) degrees");
@@ -258,8 +258,6 @@ Camera cameraFromJson(const std::string& text, const std::string& origin) {
 }
 
 Camera loadCamera(const std::string& file) { return cameraFromJson(readFileText(file), file); }
-void saveCamera(const Camera& camera, const std::string& file) {
-  writeFileAtomic(file, cameraToJson(camera));
-}
+void saveCamera(const Camera& camera, const std::string& file) { writeFileAtomic(file, cameraToJson(camera)); }
 
 }  // namespace cutpoint::scene

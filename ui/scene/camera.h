@@ -16,7 +16,7 @@ struct Camera {
   Eigen::Vector3d view_up{0, -1, 0};
   double view_angle_deg = 30;  // vertical field of view (VTK's ViewAngle)
   bool parallel = false;
-  double parallel_scale = 1;   // half the view height in metres (parallel only)
+  double parallel_scale = 1;  // half the view height in metres (parallel only)
 };
 
 enum class CameraPreset { Front, Side, Top, Target, File };
@@ -46,14 +46,13 @@ Camera topCamera(const Scene& scene, double aspect, const CameraFit& fit = {});
 // Throws InputError("--camera", ...) if there is no such target.
 Camera targetCamera(const Scene& scene, int target, double aspect, const CameraFit& fit = {});
 // Looks along `direction` at `bounds` from far enough to see all of it.
-Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction,
-                   const Eigen::Vector3d& view_up, double aspect, const CameraFit& fit = {});
-Camera presetCamera(const CameraSpec& spec, const Scene& scene, double aspect,
-                    const CameraFit& fit = {});
+Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction, const Eigen::Vector3d& view_up,
+                   double aspect, const CameraFit& fit = {});
+Camera presetCamera(const CameraSpec& spec, const Scene& scene, double aspect, const CameraFit& fit = {});
 
 // {"position":[..], "focal_point":[..], "view_up":[..], "view_angle":30,
 //  "parallel":false, "parallel_scale":1}
-Camera loadCamera(const std::string& file);  // throws InputError
+Camera loadCamera(const std::string& file);                      // throws InputError
 void saveCamera(const Camera& camera, const std::string& file);  // atomic
 std::string cameraToJson(const Camera& camera);
 Camera cameraFromJson(const std::string& text, const std::string& origin);
@@ -64,14 +63,12 @@ struct Projection {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
   double depth = 0;  // distance along the viewing direction
 };
-std::optional<Projection> projectToPixel(const Camera& camera, const Eigen::Vector3d& world,
-                                         int width, int height);
+std::optional<Projection> projectToPixel(const Camera& camera, const Eigen::Vector3d& world, int width, int height);
 // The viewing ray through an image pixel (origin, unit direction).
-void pixelRay(const Camera& camera, double px, double py, int width, int height,
-              Eigen::Vector3d* origin, Eigen::Vector3d* direction);
+void pixelRay(const Camera& camera, double px, double py, int width, int height, Eigen::Vector3d* origin,
+              Eigen::Vector3d* direction);
 
 // Orthonormal camera frame: right, true up, forward (towards the focal point).
-void cameraFrame(const Camera& camera, Eigen::Vector3d* right, Eigen::Vector3d* up,
-                 Eigen::Vector3d* forward);
+void cameraFrame(const Camera& camera, Eigen::Vector3d* right, Eigen::Vector3d* up, Eigen::Vector3d* forward);
 
 }  // namespace cutpoint::scene

@@ -10,8 +10,7 @@ namespace {
 constexpr double kMm = 1000.0;
 
 int chosenOrFirstDirection(const TargetTrace& t) {
-  if (t.chosen_direction >= 0 && t.chosen_direction < static_cast<int>(t.directions.size()))
-    return t.chosen_direction;
+  if (t.chosen_direction >= 0 && t.chosen_direction < static_cast<int>(t.directions.size())) return t.chosen_direction;
   for (int d = 0; d < static_cast<int>(t.directions.size()); ++d)
     if (!t.directions[d].paths.paths.empty()) return d;
   return t.directions.empty() ? -1 : 0;
@@ -24,8 +23,7 @@ CurveData curveFor(const Trace& trace, int target, int direction) {
   const TargetTrace& t = trace.targets[target];
   if (direction < 0) direction = chosenOrFirstDirection(t);
   if (direction < 0 || direction >= static_cast<int>(t.directions.size()))
-    throw std::out_of_range("target " + std::to_string(target) + " has no direction " +
-                            std::to_string(direction));
+    throw std::out_of_range("target " + std::to_string(target) + " has no direction " + std::to_string(direction));
   const DirectionTrace& d = t.directions[direction];
   CurveData c;
   c.target = target;
@@ -62,8 +60,7 @@ CurveData curveFor(const Trace& trace, int target, int direction) {
       c.segment_begin = d.choice.segment_begin;
       c.segment_end = d.choice.segment_end;
     }
-    if (d.choice.position >= 0 && d.choice.position < static_cast<int>(c.nodes.size()))
-      c.chosen = d.choice.position;
+    if (d.choice.position >= 0 && d.choice.position < static_cast<int>(c.nodes.size())) c.chosen = d.choice.position;
   }
   return c;
 }

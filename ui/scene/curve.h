@@ -14,21 +14,21 @@ namespace cutpoint::scene {
 
 struct CurveData {
   int target = -1;
-  int direction = -1;          // index into the target's directions
-  std::string direction_name;  // "vertical", ...
-  int path = -1;               // index into that direction's PathSet::paths
-  std::vector<int> nodes;      // node ids along the path, low to high
-  std::vector<int> slices;     // their slice indices
-  std::vector<double> mahalanobis;  // D(n)
-  std::vector<double> width_mm;     // w(n)
-  std::vector<double> distance_mm;  // d(n)
-  std::vector<int> local_minima;    // positions on the path
-  int chosen = -1;                  // position of the chosen node, -1 if none
+  int direction = -1;                        // index into the target's directions
+  std::string direction_name;                // "vertical", ...
+  int path = -1;                             // index into that direction's PathSet::paths
+  std::vector<int> nodes;                    // node ids along the path, low to high
+  std::vector<int> slices;                   // their slice indices
+  std::vector<double> mahalanobis;           // D(n)
+  std::vector<double> width_mm;              // w(n)
+  std::vector<double> distance_mm;           // d(n)
+  std::vector<int> local_minima;             // positions on the path
+  int chosen = -1;                           // position of the chosen node, -1 if none
   int segment_begin = -1, segment_end = -1;  // the fruit-to-stem stretch searched (positions)
   double mu_w_mm = 0, sigma_w_mm = 0, mu_d_mm = 0, sigma_d_mm = 0;
-  double max_mahalanobis = 0;       // the peduncle threshold of the config
+  double max_mahalanobis = 0;  // the peduncle threshold of the config
   bool accepted = false;
-  std::string reason;               // why the direction was rejected
+  std::string reason;  // why the direction was rejected
   bool empty() const { return nodes.empty(); }
 };
 

@@ -44,10 +44,14 @@ Color tomato() { return rgb8(214, 39, 40); }
 Color notTomato() { return rgb8(170, 170, 170); }
 Color role(int node_role) {
   switch (node_role) {
-    case 1: return rgb8(0, 170, 60);    // peduncle
-    case 2: return rgb8(120, 70, 20);   // stem
-    case 3: return rgb8(214, 39, 40);   // fruit (as the SVM's tomato)
-    default: return rgb8(150, 150, 160);  // other
+    case 1:
+      return rgb8(0, 170, 60);  // peduncle
+    case 2:
+      return rgb8(120, 70, 20);  // stem
+    case 3:
+      return rgb8(214, 39, 40);  // fruit (as the SVM's tomato)
+    default:
+      return rgb8(150, 150, 160);  // other
   }
 }
 Color mahalanobis(double d, double max_d) {

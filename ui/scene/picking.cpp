@@ -46,8 +46,7 @@ double hitDisc(const Ray& ray, const Eigen::Vector3d& c, const Eigen::Vector3d& 
   return t;
 }
 
-double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                       double* t_out) {
+double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double* t_out) {
   const Eigen::Vector2d ab = b - a;
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
@@ -66,8 +65,8 @@ struct Candidate {
 };
 }  // namespace
 
-PickResult pickScene(const Scene& scene, const Camera& camera, int width, int height, double px,
-                     double py, const PickOptions& options) {
+PickResult pickScene(const Scene& scene, const Camera& camera, int width, int height, double px, double py,
+                     const PickOptions& options) {
   Ray ray;
   pixelRay(camera, px, py, width, height, &ray.origin, &ray.dir);
   cameraFrame(camera, nullptr, nullptr, &ray.forward);

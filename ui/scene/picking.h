@@ -10,10 +10,10 @@
 namespace cutpoint::scene {
 
 struct PickResult {
-  PickId id;               // kind None when nothing was hit
-  std::string structure;   // name of the structure hit
-  int element = -1;        // element index in that structure
-  double depth = 0;        // along the viewing direction
+  PickId id;                  // kind None when nothing was hit
+  std::string structure;      // name of the structure hit
+  int element = -1;           // element index in that structure
+  double depth = 0;           // along the viewing direction
   double pixel_distance = 0;  // from the cursor to the element's projection
   bool hit() const { return element >= 0; }
 };
@@ -27,7 +27,7 @@ struct PickOptions {
 // Text within tolerance of their projection. Among hits the highest
 // pick_priority wins, then the nearest to the camera, then the nearest to the
 // cursor.
-PickResult pickScene(const Scene& scene, const Camera& camera, int width, int height, double px,
-                     double py, const PickOptions& options = {});
+PickResult pickScene(const Scene& scene, const Camera& camera, int width, int height, double px, double py,
+                     const PickOptions& options = {});
 
 }  // namespace cutpoint::scene

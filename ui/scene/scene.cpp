@@ -6,27 +6,42 @@ namespace cutpoint::scene {
 
 const char* pickKindName(PickKind kind) {
   switch (kind) {
-    case PickKind::None: return "none";
-    case PickKind::Point: return "point";
-    case PickKind::SparseVoxel: return "sparse voxel";
-    case PickKind::DenseVoxel: return "dense voxel";
-    case PickKind::Node: return "node";
-    case PickKind::Path: return "path";
-    case PickKind::CuttingPoint: return "cutting point";
-    case PickKind::GroundTruth: return "ground truth";
+    case PickKind::None:
+      return "none";
+    case PickKind::Point:
+      return "point";
+    case PickKind::SparseVoxel:
+      return "sparse voxel";
+    case PickKind::DenseVoxel:
+      return "dense voxel";
+    case PickKind::Node:
+      return "node";
+    case PickKind::Path:
+      return "path";
+    case PickKind::CuttingPoint:
+      return "cutting point";
+    case PickKind::GroundTruth:
+      return "ground truth";
   }
   return "?";
 }
 
 const char* structureKindName(StructureKind kind) {
   switch (kind) {
-    case StructureKind::Points: return "points";
-    case StructureKind::Cubes: return "cubes";
-    case StructureKind::Spheres: return "spheres";
-    case StructureKind::Lines: return "lines";
-    case StructureKind::Discs: return "discs";
-    case StructureKind::Markers: return "markers";
-    case StructureKind::Text: return "text";
+    case StructureKind::Points:
+      return "points";
+    case StructureKind::Cubes:
+      return "cubes";
+    case StructureKind::Spheres:
+      return "spheres";
+    case StructureKind::Lines:
+      return "lines";
+    case StructureKind::Discs:
+      return "discs";
+    case StructureKind::Markers:
+      return "markers";
+    case StructureKind::Text:
+      return "text";
   }
   return "?";
 }
@@ -66,14 +81,11 @@ Structure& Scene::add(Structure structure) {
 }
 
 Structure* Scene::find(const std::string& name) {
-  auto it = std::find_if(structures.begin(), structures.end(),
-                         [&](const Structure& s) { return s.name == name; });
+  auto it = std::find_if(structures.begin(), structures.end(), [&](const Structure& s) { return s.name == name; });
   return it == structures.end() ? nullptr : &*it;
 }
 
-const Structure* Scene::find(const std::string& name) const {
-  return const_cast<Scene*>(this)->find(name);
-}
+const Structure* Scene::find(const std::string& name) const { return const_cast<Scene*>(this)->find(name); }
 
 Bounds Scene::bounds() const {
   Bounds b;

@@ -58,11 +58,11 @@ enum class StructureKind : std::uint8_t {
 const char* structureKindName(StructureKind kind);
 
 struct Structure {
-  std::string name;    // unique within the scene ("raw", "clusters", "dag_nodes", ...)
+  std::string name;          // unique within the scene ("raw", "clusters", "dag_nodes", ...)
   Stage layer = Stage::Raw;  // the step-bar layer it belongs to (for toggles)
   StructureKind kind = StructureKind::Points;
 
-  std::vector<Eigen::Vector3f> positions;  // element centres, or line vertices
+  std::vector<Eigen::Vector3f> positions;   // element centres, or line vertices
   std::vector<std::vector<int>> polylines;  // Lines only: indices into positions
   std::vector<Eigen::Vector3f> normals;     // Discs only: one per element
   std::vector<std::string> texts;           // Text only: one per element
@@ -100,7 +100,7 @@ struct Bounds {
 
 struct Scene {
   std::vector<Structure> structures;
-  std::string caption;          // drawn at the top left of the image; empty = none
+  std::string caption;  // drawn at the top left of the image; empty = none
   Color background{1.f, 1.f, 1.f};
   Eigen::Vector3f up{0.f, -1.f, 0.f};  // the capture's up, for camera presets
   std::vector<Bounds> target_bounds;   // per Trace target, for the `target N` camera

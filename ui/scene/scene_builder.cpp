@@ -2,8 +2,8 @@
 // layer and the selection. The per-stage layers live in scene_layers.cpp.
 #include "cutpoint/scene/scene_builder.h"
 
-#include "cutpoint/scene/scene_layers.h"
 #include "cutpoint/pipeline/trace.h"
+#include "cutpoint/scene/scene_layers.h"
 
 namespace cutpoint::scene {
 
@@ -77,23 +77,40 @@ Scene buildScene(const Trace& trace, Stage stage, const SceneOptions& options) {
     if (overlay != stage && !(overlay == Stage::Raw && stage != Stage::Raw))
       appendLayer(scene, trace, overlay, options);
   appendLayer(scene, trace, stage, options);
-  if (options.selected && options.selected->valid())
-    appendSelection(scene, trace, *options.selected, options);
+  if (options.selected && options.selected->valid()) appendSelection(scene, trace, *options.selected, options);
   return scene;
 }
 
 void appendLayer(Scene& scene, const Trace& trace, Stage stage, const SceneOptions& options) {
   std::vector<Structure> added;
   switch (stage) {
-    case Stage::Raw: added.push_back(layers::rawCloud(trace, options)); break;
-    case Stage::Svm: added = layers::svm(trace, options); break;
-    case Stage::Sparse: added = layers::sparse(trace, options); break;
-    case Stage::Clusters: added = layers::clusters(trace, options); break;
-    case Stage::Expanded: added = layers::expanded(trace, options); break;
-    case Stage::Slices: added = layers::slices(trace, options); break;
-    case Stage::Dag: added = layers::dag(trace, options); break;
-    case Stage::Paths: added = layers::paths(trace, options); break;
-    case Stage::Cut: added = layers::cut(trace, options); break;
+    case Stage::Raw:
+      added.push_back(layers::rawCloud(trace, options));
+      break;
+    case Stage::Svm:
+      added = layers::svm(trace, options);
+      break;
+    case Stage::Sparse:
+      added = layers::sparse(trace, options);
+      break;
+    case Stage::Clusters:
+      added = layers::clusters(trace, options);
+      break;
+    case Stage::Expanded:
+      added = layers::expanded(trace, options);
+      break;
+    case Stage::Slices:
+      added = layers::slices(trace, options);
+      break;
+    case Stage::Dag:
+      added = layers::dag(trace, options);
+      break;
+    case Stage::Paths:
+      added = layers::paths(trace, options);
+      break;
+    case Stage::Cut:
+      added = layers::cut(trace, options);
+      break;
   }
   const LayerStyle& style = options.layers[stageIndex(stage)];
   for (Structure& s : added) {

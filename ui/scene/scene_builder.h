@@ -66,19 +66,19 @@ struct SceneOptions {
   int target = -1;     // -1: every target; else only this index into Trace::targets
   int direction = -1;  // -1: each target's chosen direction (else the first with paths)
   DagColoring dag_coloring = DagColoring::Role;
-  bool svm_as_voxels = false;   // svm stage: cubes of sparse voxels instead of points
-  float point_size = 2.f;       // pixels
-  float voxel_scale = 0.92f;    // cubes a bit smaller than their voxel so edges show
+  bool svm_as_voxels = false;       // svm stage: cubes of sparse voxels instead of points
+  float point_size = 2.f;           // pixels
+  float voxel_scale = 0.92f;        // cubes a bit smaller than their voxel so edges show
   float dag_voxel_opacity = 0.15f;  // 0 hides "dag_voxels"
-  int max_slice_planes = 8;     // "slice_planes": at most this many planes per target
-  int max_paths_drawn = 300;    // "paths": enumerated paths drawn per direction
+  int max_slice_planes = 8;         // "slice_planes": at most this many planes per target
+  int max_paths_drawn = 300;        // "paths": enumerated paths drawn per direction
   float cut_disc_radius = 0.010f;   // metres: the scissors' plane
-  float marker_size = 14.f;     // pixels
-  bool target_labels = true;    // "target_labels" at the cut stage
-  int max_rejected_labels = 4;  // more rejected targets than this: only accepted ones are labelled
+  float marker_size = 14.f;         // pixels
+  bool target_labels = true;        // "target_labels" at the cut stage
+  int max_rejected_labels = 4;      // more rejected targets than this: only accepted ones are labelled
   std::optional<PickId> selected;   // highlighted as "selection"
   Color background{1.f, 1.f, 1.f};
-  bool caption = true;          // Scene::caption = the stage title
+  bool caption = true;  // Scene::caption = the stage title
 };
 
 // Which direction a stage shows for `target` under `options` (-1 if none).
@@ -88,8 +88,7 @@ Scene buildScene(const Trace& trace, Stage stage, const SceneOptions& options = 
 // Appends one stage's own structures (what buildScene adds for that stage).
 void appendLayer(Scene& scene, const Trace& trace, Stage stage, const SceneOptions& options);
 // The studio's highlight of a picked element (replaces "selection").
-void appendSelection(Scene& scene, const Trace& trace, const PickId& selected,
-                     const SceneOptions& options);
+void appendSelection(Scene& scene, const Trace& trace, const PickId& selected, const SceneOptions& options);
 // Ground-truth centrelines, cutting points and stem axes (layer Cut).
 void addGroundTruth(Scene& scene, const GroundTruth& gt);
 
@@ -97,14 +96,13 @@ void addGroundTruth(Scene& scene, const GroundTruth& gt);
 // y = G, z = B, 0..1), tomato vs other; with a model, the SVM decision
 // boundary sampled with ColourModel::predictExact on a grid.
 struct ScatterOptions {
-  int boundary_grid = 32;        // samples per RGB axis; 0 = no boundary
-  int max_samples = 20000;       // voxels drawn (evenly subsampled above this)
-  bool colour_by_rgb = false;    // points in their own colour instead of by label
+  int boundary_grid = 32;      // samples per RGB axis; 0 = no boundary
+  int max_samples = 20000;     // voxels drawn (evenly subsampled above this)
+  bool colour_by_rgb = false;  // points in their own colour instead of by label
   float point_size = 4.f;
   Color background{1.f, 1.f, 1.f};
 };
-Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model,
-                           const ScatterOptions& options = {});
+Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model, const ScatterOptions& options = {});
 
 // Palette shared with the studio's panels so colours match.
 namespace palette {
@@ -112,7 +110,7 @@ Color cluster(int index);      // qualitative, cycles
 Color slice(int slice_index);  // cycles so neighbouring slices differ
 Color tomato();                // SVM label 1
 Color notTomato();
-Color role(int node_role);     // NodeRole: Other grey / Peduncle green / Stem brown / Fruit red
+Color role(int node_role);                  // NodeRole: Other grey / Peduncle green / Stem brown / Fruit red
 Color mahalanobis(double d, double max_d);  // blue (0) .. red (>= max_d)
 Color grown(const Color& cluster_colour);
 Color keptPath();

@@ -4,17 +4,17 @@
 #include <cstdio>
 #include <map>
 
-#include "cutpoint/scene/scene_layers.h"
 #include "cutpoint/pipeline/trace.h"
+#include "cutpoint/scene/scene_layers.h"
 
 namespace cutpoint::scene::layers {
 
 namespace {
 constexpr int kGraphPriority = 2;
 constexpr int kCutPriority = 3;
-constexpr float kNodeGlyphScale = 1.6f;    // node sphere diameter, in slice thicknesses
-constexpr float kKeptNodeScale = 1.3f;     // kept-path spheres vs DAG node spheres
-constexpr float kChosenNodeScale = 2.0f;   // the chosen node among them
+constexpr float kNodeGlyphScale = 1.6f;   // node sphere diameter, in slice thicknesses
+constexpr float kKeptNodeScale = 1.3f;    // kept-path spheres vs DAG node spheres
+constexpr float kChosenNodeScale = 2.0f;  // the chosen node among them
 constexpr float kPlaneOpacity = 0.18f;
 constexpr float kMinPlaneHalfSize = 0.01f;  // metres
 constexpr float kCutPlaneOpacity = 0.65f;
@@ -44,8 +44,7 @@ int roleOf(const DirectionTrace& d, int node) {
 }
 
 // A polyline of node centres in `s`, with the given colour and pick.
-void addPolyline(Structure& s, const SliceGraph& g, const std::vector<int>& nodes, const Color& c,
-                 const PickId& id) {
+void addPolyline(Structure& s, const SliceGraph& g, const std::vector<int>& nodes, const Color& c, const PickId& id) {
   std::vector<int> line;
   for (int n : nodes) {
     if (n < 0 || n >= static_cast<int>(g.nodes.size())) continue;
@@ -61,8 +60,8 @@ void addPolyline(Structure& s, const SliceGraph& g, const std::vector<int>& node
 
 std::vector<Structure> slices(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.dense;
-  Structure voxels = makeStructure("slices", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
-                          kGraphPriority);
+  Structure voxels =
+      makeStructure("slices", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale, kGraphPriority);
   Structure planes = makeStructure("slice_planes", StructureKind::Discs, 0.f, kGraphPriority - 1);
   planes.disc_sides = 4;
   planes.opacity = kPlaneOpacity;
@@ -99,8 +98,8 @@ std::vector<Structure> slices(const Trace& trace, const SceneOptions& options) {
       const Eigen::Vector3f off = voxels.positions[i] - centroid;
       half = std::max(half, (off - a * a.dot(off)).norm());
     }
-    const int every = std::max(1, static_cast<int>(std::ceil(
-                                      along.size() / double(std::max(1, options.max_slice_planes)))));
+    const int every =
+        std::max(1, static_cast<int>(std::ceil(along.size() / double(std::max(1, options.max_slice_planes)))));
     int k = 0;
     for (const auto& [slice, acc] : along) {
       if (k++ % every) continue;
@@ -124,8 +123,8 @@ std::vector<Structure> slices(const Trace& trace, const SceneOptions& options) {
 
 std::vector<Structure> dag(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.dense;
-  Structure voxels = makeStructure("dag_voxels", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
-                          kGraphPriority - 1);
+  Structure voxels =
+      makeStructure("dag_voxels", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale, kGraphPriority - 1);
   voxels.opacity = options.dag_voxel_opacity;
   voxels.visible = options.dag_voxel_opacity > 0.f;
   Structure nodes = makeStructure("dag_nodes", StructureKind::Spheres, 0.f, kGraphPriority + 1);
@@ -139,9 +138,8 @@ std::vector<Structure> dag(const Trace& trace, const SceneOptions& options) {
     const int base = static_cast<int>(edges.positions.size());
     for (int n = 0; n < static_cast<int>(g.nodes.size()); ++n) {
       const SliceNode& node = g.nodes[n];
-      const Color c = options.dag_coloring == DagColoring::Role
-                          ? palette::role(roleOf(*shown.trace, n))
-                          : palette::mahalanobis(node.mahalanobis, max_d);
+      const Color c = options.dag_coloring == DagColoring::Role ? palette::role(roleOf(*shown.trace, n))
+                                                                : palette::mahalanobis(node.mahalanobis, max_d);
       nodes.positions.push_back(node.center);
       nodes.colors.push_back(c);
       nodes.sizes.push_back(glyph);
@@ -174,8 +172,7 @@ std::vector<Structure> paths(const Trace& trace, const SceneOptions& options) {
     const DirectionTrace& d = *shown.trace;
     const int drawn = std::min<int>(d.paths.paths.size(), std::max(0, options.max_paths_drawn));
     for (int p = 0; p < drawn; ++p)
-      addPolyline(all, d.graph, d.paths.paths[p], palette::path(),
-                  {PickKind::Path, p, shown.target, shown.direction});
+      addPolyline(all, d.graph, d.paths.paths[p], palette::path(), {PickKind::Path, p, shown.target, shown.direction});
     const int kp = d.choice.path;
     if (kp < 0 || kp >= static_cast<int>(d.paths.paths.size())) continue;
     addPolyline(kept, d.graph, d.paths.paths[kp], palette::keptPath(),

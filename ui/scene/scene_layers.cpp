@@ -53,15 +53,12 @@ Structure rawCloud(const Trace& trace, const SceneOptions& options) {
 std::vector<Structure> svm(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.sparse;
   const auto labelColor = [&](int v) {
-    const bool tomato = v >= 0 && v < static_cast<int>(trace.sparse_is_tomato.size()) &&
-                        trace.sparse_is_tomato[v];
+    const bool tomato = v >= 0 && v < static_cast<int>(trace.sparse_is_tomato.size()) && trace.sparse_is_tomato[v];
     return tomato ? palette::tomato() : palette::notTomato();
   };
   if (options.svm_as_voxels) {
-    Structure s = makeStructure("svm", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
-                                kVoxelPriority);
-    for (int v = 0; v < grid.size(); ++v)
-      push(s, grid.center(v), labelColor(v), {PickKind::SparseVoxel, v});
+    Structure s = makeStructure("svm", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale, kVoxelPriority);
+    for (int v = 0; v < grid.size(); ++v) push(s, grid.center(v), labelColor(v), {PickKind::SparseVoxel, v});
     return {s};
   }
   // Every finite point in the label of the sparse voxel holding it; points
@@ -77,27 +74,23 @@ std::vector<Structure> svm(const Trace& trace, const SceneOptions& options) {
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (!isFinitePoint(cloud.points[i])) continue;
     const int v = voxel_of[i];
-    push(s, cloud.points[i], v >= 0 ? labelColor(v) : unlabelled,
-         {PickKind::Point, static_cast<int>(i)});
+    push(s, cloud.points[i], v >= 0 ? labelColor(v) : unlabelled, {PickKind::Point, static_cast<int>(i)});
   }
   return {s};
 }
 
 std::vector<Structure> sparse(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.sparse;
-  Structure s = makeStructure("sparse", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale,
-                              kVoxelPriority);
-  for (int v = 0; v < grid.size(); ++v)
-    push(s, grid.center(v), fromRgb(grid.meanColor(v)), {PickKind::SparseVoxel, v});
+  Structure s = makeStructure("sparse", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale, kVoxelPriority);
+  for (int v = 0; v < grid.size(); ++v) push(s, grid.center(v), fromRgb(grid.meanColor(v)), {PickKind::SparseVoxel, v});
   return {s};
 }
 
 std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.sparse;
-  Structure s = makeStructure("clusters", StructureKind::Cubes,
-                              grid.voxelSize() * options.voxel_scale, kVoxelPriority);
-  Structure tops = makeStructure("fruit_tops", StructureKind::Markers,
-                                 options.marker_size * kFruitTopMarkerScale, kVoxelPriority + 1);
+  Structure s = makeStructure("clusters", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale, kVoxelPriority);
+  Structure tops = makeStructure("fruit_tops", StructureKind::Markers, options.marker_size * kFruitTopMarkerScale,
+                                 kVoxelPriority + 1);
   for (int t : shownTargets(trace, options)) {
     const int c = trace.targets[t].cluster;
     if (!validCluster(trace, c)) continue;
@@ -111,8 +104,7 @@ std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options)
 
 std::vector<Structure> expanded(const Trace& trace, const SceneOptions& options) {
   const VoxelGrid& grid = trace.dense;
-  Structure s = makeStructure("expanded", StructureKind::Cubes,
-                              grid.voxelSize() * options.voxel_scale, kVoxelPriority);
+  Structure s = makeStructure("expanded", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale, kVoxelPriority);
   for (int t : shownTargets(trace, options)) {
     const TargetTrace& target = trace.targets[t];
     const Color own = palette::cluster(target.cluster);

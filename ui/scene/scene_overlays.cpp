@@ -2,10 +2,10 @@
 // ground truth, and the RGB scatter of the SVM (paper Fig. 5).
 #include <algorithm>
 
-#include "cutpoint/pipeline/colour_model.h"
 #include "cutpoint/io/ground_truth.h"
-#include "cutpoint/scene/scene_builder.h"
+#include "cutpoint/pipeline/colour_model.h"
 #include "cutpoint/pipeline/trace.h"
+#include "cutpoint/scene/scene_builder.h"
 
 namespace cutpoint::scene {
 
@@ -33,8 +33,7 @@ const DirectionTrace* directionOf(const Trace& trace, const PickId& id) {
 }
 }  // namespace
 
-void appendSelection(Scene& scene, const Trace& trace, const PickId& id,
-                     const SceneOptions& options) {
+void appendSelection(Scene& scene, const Trace& trace, const PickId& id, const SceneOptions& options) {
   Structure marker = make("selection", StructureKind::Markers, options.marker_size);
   marker.color = palette::selection();
   marker.pickable = false;
@@ -57,8 +56,12 @@ void appendSelection(Scene& scene, const Trace& trace, const PickId& id,
       if (trace.cloud && id.index >= 0 && id.index < static_cast<int>(trace.cloud->size()))
         marker.positions.push_back(trace.cloud->points[id.index]);
       break;
-    case PickKind::SparseVoxel: addVoxel(trace.sparse, id.index); break;
-    case PickKind::DenseVoxel: addVoxel(trace.dense, id.index); break;
+    case PickKind::SparseVoxel:
+      addVoxel(trace.sparse, id.index);
+      break;
+    case PickKind::DenseVoxel:
+      addVoxel(trace.dense, id.index);
+      break;
     case PickKind::Node:
       if (dir && id.index >= 0 && id.index < static_cast<int>(dir->graph.nodes.size())) {
         marker.positions.push_back(dir->graph.nodes[id.index].center);
@@ -81,7 +84,8 @@ void appendSelection(Scene& scene, const Trace& trace, const PickId& id,
         marker.positions.push_back(trace.targets[id.target].cutting_point);
       break;
     case PickKind::GroundTruth:
-    case PickKind::None: break;
+    case PickKind::None:
+      break;
   }
   for (Structure* s : {&cubes, &line, &marker})
     if (s->elementCount() > 0) scene.add(std::move(*s));
@@ -121,8 +125,7 @@ void addGroundTruth(Scene& scene, const GroundTruth& gt) {
   }
 }
 
-Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model,
-                           const ScatterOptions& options) {
+Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model, const ScatterOptions& options) {
   Scene scene;
   scene.background = options.background;
   scene.caption = "RGB of the sparse voxels: tomato (SVM) vs other";
@@ -152,8 +155,7 @@ Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model,
     std::vector<std::uint8_t> label(static_cast<std::size_t>(g) * g * g);
     for (int r = 0; r < g; ++r)
       for (int gg = 0; gg < g; ++gg)
-        for (int b = 0; b < g; ++b)
-          label[(r * g + gg) * g + b] = model->predictExact({value(r), value(gg), value(b)});
+        for (int b = 0; b < g; ++b) label[(r * g + gg) * g + b] = model->predictExact({value(r), value(gg), value(b)});
     Structure boundary = make("svm_boundary", StructureKind::Points, options.point_size * 0.75f);
     boundary.layer = Stage::Svm;
     boundary.color = rgb8(60, 120, 230);
@@ -179,8 +181,7 @@ Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model,
   Structure frame = make("rgb_frame", StructureKind::Lines, 1.f);
   frame.pickable = false;
   frame.color = palette::contrast(options.background);
-  for (int c = 0; c < 8; ++c)
-    frame.positions.emplace_back(float(c & 1), float((c >> 1) & 1), float((c >> 2) & 1));
+  for (int c = 0; c < 8; ++c) frame.positions.emplace_back(float(c & 1), float((c >> 1) & 1), float((c >> 2) & 1));
   for (int c = 0; c < 8; ++c)
     for (int bit : {1, 2, 4})
       if (!(c & bit)) frame.polylines.push_back({c, c | bit});

@@ -24,8 +24,8 @@ const std::array<CubeFace, 6>& cubeFaces() {
   return faces;
 }
 
-std::vector<Eigen::Vector3f> discVertices(const Eigen::Vector3f& center, const Eigen::Vector3f& normal,
-                                          float radius, int sides) {
+std::vector<Eigen::Vector3f> discVertices(const Eigen::Vector3f& center, const Eigen::Vector3f& normal, float radius,
+                                          int sides) {
   constexpr double kPi = 3.14159265358979323846;
   sides = std::max(3, sides);
   if (normal.norm() < 1e-9f) return {};

@@ -20,7 +20,7 @@ inline Eigen::Vector3f cubeCorner(int c) {
 
 // Vertices of a disc (regular polygon) of `radius` around `center` in the
 // plane normal to `normal`; with 4 sides a square of half-size `radius`.
-std::vector<Eigen::Vector3f> discVertices(const Eigen::Vector3f& center, const Eigen::Vector3f& normal,
-                                          float radius, int sides);
+std::vector<Eigen::Vector3f> discVertices(const Eigen::Vector3f& center, const Eigen::Vector3f& normal, float radius,
+                                          int sides);
 
 }  // namespace cutpoint::scene::shapes

@@ -11,13 +11,13 @@ enum class Stage : int { Raw = 0, Svm, Sparse, Clusters, Expanded, Slices, Dag, 
 constexpr int kStageCount = 9;
 
 // Step-bar order.
-constexpr std::array<Stage, kStageCount> kAllStages = {Stage::Raw,      Stage::Svm,    Stage::Sparse,
+constexpr std::array<Stage, kStageCount> kAllStages = {Stage::Raw,      Stage::Svm,      Stage::Sparse,
                                                        Stage::Clusters, Stage::Expanded, Stage::Slices,
-                                                       Stage::Dag,      Stage::Paths,  Stage::Cut};
+                                                       Stage::Dag,      Stage::Paths,    Stage::Cut};
 
-const char* stageName(Stage stage);                        // "raw", "svm", ...
+const char* stageName(Stage stage);                           // "raw", "svm", ...
 std::optional<Stage> stageFromName(const std::string& name);  // exact lower-case name
-const char* stageTitle(Stage stage);                       // "SVM colour labels", for captions
+const char* stageTitle(Stage stage);                          // "SVM colour labels", for captions
 // "raw, svm, sparse, ..." for help texts and error messages.
 std::string stageNameList();
 inline int stageIndex(Stage stage) { return static_cast<int>(stage); }

@@ -28,11 +28,16 @@ std::string hex(const Color& c, double shade = 1.0) {
 std::string escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
   }
   return out;
 }
@@ -106,8 +111,8 @@ class Painter {
           if (!pr || !inside(pr->pixel, s.size)) continue;
           ss.str("");
           ss << "<rect x=\"" << pr->pixel.x() - s.size / 2 << "\" y=\"" << pr->pixel.y() - s.size / 2 << "\" width=\""
-             << s.size << "\" height=\"" << s.size << "\" fill=\"" << hex(s.colorOf(e)) << "\"" << opacityAttr(s.opacity)
-             << "/>";
+             << s.size << "\" height=\"" << s.size << "\" fill=\"" << hex(s.colorOf(e)) << "\""
+             << opacityAttr(s.opacity) << "/>";
           items_.push_back({pr->depth, ss.str()});
         }
         break;
@@ -194,8 +199,9 @@ class Painter {
     for (const std::string& s : overlay_) out << s << "\n";
     if (!scene_.caption.empty())
       out << "<text x=\"" << 0.008 * w_ << "\" y=\"" << 0.008 * w_ + o_.caption_font_px << "\" font-size=\""
-          << o_.caption_font_px << "\" fill=\"" << hex(scene_.background.r + scene_.background.g + scene_.background.b > 1.5f
-                                                          ? Color{0, 0, 0} : Color{1, 1, 1})
+          << o_.caption_font_px << "\" fill=\""
+          << hex(scene_.background.r + scene_.background.g + scene_.background.b > 1.5f ? Color{0, 0, 0}
+                                                                                        : Color{1, 1, 1})
           << "\">" << escape(scene_.caption) << "</text>\n";
     out << "</svg>\n";
     return out.str();

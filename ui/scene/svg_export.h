@@ -17,7 +17,6 @@ struct SvgOptions {
   double caption_font_px = 18;
 };
 
-std::string sceneToSvg(const Scene& scene, const Camera& camera, int width, int height,
-                       const SvgOptions& options = {});
+std::string sceneToSvg(const Scene& scene, const Camera& camera, int width, int height, const SvgOptions& options = {});
 
 }  // namespace cutpoint::scene

@@ -4,10 +4,9 @@
 #include <filesystem>
 
 #include "cutpoint/io/assets.h"
-
 #include "cutpoint/io/cloud_io.h"
-#include "cutpoint/pipeline/detector.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/detector.h"
 
 namespace cutpoint::studio {
 namespace {
@@ -28,7 +27,8 @@ std::string fileKey(const std::string& path, const std::string& extra = "") {
 // Detector::fromConfig, with the stats and SVM files loaded once per change.
 Detector DetectionRunner::cachedDetector(const DetectorConfig& config, CloudCache& cache) {
   const std::string stats_file = resolveAsset(config.stats_file), svm_file = resolveAsset(config.svm_file);
-  const std::string stats_key = fileKey(stats_file), colour_key = fileKey(svm_file, std::to_string(config.colour_lut_bits));
+  const std::string stats_key = fileKey(stats_file),
+                    colour_key = fileKey(svm_file, std::to_string(config.colour_lut_bits));
   std::optional<PeduncleStats> stats;
   std::optional<ColourModel> colour;
   {

@@ -13,14 +13,14 @@
 
 #include "cutpoint/pipeline/colour_model.h"
 #include "cutpoint/pipeline/config.h"
-#include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/detector.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::studio {
 
 struct DetectionRequest {
-  std::string capture;                       // file to load (cached if unchanged)
+  std::string capture;  // file to load (cached if unchanged)
   DetectorConfig config;
   std::optional<Eigen::Vector3f> up_override;  // --up or the UI; wins over the manifest
 };
@@ -64,8 +64,7 @@ class DetectionRunner {
     std::optional<ColourModel> colour;
   };
   void start(DetectionRequest request, std::uint64_t generation);
-  static DetectionResult work(DetectionRequest request, std::uint64_t generation,
-                              std::shared_ptr<CloudCache> cache);
+  static DetectionResult work(DetectionRequest request, std::uint64_t generation, std::shared_ptr<CloudCache> cache);
   static Detector cachedDetector(const DetectorConfig& config, CloudCache& cache);
 
   std::shared_ptr<CloudCache> cache_ = std::make_shared<CloudCache>();

@@ -9,8 +9,8 @@
 
 #include <chrono>
 #include <filesystem>
-#include <thread>
 #include <stdexcept>
+#include <thread>
 
 namespace cutpoint::studio {
 namespace {
@@ -55,8 +55,8 @@ void GlWindow::create(const WindowOptions& options) {
   if (!window_) {
     const std::string why = lastGlfwError();
     glfwTerminate();
-    throw std::runtime_error("cannot open an OpenGL " + std::to_string(kGlMajor) + "." +
-                             std::to_string(kGlMinor) + " window: " + why);
+    throw std::runtime_error("cannot open an OpenGL " + std::to_string(kGlMajor) + "." + std::to_string(kGlMinor) +
+                             " window: " + why);
   }
   glfwMakeContextCurrent(window_);
   glfwSwapInterval(options.vsync ? 1 : 0);

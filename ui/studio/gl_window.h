@@ -18,8 +18,8 @@ namespace cutpoint::studio {
 struct WindowOptions {
   int width = 1600, height = 900;
   std::string title = "cutpoint studio";
-  std::string ini_file;     // empty: ImGui layout is not saved (scripts, screenshots)
-  std::string font_file;    // empty: ImGui's built-in font
+  std::string ini_file;   // empty: ImGui layout is not saved (scripts, screenshots)
+  std::string font_file;  // empty: ImGui's built-in font
   float font_size = 15.f;
   bool visible = true;
   bool vsync = true;

@@ -94,7 +94,8 @@ void describeNode(const Trace& trace, const PickId& id, SelectionInfo& info) {
   }
   const TargetTrace& target = trace.targets[id.target];
   const SliceNode& node = dir->graph.nodes[id.index];
-  const NodeRole role = id.index < static_cast<int>(dir->node_roles.size()) ? dir->node_roles[id.index] : NodeRole::Other;
+  const NodeRole role =
+      id.index < static_cast<int>(dir->node_roles.size()) ? dir->node_roles[id.index] : NodeRole::Other;
   const double threshold = trace.config.peduncle_max_mahalanobis;
   info.title = "Node " + std::to_string(id.index) + " (target " + std::to_string(id.target) + ", " + dir->name + ")";
   info.position = node.center;
@@ -109,22 +110,29 @@ void describeNode(const Trace& trace, const PickId& id, SelectionInfo& info) {
   const std::vector<int>* kept = keptPath(*dir);
   const int pos = positionOnKeptPath(*dir, id.index);
   const PathChoice& choice = dir->choice;
-  if (kept) info.rows.push_back({"Kept path", std::to_string(choice.path) + " (" + std::to_string(kept->size()) + " nodes)"});
+  if (kept)
+    info.rows.push_back({"Kept path", std::to_string(choice.path) + " (" + std::to_string(kept->size()) + " nodes)"});
   if (pos >= 0) info.rows.push_back({"Position on path", std::to_string(pos)});
   if (choice.segment_begin >= 0)
-    info.rows.push_back({"Searched stretch", std::to_string(choice.segment_begin) + " .. " + std::to_string(choice.segment_end)});
-  const bool in_segment = pos >= 0 && choice.segment_begin >= 0 && pos >= std::min(choice.segment_begin, choice.segment_end) &&
+    info.rows.push_back(
+        {"Searched stretch", std::to_string(choice.segment_begin) + " .. " + std::to_string(choice.segment_end)});
+  const bool in_segment = pos >= 0 && choice.segment_begin >= 0 &&
+                          pos >= std::min(choice.segment_begin, choice.segment_end) &&
                           pos <= std::max(choice.segment_begin, choice.segment_end);
-  const bool is_minimum = pos >= 0 && std::find(choice.local_minima.begin(), choice.local_minima.end(), pos) != choice.local_minima.end();
+  const bool is_minimum =
+      pos >= 0 && std::find(choice.local_minima.begin(), choice.local_minima.end(), pos) != choice.local_minima.end();
   if (pos >= 0) info.rows.push_back({"Local minimum reached", is_minimum ? "yes" : "no"});
 
   if (id.index == choice.node) {
     if (choice.accepted && target.chosen_direction == id.direction)
-      info.why.push_back("Chosen: the first local minimum of D along the kept path that hill climbing reached; "
-                         "this is target " + std::to_string(id.target) + "'s cutting point.");
+      info.why.push_back(
+          "Chosen: the first local minimum of D along the kept path that hill climbing reached; "
+          "this is target " +
+          std::to_string(id.target) + "'s cutting point.");
     else if (choice.accepted)
-      info.why.push_back("Best node of this direction, but the target's cut was taken in direction " +
-                         (target.chosen_direction >= 0 ? target.directions[target.chosen_direction].name : std::string("none")) + ".");
+      info.why.push_back(
+          "Best node of this direction, but the target's cut was taken in direction " +
+          (target.chosen_direction >= 0 ? target.directions[target.chosen_direction].name : std::string("none")) + ".");
     else
       info.why.push_back("Hill climbing stopped here, but the direction was rejected: " + choice.reason + ".");
   } else if (pos >= 0) {
@@ -140,14 +148,17 @@ void describeNode(const Trace& trace, const PickId& id, SelectionInfo& info) {
     else
       info.why.push_back("Not chosen although a local minimum was reached here; see the direction's verdict.");
   } else if (kept) {
-    info.why.push_back("Not on the kept path (path " + std::to_string(choice.path) + "): only its nodes are candidates.");
+    info.why.push_back("Not on the kept path (path " + std::to_string(choice.path) +
+                       "): only its nodes are candidates.");
   } else {
-    info.why.push_back("No path was kept in this direction" + (choice.reason.empty() ? std::string(".") : ": " + choice.reason + "."));
+    info.why.push_back("No path was kept in this direction" +
+                       (choice.reason.empty() ? std::string(".") : ": " + choice.reason + "."));
   }
   if (role == NodeRole::Fruit)
     info.why.push_back("Holds tomato-coloured voxels: a fruit node, never cut.");
   else if (role == NodeRole::Stem)
-    info.why.push_back("Wider than mu_w + " + fmt("%.1f", trace.config.stem_min_width_sigmas) + " sigma_w: a stem node.");
+    info.why.push_back("Wider than mu_w + " + fmt("%.1f", trace.config.stem_min_width_sigmas) +
+                       " sigma_w: a stem node.");
   else if (role == NodeRole::Peduncle)
     info.why.push_back("D below the peduncle threshold " + fmt("%.2f", threshold) + ": a peduncle node.");
   else if (node.mahalanobis > threshold)
@@ -168,7 +179,8 @@ void describeCut(const Trace& trace, const PickId& id, SelectionInfo& info) {
     info.rows.push_back({"Width w", mm(t.width)});
     info.rows.push_back({"Distance d", mm(t.distance)});
     info.rows.push_back({"Mahalanobis D", fmt("%.3f", t.mahalanobis)});
-    info.why.push_back("Accepted: the path runs from a peduncle node to a stem node and its first local minimum of D was kept.");
+    info.why.push_back(
+        "Accepted: the path runs from a peduncle node to a stem node and its first local minimum of D was kept.");
   } else {
     info.position = t.fruit_top;
     info.why.push_back("Rejected: " + (t.reason.empty() ? std::string("no reason recorded") : t.reason) + ".");
@@ -202,13 +214,16 @@ std::optional<Eigen::Vector3f> pickPosition(const Trace& trace, const PickId& id
       return std::nullopt;
     case PickKind::Node: {
       const DirectionTrace* d = directionOf(trace, id.target, id.direction);
-      if (d && id.index >= 0 && id.index < static_cast<int>(d->graph.nodes.size())) return d->graph.nodes[id.index].center;
+      if (d && id.index >= 0 && id.index < static_cast<int>(d->graph.nodes.size()))
+        return d->graph.nodes[id.index].center;
       return std::nullopt;
     }
     case PickKind::CuttingPoint:
       if (!validTarget(trace, id.target)) return std::nullopt;
-      return trace.targets[id.target].accepted ? trace.targets[id.target].cutting_point : trace.targets[id.target].fruit_top;
-    default: return std::nullopt;
+      return trace.targets[id.target].accepted ? trace.targets[id.target].cutting_point
+                                               : trace.targets[id.target].fruit_top;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -224,8 +239,11 @@ SelectionInfo describeSelection(const Trace& trace, const PickId& id) {
       info.rows.push_back({"Position", vec(*info.position)});
       info.rows.push_back({"Colour", rgbText(c)});
       const int v = trace.sparse.findPoint(*info.position);
-      if (v >= 0) describeSparse(trace, v, info);
-      else info.why.push_back("Its sparse voxel had fewer than " + std::to_string(trace.config.min_points_per_sparse_voxel) + " points and was dropped.");
+      if (v >= 0)
+        describeSparse(trace, v, info);
+      else
+        info.why.push_back("Its sparse voxel had fewer than " +
+                           std::to_string(trace.config.min_points_per_sparse_voxel) + " points and was dropped.");
       const int dv = trace.dense.findPoint(*info.position);
       if (dv >= 0) {
         info.rows.push_back({"Dense voxel", std::to_string(dv)});
@@ -250,7 +268,9 @@ SelectionInfo describeSelection(const Trace& trace, const PickId& id) {
       info.rows.push_back({"Mean colour", rgbText(trace.dense.meanColor(id.index))});
       describeDenseMembership(trace, id.index, info, id.direction);
       break;
-    case PickKind::Node: describeNode(trace, id, info); break;
+    case PickKind::Node:
+      describeNode(trace, id, info);
+      break;
     case PickKind::Path: {
       const DirectionTrace* d = directionOf(trace, id.target, id.direction);
       info.title = "Path " + std::to_string(id.index);
@@ -259,14 +279,17 @@ SelectionInfo describeSelection(const Trace& trace, const PickId& id) {
       info.rows.push_back({"Direction", d->name});
       info.rows.push_back({"Nodes", std::to_string(d->paths.paths[id.index].size())});
       info.why.push_back(id.index == d->choice.path ? "The kept path: the cut was searched along it."
-                                                   : "An enumerated longest path, not the kept one.");
+                                                    : "An enumerated longest path, not the kept one.");
       break;
     }
-    case PickKind::CuttingPoint: describeCut(trace, id, info); break;
+    case PickKind::CuttingPoint:
+      describeCut(trace, id, info);
+      break;
     case PickKind::GroundTruth:
       info.title = "Ground-truth target " + std::to_string(id.index);
       break;
-    case PickKind::None: break;
+    case PickKind::None:
+      break;
   }
   return info;
 }
@@ -279,8 +302,8 @@ std::string targetSummary(const Trace& trace, int target) {
     const bool has_dir = t.chosen_direction >= 0 && t.chosen_direction < static_cast<int>(t.directions.size());
     char buf[160];
     std::snprintf(buf, sizeof buf, "accepted %s  D %.2f  w %.1f mm  d %.1f mm",
-                  has_dir ? t.directions[t.chosen_direction].name.c_str() : "?",
-                  t.mahalanobis, t.width * 1000.0, t.distance * 1000.0);
+                  has_dir ? t.directions[t.chosen_direction].name.c_str() : "?", t.mahalanobis, t.width * 1000.0,
+                  t.distance * 1000.0);
     s += buf;
   } else {
     s += "rejected: " + t.reason;

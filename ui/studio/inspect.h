@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/scene/scene.h"
 #include "cutpoint/pipeline/trace.h"
+#include "cutpoint/scene/scene.h"
 
 namespace cutpoint::studio {
 
@@ -17,9 +17,9 @@ struct InfoRow {
 };
 
 struct SelectionInfo {
-  std::string title;               // "Node 12 (target 0, vertical)"
+  std::string title;  // "Node 12 (target 0, vertical)"
   std::vector<InfoRow> rows;
-  std::vector<std::string> why;    // sentences, most important first
+  std::vector<std::string> why;  // sentences, most important first
   std::optional<Eigen::Vector3f> position;
   std::optional<Rgb> colour;
 };

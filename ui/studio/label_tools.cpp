@@ -8,13 +8,20 @@ namespace cutpoint::studio {
 
 const char* labelToolName(LabelTool tool) {
   switch (tool) {
-    case LabelTool::None: return "inspect";
-    case LabelTool::FruitTop: return "fruit top";
-    case LabelTool::Centerline: return "centreline";
-    case LabelTool::Width: return "width";
-    case LabelTool::CuttingPoint: return "cutting point";
-    case LabelTool::Brush: return "brush";
-    case LabelTool::Rectangle: return "rectangle";
+    case LabelTool::None:
+      return "inspect";
+    case LabelTool::FruitTop:
+      return "fruit top";
+    case LabelTool::Centerline:
+      return "centreline";
+    case LabelTool::Width:
+      return "width";
+    case LabelTool::CuttingPoint:
+      return "cutting point";
+    case LabelTool::Brush:
+      return "brush";
+    case LabelTool::Rectangle:
+      return "rectangle";
   }
   return "";
 }

@@ -7,10 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "cutpoint/labels/annotation.h"
-#include "cutpoint/scene/camera.h"
 #include "cutpoint/io/cloud.h"
+#include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/trace.h"
+#include "cutpoint/scene/camera.h"
 
 namespace cutpoint::studio {
 
@@ -23,9 +23,9 @@ struct ViewGeometry {
 };
 
 struct SnapSettings {
-  double tolerance_px = 8;    // farther from the cursor than this: no point
-  double tie_px = 1.5;        // points this close to the best are "under the cursor" too;
-                              // of those the nearest to the camera wins
+  double tolerance_px = 8;  // farther from the cursor than this: no point
+  double tie_px = 1.5;      // points this close to the best are "under the cursor" too;
+                            // of those the nearest to the camera wins
 };
 
 // The cloud point under view pixel (px, py): nearest to the cursor, and of
@@ -36,8 +36,8 @@ std::optional<LabelPoint> snapToCloud(const Cloud& cloud, const ViewGeometry& vi
 // What you see is what you select: a point counts only if no other point
 // drawn over its pixel is nearer than it by more than the tolerance.
 struct VisibilitySettings {
-  int splat_px = 3;                 // a point hides what lies behind it this many pixels around, so
-                                    // a zoomed-in surface still hides the background through its gaps
+  int splat_px = 3;                  // a point hides what lies behind it this many pixels around, so
+                                     // a zoomed-in surface still hides the background through its gaps
   double depth_tolerance_m = 0.005;  // plus depth_tolerance_rel * depth
   double depth_tolerance_rel = 0.01;
 };

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cutpoint/scene/scene_builder.h"
 #include "cutpoint/studio/inspect.h"
 #include "cutpoint/studio/panel_util.h"
-#include "cutpoint/scene/scene_builder.h"
 
 namespace cutpoint::studio {
 using scene::PickId;
@@ -38,7 +38,8 @@ void frameAndLabel(ImDrawList* dl, const Rect& a, const char* label, double top_
   dl->AddText(ImVec2(a.x + 2, a.y + a.h * 0.5f - 7), IM_COL32(220, 220, 220, 255), label);
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g%s", top_value, unit);
-  dl->AddText(ImGui::GetFont(), ImGui::GetFontSize() * 0.8f, ImVec2(a.x + 2, a.y + 1), IM_COL32(150, 150, 150, 255), buf);
+  dl->AddText(ImGui::GetFont(), ImGui::GetFontSize() * 0.8f, ImVec2(a.x + 2, a.y + 1), IM_COL32(150, 150, 150, 255),
+              buf);
 }
 
 void band(ImDrawList* dl, const Rect& a, const Axis& axis, double mu, double sigma, ImU32 fill, ImU32 line) {
@@ -50,7 +51,8 @@ void band(ImDrawList* dl, const Rect& a, const Axis& axis, double mu, double sig
 void series(ImDrawList* dl, const Rect& a, const Axis& axis, const std::vector<double>& ys, ImU32 colour) {
   const int n = static_cast<int>(ys.size());
   for (int i = 1; i < n; ++i)
-    dl->AddLine(ImVec2(xOf(a, i - 1, n), yOf(a, axis, ys[i - 1])), ImVec2(xOf(a, i, n), yOf(a, axis, ys[i])), colour, 1.5f);
+    dl->AddLine(ImVec2(xOf(a, i - 1, n), yOf(a, axis, ys[i - 1])), ImVec2(xOf(a, i, n), yOf(a, axis, ys[i])), colour,
+                1.5f);
 }
 }  // namespace
 
@@ -60,9 +62,12 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
   const float title_h = ImGui::GetTextLineHeightWithSpacing();
   char title[160];
   std::snprintf(title, sizeof title, "%s  %s", c.direction_name.c_str(),
-                c.empty() ? "(no path)" : c.accepted ? "accepted" : ("rejected: " + c.reason).c_str());
+                c.empty()    ? "(no path)"
+                : c.accepted ? "accepted"
+                             : ("rejected: " + c.reason).c_str());
   dl->PushClipRect(ImVec2(area.x, area.y), ImVec2(area.x + area.w, area.y + title_h), true);
-  dl->AddText(ImVec2(area.x + kLabelWidth, area.y), c.accepted ? IM_COL32(140, 240, 140, 255) : IM_COL32(255, 160, 130, 255), title);
+  dl->AddText(ImVec2(area.x + kLabelWidth, area.y),
+              c.accepted ? IM_COL32(140, 240, 140, 255) : IM_COL32(255, 160, 130, 255), title);
   dl->PopClipRect();
   if (c.empty()) return;
   const float plot_h = (area.h - title_h) / 3.f;
@@ -77,7 +82,8 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
   const Axis ad{0, std::log10(1.0 + dmax) * 1.05};
   const double wmax = std::max(*std::max_element(c.width_mm.begin(), c.width_mm.end()), c.mu_w_mm + 2 * c.sigma_w_mm);
   const Axis aw{0, wmax * 1.1};
-  const double distmax = std::max(*std::max_element(c.distance_mm.begin(), c.distance_mm.end()), c.mu_d_mm + 2 * c.sigma_d_mm);
+  const double distmax =
+      std::max(*std::max_element(c.distance_mm.begin(), c.distance_mm.end()), c.mu_d_mm + 2 * c.sigma_d_mm);
   const Axis adist{0, distmax * 1.1};
 
   frameAndLabel(dl, rd, "D (log)", dmax, "");
@@ -103,14 +109,16 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
     dl->AddCircleFilled(ImVec2(xOf(rd, i, n), yOf(rd, ad, logd[i])), 2.5f, toU32(scene::palette::role(role)));
   }
   for (int m : c.local_minima)
-    if (m >= 0 && m < n) dl->AddCircle(ImVec2(xOf(rd, m, n), yOf(rd, ad, logd[m])), 5.f, IM_COL32(255, 220, 80, 255), 12, 1.5f);
+    if (m >= 0 && m < n)
+      dl->AddCircle(ImVec2(xOf(rd, m, n), yOf(rd, ad, logd[m])), 5.f, IM_COL32(255, 220, 80, 255), 12, 1.5f);
   auto vline = [&](int i, ImU32 colour, float thickness) {
     const float x = xOf(rd, i, n);
     dl->AddLine(ImVec2(x, rd.y), ImVec2(x, rdist.y + rdist.h), colour, thickness);
   };
   if (c.chosen >= 0 && c.chosen < n) {
     vline(c.chosen, toU32(scene::palette::cutMarker(), 0.8f), 2.f);
-    dl->AddCircleFilled(ImVec2(xOf(rd, c.chosen, n), yOf(rd, ad, logd[c.chosen])), 5.f, toU32(scene::palette::cutMarker()));
+    dl->AddCircleFilled(ImVec2(xOf(rd, c.chosen, n), yOf(rd, ad, logd[c.chosen])), 5.f,
+                        toU32(scene::palette::cutMarker()));
   }
   if (selection_.kind == PickKind::Node && selection_.target == c.target && selection_.direction == c.direction)
     for (int i = 0; i < n; ++i)
@@ -119,11 +127,14 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
   // Hover and click.
   ImGui::SetCursorScreenPos(ImVec2(area.x + kLabelWidth, area.y + title_h));
   ImGui::PushID(c.direction);
-  ImGui::InvisibleButton("##curve", ImVec2(std::max(1.f, area.w - kLabelWidth - kPad), std::max(1.f, area.h - title_h)));
+  ImGui::InvisibleButton("##curve",
+                         ImVec2(std::max(1.f, area.w - kLabelWidth - kPad), std::max(1.f, area.h - title_h)));
   if (ImGui::IsItemHovered()) {
     const float mx = ImGui::GetIO().MousePos.x;
     const float x0 = xOf(rd, 0, n), x1 = xOf(rd, n - 1, n);
-    const int i = n <= 1 ? 0 : std::clamp(static_cast<int>(std::lround((mx - x0) / std::max(1e-3f, x1 - x0) * (n - 1))), 0, n - 1);
+    const int i =
+        n <= 1 ? 0
+               : std::clamp(static_cast<int>(std::lround((mx - x0) / std::max(1e-3f, x1 - x0) * (n - 1))), 0, n - 1);
     PickId id;
     id.kind = PickKind::Node;
     id.index = c.nodes[i];
@@ -131,9 +142,10 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
     id.direction = c.direction;
     hovered_ = id;
     vline(i, IM_COL32(0, 230, 255, 200), 1.f);
-    ImGui::SetTooltip("node %d (slice %d)\nD %.3f\nw %.2f mm\nd %.2f mm%s%s", c.nodes[i], c.slices[i], c.mahalanobis[i],
-                      c.width_mm[i], c.distance_mm[i], i == c.chosen ? "\nchosen" : "",
-                      std::find(c.local_minima.begin(), c.local_minima.end(), i) != c.local_minima.end() ? "\nlocal minimum" : "");
+    ImGui::SetTooltip(
+        "node %d (slice %d)\nD %.3f\nw %.2f mm\nd %.2f mm%s%s", c.nodes[i], c.slices[i], c.mahalanobis[i],
+        c.width_mm[i], c.distance_mm[i], i == c.chosen ? "\nchosen" : "",
+        std::find(c.local_minima.begin(), c.local_minima.end(), i) != c.local_minima.end() ? "\nlocal minimum" : "");
     if (ImGui::IsItemClicked(0)) select(id);
   }
   ImGui::PopID();
@@ -156,7 +168,8 @@ void StudioApp::drawCurvesPanel() {
     ImGui::EndCombo();
   }
   ImGui::SameLine();
-  ImGui::TextDisabled("white D(n), blue w(n), green d(n); bands mu +/- sigma; yellow: D threshold, local minima; magenta: chosen");
+  ImGui::TextDisabled(
+      "white D(n), blue w(n), green d(n); bands mu +/- sigma; yellow: D threshold, local minima; magenta: chosen");
   const std::vector<scene::CurveData> curves = scene::curvesFor(*trace_, curve_target_);
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const ImVec2 avail = ImGui::GetContentRegionAvail();

@@ -12,19 +12,28 @@ namespace fs = std::filesystem;
 namespace {
 const char* statusText(const DatasetEntry& e, char* buf, std::size_t n) {
   switch (e.status) {
-    case CaptureStatus::NotRun: return "not run";
-    case CaptureStatus::Running: return "running";
-    case CaptureStatus::Error: return "error";
-    case CaptureStatus::Done: std::snprintf(buf, n, "%d/%d cut", e.accepted, e.targets); return buf;
+    case CaptureStatus::NotRun:
+      return "not run";
+    case CaptureStatus::Running:
+      return "running";
+    case CaptureStatus::Error:
+      return "error";
+    case CaptureStatus::Done:
+      std::snprintf(buf, n, "%d/%d cut", e.accepted, e.targets);
+      return buf;
   }
   return "";
 }
 ImVec4 statusColour(const DatasetEntry& e) {
   switch (e.status) {
-    case CaptureStatus::Done: return e.accepted > 0 ? ImVec4(0.5f, 0.9f, 0.5f, 1) : ImVec4(0.9f, 0.8f, 0.4f, 1);
-    case CaptureStatus::Error: return ImVec4(1.f, 0.45f, 0.4f, 1);
-    case CaptureStatus::Running: return ImVec4(0.6f, 0.8f, 1.f, 1);
-    default: return ImVec4(0.6f, 0.6f, 0.6f, 1);
+    case CaptureStatus::Done:
+      return e.accepted > 0 ? ImVec4(0.5f, 0.9f, 0.5f, 1) : ImVec4(0.9f, 0.8f, 0.4f, 1);
+    case CaptureStatus::Error:
+      return ImVec4(1.f, 0.45f, 0.4f, 1);
+    case CaptureStatus::Running:
+      return ImVec4(0.6f, 0.8f, 1.f, 1);
+    default:
+      return ImVec4(0.6f, 0.6f, 0.6f, 1);
   }
 }
 }  // namespace
@@ -47,8 +56,9 @@ void StudioApp::drawFilesPanel() {
     if (ImGui::ArrowButton("##prev", ImGuiDir_Up)) nextCapture(-1);
     ImGui::SameLine();
     if (ImGui::ArrowButton("##next", ImGuiDir_Down)) nextCapture(+1);
-    helpMarker("PageUp / PageDown (or P / N): previous / next capture. Right column: detection (cut/targets) "
-               "and labelled targets (L n; '-' = no labels file).");
+    helpMarker(
+        "PageUp / PageDown (or P / N): previous / next capture. Right column: detection (cut/targets) "
+        "and labelled targets (L n; '-' = no labels file).");
     ImGui::SameLine();
     if (ImGui::SmallButton("next unlabelled")) {
       const int n = static_cast<int>(dataset_.size());
@@ -77,8 +87,10 @@ void StudioApp::drawFilesPanel() {
       ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 108);
       ImGui::TextColored(statusColour(e), "%s", statusText(e, buf, sizeof buf));
       ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 36);
-      if (e.labelled_targets < 0) ImGui::TextDisabled("-");
-      else ImGui::TextColored(ImVec4(0.9f, 0.85f, 0.4f, 1), "L%d", e.labelled_targets);
+      if (e.labelled_targets < 0)
+        ImGui::TextDisabled("-");
+      else
+        ImGui::TextColored(ImVec4(0.9f, 0.85f, 0.4f, 1), "L%d", e.labelled_targets);
       ImGui::PopID();
     }
     ImGui::EndChild();

@@ -23,7 +23,8 @@ void StudioApp::drawTargetsPanel() {
       const TargetTrace& target = trace_->targets[t];
       const bool selected = selection_.target == t;
       ImGui::PushID(t);
-      ImGui::PushStyleColor(ImGuiCol_Text, target.accepted ? ImVec4(0.55f, 0.95f, 0.55f, 1) : ImVec4(1.f, 0.6f, 0.5f, 1));
+      ImGui::PushStyleColor(ImGuiCol_Text,
+                            target.accepted ? ImVec4(0.55f, 0.95f, 0.55f, 1) : ImVec4(1.f, 0.6f, 0.5f, 1));
       const std::string summary = targetSummary(*trace_, t);
       if (ImGui::Selectable(summary.c_str(), selected)) selectTarget(t);
       ImGui::PopStyleColor();
@@ -68,7 +69,8 @@ void StudioApp::drawInspectorPanel() {
 
 void StudioApp::drawSelectionInfo() {
   if (!trace_ || !selection_.valid()) {
-    ImGui::TextWrapped("Click a point, voxel, node or cutting point in the view, a target in the list, or a node on a curve.");
+    ImGui::TextWrapped(
+        "Click a point, voxel, node or cutting point in the view, a target in the list, or a node on a curve.");
     return;
   }
   const SelectionInfo info = describeSelection(*trace_, selection_);

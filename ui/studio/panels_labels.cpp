@@ -134,7 +134,8 @@ std::optional<PointRef> StudioApp::handleUnderCursor() const {
   for (int t = 0; t < static_cast<int>(targets.size()); ++t) {
     const LabelledTarget& l = targets[t];
     if (l.fruit_top) consider(*l.fruit_top, {t, PointRole::FruitTop, 0, 0});
-    for (int i = 0; i < static_cast<int>(l.centerline.size()); ++i) consider(l.centerline[i], {t, PointRole::Centerline, i, 0});
+    for (int i = 0; i < static_cast<int>(l.centerline.size()); ++i)
+      consider(l.centerline[i], {t, PointRole::Centerline, i, 0});
     for (int i = 0; i < static_cast<int>(l.widths.size()); ++i) {
       consider(l.widths[i].a, {t, PointRole::WidthEnd, i, 0});
       consider(l.widths[i].b, {t, PointRole::WidthEnd, i, 1});
@@ -188,8 +189,8 @@ bool StudioApp::handleLabelMouse() {
   }
   if (rect_selecting_) {
     if (!ImGui::IsMouseDown(0)) {
-      const auto inside = pointsInRectangle(*trace_->cloud, viewGeometry(), rect_x0_ - view_rect_.x,
-                                            rect_y0_ - view_rect_.y, vx, vy);
+      const auto inside =
+          pointsInRectangle(*trace_->cloud, viewGeometry(), rect_x0_ - view_rect_.x, rect_y0_ - view_rect_.y, vx, vy);
       if (!inside.empty()) applyLabelEdit(setSamplesEdit(inside, brush_class_));
       rect_selecting_ = false;
     }
@@ -225,9 +226,15 @@ bool StudioApp::handleLabelMouse() {
   const int t = ensureTarget(*this, *labels_doc_);
   if (t < 0) return true;
   switch (tool_) {
-    case LabelTool::FruitTop: applyLabelEdit(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, *p}); break;
-    case LabelTool::CuttingPoint: applyLabelEdit(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, *p}); break;
-    case LabelTool::Centerline: applyLabelEdit(edits::InsertCenterlinePoint{t, -1, *p}); break;
+    case LabelTool::FruitTop:
+      applyLabelEdit(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, *p});
+      break;
+    case LabelTool::CuttingPoint:
+      applyLabelEdit(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, *p});
+      break;
+    case LabelTool::Centerline:
+      applyLabelEdit(edits::InsertCenterlinePoint{t, -1, *p});
+      break;
     case LabelTool::Width:
       if (!width_first_) {
         width_first_ = p;
@@ -239,7 +246,8 @@ bool StudioApp::handleLabelMouse() {
         if (applyLabelEdit(edits::AddWidth{t, -1, w})) status_ = "width " + mmText(w.width());
       }
       break;
-    default: break;
+    default:
+      break;
   }
   return true;
 }
@@ -255,7 +263,8 @@ void StudioApp::handleLabelShortcuts() {
   }
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false) && labels_doc_->redo()) status_ = "redo";
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) saveLabels();
-  if (label_selected_ && (ImGui::IsKeyPressed(GLFW_KEY_DELETE, false) || ImGui::IsKeyPressed(GLFW_KEY_BACKSPACE, false))) {
+  if (label_selected_ &&
+      (ImGui::IsKeyPressed(GLFW_KEY_DELETE, false) || ImGui::IsKeyPressed(GLFW_KEY_BACKSPACE, false))) {
     if (findPoint(labels_doc_->labels(), *label_selected_)) applyLabelEdit(deletePointEdit(*label_selected_));
     label_selected_.reset();
   }
@@ -267,7 +276,8 @@ void StudioApp::handleLabelShortcuts() {
 void StudioApp::drawLabelOverlay(ImDrawList* draw) {
   if (!labels_doc_ || !show_labels_) return;
   const CaptureLabels& labels = labels_doc_->labels();
-  draw->PushClipRect(ImVec2(view_rect_.x, view_rect_.y), ImVec2(view_rect_.x + view_rect_.w, view_rect_.y + view_rect_.h), true);
+  draw->PushClipRect(ImVec2(view_rect_.x, view_rect_.y),
+                     ImVec2(view_rect_.x + view_rect_.w, view_rect_.y + view_rect_.h), true);
   auto at = [&](const LabelPoint& p) -> std::optional<ImVec2> {
     // While a handle is dragged its preview stands in for it.
     const auto px = windowPixelOf(p.position.cast<float>());
@@ -304,7 +314,8 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
       last = p;
     }
     if (last && l.centerline.size() >= 2)
-      draw->AddText(ImVec2(last->x + 6, last->y - 16), kCenterlineColour, ("L" + std::to_string(t) + " " + mmText(l.length())).c_str());
+      draw->AddText(ImVec2(last->x + 6, last->y - 16), kCenterlineColour,
+                    ("L" + std::to_string(t) + " " + mmText(l.length())).c_str());
     for (int i = 0; i < static_cast<int>(l.widths.size()); ++i) {
       const auto a = pointOf(l.widths[i].a, {t, PointRole::WidthEnd, i, 0});
       const auto b = pointOf(l.widths[i].b, {t, PointRole::WidthEnd, i, 1});
@@ -336,9 +347,11 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
     }
   const ImVec2 m = ImGui::GetIO().MousePos;
   if (labels_tab_open_ && tool_ == LabelTool::Brush && view_rect_.contains(m.x, m.y))
-    draw->AddCircle(m, brush_radius_px_, brush_class_ == SampleClass::Tomato ? kTomatoSample : kBackgroundSample, 32, 1.5f);
+    draw->AddCircle(m, brush_radius_px_, brush_class_ == SampleClass::Tomato ? kTomatoSample : kBackgroundSample, 32,
+                    1.5f);
   if (rect_selecting_)
-    draw->AddRect(ImVec2(std::min(rect_x0_, m.x), std::min(rect_y0_, m.y)), ImVec2(std::max(rect_x0_, m.x), std::max(rect_y0_, m.y)),
+    draw->AddRect(ImVec2(std::min(rect_x0_, m.x), std::min(rect_y0_, m.y)),
+                  ImVec2(std::max(rect_x0_, m.x), std::max(rect_y0_, m.y)),
                   brush_class_ == SampleClass::Tomato ? kTomatoSample : kBackgroundSample, 0.f, 0, 1.5f);
   draw->PopClipRect();
 }
@@ -369,8 +382,8 @@ void StudioApp::drawLabelsTab() {
 
   ImGui::Separator();
   ImGui::TextDisabled("Tool (left button in the view; right drag orbits)");
-  const LabelTool tools[] = {LabelTool::None, LabelTool::FruitTop, LabelTool::Centerline, LabelTool::Width,
-                             LabelTool::CuttingPoint, LabelTool::Brush, LabelTool::Rectangle};
+  const LabelTool tools[] = {LabelTool::None,         LabelTool::FruitTop, LabelTool::Centerline, LabelTool::Width,
+                             LabelTool::CuttingPoint, LabelTool::Brush,    LabelTool::Rectangle};
   for (int i = 0; i < 7; ++i) {
     if (i % 4 != 0) ImGui::SameLine();
     if (ImGui::RadioButton(labelToolName(tools[i]), tool_ == tools[i])) setLabelTool(tools[i]);
@@ -391,11 +404,13 @@ void StudioApp::drawLabelsTab() {
 
   ImGui::Separator();
   if (ImGui::Button("New target")) {
-    if (applyLabelEdit(edits::AddTarget{LabelledTarget{}, -1})) label_target_ = static_cast<int>(doc.labels().targets.size()) - 1;
+    if (applyLabelEdit(edits::AddTarget{LabelledTarget{}, -1}))
+      label_target_ = static_cast<int>(doc.labels().targets.size()) - 1;
   }
   ImGui::SameLine();
   ImGui::BeginDisabled(label_target_ < 0);
-  if (ImGui::Button("Delete target") && applyLabelEdit(edits::DeleteTarget{label_target_})) label_target_ = std::min(label_target_, static_cast<int>(doc.labels().targets.size()) - 1);
+  if (ImGui::Button("Delete target") && applyLabelEdit(edits::DeleteTarget{label_target_}))
+    label_target_ = std::min(label_target_, static_cast<int>(doc.labels().targets.size()) - 1);
   ImGui::EndDisabled();
   if (trace_ && !trace_->targets.empty()) {
     ImGui::SameLine();
@@ -413,11 +428,13 @@ void StudioApp::drawLabelsTab() {
     const auto w = l.meanWidth();
     char line[200];
     std::snprintf(line, sizeof line, "L%d  length %s  width %s (%zu)  %s%s", t, mmText(l.length()).c_str(),
-                  w ? mmText(*w).c_str() : "-", l.widths.size(), l.fruit_top ? "top " : "", l.cutting_point ? "cut" : "");
+                  w ? mmText(*w).c_str() : "-", l.widths.size(), l.fruit_top ? "top " : "",
+                  l.cutting_point ? "cut" : "");
     ImGui::PushID(t);
     if (ImGui::Selectable(line, t == label_target_)) label_target_ = t;
     const std::string missing = missingForGroundTruth(l);
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", missing.empty() ? "complete: usable as ground truth" : ("missing: " + missing).c_str());
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("%s", missing.empty() ? "complete: usable as ground truth" : ("missing: " + missing).c_str());
     ImGui::PopID();
   }
   if (label_target_ >= 0 && label_target_ < static_cast<int>(targets.size())) {
@@ -425,16 +442,18 @@ void StudioApp::drawLabelsTab() {
     if (ImGui::IsWindowAppearing() || std::string(note_buffer_) != l.note)
       if (!ImGui::IsAnyItemActive()) std::snprintf(note_buffer_, sizeof note_buffer_, "%s", l.note.c_str());
     ImGui::SetNextItemWidth(-1);
-    if (ImGui::InputTextWithHint("##note", "note (Enter)", note_buffer_, sizeof note_buffer_, ImGuiInputTextFlags_EnterReturnsTrue))
+    if (ImGui::InputTextWithHint("##note", "note (Enter)", note_buffer_, sizeof note_buffer_,
+                                 ImGuiInputTextFlags_EnterReturnsTrue))
       applyLabelEdit(edits::SetNote{label_target_, note_buffer_});
-    for (std::size_t i = 0; i < l.widths.size(); ++i) ImGui::BulletText("width %zu: %s", i, mmText(l.widths[i].width()).c_str());
+    for (std::size_t i = 0; i < l.widths.size(); ++i)
+      ImGui::BulletText("width %zu: %s", i, mmText(l.widths[i].width()).c_str());
   }
   if (label_selected_) {
     if (const LabelPoint* p = findPoint(doc.labels(), *label_selected_)) {
       ImGui::Separator();
       static const char* roles[] = {"fruit top", "centreline point", "width end", "cutting point"};
-      ImGui::Text("selected: L%d %s (point %lld)", label_selected_->target, roles[static_cast<int>(label_selected_->role)],
-                  static_cast<long long>(p->index));
+      ImGui::Text("selected: L%d %s (point %lld)", label_selected_->target,
+                  roles[static_cast<int>(label_selected_->role)], static_cast<long long>(p->index));
       if (ImGui::SmallButton("delete (Del)")) {
         applyLabelEdit(deletePointEdit(*label_selected_));
         label_selected_.reset();
@@ -443,7 +462,8 @@ void StudioApp::drawLabelsTab() {
         const LabelPoint copy = *p;
         const int t = label_selected_->target;
         ImGui::SameLine();
-        if (ImGui::SmallButton("as cutting point")) applyLabelEdit(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, copy});
+        if (ImGui::SmallButton("as cutting point"))
+          applyLabelEdit(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, copy});
         ImGui::SameLine();
         if (ImGui::SmallButton("as fruit top")) applyLabelEdit(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, copy});
       }

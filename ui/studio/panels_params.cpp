@@ -39,9 +39,15 @@ void StudioApp::drawLayersPanel() {
     std::string current = build.target < 0 ? "all targets" : "target " + std::to_string(build.target);
     ImGui::SetNextItemWidth(-1);
     if (ImGui::BeginCombo("##target_filter", current.c_str())) {
-      if (ImGui::Selectable("all targets", build.target < 0)) { build.target = -1; rebuild = true; }
+      if (ImGui::Selectable("all targets", build.target < 0)) {
+        build.target = -1;
+        rebuild = true;
+      }
       for (int t = 0; t < static_cast<int>(trace_->targets.size()); ++t)
-        if (ImGui::Selectable(("target " + std::to_string(t)).c_str(), build.target == t)) { build.target = t; rebuild = true; }
+        if (ImGui::Selectable(("target " + std::to_string(t)).c_str(), build.target == t)) {
+          build.target = t;
+          rebuild = true;
+        }
       ImGui::EndCombo();
     }
     // Directions are the same for every target of a trace.
@@ -49,12 +55,19 @@ void StudioApp::drawLayersPanel() {
     if (!trace_->targets.empty())
       for (const auto& d : trace_->targets.front().directions) names.push_back(d.name);
     const std::string dir_label = build.direction < 0 || build.direction >= static_cast<int>(names.size())
-                                      ? "chosen direction" : names[build.direction];
+                                      ? "chosen direction"
+                                      : names[build.direction];
     ImGui::SetNextItemWidth(-1);
     if (ImGui::BeginCombo("##direction", dir_label.c_str())) {
-      if (ImGui::Selectable("chosen direction", build.direction < 0)) { build.direction = -1; rebuild = true; }
+      if (ImGui::Selectable("chosen direction", build.direction < 0)) {
+        build.direction = -1;
+        rebuild = true;
+      }
       for (int d = 0; d < static_cast<int>(names.size()); ++d)
-        if (ImGui::Selectable(names[d].c_str(), build.direction == d)) { build.direction = d; rebuild = true; }
+        if (ImGui::Selectable(names[d].c_str(), build.direction == d)) {
+          build.direction = d;
+          rebuild = true;
+        }
       ImGui::EndCombo();
     }
     int colouring = build.dag_coloring == scene::DagColoring::Role ? 0 : 1;
@@ -109,7 +122,8 @@ struct Knob {
 const std::vector<Knob>& knobs() {
   using C = DetectorConfig;
   static const std::vector<Knob> table = {
-      {"sparse_voxel_size", "sparse voxel", "1 Voxels", FloatKnob{&C::sparse_voxel_size, 0.002f, 0.05f, "%.1f mm", kMm}},
+      {"sparse_voxel_size", "sparse voxel", "1 Voxels",
+       FloatKnob{&C::sparse_voxel_size, 0.002f, 0.05f, "%.1f mm", kMm}},
       {"dense_voxel_size", "dense voxel", "1 Voxels", FloatKnob{&C::dense_voxel_size, 0.0005f, 0.02f, "%.2f mm", kMm}},
       {"max_range", "max range", "1 Voxels", FloatKnob{&C::max_range, 0.2f, 10.f, "%.2f m", 1.f},
        "Points farther from the camera are ignored."},
@@ -120,16 +134,18 @@ const std::vector<Knob>& knobs() {
       {"min_cluster_voxels", "min cluster voxels", "2 Colour, clusters", IntKnob{&C::min_cluster_voxels, 1, 200}},
       {"up", "up (config)", "3 Expansion", VectorKnob{&C::up},
        "Used when neither --up nor the capture's manifest gives one."},
-      {"max_growth_height", "growth height", "3 Expansion", FloatKnob{&C::max_growth_height, 0.005f, 0.3f, "%.0f mm", kMm}},
-      {"max_growth_radius", "growth radius", "3 Expansion", FloatKnob{&C::max_growth_radius, 0.005f, 0.3f, "%.0f mm", kMm}},
+      {"max_growth_height", "growth height", "3 Expansion",
+       FloatKnob{&C::max_growth_height, 0.005f, 0.3f, "%.0f mm", kMm}},
+      {"max_growth_radius", "growth radius", "3 Expansion",
+       FloatKnob{&C::max_growth_radius, 0.005f, 0.3f, "%.0f mm", kMm}},
       {"growth_floor_below_top", "floor below top", "3 Expansion",
        FloatKnob{&C::growth_floor_below_top, 0.f, 0.05f, "%.1f mm", kMm}},
       {"growth_steps_never_down", "steps never down", "3 Expansion", BoolKnob{&C::growth_steps_never_down},
        "On: every growth step goes up or sideways. Off: anywhere above the floor."},
       {"occlusion_bridge_depth", "occlusion bridge", "4 Slices, DAG",
        FloatKnob{&C::occlusion_bridge_depth, 0.f, 0.1f, "%.1f mm", kMm}, "0 = plain 26-adjacency (the paper's)."},
-      {"slice_thickness", "slice thickness", "4 Slices, DAG", FloatKnob{&C::slice_thickness, 0.f, 0.02f, "%.2f mm", kMm},
-       "0 = the dense voxel size."},
+      {"slice_thickness", "slice thickness", "4 Slices, DAG",
+       FloatKnob{&C::slice_thickness, 0.f, 0.02f, "%.2f mm", kMm}, "0 = the dense voxel size."},
       {"end_effector_angle_deg", "end-effector angle", "4 Slices, DAG",
        FloatKnob{&C::end_effector_angle_deg, -90.f, 90.f, "%.0f deg", 1.f}},
       {"search_vertical", "vertical search", "4 Slices, DAG", BoolKnob{&C::search_vertical}},
@@ -141,7 +157,8 @@ const std::vector<Knob>& knobs() {
       {"seed", "seed", "5 Paths, cut", UnsignedKnob{&C::seed, 0, 1 << 30}},
       {"peduncle_max_mahalanobis", "peduncle max D", "5 Paths, cut",
        FloatKnob{&C::peduncle_max_mahalanobis, 0.1f, 100.f, "%.2f", 1.f}},
-      {"stem_min_width_sigmas", "stem width sigmas", "5 Paths, cut", FloatKnob{&C::stem_min_width_sigmas, 0.5f, 20.f, "%.1f", 1.f}},
+      {"stem_min_width_sigmas", "stem width sigmas", "5 Paths, cut",
+       FloatKnob{&C::stem_min_width_sigmas, 0.5f, 20.f, "%.1f", 1.f}},
       {"calyx_height", "calyx height", "5 Paths, cut", FloatKnob{&C::calyx_height, 0.f, 0.05f, "%.1f mm", kMm}},
       {"min_stem_clearance", "min stem clearance", "5 Paths, cut",
        FloatKnob{&C::min_stem_clearance, 0.f, 0.03f, "%.1f mm", kMm}},
@@ -160,8 +177,8 @@ bool drawKnob(const Knob& k, DetectorConfig& c) {
         if constexpr (std::is_same_v<W, FloatKnob>) {
           float shown = c.*w.field * w.scale;
           ImGui::SetNextItemWidth(width);
-          if (ImGui::DragFloat(k.label, &shown, (w.hi - w.lo) * w.scale / 400.f, w.lo * w.scale, w.hi * w.scale, w.format,
-                               ImGuiSliderFlags_AlwaysClamp)) {
+          if (ImGui::DragFloat(k.label, &shown, (w.hi - w.lo) * w.scale / 400.f, w.lo * w.scale, w.hi * w.scale,
+                               w.format, ImGuiSliderFlags_AlwaysClamp)) {
             c.*w.field = shown / w.scale;
             changed = true;
           }

@@ -16,18 +16,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void copyPath(char* dst, std::size_t size, const std::string& src) {
-  std::snprintf(dst, size, "%s", src.c_str());
-}
+void copyPath(char* dst, std::size_t size, const std::string& src) { std::snprintf(dst, size, "%s", src.c_str()); }
 
 void drawHistogram(const char* name, const Histogram& h) {
   std::vector<float> values(h.counts.begin(), h.counts.end());
   const float top = values.empty() ? 1.f : *std::max_element(values.begin(), values.end());
-  ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ImVec4(kRefitHistogramColour[0] / 255.f,
-                                                       kRefitHistogramColour[1] / 255.f,
-                                                       kRefitHistogramColour[2] / 255.f, 1.f));
-  ImGui::PlotHistogram(name, values.data(), static_cast<int>(values.size()), 0, nullptr, 0.f, top,
-                       ImVec2(0, 70));
+  ImGui::PushStyleColor(ImGuiCol_PlotHistogram,
+                        ImVec4(kRefitHistogramColour[0] / 255.f, kRefitHistogramColour[1] / 255.f,
+                               kRefitHistogramColour[2] / 255.f, 1.f));
+  ImGui::PlotHistogram(name, values.data(), static_cast<int>(values.size()), 0, nullptr, 0.f, top, ImVec2(0, 70));
   ImGui::PopStyleColor();
   ImGui::Text("  %.1f .. %.1f mm, bin %.2f mm; counts:", h.lo * 1e3, h.hi * 1e3, h.binWidth() * 1e3);
   std::string counts;
@@ -40,8 +37,8 @@ void drawReportTable(const char* id, const RefitComparison& c) {
   ImGui::TextDisabled("before: %s, %s", c.before_stats.c_str(), c.before_svm.c_str());
   ImGui::TextDisabled("after:  %s, %s", c.after_stats.c_str(), c.after_svm.c_str());
   if (!ImGui::BeginTable(id, 7, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) return;
-  for (const char* h : {"bin", "before samples", "before % (n)", "before stem", "after samples", "after % (n)",
-                        "after stem"})
+  for (const char* h :
+       {"bin", "before samples", "before % (n)", "before stem", "after samples", "after % (n)", "after stem"})
     ImGui::TableSetupColumn(h);
   ImGui::TableHeadersRow();
   for (std::size_t i = 0; i < EvalReport::kBins.size(); ++i) {
@@ -59,8 +56,8 @@ void drawReportTable(const char* id, const RefitComparison& c) {
     }
   }
   ImGui::EndTable();
-  ImGui::Text("false positives %d -> %d, reported points %d -> %d", c.before.false_positives,
-              c.after.false_positives, c.before.reported_points, c.after.reported_points);
+  ImGui::Text("false positives %d -> %d, reported points %d -> %d", c.before.false_positives, c.after.false_positives,
+              c.before.reported_points, c.after.reported_points);
 }
 
 void updateBoundary(RefitViewState& v, const RefitSession& s) {
@@ -148,9 +145,8 @@ void StudioApp::drawRefitWindow() {
       const PeduncleStats& st = fit->stats;
       ImGui::Text("mu_w %.3f mm  sigma_w %.3f mm   mu_d %.3f mm  sigma_d %.3f mm   samples %d", st.mu_w * 1e3,
                   st.sigma_w * 1e3, st.mu_d * 1e3, st.sigma_d * 1e3, st.samples);
-      ImGui::Text("Table 1 bins: short %d  medium %d  long %d  unbinned %d; %zu files, %zu skipped",
-                  fit->short_count, fit->medium_count, fit->long_count, fit->unbinned_count, fit->files.size(),
-                  fit->skipped.size());
+      ImGui::Text("Table 1 bins: short %d  medium %d  long %d  unbinned %d; %zu files, %zu skipped", fit->short_count,
+                  fit->medium_count, fit->long_count, fit->unbinned_count, fit->files.size(), fit->skipped.size());
       drawHistogram("w (width)", fit->width_hist);
       drawHistogram("d (fruit top to cut)", fit->distance_hist);
       ImGui::InputText("##statspath", refit_view_.stats_path, sizeof refit_view_.stats_path);
@@ -193,8 +189,9 @@ void StudioApp::drawRefitWindow() {
       const int total = std::max(1, refit_.compareTotal());
       if (ImGui::Button("Cancel")) refit_.cancelCompare();
       ImGui::SameLine();
-      ImGui::ProgressBar(static_cast<float>(refit_.compareDone()) / total, ImVec2(-1, 0),
-                         (std::to_string(refit_.compareDone()) + " / " + std::to_string(refit_.compareTotal())).c_str());
+      ImGui::ProgressBar(
+          static_cast<float>(refit_.compareDone()) / total, ImVec2(-1, 0),
+          (std::to_string(refit_.compareDone()) + " / " + std::to_string(refit_.compareTotal())).c_str());
     }
     if (const auto& c = refit_.comparison()) drawReportTable("refit_table1", *c);
   }

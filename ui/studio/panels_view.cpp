@@ -14,7 +14,7 @@ using scene::PickId;
 using scene::Stage;
 
 namespace {
-constexpr float kClickSlopPx = 4.f;      // a press that moves less than this is a click
+constexpr float kClickSlopPx = 4.f;  // a press that moves less than this is a click
 constexpr float kOrbitDegPerPx = 0.4f;
 constexpr double kZoomPerNotch = 1.15;
 }  // namespace
@@ -30,7 +30,8 @@ void StudioApp::drawMenuBar() {
     if (ImGui::MenuItem("Re-run detection", "F5", false, !capture_.empty())) rerun();
     if (ImGui::MenuItem("Save labels", "Ctrl+S", false, labels_doc_.has_value())) saveLabels();
     if (ImGui::MenuItem("Save view screenshot", "F12", false, trace_ != nullptr)) {
-      const std::string file = (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+      const std::string file =
+          (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
       try {
         saveViewScreenshot(file);
         status_ = "saved " + file;
@@ -108,7 +109,8 @@ void StudioApp::drawViewPanel() {
   }
   ImGui::SameLine();
   if (ImGui::Button("screenshot")) {
-    const std::string file = (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+    const std::string file =
+        (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
     try {
       saveViewScreenshot(file);
       status_ = "saved " + file;
@@ -175,9 +177,12 @@ void StudioApp::drawViewPanel() {
                               (capture_.empty() ? "" : "  -  " + fs::path(capture_).filename().string());
   draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(255, 255, 255, 230), caption.c_str());
   const char* centre_text = nullptr;
-  if (capture_.empty()) centre_text = "Open a capture: drop a file or folder here, or use the Files panel";
-  else if (!trace_ && runner_.busy()) centre_text = "loading and detecting ...";
-  else if (!trace_ && !error_.empty()) centre_text = error_.c_str();
+  if (capture_.empty())
+    centre_text = "Open a capture: drop a file or folder here, or use the Files panel";
+  else if (!trace_ && runner_.busy())
+    centre_text = "loading and detecting ...";
+  else if (!trace_ && !error_.empty())
+    centre_text = error_.c_str();
   if (centre_text) {
     const ImVec2 size = ImGui::CalcTextSize(centre_text);
     draw->AddText(ImVec2(origin.x + (view_rect_.w - size.x) * 0.5f, origin.y + view_rect_.h * 0.5f),

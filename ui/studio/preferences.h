@@ -17,7 +17,7 @@ struct Preferences {
   std::array<float, 3> background{0.12f, 0.12f, 0.14f};
   int window_width = 1600, window_height = 900;
   std::string stage = "raw";
-  bool show_raw_under_layers = true;      // raw cloud drawn under each stage's layer
+  bool show_raw_under_layers = true;  // raw cloud drawn under each stage's layer
   int max_recent = 12;
 };
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 
 #include "cutpoint/io/cloud_io.h"
-#include "cutpoint/pipeline/detector.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/labels/annotation.h"
+#include "cutpoint/pipeline/detector.h"
 
 namespace cutpoint::studio {
 namespace fs = std::filesystem;
@@ -41,8 +41,7 @@ std::vector<RefitScene> refitScenes(const std::string& folder) {
 }
 
 EvalReport evaluateDataset(const std::vector<RefitScene>& scenes, const DetectorConfig& config,
-                           const std::string& label, std::atomic<int>* progress,
-                           const std::atomic<bool>* cancel) {
+                           const std::string& label, std::atomic<int>* progress, const std::atomic<bool>* cancel) {
   const Detector detector = Detector::fromConfig(config);
   std::vector<SceneScore> scores;
   for (const RefitScene& r : scenes) {

@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/pipeline/colour_model.h"
-#include "cutpoint/labels/colour_samples.h"
 #include "cutpoint/eval/colour_validation.h"
-#include "cutpoint/pipeline/config.h"
 #include "cutpoint/eval/evaluation.h"
 #include "cutpoint/eval/stats_fit.h"
+#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/config.h"
 
 namespace cutpoint::studio {
 
@@ -54,8 +54,8 @@ class RefitSession {
   // Background: every capture with ground truth, once with `current` and once
   // with the written refit files (a side not refit keeps the current file).
   void startCompare(const DetectorConfig& current);
-  void poll();        // collects finished jobs; call every frame
-  bool waitAll();     // blocks until no job runs; false if one failed
+  void poll();     // collects finished jobs; call every frame
+  bool waitAll();  // blocks until no job runs; false if one failed
   bool svmBusy() const { return svm_job_.valid(); }
   bool compareBusy() const { return compare_job_.valid(); }
   int compareDone() const { return progress_->load(); }
@@ -100,8 +100,8 @@ struct RefitViewState {
   bool open = false;
   char stats_path[1024] = {};
   char svm_path[1024] = {};
-  int blue_slice = 128;   // the scatter shows R vs G at this B
-  int blue_slab = 32;     // samples within +-slab of the slice are drawn
+  int blue_slice = 128;     // the scatter shows R vs G at this B
+  int blue_slab = 32;       // samples within +-slab of the slice are drawn
   int boundary_cells = 48;  // per axis of the shaded decision grid
   // Decision grid cache: predictExact is an SVM evaluation per cell.
   int boundary_generation = -1, boundary_blue = -1;

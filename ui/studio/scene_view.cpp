@@ -64,9 +64,9 @@ LayerSettings::LayerSettings() {
 struct SceneView::Vtk {
   struct Entry {
     std::string name;
-    bool visible;    // as built
-    float opacity;   // as built
-    std::string lod; // name of its thinned twin, if any
+    bool visible;     // as built
+    float opacity;    // as built
+    std::string lod;  // name of its thinned twin, if any
     bool is_lod;
   };
   struct StageLayer {
@@ -136,7 +136,7 @@ void SceneView::setTrace(std::shared_ptr<const Trace> trace) {
   }
   framing_stale_ = true;  // its target bounds are the trace's
   visibility_dirty_ = highlight_dirty_ = render_dirty_ = true;
-  moving_ = true;  // a new trace shows thinned first, in full on the next frame
+  moving_ = true;                               // a new trace shows thinned first, in full on the next frame
   if (first || !trace_) camera_valid_ = false;  // a re-run of the same capture keeps the view
 }
 
@@ -260,8 +260,10 @@ void SceneView::applyVisibility(bool thin) {
         visible = layers_.raw_under && !svm_points && e.visible;
         opacity = layers_.raw_under_opacity[current];
       }
-      if (e.is_lod) visible = visible && thin;
-      else if (!e.lod.empty()) visible = visible && !thin;
+      if (e.is_lod)
+        visible = visible && thin;
+      else if (!e.lod.empty())
+        visible = visible && !thin;
       layer.vtk->setVisible(e.name, visible);
       if (visible) layer.vtk->setOpacity(e.name, opacity);
     }
@@ -307,9 +309,7 @@ const scene::Scene& SceneView::framing() {
   return vtk_->framing;
 }
 
-double SceneView::aspect() const {
-  return width_ > 0 && height_ > 0 ? static_cast<double>(width_) / height_ : 1.0;
-}
+double SceneView::aspect() const { return width_ > 0 && height_ > 0 ? static_cast<double>(width_) / height_ : 1.0; }
 
 unsigned SceneView::render(int width, int height) {
   Vtk& v = *vtk_;
@@ -374,9 +374,7 @@ void SceneView::setCamera(const scene::Camera& camera, bool moving) {
   if (moving) moving_ = true;
 }
 
-Eigen::Vector3d SceneView::up() const {
-  return trace_ ? trace_->up.cast<double>() : Eigen::Vector3d(0, -1, 0);
-}
+Eigen::Vector3d SceneView::up() const { return trace_ ? trace_->up.cast<double>() : Eigen::Vector3d(0, -1, 0); }
 
 void SceneView::applyPreset(const std::string& name) {
   if (!trace_) return;

@@ -19,12 +19,12 @@
 #include <optional>
 #include <vector>
 
+#include "cutpoint/pipeline/trace.h"
 #include "cutpoint/scene/camera.h"
-#include "cutpoint/studio/image.h"
 #include "cutpoint/scene/picking.h"
 #include "cutpoint/scene/scene_builder.h"
 #include "cutpoint/scene/stage.h"
-#include "cutpoint/pipeline/trace.h"
+#include "cutpoint/studio/image.h"
 
 namespace cutpoint::studio {
 

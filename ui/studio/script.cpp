@@ -15,17 +15,37 @@ struct Arity {
 };
 const std::map<std::string, Arity>& verbs() {
   static const std::map<std::string, Arity> table = {
-      {"open", {1, 1}},         {"wait-detection", {0, 0}},  {"stage", {1, 1}},
-      {"key", {1, 3}},          {"click", {2, 3}},           {"drag", {4, 6}},
-      {"wheel", {3, 3}},        {"click-node", {3, 3}},      {"click-cut", {1, 1}},
-      {"select-node", {3, 3}},  {"select-target", {1, 1}},   {"set", {2, 2}},
-      {"camera", {1, 2}},       {"orbit", {2, 2}},           {"wait", {1, 1}},
-      {"screenshot", {1, 1}},   {"view-screenshot", {1, 1}}, {"reset-timer", {0, 0}},
-      {"print-timer", {1, 1}},  {"expect", {1, 7}},          {"quit", {0, 0}},
-      {"tool", {1, 1}},         {"label-from-detection", {1, 1}}, {"save-labels", {0, 0}},
+      {"open", {1, 1}},
+      {"wait-detection", {0, 0}},
+      {"stage", {1, 1}},
+      {"key", {1, 3}},
+      {"click", {2, 3}},
+      {"drag", {4, 6}},
+      {"wheel", {3, 3}},
+      {"click-node", {3, 3}},
+      {"click-cut", {1, 1}},
+      {"select-node", {3, 3}},
+      {"select-target", {1, 1}},
+      {"set", {2, 2}},
+      {"camera", {1, 2}},
+      {"orbit", {2, 2}},
+      {"wait", {1, 1}},
+      {"screenshot", {1, 1}},
+      {"view-screenshot", {1, 1}},
+      {"reset-timer", {0, 0}},
+      {"print-timer", {1, 1}},
+      {"expect", {1, 7}},
+      {"quit", {0, 0}},
+      {"tool", {1, 1}},
+      {"label-from-detection", {1, 1}},
+      {"save-labels", {0, 0}},
       {"print-scene", {0, 0}},
-      {"refit-open", {0, 0}},   {"refit-stats", {0, 0}},     {"refit-svm", {0, 0}},
-      {"refit-write-stats", {1, 1}}, {"refit-write-svm", {1, 1}}, {"refit-compare", {0, 0}},
+      {"refit-open", {0, 0}},
+      {"refit-stats", {0, 0}},
+      {"refit-svm", {0, 0}},
+      {"refit-write-stats", {1, 1}},
+      {"refit-write-svm", {1, 1}},
+      {"refit-compare", {0, 0}},
   };
   return table;
 }
@@ -76,8 +96,7 @@ int scriptInt(const Script& script, const ScriptAction& action, std::size_t i) {
   const std::string& s = action.args.at(i);
   char* end = nullptr;
   const long v = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0')
-    throw InputError(where(script, action), "'" + s + "' is not an integer");
+  if (end == s.c_str() || *end != '\0') throw InputError(where(script, action), "'" + s + "' is not an integer");
   return static_cast<int>(v);
 }
 
@@ -85,8 +104,7 @@ float scriptFloat(const Script& script, const ScriptAction& action, std::size_t 
   const std::string& s = action.args.at(i);
   char* end = nullptr;
   const float v = std::strtof(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0')
-    throw InputError(where(script, action), "'" + s + "' is not a number");
+  if (end == s.c_str() || *end != '\0') throw InputError(where(script, action), "'" + s + "' is not a number");
   return v;
 }
 

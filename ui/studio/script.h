@@ -55,7 +55,7 @@ struct ScriptAction {
 };
 
 struct Script {
-  std::string file;   // for messages and relative paths
+  std::string file;  // for messages and relative paths
   std::vector<ScriptAction> actions;
 };
 

@@ -2,17 +2,16 @@
 // running application, frame by frame, with synthetic mouse and keys.
 #include <GLFW/glfw3.h>
 #include <imgui.h>
-
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cfloat>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <thread>
-#include <algorithm>
-#include <chrono>
 
 #include "cutpoint/io/errors.h"
 #include "cutpoint/studio/inspect.h"
@@ -26,12 +25,14 @@ using scene::PickKind;
 namespace {
 
 int keyCode(const std::string& name, const std::string& where) {
-  static const std::map<std::string, int> keys = {
-      {"left", GLFW_KEY_LEFT},       {"right", GLFW_KEY_RIGHT},         {"up", GLFW_KEY_UP},
-      {"down", GLFW_KEY_DOWN},       {"pageup", GLFW_KEY_PAGE_UP},      {"pagedown", GLFW_KEY_PAGE_DOWN},
-      {"home", GLFW_KEY_HOME},       {"end", GLFW_KEY_END},             {"escape", GLFW_KEY_ESCAPE},
-      {"enter", GLFW_KEY_ENTER},     {"f5", GLFW_KEY_F5},               {"space", GLFW_KEY_SPACE},
-      {"delete", GLFW_KEY_DELETE},   {"backspace", GLFW_KEY_BACKSPACE}, {"tab", GLFW_KEY_TAB}};
+  static const std::map<std::string, int> keys = {{"left", GLFW_KEY_LEFT},      {"right", GLFW_KEY_RIGHT},
+                                                  {"up", GLFW_KEY_UP},          {"down", GLFW_KEY_DOWN},
+                                                  {"pageup", GLFW_KEY_PAGE_UP}, {"pagedown", GLFW_KEY_PAGE_DOWN},
+                                                  {"home", GLFW_KEY_HOME},      {"end", GLFW_KEY_END},
+                                                  {"escape", GLFW_KEY_ESCAPE},  {"enter", GLFW_KEY_ENTER},
+                                                  {"f5", GLFW_KEY_F5},          {"space", GLFW_KEY_SPACE},
+                                                  {"delete", GLFW_KEY_DELETE},  {"backspace", GLFW_KEY_BACKSPACE},
+                                                  {"tab", GLFW_KEY_TAB}};
   if (auto it = keys.find(name); it != keys.end()) return it->second;
   if (name.size() == 1 && std::isalpha(static_cast<unsigned char>(name[0])))
     return GLFW_KEY_A + (std::tolower(static_cast<unsigned char>(name[0])) - 'a');
@@ -124,11 +125,14 @@ double loadAverage() {
 
 std::string selectionText(const PickId& id) {
   switch (id.kind) {
-    case PickKind::None: return "none";
+    case PickKind::None:
+      return "none";
     case PickKind::Node:
       return "node " + std::to_string(id.target) + " " + std::to_string(id.direction) + " " + std::to_string(id.index);
-    case PickKind::CuttingPoint: return "cut " + std::to_string(id.target);
-    default: return std::string(scene::pickKindName(id.kind)) + " " + std::to_string(id.index);
+    case PickKind::CuttingPoint:
+      return "cut " + std::to_string(id.target);
+    default:
+      return std::string(scene::pickKindName(id.kind)) + " " + std::to_string(id.index);
   }
 }
 
@@ -145,8 +149,10 @@ void StudioApp::runRefitAction(const ScriptAction& a, Path path, Fail fail, Fram
   if (v == "refit-stats") {
     ok = refit_.fitStats();
   } else if (v == "refit-svm" || v == "refit-compare") {
-    if (v == "refit-svm") refit_.startSvm();
-    else refit_.startCompare(config_);
+    if (v == "refit-svm")
+      refit_.startSvm();
+    else
+      refit_.startCompare(config_);
     while (refit_.svmBusy() || refit_.compareBusy()) {
       frame();
       std::this_thread::sleep_for(kPollPause);
@@ -203,7 +209,8 @@ int StudioApp::runScript(const Script& script) {
         driver.frames(1);
         if (!error_.empty()) throw InputError(where, error_);
       } else if (v == "wait-detection") {
-        if (!waitForDetection()) throw InputError(where, "detection failed: " + (error_.empty() ? std::string("no capture") : error_));
+        if (!waitForDetection())
+          throw InputError(where, "detection failed: " + (error_.empty() ? std::string("no capture") : error_));
         driver.frames(1);
       } else if (v == "stage") {
         const auto s = scene::stageFromName(a.args[0]);
@@ -213,9 +220,12 @@ int StudioApp::runScript(const Script& script) {
       } else if (v == "key") {
         bool ctrl = false, shift = false;
         for (std::size_t i = 1; i < a.args.size(); ++i) {
-          if (a.args[i] == "ctrl") ctrl = true;
-          else if (a.args[i] == "shift") shift = true;
-          else throw InputError(where, "unknown modifier '" + a.args[i] + "'");
+          if (a.args[i] == "ctrl")
+            ctrl = true;
+          else if (a.args[i] == "shift")
+            shift = true;
+          else
+            throw InputError(where, "unknown modifier '" + a.args[i] + "'");
         }
         driver.key(keyCode(a.args[0], where), ctrl, shift);
       } else if (v == "click") {
@@ -260,10 +270,10 @@ int StudioApp::runScript(const Script& script) {
         driver.frames(1);
       } else if (v == "tool") {
         static const std::map<std::string, LabelTool> tools = {
-            {"inspect", LabelTool::None},         {"fruit-top", LabelTool::FruitTop},
+            {"inspect", LabelTool::None},          {"fruit-top", LabelTool::FruitTop},
             {"centreline", LabelTool::Centerline}, {"centerline", LabelTool::Centerline},
-            {"width", LabelTool::Width},          {"cutting-point", LabelTool::CuttingPoint},
-            {"brush", LabelTool::Brush},          {"rectangle", LabelTool::Rectangle}};
+            {"width", LabelTool::Width},           {"cutting-point", LabelTool::CuttingPoint},
+            {"brush", LabelTool::Brush},           {"rectangle", LabelTool::Rectangle}};
         const auto it = tools.find(a.args[0]);
         if (it == tools.end()) throw InputError(where, "unknown tool '" + a.args[0] + "'");
         setLabelTool(it->second);
@@ -271,7 +281,8 @@ int StudioApp::runScript(const Script& script) {
       } else if (v == "label-from-detection") {
         if (!trace_ || !labels_doc_) throw InputError(where, "no capture with labels open");
         const int t = integer(0);
-        if (t < 0 || t >= static_cast<int>(trace_->targets.size())) throw InputError(where, "no detection target " + a.args[0]);
+        if (t < 0 || t >= static_cast<int>(trace_->targets.size()))
+          throw InputError(where, "no detection target " + a.args[0]);
         if (applyLabelEdit(edits::AddTarget{labelFromDetection(*trace_, t), -1}))
           label_target_ = static_cast<int>(labels_doc_->labels().targets.size()) - 1;
         driver.frames(1);
@@ -306,13 +317,14 @@ int StudioApp::runScript(const Script& script) {
         const auto& renders = view_.renderTimes();
         double render_sum = 0;
         for (double r : renders) render_sum += r;
-        std::printf("%s: %d frames, mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms (%.1f fps); "
-                    "VTK renders %zu, mean %.1f ms; CPU %.1f ms per frame (all threads); last stage step %.1f ms, "
-                    "last re-run %.1f ms (detect %.1f ms), scene build %.1f ms; load average %.2f\n",
-                    a.args[0].c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), renders.size(),
-                    renders.empty() ? 0.0 : render_sum / renders.size(),
-                    s.frames > 0 ? (processCpuMs() - cpu_at_reset) / (s.frames + 1) : 0.0, stage_latency_ms_,
-                    rerun_latency_ms_, last_detect_ms_, view_.lastBuildMs(), loadAverage());
+        std::printf(
+            "%s: %d frames, mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms (%.1f fps); "
+            "VTK renders %zu, mean %.1f ms; CPU %.1f ms per frame (all threads); last stage step %.1f ms, "
+            "last re-run %.1f ms (detect %.1f ms), scene build %.1f ms; load average %.2f\n",
+            a.args[0].c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), renders.size(),
+            renders.empty() ? 0.0 : render_sum / renders.size(),
+            s.frames > 0 ? (processCpuMs() - cpu_at_reset) / (s.frames + 1) : 0.0, stage_latency_ms_, rerun_latency_ms_,
+            last_detect_ms_, view_.lastBuildMs(), loadAverage());
         std::fflush(stdout);
       } else if (v == "print-scene") {
         std::printf("stage %s:\n%s", scene::stageName(stage_), view_.describeStage(stage_).c_str());
@@ -324,7 +336,8 @@ int StudioApp::runScript(const Script& script) {
         if (what.rfind("refit-", 0) == 0) {
           expectRefit(a, integer, fail);
         } else if (what == "stage") {
-          if (a.args.size() < 2 || scene::stageName(stage_) != a.args[1]) fail(std::string("stage is ") + scene::stageName(stage_));
+          if (a.args.size() < 2 || scene::stageName(stage_) != a.args[1])
+            fail(std::string("stage is ") + scene::stageName(stage_));
         } else if (what == "selection") {
           const std::string want = joined(a, 1), have = selectionText(selection_);
           const bool kind_only = a.args.size() == 2 && want != "none";
@@ -349,7 +362,8 @@ int StudioApp::runScript(const Script& script) {
             fail("outside the window");
           } else {
             const auto px = image.at(x, y);
-            if (std::abs(px[0] - integer(3)) > tol || std::abs(px[1] - integer(4)) > tol || std::abs(px[2] - integer(5)) > tol)
+            if (std::abs(px[0] - integer(3)) > tol || std::abs(px[1] - integer(4)) > tol ||
+                std::abs(px[2] - integer(5)) > tol)
               fail("pixel is " + std::to_string(px[0]) + " " + std::to_string(px[1]) + " " + std::to_string(px[2]));
           }
         } else if (what == "labels") {

@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 
 #include "cutpoint/io/assets.h"
-#include "cutpoint/scene/camera.h"
-#include "cutpoint/studio/camera_controls.h"
 #include "cutpoint/io/cloud_io.h"
-#include "cutpoint/scene/curve.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/scene/camera.h"
+#include "cutpoint/scene/curve.h"
+#include "cutpoint/studio/camera_controls.h"
 #include "cutpoint/studio/inspect.h"
 
 namespace cutpoint::studio {
@@ -378,7 +378,8 @@ void StudioApp::handleShortcuts() {
   if (ImGui::IsKeyPressed(GLFW_KEY_F5, false)) rerun();
   if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) {
     const std::string file = (fs::path(screenshot_folder_.empty() ? browse_folder_ : screenshot_folder_) /
-                              ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+                              ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png"))
+                                 .string();
     try {
       saveViewScreenshot(file);
       status_ = "saved " + file;
@@ -427,7 +428,7 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   drawTargetsPanel();
   drawInspectorPanel();
   drawCurvesPanel();
-  drawViewPanel();  // last: hover and selection changes of this frame show at once
+  drawViewPanel();    // last: hover and selection changes of this frame show at once
   drawRefitWindow();  // floats over the view
   if (!pending_camera_.empty() && trace_ && view_.width() > 1) {
     cameraPreset(pending_camera_);

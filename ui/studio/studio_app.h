@@ -10,34 +10,34 @@
 #include <string>
 #include <vector>
 
+#include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/trace.h"
 #include "cutpoint/scene/curve.h"
+#include "cutpoint/scene/scene.h"
+#include "cutpoint/scene/stage.h"
 #include "cutpoint/studio/detection_runner.h"
 #include "cutpoint/studio/frame_timer.h"
-#include "cutpoint/labels/annotation.h"
-#include "cutpoint/studio/label_tools.h"
 #include "cutpoint/studio/gl_window.h"
 #include "cutpoint/studio/image.h"
+#include "cutpoint/studio/label_tools.h"
 #include "cutpoint/studio/preferences.h"
 #include "cutpoint/studio/refit.h"
-#include "cutpoint/scene/scene.h"
 #include "cutpoint/studio/scene_view.h"
 #include "cutpoint/studio/script.h"
-#include "cutpoint/scene/stage.h"
-#include "cutpoint/pipeline/trace.h"
 
 struct ImDrawList;
 
 namespace cutpoint::studio {
 
 struct StudioOptions {
-  std::string input;                     // capture or folder to open at start
-  std::string config_file;               // DetectorConfig JSON
-  std::optional<Eigen::Vector3f> up;     // --up: wins over manifests and the config
-  std::string stage;                     // initial stage name; empty = the saved one
-  std::string camera;                    // camera preset once the first trace shows ("target 0")
-  int width = 0, height = 0;             // window size; 0 = the saved one
-  bool persist = true;                   // read and write preferences and imgui.ini
+  std::string input;                  // capture or folder to open at start
+  std::string config_file;            // DetectorConfig JSON
+  std::optional<Eigen::Vector3f> up;  // --up: wins over manifests and the config
+  std::string stage;                  // initial stage name; empty = the saved one
+  std::string camera;                 // camera preset once the first trace shows ("target 0")
+  int width = 0, height = 0;          // window size; 0 = the saved one
+  bool persist = true;                // read and write preferences and imgui.ini
   bool visible = true;
   bool vsync = true;
 };
@@ -119,10 +119,10 @@ class StudioApp {
 
   // --- Frames
   void frame(const SyntheticInput* input = nullptr, RgbImage* capture = nullptr);
-  int run();                        // until the window closes; returns the exit status
+  int run();                            // until the window closes; returns the exit status
   int runScript(const Script& script);  // 0 when every expectation held
-  RgbImage captureWindow();         // draws one frame and reads the whole window back
-  RgbImage captureView();           // the 3D view only, as last rendered
+  RgbImage captureWindow();             // draws one frame and reads the whole window back
+  RgbImage captureView();               // the 3D view only, as last rendered
   void saveScreenshot(const std::string& file);
   void saveViewScreenshot(const std::string& file);
   void resize(int width, int height);
@@ -191,7 +191,7 @@ class StudioApp {
   FrameTimer timer_;
 
   DetectorConfig config_;
-  std::string capture_;                   // file shown (or being loaded)
+  std::string capture_;  // file shown (or being loaded)
   std::string dataset_folder_;
   std::vector<DatasetEntry> dataset_;
   int dataset_index_ = -1;
@@ -261,7 +261,7 @@ class StudioApp {
   double stage_latency_ms_ = 0, rerun_latency_ms_ = 0;
 
   bool shown_trace_only_ = false;  // showTrace(): no file behind it to re-run
-  std::string pending_camera_;  // StudioOptions::camera until it could be applied
+  std::string pending_camera_;     // StudioOptions::camera until it could be applied
   bool initialised_ = false;
   bool quit_ = false;
 };
