@@ -39,6 +39,12 @@ if(CUTPOINT_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# Warnings every target of ours is built with: the tree builds clean with
+# them, and -Werror keeps it so.
+function(cutpoint_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Werror)
+endfunction()
+
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -7,6 +7,7 @@ file(GLOB CUTPOINT_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/labels/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
 add_library(cutpoint_core ${CUTPOINT_CORE_SOURCES})
+cutpoint_target_defaults(cutpoint_core)
 target_include_directories(cutpoint_core PUBLIC ${CUTPOINT_INCLUDE_ROOT})
 target_compile_definitions(cutpoint_core PRIVATE CUTPOINT_ASSETS_DIR="${CUTPOINT_ASSETS_DIR}")
 target_link_libraries(cutpoint_core

@@ -7,6 +7,7 @@ file(GLOB CUTPOINT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/te
 foreach(src ${CUTPOINT_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  cutpoint_target_defaults(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE cutpoint_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   if(TARGET cutpoint_synth)

@@ -6,6 +6,7 @@
 set(CUTPOINT_FUZZ_TARGETS pcd ply intrinsics labels config detect)
 
 add_executable(make_fuzz_corpus make_corpus.cpp)
+cutpoint_target_defaults(make_fuzz_corpus)
 target_include_directories(make_fuzz_corpus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(make_fuzz_corpus PRIVATE cutpoint_core)
 
@@ -16,6 +17,7 @@ set_tests_properties(fuzz_seed_corpus PROPERTIES FIXTURES_SETUP fuzz_seed_corpus
 foreach(target ${CUTPOINT_FUZZ_TARGETS})
   set(harness_libs cutpoint_core nlohmann_json::nlohmann_json)
   add_executable(fuzz_replay_${target} fuzz_${target}.cpp replay_main.cpp)
+  cutpoint_target_defaults(fuzz_replay_${target})
   target_link_libraries(fuzz_replay_${target} PRIVATE ${harness_libs})
   set(inputs ${CUTPOINT_FUZZ_CORPUS}/${target})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
@@ -25,6 +27,7 @@ foreach(target ${CUTPOINT_FUZZ_TARGETS})
   set_tests_properties(fuzz_replay_${target} PROPERTIES FIXTURES_REQUIRED fuzz_seed_corpus TIMEOUT 600)
   if(CUTPOINT_FUZZ)
     add_executable(fuzz_${target} fuzz_${target}.cpp)
+    cutpoint_target_defaults(fuzz_${target})
     target_link_libraries(fuzz_${target} PRIVATE ${harness_libs})
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   endif()

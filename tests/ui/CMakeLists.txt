@@ -13,6 +13,7 @@ foreach(src ${CUTPOINT_UI_TEST_SOURCES})
     continue()
   endif()
   add_executable(${name} ${src})
+  cutpoint_target_defaults(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_link_libraries(${name} PRIVATE cutpoint_scene cutpoint_core GTest::gtest GTest::gtest_main
                                         nlohmann_json::nlohmann_json)

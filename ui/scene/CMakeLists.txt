@@ -12,6 +12,7 @@ find_package(X11 REQUIRED)
 file(GLOB CUTPOINT_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../render/*.cpp)
 add_library(cutpoint_scene STATIC ${CUTPOINT_SCENE_SOURCES})
+cutpoint_target_defaults(cutpoint_scene)
 target_link_libraries(cutpoint_scene
   PUBLIC cutpoint_core ${VTK_LIBRARIES}
   PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs X11::X11)

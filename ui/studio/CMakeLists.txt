@@ -10,6 +10,7 @@ find_package(VTK REQUIRED COMPONENTS RenderingOpenGL2 RenderingCore)
 
 file(GLOB CUTPOINT_STUDIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(cutpoint_studio_lib STATIC ${CUTPOINT_STUDIO_SOURCES})
+cutpoint_target_defaults(cutpoint_studio_lib)
 target_link_libraries(cutpoint_studio_lib
   PUBLIC cutpoint_scene cutpoint_core PkgConfig::IMGUI glfw OpenGL::GL ${VTK_LIBRARIES}
   PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
