@@ -2,7 +2,7 @@
 # subcommand); commands that render need the ui library and are left out
 # when the studio is not built.
 file(GLOB CUTPOINT_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-if(NOT TARGET cutpoint_scene)
+if(NOT TARGET cutpoint_render)
   list(FILTER CUTPOINT_COMMANDS EXCLUDE REGEX "cmd_render\\.cpp$")
 endif()
 add_executable(cutpoint main.cpp ${CUTPOINT_COMMANDS})
@@ -12,8 +12,8 @@ target_link_libraries(cutpoint PRIVATE cutpoint_core CLI11::CLI11 nlohmann_json:
 if(TARGET cutpoint_synth)
   target_link_libraries(cutpoint PRIVATE cutpoint_synth)
 endif()
-if(TARGET cutpoint_scene)
-  target_link_libraries(cutpoint PRIVATE cutpoint_scene)
+if(TARGET cutpoint_render)
+  target_link_libraries(cutpoint PRIVATE cutpoint_render)
 endif()
 
 if(TARGET cutpoint_studio_lib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio_main.cpp)

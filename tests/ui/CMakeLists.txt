@@ -1,5 +1,6 @@
 # GUI and render tests: every tests/ui/test_*.cpp is one GoogleTest
-# executable linked to the scene library; test_studio_*.cpp also link the
+# executable linked to the scene library (and, but for test_scene, the VTK
+# render library); test_studio_*.cpp also link the
 # studio library (and are skipped when it is not built). They need an X
 # display: without one, run_headless.sh runs them under
 # `xvfb-run -a -s "-screen 0 1920x1080x24"`.
@@ -17,6 +18,13 @@ foreach(src ${CUTPOINT_UI_TEST_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_link_libraries(${name} PRIVATE cutpoint_scene cutpoint_core GTest::gtest GTest::gtest_main
                                         nlohmann_json::nlohmann_json)
+  # The scene model's tests need neither VTK nor a display.
+  set(needs_display ON)
+  if(name STREQUAL "test_scene")
+    set(needs_display OFF)
+  else()
+    target_link_libraries(${name} PRIVATE cutpoint_render)
+  endif()
   if(name MATCHES "^test_studio_")
     target_link_libraries(${name} PRIVATE cutpoint_studio_lib)
   endif()
@@ -30,7 +38,11 @@ foreach(src ${CUTPOINT_UI_TEST_SOURCES})
   if(TARGET cutpoint)  # test_render_cli runs the command line
     add_dependencies(${name} cutpoint)
   endif()
-  set_target_properties(${name} PROPERTIES
-    CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_headless.sh)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ui)
+  if(needs_display)
+    set_target_properties(${name} PROPERTIES
+      CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_headless.sh)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ui)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endforeach()
