@@ -151,6 +151,8 @@ DetectorConfig configFromJsonText(const std::string& text, const std::string& or
   return c;
 }
 
+DetectorConfig paperMethodConfig() { return DetectorConfig{}; }
+
 DetectorConfig loadConfig(const std::string& file) { return configFromJsonText(readFileText(file), file); }
 
 std::string configToJsonText(const DetectorConfig& config) {

@@ -69,6 +69,11 @@ struct DetectorConfig {
   float effectiveSliceThickness() const { return slice_thickness > 0.f ? slice_thickness : dense_voxel_size; }
 };
 
+// The paper's method as first implemented here (`--method paper`): kept
+// selectable, and scored beside the default, while the default detector goes
+// beyond the paper. Today it equals the defaults.
+DetectorConfig paperMethodConfig();
+
 // Throws InputError naming `file` on unreadable JSON, unknown keys, wrong
 // types or invalid values. Keys absent from the file keep their defaults.
 DetectorConfig loadConfig(const std::string& file);
