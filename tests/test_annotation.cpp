@@ -659,7 +659,9 @@ TEST(AnnotationKill, SigkillDuringSaveLeavesOldOrNewFile) {
       "[ kill    ] %d kills (window %.1f ms): %d landed mid-write (temp file left), %d saw a newer version, "
       "last version %d\n",
       kKills, ks.window_ms, mid_write, newer, last);
-  if (kKillShare == 1) EXPECT_GT(mid_write, 0) << "no kill landed inside a write: the test did not test anything";
+  if (kKillShare == 1) {
+    EXPECT_GT(mid_write, 0) << "no kill landed inside a write: the test did not test anything";
+  }
   EXPECT_GT(newer, 0);
 }
 

@@ -86,11 +86,15 @@ void expectCompactRoundTrip(const Cloud& in, const Cloud& out, float tol, bool l
   const auto idx = finiteIndices(in);
   ASSERT_EQ(out.size(), idx.size());
   ASSERT_EQ(out.countFinite(), idx.size());
-  if (labels) ASSERT_EQ(out.labels.size(), idx.size());
+  if (labels) {
+    ASSERT_EQ(out.labels.size(), idx.size());
+  }
   for (std::size_t j = 0; j < idx.size(); ++j) {
     expectSamePoint(in.points[idx[j]], out.points[j], tol);
     EXPECT_EQ(in.colors[idx[j]], out.colors[j]);
-    if (labels) EXPECT_EQ(in.labels[idx[j]], out.labels[j]);
+    if (labels) {
+      EXPECT_EQ(in.labels[idx[j]], out.labels[j]);
+    }
   }
 }
 

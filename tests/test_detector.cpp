@@ -92,7 +92,7 @@ TEST_P(DetectorScenes, FindsTheCutOnThePeduncleThroughTheRightDirection) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Peduncles, DetectorScenes, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "Horizontal" : "Vertical"; });
+                         [](const auto& test_info) { return test_info.param ? "Horizontal" : "Vertical"; });
 
 TEST(Detector, RejectsAFruitWhosePeduncleReachesNoStem) {
   Cloud c;

@@ -107,7 +107,9 @@ TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {
   }
   EXPECT_NE(clusters[0].centroid.x() < 0.05f, clusters[1].centroid.x() < 0.05f);
   for (int v = 0; v < g.size(); ++v)
-    if (owner[v] >= 0) EXPECT_TRUE(labels[v]);
+    if (owner[v] >= 0) {
+      EXPECT_TRUE(labels[v]);
+    }
 }
 
 TEST(TomatoClusters, TouchingSpheresMergeIntoOneTruss) {

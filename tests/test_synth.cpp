@@ -180,8 +180,9 @@ TEST(SynthGenerate, SameSeedGivesByteIdenticalFilesInEveryFormatAndAnotherSeedDi
       const std::string bytes = fileBytes(f1);
       EXPECT_FALSE(bytes.empty()) << name;
       EXPECT_EQ(bytes, fileBytes(d2 / name)) << name << " differs between two runs with the same seed";
-      if (name.find(".intrinsics.") == std::string::npos)
+      if (name.find(".intrinsics.") == std::string::npos) {
         EXPECT_NE(bytes, fileBytes(d3 / name)) << name << " is the same for another seed";
+      }
     }
   }
 }
@@ -189,7 +190,7 @@ TEST(SynthGenerate, SameSeedGivesByteIdenticalFilesInEveryFormatAndAnotherSeedDi
 TEST(SynthGenerate, GroundTruthAgreesWithTheCloud) {
   const GeneratorParams params;
   int scenes = 0, adjacent_touching = 0;
-  for (const std::string& kind : {"vertical", "horizontal", "adjacent"}) {
+  for (const char* kind : {"vertical", "horizontal", "adjacent"}) {
     for (const ScenePlan& plan : smallPlans(kind, 3, 11)) {
       SCOPED_TRACE(plan.name + " " + kind + " " + plan.bin);
       const GeneratedScene s = generateScene(plan, params);
@@ -228,8 +229,12 @@ TEST(SynthGenerate, GroundTruthAgreesWithTheCloud) {
       // unripe ones never are.
       for (std::size_t k = 0; k < s.trusses.size(); ++k) {
         const TrussInfo& t = s.trusses[k];
-        if (!t.ripe) EXPECT_FALSE(t.target);
-        if (t.ripe && near_tube[k] >= params.min_visible_peduncle_points) EXPECT_TRUE(t.target) << "truss " << k;
+        if (!t.ripe) {
+          EXPECT_FALSE(t.target);
+        }
+        if (t.ripe && near_tube[k] >= params.min_visible_peduncle_points) {
+          EXPECT_TRUE(t.target) << "truss " << k;
+        }
       }
 
       for (const GroundTruthTarget& g : s.gt.targets) {

@@ -119,9 +119,8 @@ std::vector<ScenePlan> planScenes(const PlanRequest& request) {
     ScenePlan p;
     p.index = i;
     p.seed = request.seed;
-    char name[32];
-    std::snprintf(name, sizeof name, "scene_%0*d", digits, i);
-    p.name = name;
+    const std::string number = std::to_string(i);
+    p.name = "scene_" + std::string(std::max(0, digits - int(number.size())), '0') + number;
     p.width = width;
     p.height = height;
     p.organized = !request.unorganized;

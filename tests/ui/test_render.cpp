@@ -197,7 +197,9 @@ TEST_F(RenderTest, LitClustersKeepTheirHue) {
   const float expected[3] = {c.r, c.g, c.b};
   const int dominant = int(std::max_element(expected, expected + 3) - expected);
   for (int k = 0; k < 3; ++k)
-    if (k != dominant) EXPECT_GT(px[dominant], px[k]);
+    if (k != dominant) {
+      EXPECT_GT(px[dominant], px[k]);
+    }
 }
 
 TEST_F(RenderTest, FilesArePngSvgAndPdf) {

@@ -128,7 +128,11 @@ void StudioApp::openDataset(const std::string& folder) {
   }
   dataset_folder_ = folder;
   dataset_.clear();
-  for (auto& f : files) dataset_.push_back({f});
+  for (auto& f : files) {
+    DatasetEntry entry;
+    entry.file = f;
+    dataset_.push_back(entry);
+  }
   dataset_index_ = -1;
   refreshDatasetLabels();
   if (options_.persist) rememberRecent(prefs_, folder);
@@ -356,7 +360,11 @@ void StudioApp::dropFiles(const std::vector<std::string>& files) {
   }
   dataset_folder_ = fs::path(captures.front()).parent_path().string();
   dataset_.clear();
-  for (const auto& f : captures) dataset_.push_back({f});
+  for (const auto& f : captures) {
+    DatasetEntry entry;
+    entry.file = f;
+    dataset_.push_back(entry);
+  }
   dataset_index_ = 0;
   openCapture(captures.front());
 }
