@@ -1,7 +1,8 @@
 # The core library: the method and its file formats, no GUI.
-# PCL is private to a few .cpp files (it compiles slowly); no core header
-# includes it.
-find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+# PCD and PLY are read and written by our own code (core/io): linking PCL's
+# io would load VTK into every `cutpoint` process. LZF (binary_compressed
+# PCD) comes from Debian's liblzf.
+find_package(liblzf REQUIRED)
 
 file(GLOB CUTPOINT_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp
@@ -13,8 +14,8 @@ target_compile_definitions(cutpoint_core PRIVATE CUTPOINT_ASSETS_DIR="${CUTPOINT
 target_link_libraries(cutpoint_core
   PUBLIC Eigen3::Eigen tsl::robin_map opencv_core
   PRIVATE nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_ml
-          ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} Threads::Threads)
-target_include_directories(cutpoint_core PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+          liblzf::liblzf Threads::Threads)
+target_include_directories(cutpoint_core PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(cutpoint_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synth/CMakeLists.txt)

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <utility>
 
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/cloud_writer.h"
@@ -239,6 +241,137 @@ TEST_F(LoaderTest, ListsCapturesInAFolderSorted) {
   EXPECT_THROW(listCaptures((dir_ / "nope").string()), InputError);
 }
 
+// Collects loader warnings for the lifetime of the object.
+struct CapturedWarnings {
+  std::vector<std::string> messages;
+  LoadWarningHandler previous;
+  CapturedWarnings() {
+    previous = setLoadWarningHandler(
+        [this](const std::string& file, const std::string& message) { messages.push_back(file + ": " + message); });
+  }
+  ~CapturedWarnings() { setLoadWarningHandler(previous); }
+};
+
+const char* kPlyXyzRgbAscii =
+    "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+    "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";  // 10 lines
+
+TEST_F(LoaderTest, AsciiValueThatIsNotANumberNamesTheLine) {
+  // pcdHeader() writes 11 header lines: the second row is line 13.
+  const std::string header = pcdHeader("x y z rgb", "4 4 4 4", "F F F U", 2, 1, "ascii");
+  expectError(write("banana.pcd", header + "0 0 1 255\n0 banana 1 255\n"), "line 13: value 2 'banana' of field 'y'");
+  expectError(write("trailing.pcd", header + "0 0 1 255\n0 0.5x 1 255\n"), "line 13: value 2 '0.5x'");
+  expectError(write("colour.pcd", header + "0 0 1 red\n0 0 1 255\n"), "line 12: colour 'red'");
+  expectError(write("banana.ply", std::string(kPlyXyzRgbAscii) + "0 0 1 1 2 3\n0 0 banana 1 2 3\n"),
+              "line 12: value 3 'banana' of property 'z' is not a number");
+}
+
+TEST_F(LoaderTest, AsciiRowWithTheWrongCountNamesTheLine) {
+  const std::string header = pcdHeader("x y z rgb", "4 4 4 4", "F F F U", 2, 1, "ascii");
+  expectError(write("short.pcd", header + "0 0 1 255\n0 0 1\n"), "line 13: 3 values, but the header's fields need 4");
+  expectError(write("long.pcd", header + "0 0 1 255 7\n0 0 1 255\n"),
+              "line 12: 5 values, but the header's fields need 4");
+  expectError(write("extra_row.pcd", header + "0 0 1 255\n0 0 1 255\n0 0 1 255\n"), "line 14: more data rows");
+  expectError(write("short.ply", std::string(kPlyXyzRgbAscii) + "0.0 0.0 1.0 1 2\n0 0 1 1 2 3\n"),
+              "line 11: vertex 0 has 5 values, but the header's properties need 6");
+  expectError(write("long.ply", std::string(kPlyXyzRgbAscii) + "0 0 1 1 2 3\n0 0 1 1 2 3 4\n"),
+              "line 12: vertex 1 has 7 values");
+}
+
+TEST_F(LoaderTest, FloatColoursFollowOneScalePerFile) {
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float red\nproperty float green\nproperty float blue\nend_header\n";
+  // 0..255 in floats: the 1 is one level of green, not full green.
+  const Cloud c255 = loadCapture(write("f255.ply", ply + "0 0 1 200 1 30\n0 0 1 0.5 0 1\n")).cloud;
+  EXPECT_EQ(c255.colors[0], (Rgb{200, 1, 30}));
+  EXPECT_EQ(c255.colors[1], (Rgb{1, 0, 1}));
+  const Cloud c1 = loadCapture(write("f1.ply", ply + "0 0 1 1 0.5 0\n0 0 1 0.8 0.1 0.05\n")).cloud;
+  EXPECT_EQ(c1.colors[0], (Rgb{255, 128, 0}));
+  EXPECT_EQ(c1.colors[1], (Rgb{204, 26, 13}));
+
+  // PCD float r g b, ascii and binary, on either scale.
+  const std::string h = pcdHeader("x y z r g b", "4 4 4 4 4 4", "F F F F F F", 2, 1, "ascii");
+  EXPECT_EQ(loadCapture(write("f1.pcd", h + "0 0 1 1 0.5 0\n0 0 1 0 0 0.2\n")).cloud.colors[0], (Rgb{255, 128, 0}));
+  EXPECT_EQ(loadCapture(write("f255.pcd", h + "0 0 1 200 1 30\n0 0 1 0 0 0.2\n")).cloud.colors[0], (Rgb{200, 1, 30}));
+  std::string body;
+  for (const float v : {0.f, 0.f, 1.f, 0.2f, 0.4f, 1.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f}) put<float>(body, v);
+  const Cloud b =
+      loadCapture(write("fb.pcd", pcdHeader("x y z r g b", "4 4 4 4 4 4", "F F F F F F", 2, 1, "binary") + body)).cloud;
+  EXPECT_EQ(b.colors[0], (Rgb{51, 102, 255}));
+}
+
+TEST_F(LoaderTest, PackedRgbOfTypeFloatHoldingIntegerTextIsReadAsTheIntegerWithAWarning) {
+  const std::string h = pcdHeader("x y z rgb", "4 4 4 4", "F F F F", 2, 1, "ascii");
+  CapturedWarnings warnings;
+  const std::string f = write("int_rgb.pcd", h + "0 0 1 4278190080\n0 0 1 4294901760\n");
+  const Cloud c = loadCapture(f).cloud;
+  EXPECT_EQ(c.colors[0], (Rgb{0, 0, 0}));
+  EXPECT_EQ(c.colors[1], (Rgb{255, 0, 0}));
+  ASSERT_EQ(warnings.messages.size(), 1u);
+  EXPECT_NE(warnings.messages[0].find(f), std::string::npos);
+  EXPECT_NE(warnings.messages[0].find("integer text ('4278190080')"), std::string::npos) << warnings.messages[0];
+  // Float text in the same field is the float whose bits are the colour: no warning.
+  warnings.messages.clear();
+  std::uint32_t bits = 0x00C8011E;
+  float packed;
+  std::memcpy(&packed, &bits, 4);
+  std::ostringstream row;
+  row.precision(9);
+  row << "0 0 1 " << packed << "\n0 0 1 0\n";
+  EXPECT_EQ(loadCapture(write("float_rgb.pcd", h + row.str())).cloud.colors[0], (Rgb{200, 1, 30}));
+  EXPECT_TRUE(warnings.messages.empty());
+  expectError(write("too_big.pcd", h + "0 0 1 4294967296\n0 0 1 0\n"), "is not a packed 32-bit integer");
+}
+
+TEST_F(LoaderTest, BinaryBodyLongerThanTheHeaderSaysIsAnError) {
+  std::string body;
+  for (int i = 0; i < 2; ++i) {
+    for (const float v : {0.f, 0.f, 1.f}) put<float>(body, v);
+    put<std::uint32_t>(body, 0x00FF0000u);
+  }
+  const std::string pcd = pcdHeader("x y z rgb", "4 4 4 4", "F F F U", 2, 1, "binary") + body;
+  expectError(write("long.pcd", pcd + "\n\n\n\n"),
+              "the binary body is 36 bytes but the header declares 2 points of 16 bytes (32 bytes)");
+  // PCL's binary writer extends its files with zero bytes: those are not data.
+  EXPECT_EQ(loadCapture(write("pcl_padded.pcd", pcd + std::string(4000, '\0'))).cloud.size(), 2u);
+  // What pcl_pcd2ply writes from an ascii PCD: four colour bytes per vertex
+  // under a header of three uchar properties.
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  expectError(write("pcl_pcd2ply.ply", ply + body), "the binary body is 32 bytes but the header declares 30");
+}
+
+TEST_F(LoaderTest, Open3dPinholeIntrinsicsAndDepthScaleHint) {
+  const Intrinsics k = loadIntrinsics(write(
+      "o3d.json", R"({"width": 640, "height": 480, "intrinsic_matrix": [615.2, 0, 0, 0, 615.4, 0, 320.5, 240.1, 1]})"));
+  EXPECT_EQ(k.width, 640);
+  EXPECT_DOUBLE_EQ(k.fx, 615.2);
+  EXPECT_DOUBLE_EQ(k.fy, 615.4);
+  EXPECT_DOUBLE_EQ(k.cx, 320.5);
+  EXPECT_DOUBLE_EQ(k.cy, 240.1);
+  EXPECT_DOUBLE_EQ(k.depth_scale, 0.001);
+  auto expectIntrinsicsError = [&](const std::string& name, const std::string& text, const std::string& fragment) {
+    const std::string file = write(name, text);
+    try {
+      loadIntrinsics(file);
+      ADD_FAILURE() << name << " loaded";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), file);
+      EXPECT_NE(e.problem().find(fragment), std::string::npos) << e.problem();
+    }
+  };
+  expectIntrinsicsError("rowmajor.json",
+                        R"({"width": 640, "height": 480, "intrinsic_matrix": [615, 0, 320, 0, 615, 240, 0, 0, 1]})",
+                        "looks row-major");
+  expectIntrinsicsError("eight.json", R"({"width": 640, "height": 480, "intrinsic_matrix": [1, 0, 0, 0, 1, 0, 0, 0]})",
+                        "must be 9 numbers");
+  expectIntrinsicsError("scale.json",
+                        R"({"width": 3, "height": 2, "fx": 1, "fy": 1, "cx": 0, "cy": 0, "depth_scale": 1000})",
+                        "metres per depth unit: did you mean 0.001?");
+}
+
 // The files in tests/fuzz/regressions/ that a loader must reject before it
 // allocates what the header claims or converts what does not fit; the fuzz
 // replay tests check only that they do not crash, these check the reason.
@@ -252,11 +385,22 @@ TEST(LoaderFuzzRegressions, RejectedWithTheReasonBeforeAllocating) {
       {"ply/ascii-claims-200M-vertices.ply", "truncated"},
       {"ply/double-coordinate-beyond-float.ply", "out-of-range coordinates"},
       {"ply/binary-element-of-26M-entries-before-the-vertices.ply", "truncated in element 'nothing'"},  // was a hang
+      {"pcd/ascii-value-not-a-number.pcd", "line 12: value 2 'banana' of field 'y' is not a number"},
+      {"pcd/ascii-row-one-value-short.pcd", "line 13: 3 values, but the header's fields need 4"},
+      {"pcd/binary-body-longer-than-its-header.pcd", "the binary body is"},
+      {"ply/ascii-value-not-a-number.ply", "line 11: value 1 'banana' of property 'x' is not a number"},
+      {"ply/ascii-row-one-value-long.ply", "line 12: vertex 1 has 7 values"},
+      {"ply/pcl_pcd2ply-from-an-ascii-pcd.ply", "the binary body is 132 bytes but the header declares 129"},
+      {"intrinsics/depth-scale-in-units-per-metre.json", "did you mean 0.001?"},
+      {"intrinsics/open3d-row-major.json", "looks row-major"},
   };
   for (const auto& [name, reason] : cases) {
     const std::string file = dir + name;
     try {
-      loadCapture(file);
+      if (std::string(name).rfind("intrinsics/", 0) == 0)
+        loadIntrinsics(file);
+      else
+        loadCapture(file);
       ADD_FAILURE() << file << " loaded";
     } catch (const InputError& e) {
       EXPECT_EQ(e.file(), file);
@@ -274,4 +418,17 @@ TEST(LoaderFuzzRegressions, OddButValidPlyFilesLoad) {
   EXPECT_EQ(labelled.labels[1], 65535);
   // 2^28 elements with no properties before the vertices: nothing to skip.
   EXPECT_EQ(loadPly(dir + "empty-element-with-huge-count.ply").size(), 1u);
+  // Float colours on 0..255: one rule per file keeps the 1 a 1.
+  EXPECT_EQ(loadPly(dir + "float-colour-on-0-255.ply").colors[0], (Rgb{200, 1, 30}));
+}
+
+TEST(LoaderFuzzRegressions, OddButValidPcdFilesLoad) {
+  const std::string dir = std::string(CUTPOINT_SOURCE_DIR) + "/tests/fuzz/regressions/pcd/";
+  EXPECT_EQ(loadPcd(dir + "float-rgb-fields-on-0-1.pcd").colors[0], (Rgb{255, 128, 0}));
+  CapturedWarnings warnings;
+  EXPECT_EQ(loadPcd(dir + "rgb-type-F-holding-integer-text.pcd").colors[1], (Rgb{255, 0, 0}));
+  EXPECT_EQ(warnings.messages.size(), 1u);
+  const Intrinsics k =
+      loadIntrinsics(std::string(CUTPOINT_SOURCE_DIR) + "/tests/fuzz/regressions/intrinsics/open3d-pinhole.json");
+  EXPECT_DOUBLE_EQ(k.cx, 639.2);
 }

@@ -1,15 +1,23 @@
-// Capture loading. PCD goes through PCL (it knows the LZF compression) after
-// our own header check, because PCL trusts the header's counts; PLY is
-// parsed here, since validating its header already means parsing it; RGB-D
-// images go through OpenCV.
+// Capture loading. PCD (pcd_io.cpp) and PLY (ply_io.cpp) are parsed here,
+// from the mapped file, since validating a header already means parsing it;
+// RGB-D images go through OpenCV.
 #include "cutpoint/io/cloud_io.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_io_detail.h"
@@ -40,33 +48,112 @@ void checkLoadedCloud(const Cloud& cloud, const std::string& file) {
   if (finite == 0) throw InputError(file, "has zero valid points");
 }
 
+MappedFile::MappedFile(const std::string& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(file, std::string("cannot open for reading: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError(file, "not a regular file");
+  }
+  size_ = static_cast<std::size_t>(st.st_size);
+  if (size_ > 0) {
+    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (p == MAP_FAILED) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      throw InputError(file, "cannot read: " + why);
+    }
+    ::madvise(p, size_, MADV_SEQUENTIAL);
+    data_ = static_cast<const unsigned char*>(p);
+  }
+  ::close(fd);
+}
+
+MappedFile::~MappedFile() {
+  if (data_) ::munmap(const_cast<unsigned char*>(data_), size_);
+}
+
+namespace {
+std::mutex warning_mutex;
+LoadWarningHandler& warningHandler() {
+  static LoadWarningHandler handler = [](const std::string& file, const std::string& message) {
+    std::cerr << "warning: " << file << ": " << message << "\n";
+  };
+  return handler;
+}
+}  // namespace
+
+void warn(const std::string& file, const std::string& message) {
+  std::lock_guard<std::mutex> lock(warning_mutex);
+  if (warningHandler()) warningHandler()(file, message);
+}
+
 }  // namespace detail
+
+LoadWarningHandler setLoadWarningHandler(LoadWarningHandler handler) {
+  std::lock_guard<std::mutex> lock(detail::warning_mutex);
+  std::swap(detail::warningHandler(), handler);
+  return handler;
+}
 
 Intrinsics loadIntrinsics(const std::string& file) {
   nlohmann::json j = readJsonObject(file, "intrinsics");
   Intrinsics k;
+  auto number = [&](const json& v, const std::string& what) {
+    if (!v.is_number()) throw InputError(file, what + " must be a number");
+    const double out = v.get<double>();
+    if (!std::isfinite(out)) throw InputError(file, what + " is not finite");
+    return out;
+  };
   auto num = [&](const char* key, double& out, bool required) {
     auto it = j.find(key);
     if (it == j.end()) {
       if (required) throw InputError(file, std::string("missing '") + key + "'");
       return;
     }
-    if (!it->is_number()) throw InputError(file, std::string("'") + key + "' must be a number");
-    out = it->get<double>();
-    if (!std::isfinite(out)) throw InputError(file, std::string("'") + key + "' is not finite");
+    out = number(*it, std::string("'") + key + "'");
   };
   double w = 0, h = 0;
   num("width", w, true);
   num("height", h, true);
-  num("fx", k.fx, true);
-  num("fy", k.fy, true);
-  num("cx", k.cx, true);
-  num("cy", k.cy, true);
+  if (auto m = j.find("intrinsic_matrix"); m != j.end()) {
+    // Open3D's PinholeCameraIntrinsic: K stored column-major,
+    // [fx, 0, 0, 0, fy, 0, cx, cy, 1].
+    if (j.contains("fx") || j.contains("fy") || j.contains("cx") || j.contains("cy"))
+      throw InputError(file, "has both 'intrinsic_matrix' and fx/fy/cx/cy; keep one");
+    if (!m->is_array() || m->size() != 9)
+      throw InputError(file, "'intrinsic_matrix' must be 9 numbers (Open3D's 3x3 matrix, column-major)");
+    double v[9];
+    for (int i = 0; i < 9; ++i) v[i] = number((*m)[i], "'intrinsic_matrix' value " + std::to_string(i + 1));
+    if (v[6] == 0 && v[7] == 0 && (v[2] != 0 || v[5] != 0))
+      throw InputError(file,
+                       "'intrinsic_matrix' looks row-major; Open3D stores it column-major: "
+                       "[fx, 0, 0, 0, fy, 0, cx, cy, 1]");
+    if (v[1] != 0 || v[2] != 0 || v[3] != 0 || v[5] != 0 || v[8] != 1)
+      throw InputError(file,
+                       "'intrinsic_matrix' must be a pinhole matrix without skew, column-major: "
+                       "[fx, 0, 0, 0, fy, 0, cx, cy, 1]");
+    k.fx = v[0], k.fy = v[4], k.cx = v[6], k.cy = v[7];
+  } else {
+    num("fx", k.fx, true);
+    num("fy", k.fy, true);
+    num("cx", k.cx, true);
+    num("cy", k.cy, true);
+  }
   num("depth_scale", k.depth_scale, false);
   if (w < 1 || h < 1 || w > 16384 || h > 16384 || w != std::floor(w) || h != std::floor(h))
     throw InputError(file, "width and height must be whole numbers from 1 to 16384");
   if (k.fx <= 0 || k.fy <= 0) throw InputError(file, "fx and fy must be positive");
-  if (k.depth_scale <= 0 || k.depth_scale > 1) throw InputError(file, "depth_scale must be in (0, 1] metres per unit");
+  if (k.depth_scale > 1) {
+    // Open3D and librealsense count depth units per metre (1000); we store
+    // metres per unit.
+    std::ostringstream hint;
+    hint << "depth_scale " << k.depth_scale << " is out of range: it is metres per depth unit: did you mean "
+         << 1.0 / k.depth_scale << "?";
+    throw InputError(file, hint.str());
+  }
+  if (k.depth_scale <= 0) throw InputError(file, "depth_scale must be in (0, 1] metres per unit");
   k.width = static_cast<int>(w);
   k.height = static_cast<int>(h);
   return k;

@@ -1,8 +1,17 @@
 // Loading captures (SPEC "Inputs every loader accepts"): PCD (ascii, binary,
 // binary_compressed), PLY (ascii, binary_little_endian), RGB-D pairs and
-// `NAME.rgbd.json` manifests. Every failure is an InputError naming the file.
+// `NAME.rgbd.json` manifests. Every failure is an InputError naming the file
+// (and, in text bodies, the line). docs/formats.md has the reading rules
+// where files from other tools are ambiguous:
+// - float colour channels (PLY `float red`, PCD `r g b` of TYPE F) are on a
+//   0..1 scale when no value in the file exceeds 1.0, else on 0..255: one
+//   rule per file, never per value;
+// - integer text in a packed `rgb` field declared TYPE F is the packed
+//   integer it reads as, with a warning;
+// - a binary body must be exactly as long as its header says.
 #pragma once
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +31,15 @@ struct Capture {
   std::optional<Eigen::Vector3f> up;  // from a manifest, if it carries one
 };
 
+// Warnings about files that load but were read by a guess (see above). The
+// default handler prints `warning: FILE: MESSAGE` on stderr; returns the
+// handler it replaces. Calls are serialized.
+using LoadWarningHandler = std::function<void(const std::string& file, const std::string& message)>;
+LoadWarningHandler setLoadWarningHandler(LoadWarningHandler handler);
+
+// Our JSON (`width height fx fy cx cy [depth_scale]`, depth_scale in metres
+// per depth unit) or Open3D's PinholeCameraIntrinsic JSON (`width height
+// intrinsic_matrix`: 9 values, column-major).
 Intrinsics loadIntrinsics(const std::string& file);
 Cloud loadPcd(const std::string& file);
 Cloud loadPly(const std::string& file);

@@ -1,8 +1,14 @@
 // Shared between the loader files; not part of the public API.
 #pragma once
+#include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <string>
+#include <string_view>
 
 #include "cutpoint/io/cloud.h"
 
@@ -18,4 +24,119 @@ inline float toFloat(double v) {
 }
 // Largest point count a header may claim (a 16k x 16k organized cloud).
 constexpr unsigned long long kMaxPoints = 16384ULL * 16384ULL;
+
+// A whole file mapped read-only: the loaders decode from it straight into
+// the cloud's arrays, so a capture is never held twice in memory. Throws
+// InputError naming the file.
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& file);
+  ~MappedFile();
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  const unsigned char* data() const { return data_; }
+  std::size_t size() const { return size_; }
+  std::string_view view() const { return {reinterpret_cast<const char*>(data_), size_}; }
+
+ private:
+  const unsigned char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+// Sends a warning about `file` to the handler set by setLoadWarningHandler.
+void warn(const std::string& file, const std::string& message);
+
+template <class T>
+inline T load(const unsigned char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// One little-endian scalar of `size` bytes; `type` is 'F' float, 'I'
+// signed, 'U' unsigned (PCD's letters; PLY's kinds map onto them).
+inline double scalar(const unsigned char* p, char type, int size) {
+  switch (type) {
+    case 'F':
+      return size == 4 ? double(load<float>(p)) : load<double>(p);
+    case 'I':
+      return size == 1   ? double(load<std::int8_t>(p))
+             : size == 2 ? double(load<std::int16_t>(p))
+             : size == 4 ? double(load<std::int32_t>(p))
+                         : double(load<std::int64_t>(p));
+    default:
+      return size == 1   ? double(load<std::uint8_t>(p))
+             : size == 2 ? double(load<std::uint16_t>(p))
+             : size == 4 ? double(load<std::uint32_t>(p))
+                         : double(load<std::uint64_t>(p));
+  }
+}
+
+// A text token as a number: the whole token must be one (no trailing
+// letters); "nan" and "inf" are numbers; beyond double range gives +-inf.
+inline bool parseNumber(std::string_view token, double& out) {
+  const char* b = token.data();
+  const char* e = b + token.size();
+  if (b != e && *b == '+') {
+    ++b;
+    if (b != e && (*b == '-' || *b == '+')) return false;
+  }
+  if (b == e) return false;
+  const auto r = std::from_chars(b, e, out);
+  if (r.ptr != e) return false;
+  if (r.ec == std::errc::result_out_of_range) {
+    out = std::strtod(std::string(b, e).c_str(), nullptr);  // +-HUGE_VAL or 0, as the text says
+    return true;
+  }
+  return r.ec == std::errc();
+}
+
+// True when the token is a plain non-negative integer ("4278190080").
+inline bool isIntegerText(std::string_view token) {
+  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
+  return !token.empty() && token.size() <= 20 && token.find_first_not_of("0123456789") == std::string_view::npos;
+}
+
+// Float colour channels follow one rule per file, decided over all its
+// values: if none exceeds 1.0 the file is on a 0..1 scale, else on 0..255.
+// Deciding per value would read (200, 1, 30) as (200, 255, 30).
+inline double floatColourScale(double max_value) { return max_value <= 1.0 ? 255.0 : 1.0; }
+
+inline std::uint8_t colourByte(double v) {
+  if (!std::isfinite(v)) return 0;
+  return static_cast<std::uint8_t>(std::clamp(std::lround(std::clamp(v, -1.0, 512.0)), 0L, 255L));
+}
+
+// Splits text into lines; tracks 1-based line numbers for messages.
+struct LineReader {
+  std::string_view text;
+  std::size_t pos = 0;
+  std::size_t line_number = 0;  // of the line last returned
+  bool next(std::string_view& line) {
+    if (pos >= text.size()) return false;
+    const std::size_t end = text.find('\n', pos);
+    const std::size_t stop = end == std::string_view::npos ? text.size() : end;
+    line = text.substr(pos, stop - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos = end == std::string_view::npos ? text.size() : end + 1;
+    ++line_number;
+    return true;
+  }
+};
+
+// Next whitespace-separated token of `line` from `pos`; empty at the end.
+inline std::string_view nextToken(std::string_view line, std::size_t& pos) {
+  while (pos < line.size() && (line[pos] == ' ' || line[pos] == '\t' || line[pos] == '\r')) ++pos;
+  const std::size_t start = pos;
+  while (pos < line.size() && line[pos] != ' ' && line[pos] != '\t' && line[pos] != '\r') ++pos;
+  return line.substr(start, pos - start);
+}
+
+inline bool isBlank(std::string_view line) { return line.find_first_not_of(" \t\r") == std::string_view::npos; }
+
+// "'banana'" for a message, cut short when long.
+inline std::string quoted(std::string_view token) {
+  return "'" + std::string(token.substr(0, 40)) + (token.size() > 40 ? "...'" : "'");
+}
+
 }  // namespace cutpoint::detail

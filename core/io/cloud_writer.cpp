@@ -1,16 +1,12 @@
 #include "cutpoint/io/cloud_writer.h"
 
-#include <fcntl.h>
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/io/pcd_io.h>
-#include <unistd.h>
+#include <lzf.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -57,74 +53,88 @@ float packRgb(const Rgb& c) {
   return f;
 }
 
-pcl::PCLPointCloud2 toPcl(const Cloud& cloud, const std::vector<std::size_t>& index, bool organized, bool labels) {
-  pcl::PCLPointCloud2 out;
-  auto field = [&](const char* name, std::uint32_t offset, std::uint8_t type) {
-    pcl::PCLPointField f;
-    f.name = name;
-    f.offset = offset;
-    f.datatype = type;
-    f.count = 1;
-    out.fields.push_back(f);
-  };
-  field("x", 0, pcl::PCLPointField::FLOAT32);
-  field("y", 4, pcl::PCLPointField::FLOAT32);
-  field("z", 8, pcl::PCLPointField::FLOAT32);
-  field("rgb", 12, pcl::PCLPointField::FLOAT32);
-  out.point_step = 16;
-  if (labels) {
-    field("label", 16, pcl::PCLPointField::UINT16);
-    out.point_step = 18;  // packed: PCD has no alignment requirement
-  }
-  out.width = organized ? static_cast<std::uint32_t>(cloud.width) : static_cast<std::uint32_t>(index.size());
-  out.height = organized ? static_cast<std::uint32_t>(cloud.height) : 1u;
-  out.row_step = out.point_step * out.width;
-  out.is_bigendian = false;
-  out.is_dense = true;
-  out.data.resize(static_cast<std::size_t>(out.point_step) * index.size());
-  std::uint8_t* dst = out.data.data();
+// PCD v0.7 header for fields x y z rgb [label], laid out as PCL writes it.
+std::string pcdHeader(std::size_t width, std::size_t height, bool labels, const char* data) {
+  std::string h = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n";
+  h += labels ? "FIELDS x y z rgb label\nSIZE 4 4 4 4 2\nTYPE F F F F U\nCOUNT 1 1 1 1 1\n"
+              : "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n";
+  h += "WIDTH " + std::to_string(width) + "\nHEIGHT " + std::to_string(height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
+       std::to_string(width * height) + "\nDATA " + data + "\n";
+  return h;
+}
+
+// The point records x y z rgb [label] with no padding (PCD has no alignment
+// requirement), interleaved as `binary` stores them.
+std::string pcdRecords(const Cloud& cloud, const std::vector<std::size_t>& index, bool labels) {
+  const std::size_t step = labels ? 18 : 16;
+  std::string out(step * index.size(), '\0');
+  char* dst = out.data();
   for (std::size_t i : index) {
     const Eigen::Vector3f& p = cloud.points[i];
     const float xyzrgb[4] = {p.x(), p.y(), p.z(), packRgb(cloud.colors[i])};
     std::memcpy(dst, xyzrgb, sizeof xyzrgb);
     if (labels) std::memcpy(dst + 16, &cloud.labels[i], sizeof(std::uint16_t));
-    if (!isFinitePoint(p)) out.is_dense = false;
-    dst += out.point_step;
+    dst += step;
   }
   return out;
 }
 
-// PCL's ascii writer only writes to a path: give it a temp name in the same
-// folder, fsync it, then rename over the target.
-void writeViaTempFile(const std::string& file, const std::function<int(const std::string&)>& write) {
-  const fs::path target(file);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) throw InputError(file, std::string("cannot create temporary file: ") + std::strerror(errno));
-  ::close(fd);
-  int status = -1;
-  try {
-    status = write(tmpl);
-  } catch (const std::exception& e) {
-    ::unlink(tmpl.c_str());
-    throw InputError(file, std::string("write failed: ") + e.what());
+// binary_compressed: each field's values for all points in one block (PCL's
+// layout), LZF-compressed and preceded by the packed and unpacked sizes.
+std::string pcdCompressedBody(const Cloud& cloud, const std::vector<std::size_t>& index, bool labels,
+                              const std::string& file) {
+  const std::size_t n = index.size();
+  const std::size_t step = labels ? 18 : 16;
+  if (step * n > std::numeric_limits<std::uint32_t>::max() / 2)
+    throw InputError(file, "cannot write binary_compressed: " + std::to_string(n) + " points exceed its 2 GB limit");
+  std::string raw(step * n, '\0');
+  char* xs = raw.data();
+  char* ys = xs + 4 * n;
+  char* zs = ys + 4 * n;
+  char* rgbs = zs + 4 * n;
+  char* ls = rgbs + 4 * n;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = index[k];
+    const Eigen::Vector3f& p = cloud.points[i];
+    const float x = p.x(), y = p.y(), z = p.z(), rgb = packRgb(cloud.colors[i]);
+    std::memcpy(xs + 4 * k, &x, 4);
+    std::memcpy(ys + 4 * k, &y, 4);
+    std::memcpy(zs + 4 * k, &z, 4);
+    std::memcpy(rgbs + 4 * k, &rgb, 4);
+    if (labels) std::memcpy(ls + 2 * k, &cloud.labels[i], 2);
   }
-  if (status != 0) {
-    ::unlink(tmpl.c_str());
-    throw InputError(file, "write failed (PCL status " + std::to_string(status) + ")");
+  // LZF grows incompressible data by about 3 % at most.
+  std::string out(8 + raw.size() + raw.size() / 16 + 64, '\0');
+  const auto unpacked_size = static_cast<std::uint32_t>(raw.size());
+  std::uint32_t packed_size = 0;
+  if (!raw.empty()) {
+    packed_size = lzf_compress(raw.data(), unpacked_size, out.data() + 8, static_cast<unsigned>(out.size() - 8));
+    if (packed_size == 0) throw InputError(file, "binary_compressed encoding failed (LZF)");
   }
-  const int sync_fd = ::open(tmpl.c_str(), O_RDONLY);
-  if (sync_fd >= 0) {
-    ::fchmod(sync_fd, 0644);
-    ::fsync(sync_fd);
-    ::close(sync_fd);
+  std::memcpy(out.data(), &packed_size, 4);
+  std::memcpy(out.data() + 4, &unpacked_size, 4);
+  out.resize(8 + packed_size);
+  return out;
+}
+
+// ascii: %.9g round-trips every float; rgb is the packed float's value, as
+// PCL writes it; a missing point is "nan".
+std::string pcdAsciiBody(const Cloud& cloud, const std::vector<std::size_t>& index, bool labels) {
+  std::string out;
+  out.reserve(index.size() * 48);
+  char line[160];
+  for (std::size_t i : index) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    int n = std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g", double(p.x()), double(p.y()), double(p.z()),
+                          double(packRgb(cloud.colors[i])));
+    out.append(line, static_cast<std::size_t>(n));
+    if (labels) {
+      n = std::snprintf(line, sizeof line, " %u", unsigned(cloud.labels[i]));
+      out.append(line, static_cast<std::size_t>(n));
+    }
+    out += '\n';
   }
-  if (::rename(tmpl.c_str(), file.c_str()) != 0) {
-    const std::string why = std::string("rename failed: ") + std::strerror(errno);
-    ::unlink(tmpl.c_str());
-    throw InputError(file, why);
-  }
+  return out;
 }
 
 std::string pngBytes(const cv::Mat& image, const std::string& file) {
@@ -187,30 +197,20 @@ void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format, c
   checkConsistent(cloud, file);
   const bool organized = options.keep_organized && cloud.organized();
   const bool labels = options.write_labels && !cloud.labels.empty();
-  const pcl::PCLPointCloud2 pc = toPcl(cloud, pointsToWrite(cloud, options.keep_organized), organized, labels);
-  pcl::PCDWriter writer;
-  const Eigen::Vector4f origin = Eigen::Vector4f::Zero();
-  const Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  const std::vector<std::size_t> index = pointsToWrite(cloud, options.keep_organized);
+  const std::size_t width = organized ? static_cast<std::size_t>(cloud.width) : index.size();
+  const std::size_t height = organized ? static_cast<std::size_t>(cloud.height) : 1;
   switch (format) {
     case CloudFormat::PcdAscii:
-      writeViaTempFile(file,
-                       [&](const std::string& tmp) { return writer.writeASCII(tmp, pc, origin, orientation, 8); });
+      writeFileAtomic(file, pcdHeader(width, height, labels, "ascii") + pcdAsciiBody(cloud, index, labels));
       return;
-    case CloudFormat::PcdBinary: {
-      // PCL's writeBinary appends the DATA line itself; so do we.
-      std::string bytes = writer.generateHeaderBinary(pc, origin, orientation) + "DATA binary\n";
-      bytes.append(reinterpret_cast<const char*>(pc.data.data()), pc.data.size());
-      writeFileAtomic(file, bytes);
+    case CloudFormat::PcdBinary:
+      writeFileAtomic(file, pcdHeader(width, height, labels, "binary") + pcdRecords(cloud, index, labels));
       return;
-    }
-    case CloudFormat::PcdCompressed: {
-      std::ostringstream os;
-      const int status = writer.writeBinaryCompressed(os, pc, origin, orientation);
-      if (status != 0)
-        throw InputError(file, "binary_compressed encoding failed (PCL status " + std::to_string(status) + ")");
-      writeFileAtomic(file, os.str());
+    case CloudFormat::PcdCompressed:
+      writeFileAtomic(
+          file, pcdHeader(width, height, labels, "binary_compressed") + pcdCompressedBody(cloud, index, labels, file));
       return;
-    }
     default:
       throw InputError(file, "writePcd called with a non-PCD format");
   }

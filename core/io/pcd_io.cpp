@@ -1,15 +1,14 @@
-// PCD loading: our header check (counts, sizes, truncation), then PCL's
-// body readers for the data (ascii, binary, binary_compressed) laid out as
-// our header says, then conversion of the fields SPEC allows (x y z; rgb |
-// rgba packed as float or uint32 bits | separate r g b; optional label).
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
+// PCD v0.7 loading, header and body, without PCL: the file is mapped and
+// decoded straight into the cloud's arrays (ascii, binary, and
+// binary_compressed through liblzf). Every count in the header is checked
+// against the bytes present before anything is allocated, and then the
+// fields SPEC allows are converted: x y z; rgb | rgba packed as float or
+// uint32 bits | separate r g b; optional label; other fields are ignored.
+#include <lzf.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "cutpoint/io/cloud_io.h"
@@ -21,84 +20,102 @@ namespace fs = std::filesystem;
 
 namespace {
 
+struct PcdField {
+  std::string name;
+  int size = 4;
+  char type = 'F';
+  int count = 1;
+  std::size_t offset = 0;  // bytes from the start of a point (binary) or of the field's block (compressed)
+  std::size_t bytes() const { return static_cast<std::size_t>(size) * count; }
+};
+
 struct PcdHeader {
-  std::vector<std::string> fields;
-  std::vector<int> sizes, counts;
-  std::vector<char> types;
+  std::vector<PcdField> fields;
   unsigned long long width = 0, height = 0, points = 0;
-  bool has_points = false;
   std::string data;
-  std::size_t data_offset = 0;
-  std::size_t pointStep() const {
-    std::size_t s = 0;
-    for (std::size_t i = 0; i < sizes.size(); ++i) s += static_cast<std::size_t>(sizes[i]) * counts[i];
-    return s;
+  std::size_t data_offset = 0;   // first byte after the DATA line
+  std::size_t header_lines = 0;  // the DATA line's number; text rows follow it
+  std::size_t point_step = 0;
+  const PcdField* find(const char* name) const {
+    for (const auto& f : fields)
+      if (f.name == name) return &f;
+    return nullptr;
   }
 };
 
-unsigned long long parseCount(const std::string& token, const std::string& file, const std::string& key) {
+unsigned long long parseCount(std::string_view token, const std::string& file, const std::string& key) {
   if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos || token.size() > 18)
-    throw InputError(file, "header " + key + " is not a valid count: '" + token + "'");
-  return std::stoull(token);
+    throw InputError(file, "header " + key + " is not a valid count: '" + std::string(token) + "'");
+  return std::stoull(std::string(token));
 }
 
-PcdHeader readPcdHeader(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "cannot open for reading");
+PcdHeader readPcdHeader(std::string_view text, const std::string& file) {
   PcdHeader h;
-  std::string line;
-  std::size_t offset = 0;
-  bool have_data = false;
-  for (int lines = 0; lines < 64 && std::getline(in, line); ++lines) {
-    offset += line.size() + 1;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    std::string key;
-    ss >> key;
-    std::vector<std::string> values;
-    for (std::string v; ss >> v;) values.push_back(v);
+  std::vector<std::string> names;
+  std::vector<int> sizes, counts;
+  std::vector<char> types;
+  bool has_points = false, have_data = false;
+  detail::LineReader lines{text};
+  std::string_view line;
+  for (int n = 0; n < 64 && lines.next(line);) {
+    ++n;
+    if (detail::isBlank(line) || line[0] == '#') continue;
+    std::size_t pos = 0;
+    const std::string key(detail::nextToken(line, pos));
+    std::vector<std::string_view> values;
+    for (std::string_view v = detail::nextToken(line, pos); !v.empty(); v = detail::nextToken(line, pos))
+      values.push_back(v);
     if (key == "VERSION" || key == "VIEWPOINT") continue;
-    if (key == "FIELDS")
-      h.fields = values;
-    else if (key == "SIZE")
-      for (auto& v : values) h.sizes.push_back(static_cast<int>(parseCount(v, file, key)));
-    else if (key == "TYPE")
-      for (auto& v : values) h.types.push_back(v.size() == 1 ? v[0] : '?');
-    else if (key == "COUNT")
-      for (auto& v : values) h.counts.push_back(static_cast<int>(parseCount(v, file, key)));
-    else if (key == "WIDTH" && values.size() == 1)
+    if (key == "FIELDS") {
+      for (auto v : values) names.emplace_back(v);
+    } else if (key == "SIZE") {
+      for (auto v : values) sizes.push_back(static_cast<int>(parseCount(v, file, key)));
+    } else if (key == "TYPE") {
+      for (auto v : values) types.push_back(v.size() == 1 ? v[0] : '?');
+    } else if (key == "COUNT") {
+      for (auto v : values) counts.push_back(static_cast<int>(parseCount(v, file, key)));
+    } else if (key == "WIDTH" && values.size() == 1) {
       h.width = parseCount(values[0], file, key);
-    else if (key == "HEIGHT" && values.size() == 1)
+    } else if (key == "HEIGHT" && values.size() == 1) {
       h.height = parseCount(values[0], file, key);
-    else if (key == "POINTS" && values.size() == 1) {
+    } else if (key == "POINTS" && values.size() == 1) {
       h.points = parseCount(values[0], file, key);
-      h.has_points = true;
+      has_points = true;
     } else if (key == "DATA" && values.size() == 1) {
-      h.data = values[0];
+      h.data = std::string(values[0]);
       have_data = true;
       break;
-    } else
-      throw InputError(file, "not a PCD file (unexpected header line '" + line.substr(0, 40) + "')");
+    } else {
+      throw InputError(file, "not a PCD file (unexpected header line '" + std::string(line.substr(0, 40)) + "')");
+    }
   }
   if (!have_data) throw InputError(file, "not a PCD file (no DATA line in the header)");
-  h.data_offset = offset;
-  if (h.fields.empty()) throw InputError(file, "PCD header has no FIELDS");
-  if (h.counts.empty()) h.counts.assign(h.fields.size(), 1);
-  if (h.sizes.size() != h.fields.size() || h.types.size() != h.fields.size() || h.counts.size() != h.fields.size())
+  h.data_offset = lines.pos;
+  h.header_lines = lines.line_number;
+  if (names.empty()) throw InputError(file, "PCD header has no FIELDS");
+  if (counts.empty()) counts.assign(names.size(), 1);
+  if (sizes.size() != names.size() || types.size() != names.size() || counts.size() != names.size())
     throw InputError(file, "PCD header FIELDS, SIZE, TYPE and COUNT disagree in length");
-  for (std::size_t i = 0; i < h.fields.size(); ++i) {
-    const int s = h.sizes[i];
-    const char t = h.types[i];
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const int s = sizes[i];
+    const char t = types[i];
     if ((t != 'I' && t != 'U' && t != 'F') || (s != 1 && s != 2 && s != 4 && s != 8) || (t == 'F' && s < 4) ||
-        h.counts[i] < 1 || h.counts[i] > 1024)
-      throw InputError(file, "PCD field '" + h.fields[i] + "' has an invalid SIZE/TYPE/COUNT");
+        counts[i] < 1 || counts[i] > 1024)
+      throw InputError(file, "PCD field '" + names[i] + "' has an invalid SIZE/TYPE/COUNT");
+    PcdField f;
+    f.name = names[i];
+    f.size = s;
+    f.type = t;
+    f.count = counts[i];
+    f.offset = h.point_step;
+    h.point_step += f.bytes();
+    h.fields.push_back(f);
   }
   if (h.height == 0) h.height = 1;
   if (h.width > detail::kMaxPoints || h.height > detail::kMaxPoints || h.width * h.height > detail::kMaxPoints)
     throw InputError(
         file, "PCD header claims an absurd size (" + std::to_string(h.width) + " x " + std::to_string(h.height) + ")");
-  if (!h.has_points) h.points = h.width * h.height;
+  if (!has_points) h.points = h.width * h.height;
   if (h.points != h.width * h.height)
     throw InputError(file, "PCD header POINTS " + std::to_string(h.points) + " != WIDTH x HEIGHT " +
                                std::to_string(h.width * h.height));
@@ -106,226 +123,302 @@ PcdHeader readPcdHeader(const std::string& file) {
   return h;
 }
 
-void checkPcdData(const PcdHeader& h, const std::string& file) {
-  const auto file_size = fs::file_size(file);
-  const auto available = file_size > h.data_offset ? file_size - h.data_offset : 0;
-  const unsigned long long need = h.points * h.pointStep();
-  if (h.data == "binary") {
-    if (available < need)
-      throw InputError(file, "truncated: the header declares " + std::to_string(h.points) + " points (" +
-                                 std::to_string(need) + " bytes) but only " + std::to_string(available) +
-                                 " bytes of data follow");
-  } else if (h.data == "binary_compressed") {
-    std::ifstream in(file, std::ios::binary);
-    in.seekg(static_cast<std::streamoff>(h.data_offset));
-    std::uint32_t sizes[2] = {0, 0};
-    in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
-    if (!in || available < 8) throw InputError(file, "truncated: no compressed data block");
-    // LZF turns 3 bytes into at most 264, so a block claiming more is a lie
-    // that would make us allocate gigabytes for a few bytes of file.
-    if (sizes[1] / 88 > sizes[0] + 8ULL)
-      throw InputError(file, "the compressed block of " + std::to_string(sizes[0]) + " bytes claims to unpack to " +
-                                 std::to_string(sizes[1]) + " bytes, more than LZF can");
-    if (sizes[1] != need)
-      throw InputError(file, "the header declares " + std::to_string(h.points) + " points (" + std::to_string(need) +
-                                 " bytes) but the compressed block unpacks to " + std::to_string(sizes[1]) + " bytes");
-    if (sizes[0] > available - 8)
-      throw InputError(file, "truncated: compressed block of " + std::to_string(sizes[0]) + " bytes, only " +
-                                 std::to_string(available - 8) + " present");
-  } else if (h.data == "ascii") {
+// Which fields make the cloud, checked before the body is touched.
+struct PcdFields {
+  const PcdField *x = nullptr, *y = nullptr, *z = nullptr;
+  const PcdField* packed = nullptr;  // rgb or rgba
+  const PcdField *r = nullptr, *g = nullptr, *b = nullptr;
+  const PcdField* label = nullptr;
+};
+
+PcdFields pickFields(const PcdHeader& h, const std::string& file) {
+  PcdFields f;
+  f.x = h.find("x"), f.y = h.find("y"), f.z = h.find("z");
+  if (!f.x || !f.y || !f.z) throw InputError(file, "no x y z fields");
+  f.packed = h.find("rgb");
+  if (!f.packed) f.packed = h.find("rgba");
+  f.r = h.find("r"), f.g = h.find("g"), f.b = h.find("b");
+  if (!f.packed && !(f.r && f.g && f.b))
+    throw InputError(file, "no colour (need an rgb or rgba field, or r g b fields)");
+  if (f.packed && f.packed->size != 4) throw InputError(file, "packed colour field must be 4 bytes (float or uint32)");
+  f.label = h.find("label");
+  return f;
+}
+
+Rgb unpack(std::uint32_t bits) {
+  return {static_cast<std::uint8_t>((bits >> 16) & 0xff), static_cast<std::uint8_t>((bits >> 8) & 0xff),
+          static_cast<std::uint8_t>(bits & 0xff)};
+}
+
+std::uint16_t toLabel(double l) { return std::isfinite(l) && l >= 0 && l <= 65535 ? static_cast<std::uint16_t>(l) : 0; }
+
+// Separate float r g b channels are kept until the whole file is read, so
+// the 0..1 or 0..255 scale is decided once for the file.
+struct FloatColours {
+  std::vector<float> values;  // 3 per point
+  double max_value = -std::numeric_limits<double>::infinity();
+  void set(std::size_t i, double r, double g, double b) {
+    values[3 * i] = static_cast<float>(r);
+    values[3 * i + 1] = static_cast<float>(g);
+    values[3 * i + 2] = static_cast<float>(b);
+    for (const double v : {r, g, b})
+      if (std::isfinite(v)) max_value = std::max(max_value, v);
+  }
+  void apply(Cloud& cloud) const {
+    const double scale = detail::floatColourScale(max_value);
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      cloud.colors[i] = {detail::colourByte(values[3 * i] * scale), detail::colourByte(values[3 * i + 1] * scale),
+                         detail::colourByte(values[3 * i + 2] * scale)};
+  }
+};
+
+Cloud emptyCloud(const PcdHeader& h, const PcdFields& f, const std::string& file) {
+  Cloud cloud;
+  cloud.source = file;
+  cloud.width = static_cast<int>(h.width);
+  cloud.height = static_cast<int>(h.height);
+  cloud.points.resize(h.points);
+  cloud.colors.resize(h.points);
+  if (f.label) cloud.labels.resize(h.points);
+  return cloud;
+}
+
+bool separateFloatColour(const PcdFields& f) {
+  return !f.packed && (f.r->type == 'F' || f.g->type == 'F' || f.b->type == 'F');
+}
+
+// Binary bodies: `base` holds the points either interleaved (binary: point i
+// at i * point_step) or one field after another (binary_compressed: field
+// f's block at n * f.offset, PCL's layout).
+void decodeBinary(const unsigned char* base, bool by_field, const PcdHeader& h, const PcdFields& f, Cloud& cloud) {
+  const std::size_t n = h.points;
+  auto at = [&](const PcdField& field, std::size_t i) {
+    return by_field ? base + n * field.offset + i * field.bytes() : base + i * h.point_step + field.offset;
+  };
+  auto coord = [&](const PcdField& field, std::size_t i) {
+    const unsigned char* p = at(field, i);
+    return field.type == 'F' && field.size == 4 ? detail::load<float>(p)
+                                                : detail::toFloat(detail::scalar(p, field.type, field.size));
+  };
+  auto value = [&](const PcdField& field, std::size_t i) {
+    return detail::scalar(at(field, i), field.type, field.size);
+  };
+  FloatColours floats;
+  const bool float_colour = separateFloatColour(f);
+  if (float_colour) floats.values.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cloud.points[i] = Eigen::Vector3f(coord(*f.x, i), coord(*f.y, i), coord(*f.z, i));
+    if (f.packed)
+      cloud.colors[i] = unpack(detail::load<std::uint32_t>(at(*f.packed, i)));
+    else if (float_colour)
+      floats.set(i, value(*f.r, i), value(*f.g, i), value(*f.b, i));
+    else
+      cloud.colors[i] = {detail::colourByte(value(*f.r, i)), detail::colourByte(value(*f.g, i)),
+                         detail::colourByte(value(*f.b, i))};
+    if (f.label) cloud.labels[i] = toLabel(value(*f.label, i));
+  }
+  if (float_colour) floats.apply(cloud);
+}
+
+std::string bytesText(unsigned long long n) { return std::to_string(n) + " bytes"; }
+
+// PCL's writers extend binary PCDs with zero bytes past the data; anything
+// else there means the header and the body disagree.
+bool allZero(const unsigned char* p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (p[i] != 0) return false;
+  return true;
+}
+
+// Every size the header implies against the bytes present, before the
+// cloud's arrays are allocated.
+void checkBody(const detail::MappedFile& map, const PcdHeader& h, const std::string& file) {
+  const std::size_t available = map.size() - h.data_offset;
+  const unsigned long long need = h.points * h.point_step;
+  if (h.data == "ascii") {
     // Each value takes a character and a separator at least: bounds the
     // memory a short file can make us reserve.
     unsigned long long values = 0;
-    for (const int c : h.counts) values += static_cast<unsigned long long>(c);
+    for (const auto& f : h.fields) values += static_cast<unsigned long long>(f.count);
     if (available / 2 < h.points * values)
       throw InputError(file, "truncated: the header declares " + std::to_string(h.points) + " points of " +
                                  std::to_string(values) + " values, more than " + std::to_string(available) +
                                  " bytes of text can hold");
-    std::ifstream in(file, std::ios::binary);
-    in.seekg(static_cast<std::streamoff>(h.data_offset));
-    unsigned long long rows = 0;
-    for (std::string line; rows < h.points && std::getline(in, line);)
-      if (line.find_first_not_of(" \t\r") != std::string::npos) ++rows;
-    if (rows < h.points)
-      throw InputError(file, "truncated: the header declares " + std::to_string(h.points) + " points but only " +
-                                 std::to_string(rows) + " data lines follow");
+  } else if (h.data == "binary") {
+    if (available < need)
+      throw InputError(file, "truncated: the header declares " + std::to_string(h.points) + " points (" +
+                                 bytesText(need) + ") but only " + bytesText(available) + " of data follow");
+    if (available > need && !allZero(map.data() + h.data_offset + need, available - need))
+      throw InputError(file, "the binary body is " + bytesText(available) + " but the header declares " +
+                                 std::to_string(h.points) + " points of " + bytesText(h.point_step) + " (" +
+                                 bytesText(need) + ")");
+  } else if (h.data == "binary_compressed") {
+    if (available < 8) throw InputError(file, "truncated: no compressed data block");
+    const unsigned char* block = map.data() + h.data_offset;
+    const std::uint32_t packed = detail::load<std::uint32_t>(block);
+    const std::uint32_t unpacked = detail::load<std::uint32_t>(block + 4);
+    // LZF turns 3 bytes into at most 264, so a block claiming more is a lie
+    // that would make us allocate gigabytes for a few bytes of file.
+    if (unpacked / 88 > packed + 8ULL)
+      throw InputError(file, "the compressed block of " + std::to_string(packed) + " bytes claims to unpack to " +
+                                 bytesText(unpacked) + ", more than LZF can");
+    if (unpacked != need)
+      throw InputError(file, "the header declares " + std::to_string(h.points) + " points (" + bytesText(need) +
+                                 ") but the compressed block unpacks to " + bytesText(unpacked));
+    if (packed > available - 8)
+      throw InputError(file, "truncated: compressed block of " + bytesText(packed) + ", only " +
+                                 std::to_string(available - 8) + " present");
+    if (packed < available - 8 && !allZero(block + 8 + packed, available - 8 - packed))
+      throw InputError(file, "the compressed block is " + bytesText(packed) + " but " + bytesText(available - 8) +
+                                 " follow the header");
   } else {
     throw InputError(file, "unknown PCD DATA encoding '" + h.data + "' (expected ascii, binary or binary_compressed)");
   }
 }
 
-std::uint8_t pclDatatype(char type, int size) {
-  switch (type) {
-    case 'F':
-      return size == 4 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::FLOAT64;
-    case 'I':
-      return size == 1   ? pcl::PCLPointField::INT8
-             : size == 2 ? pcl::PCLPointField::INT16
-             : size == 4 ? pcl::PCLPointField::INT32
-                         : pcl::PCLPointField::INT64;
-    default:
-      return size == 1   ? pcl::PCLPointField::UINT8
-             : size == 2 ? pcl::PCLPointField::UINT16
-             : size == 4 ? pcl::PCLPointField::UINT32
-                         : pcl::PCLPointField::UINT64;
+void readCompressed(const detail::MappedFile& map, const PcdHeader& h, const PcdFields& f, const std::string& file,
+                    Cloud& cloud) {
+  const unsigned char* block = map.data() + h.data_offset;
+  const std::uint32_t packed = detail::load<std::uint32_t>(block);
+  std::vector<unsigned char> body(h.points * h.point_step);
+  const unsigned int got = lzf_decompress(block + 8, packed, body.data(), static_cast<unsigned int>(body.size()));
+  if (got != body.size())
+    throw InputError(file, "the compressed block is corrupt (LZF unpacked " + bytesText(got) + " of " +
+                               bytesText(body.size()) + ")");
+  decodeBinary(body.data(), true, h, f, cloud);
+}
+
+// One ascii row, value by value, into the cloud; errors name the line.
+class AsciiRows {
+ public:
+  AsciiRows(const PcdHeader& h, const PcdFields& f, const std::string& file, Cloud& cloud)
+      : h_(h), f_(f), file_(file), cloud_(cloud) {
+    for (const auto& field : h.fields) values_ += static_cast<std::size_t>(field.count);
+    row_.resize(values_);
+    float_colour_ = separateFloatColour(f);
+    if (float_colour_) floats_.values.resize(3 * h.points);
   }
-}
 
-// The cloud PCL's body readers fill: fields, offsets and size from our header.
-pcl::PCLPointCloud2 emptyBlobFor(const PcdHeader& h) {
-  pcl::PCLPointCloud2 blob;
-  blob.width = static_cast<std::uint32_t>(h.width);
-  blob.height = static_cast<std::uint32_t>(h.height);
-  std::uint32_t offset = 0;
-  for (std::size_t i = 0; i < h.fields.size(); ++i) {
-    pcl::PCLPointField f;
-    f.name = h.fields[i];
-    f.offset = offset;
-    f.datatype = pclDatatype(h.types[i], h.sizes[i]);
-    f.count = static_cast<std::uint32_t>(h.counts[i]);
-    blob.fields.push_back(f);
-    offset += static_cast<std::uint32_t>(h.sizes[i] * h.counts[i]);
+  void read(std::string_view text) {
+    detail::LineReader lines{text};
+    lines.line_number = h_.header_lines;
+    std::size_t rows = 0;
+    std::string_view line;
+    while (lines.next(line)) {
+      if (detail::isBlank(line)) continue;
+      if (rows == h_.points)
+        throw InputError(file_, "line " + std::to_string(lines.line_number) + ": more data rows than the header's " +
+                                    std::to_string(h_.points) + " POINTS");
+      row(line, lines.line_number, rows++);
+    }
+    if (rows < h_.points)
+      throw InputError(file_, "truncated: the header declares " + std::to_string(h_.points) + " points but only " +
+                                  std::to_string(rows) + " data lines follow");
+    if (float_colour_) floats_.apply(cloud_);
+    if (!packed_as_integer_.empty())
+      detail::warn(file_, "field '" + f_.packed->name + "' is declared TYPE F but holds integer text (" +
+                              detail::quoted(packed_as_integer_) +
+                              "); read as packed 0xAARRGGBB integers, which is what that text means");
   }
-  blob.point_step = offset;
-  blob.row_step = offset * blob.width;
-  blob.data.resize(static_cast<std::size_t>(h.points) * offset);
-  return blob;
-}
 
-std::vector<unsigned char> readAllBytes(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::vector<unsigned char> bytes(fs::file_size(file));
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size())))
-    throw InputError(file, "cannot read the point data");
-  return bytes;
-}
-
-double readScalar(const std::uint8_t* p, std::uint8_t datatype) {
-  switch (datatype) {
-    case pcl::PCLPointField::INT8: {
-      std::int8_t v;
-      std::memcpy(&v, p, 1);
-      return v;
-    }
-    case pcl::PCLPointField::UINT8:
-      return *p;
-    case pcl::PCLPointField::INT16: {
-      std::int16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::UINT16: {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::INT32: {
-      std::int32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::UINT32: {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT32: {
-      float v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT64: {
-      double v;
-      std::memcpy(&v, p, 8);
-      return v;
-    }
-    default:
-      return std::numeric_limits<double>::quiet_NaN();
+ private:
+  [[noreturn]] void fail(std::size_t line, const std::string& problem) const {
+    throw InputError(file_, "line " + std::to_string(line) + ": " + problem);
   }
-}
 
-const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob, const char* name) {
-  for (const auto& f : blob.fields)
-    if (f.name == name) return &f;
-  return nullptr;
-}
+  void row(std::string_view line, std::size_t line_number, std::size_t i) {
+    std::size_t pos = 0, k = 0;
+    std::uint32_t packed_bits = 0;
+    for (const auto& field : h_.fields) {
+      for (int c = 0; c < field.count; ++c, ++k) {
+        const std::string_view token = detail::nextToken(line, pos);
+        if (token.empty())
+          fail(line_number, std::to_string(k) + " values, but the header's fields need " + std::to_string(values_));
+        if (&field == f_.packed && c == 0) {
+          packed_bits = packedColour(token, field, line_number);
+          continue;
+        }
+        if (!detail::parseNumber(token, row_[k]))
+          fail(line_number, "value " + std::to_string(k + 1) + " " + detail::quoted(token) + " of field '" +
+                                field.name + "' is not a number");
+      }
+    }
+    if (!detail::nextToken(line, pos).empty()) {
+      std::size_t extra = 1;
+      while (!detail::nextToken(line, pos).empty()) ++extra;
+      fail(line_number,
+           std::to_string(values_ + extra) + " values, but the header's fields need " + std::to_string(values_));
+    }
+    auto v = [&](const PcdField* field) { return row_[valueIndex(field)]; };
+    cloud_.points[i] = Eigen::Vector3f(detail::toFloat(v(f_.x)), detail::toFloat(v(f_.y)), detail::toFloat(v(f_.z)));
+    if (f_.packed)
+      cloud_.colors[i] = unpack(packed_bits);
+    else if (float_colour_)
+      floats_.set(i, v(f_.r), v(f_.g), v(f_.b));
+    else
+      cloud_.colors[i] = {detail::colourByte(v(f_.r)), detail::colourByte(v(f_.g)), detail::colourByte(v(f_.b))};
+    if (f_.label) cloud_.labels[i] = toLabel(v(f_.label));
+  }
 
-std::uint8_t toByte(double v) {
-  if (!std::isfinite(v)) return 0;
-  return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
-}
+  std::size_t valueIndex(const PcdField* field) const {
+    std::size_t k = 0;
+    for (const auto& f : h_.fields) {
+      if (&f == field) return k;
+      k += static_cast<std::size_t>(f.count);
+    }
+    return 0;
+  }
+
+  // A packed colour as text: TYPE U/I hold the integer; TYPE F holds the
+  // float whose bits are the colour, except that integer text in a TYPE F
+  // field ("4278190080", as some writers print it) is the integer itself.
+  std::uint32_t packedColour(std::string_view token, const PcdField& field, std::size_t line_number) {
+    const bool integer_text = detail::isIntegerText(token);
+    if (field.type != 'F' || integer_text) {
+      double v = 0;
+      if (!detail::parseNumber(token, v) || v != std::floor(v) || v < -2147483648.0 || v > 4294967295.0)
+        fail(line_number,
+             "colour " + detail::quoted(token) + " of field '" + field.name + "' is not a packed 32-bit integer");
+      if (field.type == 'F' && v != 0 && packed_as_integer_.empty()) packed_as_integer_ = std::string(token);
+      return v < 0 ? static_cast<std::uint32_t>(static_cast<std::int32_t>(v)) : static_cast<std::uint32_t>(v);
+    }
+    float f = 0;
+    const auto r = std::from_chars(token.data(), token.data() + token.size(), f);
+    if (r.ptr != token.data() + token.size() || r.ec != std::errc())
+      fail(line_number, "colour " + detail::quoted(token) + " of field '" + field.name + "' is not a number");
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    return bits;
+  }
+
+  const PcdHeader& h_;
+  const PcdFields& f_;
+  const std::string& file_;
+  Cloud& cloud_;
+  std::size_t values_ = 0;
+  std::vector<double> row_;
+  bool float_colour_ = false;
+  FloatColours floats_;
+  std::string packed_as_integer_;  // first such token, for the warning
+};
 
 }  // namespace
 
 Cloud loadPcd(const std::string& file) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file");
-  const PcdHeader header = readPcdHeader(file);
-  checkPcdData(header, file);
-
-  // PCL decodes the body only: its own header parser reads on past DATA
-  // (PCD 0.6 compatibility) and would take binary data that happens to start
-  // with "COLUMNS" for a header line (a fuzz find: it crashed). The layout
-  // comes from the header checked above.
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // errors come back as InputError instead
-  pcl::PCLPointCloud2 blob = emptyBlobFor(header);
-  pcl::PCDReader reader;
-  int status = -1;
-  try {
-    if (header.data == "ascii") {
-      std::ifstream in(file, std::ios::binary);
-      in.seekg(static_cast<std::streamoff>(header.data_offset));
-      status = reader.readBodyASCII(in, blob, pcl::PCDReader::PCD_V7);
-    } else {
-      const std::vector<unsigned char> bytes = readAllBytes(file);
-      status = reader.readBodyBinary(bytes.data(), blob, pcl::PCDReader::PCD_V7, header.data == "binary_compressed",
-                                     static_cast<unsigned>(header.data_offset));
-    }
-  } catch (const std::exception& e) {
-    throw InputError(file, std::string("PCL could not read it: ") + e.what());
-  }
-  if (status < 0) throw InputError(file, "PCL could not read the point data (corrupt or truncated)");
-  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
-  if (n != header.points || blob.data.size() < n * blob.point_step)
-    throw InputError(file, "point data does not match the header");
-
-  const auto *fx = findField(blob, "x"), *fy = findField(blob, "y"), *fz = findField(blob, "z");
-  if (!fx || !fy || !fz) throw InputError(file, "no x y z fields");
-  const pcl::PCLPointField* frgb = findField(blob, "rgb");
-  if (!frgb) frgb = findField(blob, "rgba");
-  const auto *fr = findField(blob, "r"), *fg = findField(blob, "g"), *fb = findField(blob, "b");
-  if (!frgb && !(fr && fg && fb)) throw InputError(file, "no colour (need an rgb or rgba field, or r g b fields)");
-  if (frgb && frgb->datatype != pcl::PCLPointField::FLOAT32 && frgb->datatype != pcl::PCLPointField::UINT32 &&
-      frgb->datatype != pcl::PCLPointField::INT32)
-    throw InputError(file, "packed colour field must be 4 bytes (float or uint32)");
-  const pcl::PCLPointField* flabel = findField(blob, "label");
-
-  Cloud cloud;
-  cloud.source = file;
-  cloud.width = static_cast<int>(blob.width);
-  cloud.height = static_cast<int>(blob.height);
-  cloud.points.resize(n);
-  cloud.colors.resize(n);
-  if (flabel) cloud.labels.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* p = blob.data.data() + i * blob.point_step;
-    cloud.points[i] = Eigen::Vector3f(detail::toFloat(readScalar(p + fx->offset, fx->datatype)),
-                                      detail::toFloat(readScalar(p + fy->offset, fy->datatype)),
-                                      detail::toFloat(readScalar(p + fz->offset, fz->datatype)));
-    if (frgb) {
-      std::uint32_t bits;
-      std::memcpy(&bits, p + frgb->offset, 4);
-      cloud.colors[i] = {static_cast<std::uint8_t>((bits >> 16) & 0xff), static_cast<std::uint8_t>((bits >> 8) & 0xff),
-                         static_cast<std::uint8_t>(bits & 0xff)};
-    } else {
-      cloud.colors[i] = {toByte(readScalar(p + fr->offset, fr->datatype)),
-                         toByte(readScalar(p + fg->offset, fg->datatype)),
-                         toByte(readScalar(p + fb->offset, fb->datatype))};
-    }
-    if (flabel) {
-      const double l = readScalar(p + flabel->offset, flabel->datatype);
-      cloud.labels[i] = std::isfinite(l) && l >= 0 && l <= 65535 ? static_cast<std::uint16_t>(l) : 0;
-    }
+  const detail::MappedFile map(file);
+  const PcdHeader header = readPcdHeader(map.view(), file);
+  const PcdFields fields = pickFields(header, file);
+  checkBody(map, header, file);
+  Cloud cloud = emptyCloud(header, fields, file);
+  if (header.data == "ascii") {
+    AsciiRows rows(header, fields, file, cloud);
+    rows.read(map.view().substr(header.data_offset));
+  } else if (header.data == "binary") {
+    decodeBinary(map.data() + header.data_offset, false, header, fields, cloud);
+  } else {
+    readCompressed(map, header, fields, file, cloud);
   }
   detail::checkLoadedCloud(cloud, file);
   return cloud;

@@ -1,11 +1,11 @@
-// PLY 1.0 loading (ascii and binary_little_endian): vertex x y z (float or
-// double) and red green blue (uchar); other properties and elements are
-// skipped. Every count is checked against the bytes actually present.
+// PLY 1.0 loading (ascii and binary_little_endian) from the mapped file:
+// vertex x y z (any scalar type) and red green blue (uchar, or float on a
+// 0..1 or 0..255 scale decided once per file); other properties and
+// elements are skipped. Every count is checked against the bytes actually
+// present, and a binary body must be exactly as long as the header says.
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/cloud_io_detail.h"
@@ -19,7 +19,7 @@ namespace {
 struct PlyProperty {
   std::string name;
   int size = 0;     // bytes of the value (or of the list's items)
-  char kind = 'f';  // 'i' signed, 'u' unsigned, 'f' float
+  char type = 'F';  // 'I' signed, 'U' unsigned, 'F' float (as PCD spells them)
   bool is_list = false;
   int count_size = 0;
 };
@@ -27,247 +27,288 @@ struct PlyElement {
   std::string name;
   unsigned long long count = 0;
   std::vector<PlyProperty> props;
+  bool hasList() const {
+    for (const auto& p : props)
+      if (p.is_list) return true;
+    return false;
+  }
+  unsigned long long fixedSize() const {
+    unsigned long long s = 0;
+    for (const auto& p : props) s += static_cast<unsigned long long>(p.size);
+    return s;
+  }
 };
 
-bool typeOf(const std::string& t, int& size, char& kind) {
+bool typeOf(std::string_view t, int& size, char& type) {
   static const struct {
     const char* name;
     int size;
-    char kind;
-  } table[] = {{"char", 1, 'i'},  {"int8", 1, 'i'},    {"uchar", 1, 'u'},  {"uint8", 1, 'u'},
-               {"short", 2, 'i'}, {"int16", 2, 'i'},   {"ushort", 2, 'u'}, {"uint16", 2, 'u'},
-               {"int", 4, 'i'},   {"int32", 4, 'i'},   {"uint", 4, 'u'},   {"uint32", 4, 'u'},
-               {"float", 4, 'f'}, {"float32", 4, 'f'}, {"double", 8, 'f'}, {"float64", 8, 'f'}};
+    char type;
+  } table[] = {{"char", 1, 'I'},  {"int8", 1, 'I'},    {"uchar", 1, 'U'},  {"uint8", 1, 'U'},
+               {"short", 2, 'I'}, {"int16", 2, 'I'},   {"ushort", 2, 'U'}, {"uint16", 2, 'U'},
+               {"int", 4, 'I'},   {"int32", 4, 'I'},   {"uint", 4, 'U'},   {"uint32", 4, 'U'},
+               {"float", 4, 'F'}, {"float32", 4, 'F'}, {"double", 8, 'F'}, {"float64", 8, 'F'}};
   for (const auto& e : table)
     if (t == e.name) {
       size = e.size;
-      kind = e.kind;
+      type = e.type;
       return true;
     }
   return false;
 }
 
-double decode(const char* p, int size, char kind) {
-  switch (kind) {
-    case 'f':
-      if (size == 4) {
-        float v;
-        std::memcpy(&v, p, 4);
-        return v;
+struct PlyHeader {
+  bool binary = false;
+  std::vector<PlyElement> elements;
+  std::size_t body_offset = 0;
+  std::size_t header_lines = 0;  // the end_header line's number
+};
+
+PlyHeader readPlyHeader(std::string_view text, const std::string& file) {
+  detail::LineReader lines{text};
+  std::string_view line;
+  if (!lines.next(line) || line != "ply") throw InputError(file, "not a PLY file (no 'ply' magic)");
+  PlyHeader h;
+  bool have_format = false, have_end = false;
+  for (int n = 0; n < 1000 && lines.next(line); ++n) {
+    std::size_t pos = 0;
+    const std::string_view key = detail::nextToken(line, pos);
+    if (key == "format") {
+      const std::string_view fmt = detail::nextToken(line, pos);
+      if (fmt == "ascii")
+        h.binary = false;
+      else if (fmt == "binary_little_endian")
+        h.binary = true;
+      else
+        throw InputError(file,
+                         "PLY format '" + std::string(fmt) + "' is not supported (ascii or binary_little_endian)");
+      have_format = true;
+    } else if (key == "element") {
+      PlyElement e;
+      e.name = std::string(detail::nextToken(line, pos));
+      const std::string_view count = detail::nextToken(line, pos);
+      if (count.empty() || count.find_first_not_of("0123456789") != std::string::npos || count.size() > 18)
+        throw InputError(file, "PLY element '" + e.name + "' has an invalid count");
+      e.count = std::stoull(std::string(count));
+      if (e.count > detail::kMaxPoints) throw InputError(file, "PLY element '" + e.name + "' claims an absurd count");
+      h.elements.push_back(e);
+    } else if (key == "property") {
+      if (h.elements.empty()) throw InputError(file, "PLY property before any element");
+      PlyProperty p;
+      const std::string_view type = detail::nextToken(line, pos);
+      if (type == "list") {
+        const std::string_view count_type = detail::nextToken(line, pos), item_type = detail::nextToken(line, pos);
+        p.name = std::string(detail::nextToken(line, pos));
+        char ck;
+        if (!typeOf(count_type, p.count_size, ck) || ck == 'F' || !typeOf(item_type, p.size, p.type))
+          throw InputError(file, "PLY list property '" + p.name + "' has an unknown type");
+        p.is_list = true;
       } else {
-        double v;
-        std::memcpy(&v, p, 8);
-        return v;
+        p.name = std::string(detail::nextToken(line, pos));
+        if (!typeOf(type, p.size, p.type))
+          throw InputError(file, "PLY property '" + p.name + "' has unknown type '" + std::string(type) + "'");
       }
-    case 'i': {
-      if (size == 1) return static_cast<std::int8_t>(*p);
-      if (size == 2) {
-        std::int16_t v;
-        std::memcpy(&v, p, 2);
-        return v;
-      }
-      std::int32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    default: {
-      if (size == 1) return static_cast<std::uint8_t>(*p);
-      if (size == 2) {
-        std::uint16_t v;
-        std::memcpy(&v, p, 2);
-        return v;
-      }
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
+      h.elements.back().props.push_back(p);
+    } else if (key == "end_header") {
+      have_end = true;
+      break;
+    } else if (key != "comment" && key != "obj_info" && !key.empty()) {
+      throw InputError(file, "PLY header has an unexpected line '" + std::string(line.substr(0, 40)) + "'");
     }
   }
+  if (!have_format || !have_end) throw InputError(file, "PLY header is incomplete (no format or end_header)");
+  h.body_offset = lines.pos;
+  h.header_lines = lines.line_number;
+  return h;
 }
 
-std::uint8_t toByte(double v, char kind) {
-  if (!std::isfinite(v)) return 0;
-  if (kind == 'f' && v <= 1.0) v *= 255.0;  // float colours are 0..1 by convention
-  return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+// Binary elements other than the vertices, skipped by arithmetic on the
+// mapped bytes, each step checked against the end of the file.
+std::size_t skipBinary(const detail::MappedFile& map, std::size_t pos, const PlyElement& element,
+                       const std::string& file) {
+  auto truncated = [&] { return InputError(file, "truncated in element '" + element.name + "'"); };
+  const std::size_t size = map.size();
+  if (!element.hasList()) {
+    const unsigned long long fixed = element.fixedSize();
+    if (pos > size || (fixed > 0 && (size - pos) / fixed < element.count)) throw truncated();
+    return pos + static_cast<std::size_t>(fixed * element.count);
+  }
+  for (unsigned long long k = 0; k < element.count; ++k) {
+    for (const auto& p : element.props) {
+      std::size_t bytes = static_cast<std::size_t>(p.size);
+      if (p.is_list) {
+        if (size - pos < static_cast<std::size_t>(p.count_size)) throw truncated();
+        const double items = detail::scalar(map.data() + pos, 'U', p.count_size);
+        pos += static_cast<std::size_t>(p.count_size);
+        bytes = static_cast<std::size_t>(items) * static_cast<std::size_t>(p.size);
+      }
+      if (size - pos < bytes) throw truncated();
+      pos += bytes;
+    }
+  }
+  return pos;
 }
+
+struct VertexLayout {
+  int x = -1, y = -1, z = -1, r = -1, g = -1, b = -1, label = -1;
+  std::vector<std::size_t> offsets;
+  std::size_t size = 0;
+  bool float_colour = false;
+};
+
+VertexLayout vertexLayout(const PlyElement& vertex, const std::string& file) {
+  VertexLayout v;
+  for (int i = 0; i < static_cast<int>(vertex.props.size()); ++i) {
+    const auto& p = vertex.props[i];
+    if (p.is_list) throw InputError(file, "PLY vertex list properties are not supported");
+    v.offsets.push_back(v.size);
+    v.size += static_cast<std::size_t>(p.size);
+    if (p.name == "x")
+      v.x = i;
+    else if (p.name == "y")
+      v.y = i;
+    else if (p.name == "z")
+      v.z = i;
+    else if (p.name == "red" || p.name == "r")
+      v.r = i;
+    else if (p.name == "green" || p.name == "g")
+      v.g = i;
+    else if (p.name == "blue" || p.name == "b")
+      v.b = i;
+    else if (p.name == "label")
+      v.label = i;
+  }
+  if (v.x < 0 || v.y < 0 || v.z < 0) throw InputError(file, "PLY vertices have no x y z properties");
+  if (v.r < 0 || v.g < 0 || v.b < 0) throw InputError(file, "no colour (PLY vertices need red green blue properties)");
+  v.float_colour = vertex.props[v.r].type == 'F' || vertex.props[v.g].type == 'F' || vertex.props[v.b].type == 'F';
+  return v;
+}
+
+// Writes one vertex's values into the cloud; float colours wait in
+// `floats` until the file's scale is known.
+struct VertexSink {
+  const VertexLayout& layout;
+  Cloud& cloud;
+  std::vector<float> floats;
+  double max_colour = -std::numeric_limits<double>::infinity();
+
+  void put(std::size_t i, const double* values) {
+    cloud.points[i] = Eigen::Vector3f(detail::toFloat(values[layout.x]), detail::toFloat(values[layout.y]),
+                                      detail::toFloat(values[layout.z]));
+    const double r = values[layout.r], g = values[layout.g], b = values[layout.b];
+    if (layout.float_colour) {
+      floats[3 * i] = static_cast<float>(r);
+      floats[3 * i + 1] = static_cast<float>(g);
+      floats[3 * i + 2] = static_cast<float>(b);
+      for (const double c : {r, g, b})
+        if (std::isfinite(c)) max_colour = std::max(max_colour, c);
+    } else {
+      cloud.colors[i] = {detail::colourByte(r), detail::colourByte(g), detail::colourByte(b)};
+    }
+    if (layout.label >= 0) {
+      const double l = values[layout.label];
+      cloud.labels[i] = std::isfinite(l) ? static_cast<std::uint16_t>(std::clamp(l, 0.0, 65535.0)) : 0;
+    }
+  }
+  void finish() {
+    if (!layout.float_colour) return;
+    const double scale = detail::floatColourScale(max_colour);
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      cloud.colors[i] = {detail::colourByte(floats[3 * i] * scale), detail::colourByte(floats[3 * i + 1] * scale),
+                         detail::colourByte(floats[3 * i + 2] * scale)};
+  }
+};
 
 }  // namespace
 
 Cloud loadPly(const std::string& file) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "cannot open for reading");
-  std::string line;
-  if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
-    throw InputError(file, "not a PLY file (no 'ply' magic)");
-  bool binary = false, have_format = false, have_end = false;
-  std::vector<PlyElement> elements;
-  for (int lines = 0; lines < 1000 && std::getline(in, line); ++lines) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream ss(line);
-    std::string key;
-    ss >> key;
-    if (key == "format") {
-      std::string fmt, ver;
-      ss >> fmt >> ver;
-      if (fmt == "ascii")
-        binary = false;
-      else if (fmt == "binary_little_endian")
-        binary = true;
-      else
-        throw InputError(file, "PLY format '" + fmt + "' is not supported (ascii or binary_little_endian)");
-      have_format = true;
-    } else if (key == "element") {
-      PlyElement e;
-      std::string count;
-      ss >> e.name >> count;
-      if (count.empty() || count.find_first_not_of("0123456789") != std::string::npos || count.size() > 18)
-        throw InputError(file, "PLY element '" + e.name + "' has an invalid count");
-      e.count = std::stoull(count);
-      if (e.count > detail::kMaxPoints) throw InputError(file, "PLY element '" + e.name + "' claims an absurd count");
-      elements.push_back(e);
-    } else if (key == "property") {
-      if (elements.empty()) throw InputError(file, "PLY property before any element");
-      PlyProperty p;
-      std::string type;
-      ss >> type;
-      if (type == "list") {
-        std::string count_type, item_type;
-        ss >> count_type >> item_type >> p.name;
-        char ck;
-        if (!typeOf(count_type, p.count_size, ck) || ck == 'f' || !typeOf(item_type, p.size, p.kind))
-          throw InputError(file, "PLY list property '" + p.name + "' has an unknown type");
-        p.is_list = true;
-      } else {
-        ss >> p.name;
-        if (!typeOf(type, p.size, p.kind))
-          throw InputError(file, "PLY property '" + p.name + "' has unknown type '" + type + "'");
-      }
-      elements.back().props.push_back(p);
-    } else if (key == "end_header") {
-      have_end = true;
-      break;
-    } else if (key != "comment" && key != "obj_info" && !key.empty()) {
-      throw InputError(file, "PLY header has an unexpected line '" + line.substr(0, 40) + "'");
-    }
-  }
-  if (!have_format || !have_end) throw InputError(file, "PLY header is incomplete (no format or end_header)");
+  const detail::MappedFile map(file);
+  const PlyHeader header = readPlyHeader(map.view(), file);
+  const std::vector<PlyElement>& elements = header.elements;
 
   std::size_t vertex_element = elements.size();
   for (std::size_t i = 0; i < elements.size(); ++i)
     if (elements[i].name == "vertex") vertex_element = i;
   if (vertex_element == elements.size()) throw InputError(file, "PLY file has no vertex element");
   const PlyElement& vertex = elements[vertex_element];
-  int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, il = -1;
-  std::size_t vertex_size = 0;
-  for (int i = 0; i < static_cast<int>(vertex.props.size()); ++i) {
-    const auto& p = vertex.props[i];
-    if (p.is_list) throw InputError(file, "PLY vertex list properties are not supported");
-    vertex_size += p.size;
-    if (p.name == "x")
-      ix = i;
-    else if (p.name == "y")
-      iy = i;
-    else if (p.name == "z")
-      iz = i;
-    else if (p.name == "red" || p.name == "r")
-      ir = i;
-    else if (p.name == "green" || p.name == "g")
-      ig = i;
-    else if (p.name == "blue" || p.name == "b")
-      ib = i;
-    else if (p.name == "label")
-      il = i;
-  }
-  if (ix < 0 || iy < 0 || iz < 0) throw InputError(file, "PLY vertices have no x y z properties");
-  if (ir < 0 || ig < 0 || ib < 0) throw InputError(file, "no colour (PLY vertices need red green blue properties)");
+  const VertexLayout layout = vertexLayout(vertex, file);
   if (vertex.count == 0) throw InputError(file, "has zero valid points (the header declares no vertices)");
 
-  // Skip elements stored before the vertices. Seeking past the end does not
-  // fail a stream, so every skip is checked against the file size (fuzz_ply:
-  // 26 M entries of a 2-byte element seeked one by one for half a minute).
-  const auto file_size = static_cast<unsigned long long>(fs::file_size(file));
-  auto truncatedIn = [&](const PlyElement& e) { return InputError(file, "truncated in element '" + e.name + "'"); };
+  const std::string_view text = map.view();
+  detail::LineReader lines{text, header.body_offset, header.header_lines};
+  std::string_view line;
+  std::size_t pos = header.body_offset;
   for (std::size_t e = 0; e < vertex_element; ++e) {
-    const PlyElement& element = elements[e];
-    if (!binary) {
-      for (unsigned long long k = 0; k < element.count; ++k)
-        if (!std::getline(in, line)) throw truncatedIn(element);
-      continue;
-    }
-    unsigned long long fixed_size = 0;
-    bool has_list = false;
-    for (const auto& p : element.props) fixed_size += p.size, has_list = has_list || p.is_list;
-    if (!has_list) {  // one seek for the whole element
-      const auto pos = static_cast<unsigned long long>(in.tellg());
-      if (pos > file_size || (fixed_size > 0 && (file_size - pos) / fixed_size < element.count))
-        throw truncatedIn(element);
-      in.seekg(static_cast<std::streamoff>(fixed_size * element.count), std::ios::cur);
-      continue;
-    }
-    for (unsigned long long k = 0; k < element.count; ++k) {
-      for (const auto& p : element.props) {
-        std::size_t bytes = p.size;
-        if (p.is_list) {
-          char buf[8] = {0};
-          if (!in.read(buf, p.count_size)) throw truncatedIn(element);
-          bytes = static_cast<std::size_t>(decode(buf, p.count_size, 'u')) * p.size;
-        }
-        in.seekg(static_cast<std::streamoff>(bytes), std::ios::cur);
-      }
-      if (!in || static_cast<unsigned long long>(in.tellg()) > file_size) throw truncatedIn(element);
+    if (header.binary) {
+      pos = skipBinary(map, pos, elements[e], file);
+    } else {
+      for (unsigned long long k = 0; k < elements[e].count; ++k)
+        if (!lines.next(line)) throw InputError(file, "truncated in element '" + elements[e].name + "'");
     }
   }
+  if (!header.binary) pos = lines.pos;
 
-  Cloud cloud;
-  cloud.source = file;
   const std::size_t n = vertex.count;
   {
-    const auto pos = static_cast<unsigned long long>(in.tellg());
-    const auto size = file_size;
     // Text needs a character and a separator per value at least: bounds what
     // a short file can make us reserve.
-    const unsigned long long need = binary ? n * vertex_size : n * 2 * vertex.props.size();
+    const unsigned long long need = header.binary ? n * layout.size : n * 2 * vertex.props.size();
+    const std::size_t size = map.size();
     if (size < pos || size - pos < need)
       throw InputError(file, "truncated: the header declares " + std::to_string(n) + " vertices (" +
-                                 std::to_string(need) + (binary ? " bytes" : " bytes of text at least") +
+                                 std::to_string(need) + (header.binary ? " bytes" : " bytes of text at least") +
                                  ") but only " + std::to_string(size > pos ? size - pos : 0) + " bytes follow");
   }
+  Cloud cloud;
+  cloud.source = file;
   cloud.points.resize(n);
   cloud.colors.resize(n);
-  if (il >= 0) cloud.labels.resize(n);
+  if (layout.label >= 0) cloud.labels.resize(n);
   cloud.width = static_cast<int>(n);
   cloud.height = 1;
+  VertexSink sink{layout, cloud, {}};
+  if (layout.float_colour) sink.floats.resize(3 * n);
   std::vector<double> values(vertex.props.size());
-  std::vector<std::size_t> offsets(vertex.props.size());
-  for (std::size_t i = 1; i < offsets.size(); ++i) offsets[i] = offsets[i - 1] + vertex.props[i - 1].size;
-  std::vector<char> row(vertex_size);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (binary) {
-      in.read(row.data(), static_cast<std::streamsize>(vertex_size));
-      if (!in) throw InputError(file, "truncated at vertex " + std::to_string(v));
-      for (std::size_t i = 0; i < values.size(); ++i)
-        values[i] = decode(row.data() + offsets[i], vertex.props[i].size, vertex.props[i].kind);
-    } else {
-      if (!std::getline(in, line))
+  const std::size_t props = vertex.props.size();
+
+  if (header.binary) {
+    const unsigned char* row = map.data() + pos;
+    for (std::size_t v = 0; v < n; ++v, row += layout.size) {
+      for (std::size_t i = 0; i < props; ++i)
+        values[i] = detail::scalar(row + layout.offsets[i], vertex.props[i].type, vertex.props[i].size);
+      sink.put(v, values.data());
+    }
+    pos += n * layout.size;
+    for (std::size_t e = vertex_element + 1; e < elements.size(); ++e) pos = skipBinary(map, pos, elements[e], file);
+    if (pos != map.size()) {
+      const std::size_t body = map.size() - header.body_offset, declared = pos - header.body_offset;
+      throw InputError(file, "the binary body is " + std::to_string(body) + " bytes but the header declares " +
+                                 std::to_string(declared) + " (" + std::to_string(n) + " vertices of " +
+                                 std::to_string(layout.size) + " bytes and the other elements)");
+    }
+  } else {
+    for (std::size_t v = 0; v < n; ++v) {
+      if (!lines.next(line))
         throw InputError(file, "truncated: the header declares " + std::to_string(n) + " vertices but only " +
                                    std::to_string(v) + " lines follow");
-      const char* s = line.c_str();
-      for (std::size_t i = 0; i < values.size(); ++i) {
-        char* end = nullptr;
-        values[i] = std::strtod(s, &end);
-        if (end == s) throw InputError(file, "vertex " + std::to_string(v) + " has too few or non-numeric values");
-        s = end;
+      const std::string where = "line " + std::to_string(lines.line_number) + ": ";
+      std::size_t at = 0, k = 0;
+      for (std::string_view token = detail::nextToken(line, at); !token.empty();
+           token = detail::nextToken(line, at), ++k) {
+        if (k >= props) continue;
+        if (!detail::parseNumber(token, values[k]))
+          throw InputError(file, where + "value " + std::to_string(k + 1) + " " + detail::quoted(token) +
+                                     " of property '" + vertex.props[k].name + "' is not a number");
       }
+      if (k != props)
+        throw InputError(file, where + "vertex " + std::to_string(v) + " has " + std::to_string(k) +
+                                   " values, but the header's properties need " + std::to_string(props));
+      sink.put(v, values.data());
     }
-    cloud.points[v] =
-        Eigen::Vector3f(detail::toFloat(values[ix]), detail::toFloat(values[iy]), detail::toFloat(values[iz]));
-    cloud.colors[v] = {toByte(values[ir], vertex.props[ir].kind), toByte(values[ig], vertex.props[ig].kind),
-                       toByte(values[ib], vertex.props[ib].kind)};
-    if (il >= 0)
-      cloud.labels[v] =
-          std::isfinite(values[il]) ? static_cast<std::uint16_t>(std::clamp(values[il], 0.0, 65535.0)) : 0;
   }
+  sink.finish();
   detail::checkLoadedCloud(cloud, file);
   return cloud;
 }

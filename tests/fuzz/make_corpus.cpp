@@ -62,6 +62,10 @@ void pcdSeeds(const fs::path& dir) {
   writeText(dir / "ascii-rgba-double.pcd",
             "VERSION 0.7\nFIELDS x y z rgba label\nSIZE 8 8 8 4 4\nTYPE F F F U U\nCOUNT 1 1 1 1 1\n"
             "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 0.4 4294901760 1\n0.01 0 0.4 4278255360 2\n");
+  // Float r g b on a 0..1 scale, as MATLAB's and Open3D's users write them.
+  writeText(dir / "ascii-float-rgb-fields.pcd",
+            "VERSION 0.7\nFIELDS x y z r g b\nSIZE 4 4 4 4 4 4\nTYPE F F F F F F\nCOUNT 1 1 1 1 1 1\n"
+            "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 0.4 1 0.5 0\n0.01 0 0.4 0.2 0.6 0.1\n");
 }
 
 void plySeeds(const fs::path& dir) {
@@ -119,6 +123,9 @@ void intrinsicsSeeds(const fs::path& dir) {
   writeIntrinsics(k, (dir / "d435.json").string());
   k.width = 1280, k.height = 720, k.fx = 605.0, k.fy = 604.8, k.cx = 639.2, k.cy = 366.9, k.depth_scale = 0.0001;
   writeIntrinsics(k, (dir / "azure.json").string());
+  // Open3D's PinholeCameraIntrinsic (column-major K, no depth_scale).
+  writeText(dir / "open3d-pinhole.json",
+            R"({"width": 640, "height": 480, "intrinsic_matrix": [615.2, 0, 0, 0, 615.4, 0, 320.5, 240.1, 1]})");
 }
 
 void labelsSeeds(const fs::path& dir) {
