@@ -3,8 +3,10 @@
 // tools read from them, and files we write read back the same in Open3D and
 // PCL. Open3D is driven from python (tests/interop/open3d_io.py); each test
 // skips, saying why, when Debian's python3-open3d or pcl-tools is missing
-// (.ci/setup installs both).
+// (.ci/setup installs both). `cutpoint convert` is checked here too: it is
+// how a capture is handed to those tools.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -209,4 +211,46 @@ TEST_F(InteropTest, PclToolsReadWhatWeWriteAndWeReadWhatTheyWrite) {
   } catch (const InputError& e) {
     EXPECT_NE(e.problem().find("the binary body is"), std::string::npos) << e.problem();
   }
+}
+
+// `cutpoint convert`: the file it writes holds exactly the cloud the
+// detector gets from the capture, and bad input leaves nothing behind.
+TEST_F(InteropTest, ConvertWritesTheCloudTheDetectorSees) {
+  const std::string cutpoint = std::string(CUTPOINT_BIN_DIR) + "/cutpoint";
+  if (!fs::exists(cutpoint)) GTEST_SKIP() << cutpoint << " is not built";
+  // A small RGB-D capture: the 20 x 15 sample as colour and depth images.
+  RgbdWriteOptions rgbd;
+  rgbd.intrinsics.width = 20, rgbd.intrinsics.height = 15;
+  rgbd.intrinsics.fx = rgbd.intrinsics.fy = 30, rgbd.intrinsics.cx = 9.5, rgbd.intrinsics.cy = 7;
+  const std::string manifest = writeRgbd(sampleCloud(), path("capture.rgbd.json"), rgbd).manifest;
+  const Cloud seen = loadCapture(manifest).cloud;
+  ASSERT_TRUE(seen.organized());
+  for (const char* encoding : {"ascii", "binary", "compressed"}) {
+    const std::string out = path(std::string("sub/rgbd-") + encoding + ".pcd");
+    run(cutpoint + " convert " + manifest + " --out " + out + " --encoding " + encoding);
+    const Cloud back = loadCapture(out).cloud;
+    EXPECT_EQ(back.width, seen.width) << encoding;
+    EXPECT_EQ(back.height, seen.height) << encoding;
+    expectSameCloud(back, asPoints(seen, false), out);
+  }
+  run(cutpoint + " convert " + manifest + " --out " + path("rgbd.ply"));
+  expectSameCloud(loadCapture(path("rgbd.ply")).cloud, asPoints(seen, true), "rgbd.ply");
+
+  // Bad input: `error:` naming the file, exit status 2, no file written.
+  const std::string bad = path("bad.pcd");
+  std::ofstream(bad) << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+                        "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 banana 1 0\n";
+  for (const std::string& args : {bad + " --out " + path("out.pcd"), manifest + " --out " + path("out.txt"),
+                                  manifest + " --out " + path("out.ply") + " --encoding compressed"}) {
+    const std::string log = path("convert.log");
+    const int status = std::system((cutpoint + " convert " + args + " >" + log + " 2>&1").c_str());
+    std::ifstream in(log);
+    const std::string output{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << args << ": " << output;
+    EXPECT_EQ(output.rfind("error: ", 0), 0u) << output;
+  }
+  EXPECT_FALSE(fs::exists(path("out.pcd")));
+  EXPECT_FALSE(fs::exists(path("out.ply")));
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
 }
