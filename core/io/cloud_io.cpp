@@ -58,13 +58,14 @@ MappedFile::MappedFile(const std::string& file) {
   }
   size_ = static_cast<std::size_t>(st.st_size);
   if (size_ > 0) {
-    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+    // MAP_POPULATE maps the whole file in one call instead of one page fault
+    // per 4 kB: the body is read from start to end anyway.
+    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
     if (p == MAP_FAILED) {
       const std::string why = std::strerror(errno);
       ::close(fd);
       throw InputError(file, "cannot read: " + why);
     }
-    ::madvise(p, size_, MADV_SEQUENTIAL);
     data_ = static_cast<const unsigned char*>(p);
   }
   ::close(fd);

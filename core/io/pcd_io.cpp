@@ -189,35 +189,57 @@ bool separateFloatColour(const PcdFields& f) {
 
 // Binary bodies: `base` holds the points either interleaved (binary: point i
 // at i * point_step) or one field after another (binary_compressed: field
-// f's block at n * f.offset, PCL's layout).
+// f's block at n * f.offset, PCL's layout). Either way a field is a start and
+// a stride, and each array of the cloud is filled in one pass of its own.
+struct Column {
+  const unsigned char* start;
+  std::size_t stride;
+  const PcdField* field;
+  const unsigned char* at(std::size_t i) const { return start + i * stride; }
+  double value(std::size_t i) const { return detail::scalar(at(i), field->type, field->size); }
+  bool isFloat32() const { return field->type == 'F' && field->size == 4; }
+};
+
 void decodeBinary(const unsigned char* base, bool by_field, const PcdHeader& h, const PcdFields& f, Cloud& cloud) {
   const std::size_t n = h.points;
-  auto at = [&](const PcdField& field, std::size_t i) {
-    return by_field ? base + n * field.offset + i * field.bytes() : base + i * h.point_step + field.offset;
+  auto column = [&](const PcdField* field) {
+    return by_field ? Column{base + n * field->offset, field->bytes(), field}
+                    : Column{base + field->offset, h.point_step, field};
   };
-  auto coord = [&](const PcdField& field, std::size_t i) {
-    const unsigned char* p = at(field, i);
-    return field.type == 'F' && field.size == 4 ? detail::load<float>(p)
-                                                : detail::toFloat(detail::scalar(p, field.type, field.size));
-  };
-  auto value = [&](const PcdField& field, std::size_t i) {
-    return detail::scalar(at(field, i), field.type, field.size);
-  };
-  FloatColours floats;
-  const bool float_colour = separateFloatColour(f);
-  if (float_colour) floats.values.resize(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cloud.points[i] = Eigen::Vector3f(coord(*f.x, i), coord(*f.y, i), coord(*f.z, i));
-    if (f.packed)
-      cloud.colors[i] = unpack(detail::load<std::uint32_t>(at(*f.packed, i)));
-    else if (float_colour)
-      floats.set(i, value(*f.r, i), value(*f.g, i), value(*f.b, i));
-    else
-      cloud.colors[i] = {detail::colourByte(value(*f.r, i)), detail::colourByte(value(*f.g, i)),
-                         detail::colourByte(value(*f.b, i))};
-    if (f.label) cloud.labels[i] = toLabel(value(*f.label, i));
+  const Column x = column(f.x), y = column(f.y), z = column(f.z);
+  if (x.isFloat32() && y.isFloat32() && z.isFloat32()) {  // what every tool writes: no conversion
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.points[i] =
+          Eigen::Vector3f(detail::load<float>(x.at(i)), detail::load<float>(y.at(i)), detail::load<float>(z.at(i)));
+  } else {
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.points[i] =
+          Eigen::Vector3f(detail::toFloat(x.value(i)), detail::toFloat(y.value(i)), detail::toFloat(z.value(i)));
   }
-  if (float_colour) floats.apply(cloud);
+  if (f.packed) {
+    const Column c = column(f.packed);
+    for (std::size_t i = 0; i < n; ++i) cloud.colors[i] = unpack(detail::load<std::uint32_t>(c.at(i)));
+  } else {
+    const Column r = column(f.r), g = column(f.g), b = column(f.b);
+    if (separateFloatColour(f)) {
+      FloatColours floats;
+      floats.values.resize(3 * n);
+      for (std::size_t i = 0; i < n; ++i) floats.set(i, r.value(i), g.value(i), b.value(i));
+      floats.apply(cloud);
+    } else {
+      for (std::size_t i = 0; i < n; ++i)
+        cloud.colors[i] = {detail::colourByte(r.value(i)), detail::colourByte(g.value(i)),
+                           detail::colourByte(b.value(i))};
+    }
+  }
+  if (f.label) {
+    const Column l = column(f.label);
+    if (l.field->type == 'U' && l.field->size == 2) {
+      for (std::size_t i = 0; i < n; ++i) cloud.labels[i] = detail::load<std::uint16_t>(l.at(i));
+    } else {
+      for (std::size_t i = 0; i < n; ++i) cloud.labels[i] = toLabel(l.value(i));
+    }
+  }
 }
 
 std::string bytesText(unsigned long long n) { return std::to_string(n) + " bytes"; }

@@ -196,19 +196,21 @@ struct VertexSink {
     cloud.points[i] = Eigen::Vector3f(detail::toFloat(values[layout.x]), detail::toFloat(values[layout.y]),
                                       detail::toFloat(values[layout.z]));
     const double r = values[layout.r], g = values[layout.g], b = values[layout.b];
-    if (layout.float_colour) {
-      floats[3 * i] = static_cast<float>(r);
-      floats[3 * i + 1] = static_cast<float>(g);
-      floats[3 * i + 2] = static_cast<float>(b);
-      for (const double c : {r, g, b})
-        if (std::isfinite(c)) max_colour = std::max(max_colour, c);
-    } else {
+    if (layout.float_colour)
+      putColour(i, r, g, b);
+    else
       cloud.colors[i] = {detail::colourByte(r), detail::colourByte(g), detail::colourByte(b)};
-    }
-    if (layout.label >= 0) {
-      const double l = values[layout.label];
-      cloud.labels[i] = std::isfinite(l) ? static_cast<std::uint16_t>(std::clamp(l, 0.0, 65535.0)) : 0;
-    }
+    if (layout.label >= 0) putLabel(i, values[layout.label]);
+  }
+  void putColour(std::size_t i, double r, double g, double b) {  // float colours only
+    floats[3 * i] = static_cast<float>(r);
+    floats[3 * i + 1] = static_cast<float>(g);
+    floats[3 * i + 2] = static_cast<float>(b);
+    for (const double c : {r, g, b})
+      if (std::isfinite(c)) max_colour = std::max(max_colour, c);
+  }
+  void putLabel(std::size_t i, double l) {
+    cloud.labels[i] = std::isfinite(l) ? static_cast<std::uint16_t>(std::clamp(l, 0.0, 65535.0)) : 0;
   }
   void finish() {
     if (!layout.float_colour) return;
@@ -218,6 +220,39 @@ struct VertexSink {
                          detail::colourByte(floats[3 * i + 2] * scale)};
   }
 };
+
+// Binary vertices, one pass per array of the cloud; the layouts every tool
+// writes (float x y z, uchar colours) are copied without conversion.
+void decodeBinaryVertices(const unsigned char* body, const PlyElement& vertex, const VertexLayout& layout,
+                          VertexSink& sink) {
+  Cloud& cloud = sink.cloud;
+  const std::size_t n = cloud.size(), step = layout.size;
+  auto at = [&](int k, std::size_t i) { return body + i * step + layout.offsets[k]; };
+  auto value = [&](int k, std::size_t i) {
+    return detail::scalar(at(k, i), vertex.props[k].type, vertex.props[k].size);
+  };
+  auto is = [&](int k, char type, int size) { return vertex.props[k].type == type && vertex.props[k].size == size; };
+  if (is(layout.x, 'F', 4) && is(layout.y, 'F', 4) && is(layout.z, 'F', 4)) {
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.points[i] = Eigen::Vector3f(detail::load<float>(at(layout.x, i)), detail::load<float>(at(layout.y, i)),
+                                        detail::load<float>(at(layout.z, i)));
+  } else {
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.points[i] = Eigen::Vector3f(detail::toFloat(value(layout.x, i)), detail::toFloat(value(layout.y, i)),
+                                        detail::toFloat(value(layout.z, i)));
+  }
+  if (is(layout.r, 'U', 1) && is(layout.g, 'U', 1) && is(layout.b, 'U', 1)) {
+    for (std::size_t i = 0; i < n; ++i) cloud.colors[i] = {*at(layout.r, i), *at(layout.g, i), *at(layout.b, i)};
+  } else if (layout.float_colour) {
+    for (std::size_t i = 0; i < n; ++i) sink.putColour(i, value(layout.r, i), value(layout.g, i), value(layout.b, i));
+  } else {
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.colors[i] = {detail::colourByte(value(layout.r, i)), detail::colourByte(value(layout.g, i)),
+                         detail::colourByte(value(layout.b, i))};
+  }
+  if (layout.label >= 0)
+    for (std::size_t i = 0; i < n; ++i) sink.putLabel(i, value(layout.label, i));
+}
 
 }  // namespace
 
@@ -274,12 +309,7 @@ Cloud loadPly(const std::string& file) {
   const std::size_t props = vertex.props.size();
 
   if (header.binary) {
-    const unsigned char* row = map.data() + pos;
-    for (std::size_t v = 0; v < n; ++v, row += layout.size) {
-      for (std::size_t i = 0; i < props; ++i)
-        values[i] = detail::scalar(row + layout.offsets[i], vertex.props[i].type, vertex.props[i].size);
-      sink.put(v, values.data());
-    }
+    decodeBinaryVertices(map.data() + pos, vertex, layout, sink);
     pos += n * layout.size;
     for (std::size_t e = vertex_element + 1; e < elements.size(); ++e) pos = skipBinary(map, pos, elements[e], file);
     if (pos != map.size()) {
