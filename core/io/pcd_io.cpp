@@ -43,6 +43,10 @@ struct PcdHeader {
   }
 };
 
+// Bounds the point size (fields x 8 bytes x COUNT 1024) so that no product
+// of the header's numbers overflows.
+constexpr std::size_t kMaxFields = 1024;
+
 unsigned long long parseCount(std::string_view token, const std::string& file, const std::string& key) {
   if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos || token.size() > 18)
     throw InputError(file, "header " + key + " is not a valid count: '" + std::string(token) + "'");
@@ -93,6 +97,9 @@ PcdHeader readPcdHeader(std::string_view text, const std::string& file) {
   h.data_offset = lines.pos;
   h.header_lines = lines.line_number;
   if (names.empty()) throw InputError(file, "PCD header has no FIELDS");
+  if (names.size() > kMaxFields)
+    throw InputError(file, "PCD header declares " + std::to_string(names.size()) + " fields, more than " +
+                               std::to_string(kMaxFields));
   if (counts.empty()) counts.assign(names.size(), 1);
   if (sizes.size() != names.size() || types.size() != names.size() || counts.size() != names.size())
     throw InputError(file, "PCD header FIELDS, SIZE, TYPE and COUNT disagree in length");
