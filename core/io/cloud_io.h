@@ -8,7 +8,8 @@
 //   rule per file, never per value;
 // - integer text in a packed `rgb` field declared TYPE F is the packed
 //   integer it reads as, with a warning;
-// - a binary body must be exactly as long as its header says.
+// - a binary body must be as long as its header says (a PCD may end in the
+//   zero padding PCL's writer adds).
 #pragma once
 #include <Eigen/Core>
 #include <functional>
