@@ -197,10 +197,11 @@ TEST_F(InteropTest, PclToolsReadWhatWeWriteAndWeReadWhatTheyWrite) {
   expectSameCloud(compressed, expected, "pcl-compressed.pcd");
   EXPECT_EQ(compressed.height, 15);
 
-  // pcl_pcd2ply from a binary PCD: a good PLY (with a camera element after
-  // the vertices). From PCL's own ascii PCD it writes four colour bytes per
-  // vertex under a header of three: refused, never read as garbage.
-  run("pcl_pcd2ply " + path("pcl-binary.pcd") + " " + path("pcl.ply"));
+  // pcl_pcd2ply from a PCD whose rgb is a float (our binary): a good PLY,
+  // with a camera element after the vertices. From one whose rgb is TYPE U
+  // (any ascii PCD PCL or we write) it writes four colour bytes per vertex
+  // under a header of three: refused, never read as garbage.
+  run("pcl_pcd2ply " + path("ours.pcd") + " " + path("pcl.ply"));
   const Cloud ply = loadCapture(path("pcl.ply")).cloud;
   ASSERT_EQ(ply.size(), cloud.size());  // pcl_pcd2ply keeps the NaN points
   expectSameCloud(ply, expected, "pcl.ply");

@@ -54,10 +54,13 @@ float packRgb(const Rgb& c) {
 }
 
 // PCD v0.7 header for fields x y z rgb [label], laid out as PCL writes it.
+// In binary bodies rgb holds PCL's packed float (TYPE F); in ascii, as PCL
+// writes it too, the packed integer (TYPE U), which text cannot confuse.
 std::string pcdHeader(std::size_t width, std::size_t height, bool labels, const char* data) {
+  const bool ascii = std::strcmp(data, "ascii") == 0;
   std::string h = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n";
-  h += labels ? "FIELDS x y z rgb label\nSIZE 4 4 4 4 2\nTYPE F F F F U\nCOUNT 1 1 1 1 1\n"
-              : "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n";
+  h += labels ? "FIELDS x y z rgb label\nSIZE 4 4 4 4 2\n" : "FIELDS x y z rgb\nSIZE 4 4 4 4\n";
+  h += std::string("TYPE F F F ") + (ascii ? "U" : "F") + (labels ? " U\nCOUNT 1 1 1 1 1\n" : "\nCOUNT 1 1 1 1\n");
   h += "WIDTH " + std::to_string(width) + "\nHEIGHT " + std::to_string(height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
        std::to_string(width * height) + "\nDATA " + data + "\n";
   return h;
@@ -117,16 +120,17 @@ std::string pcdCompressedBody(const Cloud& cloud, const std::vector<std::size_t>
   return out;
 }
 
-// ascii: %.9g round-trips every float; rgb is the packed float's value, as
-// PCL writes it; a missing point is "nan".
+// ascii: %.9g round-trips every float (PCL prints 8 digits, which does
+// not); rgb is the packed integer; a missing point is "nan".
 std::string pcdAsciiBody(const Cloud& cloud, const std::vector<std::size_t>& index, bool labels) {
   std::string out;
   out.reserve(index.size() * 48);
   char line[160];
   for (std::size_t i : index) {
     const Eigen::Vector3f& p = cloud.points[i];
-    int n = std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g", double(p.x()), double(p.y()), double(p.z()),
-                          double(packRgb(cloud.colors[i])));
+    const Rgb& c = cloud.colors[i];
+    const unsigned rgb = (unsigned(c[0]) << 16) | (unsigned(c[1]) << 8) | unsigned(c[2]);
+    int n = std::snprintf(line, sizeof line, "%.9g %.9g %.9g %u", double(p.x()), double(p.y()), double(p.z()), rgb);
     out.append(line, static_cast<std::size_t>(n));
     if (labels) {
       n = std::snprintf(line, sizeof line, " %u", unsigned(cloud.labels[i]));

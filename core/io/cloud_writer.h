@@ -30,7 +30,8 @@ struct PcdWriteOptions {
   bool write_labels = true;  // a `label` field (uint16) when cloud.labels is filled
 };
 
-// PCD v0.7 with fields x y z rgb (packed float, PCL's convention) [label].
+// PCD v0.7 with fields x y z rgb [label], as PCL writes them: rgb is the packed
+// float (TYPE F) in binary bodies and the packed integer (TYPE U) in ascii.
 void writePcd(const Cloud& cloud, const std::string& file, CloudFormat format, const PcdWriteOptions& options = {});
 
 // PLY 1.0 (ascii or binary_little_endian): x y z float, red green blue uchar
