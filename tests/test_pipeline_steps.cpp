@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <functional>
+#include <map>
+#include <random>
 #include <set>
 
 #include "cutpoint/pipeline/cut_selection.h"
@@ -85,6 +89,171 @@ TEST(VoxelGrid, DenseVoxelsLieInsideTheirSparseVoxel) {
     }
   }
   EXPECT_EQ(static_cast<int>(seen.size()), dense.size());  // a partition
+}
+
+namespace {
+
+// The grid by its definition, the slow way: voxels in the order their first
+// point appears, points in index order, sums in double in that order.
+struct ReferenceGrid {
+  std::vector<Eigen::Vector3i> coords;
+  std::vector<std::vector<int>> points;
+  std::vector<Eigen::Vector3f> centroids;
+  std::vector<Rgb> colors;
+  std::size_t skipped = 0;
+};
+
+ReferenceGrid referenceGrid(const Cloud& cloud, float size, int min_points, const std::vector<int>* subset,
+                            float max_range) {
+  std::map<std::array<int, 3>, int> id;
+  ReferenceGrid all;
+  const float inv = 1.f / size;
+  const std::size_t n = subset ? subset->size() : cloud.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const int i = subset ? (*subset)[k] : static_cast<int>(k);
+    const Eigen::Vector3f& p = cloud.points[i];
+    if (!p.allFinite() || p.z() > max_range) continue;
+    const Eigen::Vector3f q = p * inv;
+    if ((q.array().abs() >= float(VoxelGrid::kCoordLimit)).any()) {
+      ++all.skipped;
+      continue;
+    }
+    const std::array<int, 3> c{int(std::floor(q.x())), int(std::floor(q.y())), int(std::floor(q.z()))};
+    auto [it, fresh] = id.emplace(c, static_cast<int>(all.coords.size()));
+    if (fresh) {
+      all.coords.emplace_back(c[0], c[1], c[2]);
+      all.points.emplace_back();
+    }
+    all.points[it->second].push_back(i);
+  }
+  ReferenceGrid out;
+  out.skipped = all.skipped;
+  for (std::size_t v = 0; v < all.coords.size(); ++v) {
+    if (static_cast<int>(all.points[v].size()) < min_points) continue;
+    Eigen::Vector3d sp = Eigen::Vector3d::Zero(), sc = Eigen::Vector3d::Zero();
+    for (int i : all.points[v]) {
+      sp += cloud.points[i].cast<double>();
+      sc += Eigen::Vector3d(cloud.colors[i][0], cloud.colors[i][1], cloud.colors[i][2]);
+    }
+    const double count = static_cast<double>(all.points[v].size());
+    const Eigen::Vector3d c = sc / count;
+    out.coords.push_back(all.coords[v]);
+    out.points.push_back(all.points[v]);
+    out.centroids.push_back((sp / count).cast<float>());
+    out.colors.push_back({std::uint8_t(c.x() + 0.5), std::uint8_t(c.y() + 0.5), std::uint8_t(c.z() + 0.5)});
+  }
+  return out;
+}
+
+void expectSameGrid(const VoxelGrid& g, const ReferenceGrid& ref, const char* what) {
+  SCOPED_TRACE(what);
+  ASSERT_EQ(g.size(), static_cast<int>(ref.coords.size()));
+  EXPECT_EQ(g.skippedPoints(), ref.skipped);
+  for (int v = 0; v < g.size(); ++v) {
+    ASSERT_EQ(g.coord(v), ref.coords[v]) << "voxel " << v;
+    ASSERT_EQ(std::vector<int>(g.pointsBegin(v), g.pointsEnd(v)), ref.points[v]) << "voxel " << v;
+    ASSERT_EQ(g.centroid(v), ref.centroids[v]) << "voxel " << v;  // bit for bit
+    ASSERT_EQ(g.meanColor(v), ref.colors[v]) << "voxel " << v;
+    ASSERT_EQ(g.find(ref.coords[v]), v);
+    ASSERT_EQ(g.find(ref.coords[v] + Eigen::Vector3i(0, 0, 1 << 20)), -1);  // out of range
+  }
+}
+
+// A noisy organized frame: a slanted surface, NaN holes, a far scattered
+// background, flying pixels, a point too far for a coordinate.
+Cloud noisyFrame(int width, int height, unsigned seed, bool organized) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.f, 1.f);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Cloud c;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const float r = u(rng);
+      const float px = (x - width / 2) / 500.f, py = (y - height / 2) / 500.f;
+      Eigen::Vector3f p;
+      if (r < 0.15f)
+        p = Eigen::Vector3f(nan, nan, nan);
+      else if (r < 0.45f)  // background up to 3 m, centimetres of noise
+        p = Eigen::Vector3f(px, py, 1.f) * (2.2f + 0.8f * u(rng) + 0.05f * noise(rng));
+      else
+        p = Eigen::Vector3f(px, py, 1.f) * (0.5f + 0.3f * px + 0.002f * noise(rng));
+      if (x == 3 && y == 2) p = Eigen::Vector3f(1e30f, 0.f, 1.f);
+      if (!organized && !p.allFinite()) continue;
+      c.points.push_back(p);
+      c.colors.push_back({std::uint8_t(rng() & 255), std::uint8_t(rng() & 255), std::uint8_t(rng() & 255)});
+    }
+  if (organized) {
+    c.width = width;
+    c.height = height;
+  } else {
+    c.width = static_cast<int>(c.points.size());
+    c.height = 1;
+  }
+  return c;
+}
+
+}  // namespace
+
+// Both numberings (radix sort of packed keys, hash table) against the
+// definition, on organized and unorganized noisy frames, with subsets,
+// range cuts and several minimum counts: same voxels, same order, same
+// points, bit-identical centroids.
+TEST(VoxelGrid, BothNumberingsMatchTheDefinitionOnNoisyFrames) {
+  using N = VoxelGrid::Numbering;
+  for (const bool organized : {true, false}) {
+    const Cloud c = noisyFrame(160, 120, organized ? 3u : 4u, organized);
+    std::vector<int> subset;  // every third point, then a reversed block: any order
+    for (int i = 0; i < static_cast<int>(c.size()); i += 3) subset.push_back(i);
+    for (int i = static_cast<int>(c.size()) - 1; i > static_cast<int>(c.size()) - 200; --i) subset.push_back(i);
+    for (const float size : {0.012f, 0.003f})
+      for (const int min_points : {1, 2, 4})
+        for (const float range : {2.0f, std::numeric_limits<float>::infinity()})
+          for (const std::vector<int>* sub : std::array<const std::vector<int>*, 2>{nullptr, &subset}) {
+            const ReferenceGrid ref = referenceGrid(c, size, min_points, sub, range);
+            ASSERT_GT(ref.coords.size(), min_points == 1 ? 100u : 0u);
+            expectSameGrid(VoxelGrid::build(c, size, min_points, sub, range, N::Sort), ref, "sort");
+            expectSameGrid(VoxelGrid::build(c, size, min_points, sub, range, N::Hash), ref, "hash");
+          }
+  }
+}
+
+// Coordinates across the whole 21-bit range do not fit a box index beside
+// the point numbers: the sort numbering falls back to the table.
+TEST(VoxelGrid, HugeExtentFallsBackToTheTable) {
+  Cloud c;
+  const float s = 0.001f;
+  for (int i = 0; i < 50; ++i) {
+    const float f = (i % 2 ? 1.f : -1.f) * (1000.f - 20.f * static_cast<float>(i));
+    c.points.emplace_back(f, -f, 0.5f * f);
+    c.points.emplace_back(f, -f, 0.5f * f);
+  }
+  c.points.emplace_back(0.f, 0.f, std::numeric_limits<float>::quiet_NaN());
+  c.colors.assign(c.points.size(), kGreen);
+  finish(c);
+  const ReferenceGrid ref = referenceGrid(c, s, 2, nullptr, std::numeric_limits<float>::infinity());
+  ASSERT_EQ(ref.coords.size(), 50u);
+  expectSameGrid(VoxelGrid::build(c, s, 2, nullptr, std::numeric_limits<float>::infinity(), VoxelGrid::Numbering::Sort),
+                 ref, "sort");
+  expectSameGrid(VoxelGrid::build(c, s, 2), ref, "auto");
+}
+
+TEST(VoxelGrid, EmptyAndAllInvalidClouds) {
+  Cloud c;
+  finish(c);
+  for (const auto numbering : {VoxelGrid::Numbering::Sort, VoxelGrid::Numbering::Hash}) {
+    const VoxelGrid empty = VoxelGrid::build(c, 0.01f, 1, nullptr, 2.f, numbering);
+    EXPECT_EQ(empty.size(), 0);
+    EXPECT_EQ(empty.find(Eigen::Vector3i::Zero()), -1);
+  }
+  Cloud far;
+  far.points = {{0.f, 0.f, 3.f}, {std::numeric_limits<float>::infinity(), 0.f, 1.f}};
+  far.colors.assign(2, kGreen);
+  finish(far);
+  const VoxelGrid g = VoxelGrid::build(far, 0.01f, 1, nullptr, 2.f);
+  EXPECT_EQ(g.size(), 0);
+  EXPECT_EQ(g.findPoint({0.f, 0.f, 3.f}), -1);
+  EXPECT_EQ(VoxelGrid().find(Eigen::Vector3i::Zero()), -1);  // default-constructed
 }
 
 TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {

@@ -3,9 +3,11 @@
 // neighbours are found in constant time through a hash of the coordinates.
 // All grids share the origin (0,0,0), so a dense voxel lies inside the sparse
 // voxel that contains its centre.
+//
+// Voxel ids are in first-seen order (the voxel of the lowest point index
+// first) and each voxel's points are in index order, so every step after this
+// one sees the same ids whatever the cloud's layout.
 #pragma once
-#include <tsl/robin_map.h>
-
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
@@ -23,9 +25,13 @@ class VoxelGrid {
   // whose voxel coordinate would not fit (|coordinate| / size >= 2^20) are
   // skipped and counted in skippedPoints().
   // Points with z beyond `max_range` are left out (and not counted skipped).
+  // `numbering` picks how voxels are found (Auto: a radix sort of packed
+  // keys when they fit in 64 bits, else a hash table); the grid is the same.
+  enum class Numbering { Auto, Sort, Hash };
   static VoxelGrid build(const Cloud& cloud, float voxel_size, int min_points,
                          const std::vector<int>* point_subset = nullptr,
-                         float max_range = std::numeric_limits<float>::infinity());
+                         float max_range = std::numeric_limits<float>::infinity(),
+                         Numbering numbering = Numbering::Auto);
 
   float voxelSize() const { return size_; }
   int size() const { return static_cast<int>(coords_.size()); }
@@ -40,7 +46,16 @@ class VoxelGrid {
   std::size_t skippedPoints() const { return skipped_; }
 
   // Index of the voxel at integer coordinates `c`, or -1.
-  int find(const Eigen::Vector3i& c) const;
+  int find(const Eigen::Vector3i& c) const {
+    if (table_.empty() || !inRange(c)) return -1;
+    const std::uint64_t key = pack(c);
+    const std::size_t mask = table_.size() - 1;
+    for (std::size_t s = slotOf(key, shift_);; s = (s + 1) & mask) {
+      const Slot& slot = table_[s];
+      if (slot.key == key) return slot.id;
+      if (slot.key == kEmptyKey) return -1;
+    }
+  }
   // Voxel holding metric position `p`, or -1.
   int findPoint(const Eigen::Vector3f& p) const;
   Eigen::Vector3i coordOf(const Eigen::Vector3f& p) const;
@@ -95,24 +110,49 @@ class VoxelGrid {
   static constexpr int kCoordLimit = 1 << 20;
 
  private:
-  // libstdc++ hashes integers to themselves; the map's power-of-two buckets
-  // would then see only the low (z) bits of a packed key, so mix them.
-  struct KeyHash {
-    std::size_t operator()(std::uint64_t k) const {
-      k ^= k >> 33;
-      k *= 0xff51afd7ed558ccdULL;
-      k ^= k >> 33;
-      return static_cast<std::size_t>(k);
-    }
+  static constexpr int kBits = 21;
+  static bool inRange(const Eigen::Vector3i& c) {
+    return (c.array() >= -kCoordLimit).all() && (c.array() < kCoordLimit).all();
+  }
+  // x, y, z biased into 21 bits each; a valid key never has bit 63 set.
+  static std::uint64_t pack(const Eigen::Vector3i& c) {
+    return (static_cast<std::uint64_t>(c.x() + kCoordLimit) << (2 * kBits)) |
+           (static_cast<std::uint64_t>(c.y() + kCoordLimit) << kBits) | static_cast<std::uint64_t>(c.z() + kCoordLimit);
+  }
+  static Eigen::Vector3i unpack(std::uint64_t key) {
+    constexpr std::uint64_t m = (1u << kBits) - 1;
+    return Eigen::Vector3i(static_cast<int>((key >> (2 * kBits)) & m) - kCoordLimit,
+                           static_cast<int>((key >> kBits) & m) - kCoordLimit, static_cast<int>(key & m) - kCoordLimit);
+  }
+  // Open addressing with linear probing over packed keys: one 16-byte slot
+  // per probe, and Fibonacci hashing so neighbouring keys (which differ in
+  // their low bits only) land on unrelated slots.
+  struct Slot {
+    std::uint64_t key;
+    int id;  // -1: a voxel dropped for too few points
   };
-  static std::uint64_t pack(const Eigen::Vector3i& c);
+  static constexpr std::uint64_t kEmptyKey = ~0ULL;
+  static std::size_t slotOf(std::uint64_t key, int shift) {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift);
+  }
+  void resetTable(std::size_t min_slots);
+  void growTable();
+  // The id stored under `key`, or `new_id` after storing it there.
+  int findOrInsert(std::uint64_t key, int new_id, std::size_t stored);
+  // The two ways to number the voxels (voxel_grid.cpp); both give the same grid.
+  static bool buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
+                          float max_range);
+  static void buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
+                          float max_range);
+  void fillPointsAndMeans(const Cloud& cloud);
   float size_ = 0.f;
   std::vector<Eigen::Vector3i> coords_;
   std::vector<Eigen::Vector3f> centroids_;
   std::vector<Rgb> colors_;
   std::vector<int> offsets_{0};  // CSR into indices_
   std::vector<int> indices_;
-  tsl::robin_map<std::uint64_t, int, KeyHash> lookup_;
+  std::vector<Slot> table_;  // power-of-two size, at most half full
+  int shift_ = 64;           // 64 - log2(table_.size())
   std::size_t skipped_ = 0;
 };
 
