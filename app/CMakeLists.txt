@@ -1,11 +1,11 @@
 # Executables. `cutpoint` is main.cpp plus every cmd_*.cpp (each registers a
-# subcommand); commands that render need the ui library and are left out
-# when the studio is not built.
+# subcommand) but cmd_render.cpp: `cutpoint render` executes `cutpoint-render`
+# beside it (render_exec.cpp), the only command-line executable that links
+# VTK, so the other commands start without loading it. Without the studio
+# build there is no cutpoint-render and `cutpoint render` says so.
 file(GLOB CUTPOINT_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-if(NOT TARGET cutpoint_render)
-  list(FILTER CUTPOINT_COMMANDS EXCLUDE REGEX "cmd_render\\.cpp$")
-endif()
-add_executable(cutpoint main.cpp ${CUTPOINT_COMMANDS})
+list(FILTER CUTPOINT_COMMANDS EXCLUDE REGEX "cmd_render\\.cpp$")
+add_executable(cutpoint main.cpp render_exec.cpp ${CUTPOINT_COMMANDS})
 cutpoint_target_defaults(cutpoint)
 target_include_directories(cutpoint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cutpoint PRIVATE cutpoint_core CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
@@ -13,7 +13,13 @@ if(TARGET cutpoint_synth)
   target_link_libraries(cutpoint PRIVATE cutpoint_synth)
 endif()
 if(TARGET cutpoint_render)
-  target_link_libraries(cutpoint PRIVATE cutpoint_render)
+  add_executable(cutpoint-render render_main.cpp cmd_render.cpp)
+  cutpoint_target_defaults(cutpoint-render)
+  target_include_directories(cutpoint-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(cutpoint-render PRIVATE cutpoint_render cutpoint_core CLI11::CLI11
+                                                nlohmann_json::nlohmann_json Threads::Threads)
+  # Whatever builds `cutpoint` (tests that run `cutpoint render`) gets both.
+  add_dependencies(cutpoint cutpoint-render)
 endif()
 
 if(TARGET cutpoint_studio_lib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio_main.cpp)

@@ -5,6 +5,7 @@
 
 #include "command.h"
 #include "cutpoint/io/errors.h"
+#include "render_exec.h"
 
 namespace cutpoint::app {
 std::vector<CommandEntry>& commandRegistry() {
@@ -15,6 +16,7 @@ std::vector<CommandEntry>& commandRegistry() {
 
 int main(int argc, char** argv) {
   using namespace cutpoint::app;
+  if (argc > 1 && std::string(argv[1]) == "render") return execRenderCommand(argc, argv);  // no VTK in this binary
   CLI::App root{"cutpoint: find where to cut tomato peduncles in RGB-D point clouds"};
   root.require_subcommand(1);
   int exit_code = 0;
