@@ -1,21 +1,44 @@
-// bench_detect: per-stage timings of the detector on real-size captures, and
-// PCL's VoxelGrid + RegionGrowingRGB on the same clouds for the ratio.
-//   bench_detect [--capture FILE[@UP]]... [benchmark flags]
-// Defaults: the bundled data/ sample's first capture and, when present, the
-// real frame ../shared/real/20230628_p5 (up -1,0,0). Single-threaded.
+// bench_detect: the detector over whole sets of captures, beside PCL.
+//   bench_detect [--set DIR]... [--repeat N] [--no-process]
+//     Each set (default: the table1 and fullrange presets, generated into
+//     build/bench_sets/ when absent, and ../shared/real/ when present): per
+//     stage median, p95 and max over the captures (each the median of N warm
+//     runs, in-process); our voxel grids beside PCL's VoxelGrid on the same
+//     cloud; our first steps beside PCL's (two VoxelGrid passes + Euclidean
+//     clustering); and fresh processes: `cutpoint detect CAPTURE` (CPU time
+//     and its cold timings_ms.total) beside a PCL program doing the first
+//     steps (`bench_detect --pcl-first-steps CAPTURE`). One core.
+//   bench_detect --capture FILE[@UP]... [benchmark flags]
+//     Google Benchmark per capture, as before.
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/region_growing_rgb.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 
 #include "cutpoint/io/assets.h"
 #include "cutpoint/io/cloud_io.h"
+#include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/pipeline/expansion.h"
+#include "cutpoint/synth/synth.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;
@@ -155,35 +178,323 @@ void BM_PclRegionGrowingRGBFullCloud(benchmark::State& state, const BenchCapture
   runRegionGrowing(state, cap, false);
 }
 
-std::string defaultSample() {
-  const fs::path data = fs::path(CUTPOINT_SOURCE_DIR) / "data";
-  std::error_code ec;
-  if (!fs::is_directory(data, ec)) return "";
-  const auto files = listCaptures(data.string());
-  return files.empty() ? "" : files.front();
+// ---------------------------------------------------------------- sets mode
+
+// This thread's CPU time (ms): on a shared machine, wall time also counts
+// other processes' turns on the core.
+double cpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+}
+
+struct Stats {
+  double median = 0, p95 = 0, max = 0;
+};
+Stats statsOf(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - 1)]; };
+  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  s.p95 = at(0.95);
+  s.max = v.back();
+  return s;
+}
+double median(std::vector<double> v) { return statsOf(std::move(v)).median; }
+
+// PCL's VoxelGrid as a user would call it: leaf size, optional z limit.
+std::size_t pclVoxelGrid(const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& cloud, float leaf, int min_points, float max_z,
+                         pcl::PointCloud<pcl::PointXYZRGB>& out) {
+  pcl::VoxelGrid<pcl::PointXYZRGB> grid;
+  grid.setInputCloud(cloud);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.setMinimumPointsNumberPerVoxel(static_cast<unsigned>(min_points));
+  if (std::isfinite(max_z)) {
+    grid.setFilterFieldName("z");
+    grid.setFilterLimits(-std::numeric_limits<float>::max(), max_z);
+  }
+  grid.filter(out);
+  return out.size();
+}
+
+// The paper's first steps in PCL: a sparse and a dense VoxelGrid within the
+// range, and Euclidean clustering of the sparse voxels (neighbours within
+// one and a half voxels, as our 26-neighbourhood).
+std::size_t pclFirstSteps(const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& cloud, const DetectorConfig& c) {
+  auto sparse = std::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>();
+  pcl::PointCloud<pcl::PointXYZRGB> dense;
+  pclVoxelGrid(cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel, c.max_range, *sparse);
+  pclVoxelGrid(cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, c.max_range, dense);
+  auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZRGB>>();
+  pcl::EuclideanClusterExtraction<pcl::PointXYZRGB> ec;
+  ec.setClusterTolerance(1.5 * c.sparse_voxel_size);
+  ec.setMinClusterSize(c.min_cluster_voxels);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(sparse);
+  std::vector<pcl::PointIndices> clusters;
+  ec.extract(clusters);
+  return clusters.size() + dense.size();
+}
+
+// Runs `argv` as a fresh process with stdout captured; its CPU time (user +
+// system, ms) and exit status.
+struct ProcessRun {
+  int status = -1;
+  double cpu_ms = 0;
+  std::string out;
+};
+ProcessRun runProcess(const std::vector<std::string>& argv) {
+  ProcessRun r;
+  int pipe_fd[2];
+  if (pipe(pipe_fd) != 0) return r;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(pipe_fd[1], 1);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    if (devnull >= 0) dup2(devnull, 2);
+    close(pipe_fd[0]);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  close(pipe_fd[1]);
+  char buf[65536];
+  for (ssize_t n; (n = read(pipe_fd[0], buf, sizeof buf)) > 0;) r.out.append(buf, static_cast<std::size_t>(n));
+  close(pipe_fd[0]);
+  int status = 0;
+  struct rusage usage {};
+  if (wait4(pid, &status, 0, &usage) < 0) return r;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.cpu_ms =
+      (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 + (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
+  return r;
+}
+
+struct SetRows {
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<double>> rows;
+  void add(const std::string& name, double ms) {
+    if (!rows.count(name)) order.push_back(name);
+    rows[name].push_back(ms);
+  }
+};
+
+void printSet(const std::string& title, const SetRows& r) {
+  std::cout << "\n" << title << "\n";
+  std::cout << std::left << std::setw(58) << "  ms per capture" << std::right << std::setw(9) << "median"
+            << std::setw(9) << "p95" << std::setw(9) << "max"
+            << "\n";
+  for (const auto& name : r.order) {
+    const Stats s = statsOf(r.rows.at(name));
+    std::cout << "  " << std::left << std::setw(56) << name << std::right << std::fixed << std::setprecision(2)
+              << std::setw(9) << s.median << std::setw(9) << s.p95 << std::setw(9) << s.max << "\n";
+  }
+  std::cout.flush();
+}
+
+struct SetCapture {
+  std::string file;
+  std::optional<Eigen::Vector3f> up;
+};
+
+// Generates a preset into `dir` unless a previous run completed it.
+void ensurePreset(const std::string& preset, const fs::path& dir) {
+  if (fs::exists(dir / ".complete")) return;
+  std::cerr << "bench_detect: generating the " << preset << " preset into " << dir << " (once)\n";
+  fs::create_directories(dir);
+  synth::PlanRequest request;
+  request.preset = preset;
+  for (const synth::ScenePlan& plan : synth::planScenes(request))
+    synth::writeScene(synth::generateScene(plan), plan, dir.string());
+  std::FILE* f = std::fopen((dir / ".complete").c_str(), "w");
+  if (f) std::fclose(f);
+}
+
+void benchSet(const std::string& name, const std::vector<SetCapture>& files, int repeat, bool processes,
+              const std::string& self) {
+  const Detector& det = detector();
+  const DetectorConfig& c = det.config();
+  SetRows warm, grids, process;
+  std::size_t points = 0;
+  std::string size;
+  for (const SetCapture& file : files) {
+    Capture cap = loadCapture(file.file);
+    const Eigen::Vector3f up = file.up.value_or(cap.up.value_or(Eigen::Vector3f(0, -1, 0))).normalized();
+    const std::string this_size = std::to_string(cap.cloud.width) + "x" + std::to_string(cap.cloud.height);
+    if (size.find(this_size) == std::string::npos) size += (size.empty() ? "" : ", ") + this_size;
+    const auto cloud = std::make_shared<const Cloud>(std::move(cap.cloud));
+    points += cloud->countFinite();
+    const auto pcl_cloud = toPcl(*cloud);
+    std::map<std::string, std::vector<double>> runs;
+    det.run(cloud, up);  // warm-up
+    const float inf = std::numeric_limits<float>::infinity();
+    for (int r = 0; r < repeat; ++r) {
+      double t0 = cpuMs();
+      const Trace t = det.run(cloud, up);
+      runs["total, this thread's CPU time"].push_back(cpuMs() - t0);
+      const StageTimings& s = t.timings;
+      runs["voxelize"].push_back(s.voxelize);
+      runs["classify"].push_back(s.classify);
+      runs["cluster"].push_back(s.cluster);
+      runs["expand"].push_back(s.expand);
+      runs["graph"].push_back(s.graph);
+      runs["paths"].push_back(s.paths);
+      runs["select"].push_back(s.select);
+      runs["total"].push_back(s.total);
+      pcl::PointCloud<pcl::PointXYZRGB> out;
+      t0 = cpuMs();
+      const VoxelGrid sparse =
+          VoxelGrid::build(*cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel, nullptr, c.max_range);
+      const auto labels = classifyVoxels(sparse, det.colour());
+      const auto clusters = growTomatoClusters(*cloud, sparse, labels, det.colour(), up, c.min_cluster_voxels, nullptr);
+      const VoxelGrid dense =
+          VoxelGrid::build(*cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, nullptr, c.max_range);
+      runs["ours first steps (2 grids in range + colour clusters)"].push_back(cpuMs() - t0);
+      t0 = cpuMs();
+      benchmark::DoNotOptimize(pclFirstSteps(pcl_cloud, c));
+      runs["PCL first steps (2 VoxelGrid in range + Euclidean)"].push_back(cpuMs() - t0);
+      t0 = cpuMs();
+      const VoxelGrid whole_sparse = VoxelGrid::build(*cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel);
+      runs["ours sparse grid, 12 mm, whole cloud"].push_back(cpuMs() - t0);
+      t0 = cpuMs();
+      pclVoxelGrid(pcl_cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel, inf, out);
+      runs["PCL VoxelGrid, 12 mm, whole cloud"].push_back(cpuMs() - t0);
+      t0 = cpuMs();
+      const VoxelGrid whole_dense = VoxelGrid::build(*cloud, c.dense_voxel_size, c.min_points_per_dense_voxel);
+      runs["ours dense grid, 3 mm, whole cloud"].push_back(cpuMs() - t0);
+      t0 = cpuMs();
+      pclVoxelGrid(pcl_cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, inf, out);
+      runs["PCL VoxelGrid, 3 mm, whole cloud"].push_back(cpuMs() - t0);
+      benchmark::DoNotOptimize(sparse.size() + dense.size() + clusters.size() + whole_sparse.size() +
+                               whole_dense.size());
+    }
+    for (const char* k : {"voxelize", "classify", "cluster", "expand", "graph", "paths", "select", "total",
+                          "total, this thread's CPU time"})
+      warm.add(k, median(runs[k]));
+    for (const char* k :
+         {"ours first steps (2 grids in range + colour clusters)", "PCL first steps (2 VoxelGrid in range + Euclidean)",
+          "ours sparse grid, 12 mm, whole cloud", "PCL VoxelGrid, 12 mm, whole cloud",
+          "ours dense grid, 3 mm, whole cloud", "PCL VoxelGrid, 3 mm, whole cloud"})
+      grids.add(k, median(runs[k]));
+
+    if (processes) {
+      std::vector<std::string> detect{(fs::path(self).parent_path() / "cutpoint").string(), "detect", file.file};
+      if (file.up) {
+        std::ostringstream u;
+        u << file.up->x() << "," << file.up->y() << "," << file.up->z();
+        detect.push_back("--up");
+        detect.push_back(u.str());
+      }
+      const ProcessRun ours = runProcess(detect);
+      if (ours.status == 0) {
+        process.add("cutpoint detect CAPTURE: CPU (user + system)", ours.cpu_ms);
+        try {
+          process.add("  its timings_ms.total (cold, fresh process)",
+                      nlohmann::json::parse(ours.out).at("timings_ms").at("total").get<double>());
+        } catch (const std::exception&) {
+        }
+      } else {
+        std::cerr << "bench_detect: " << detect[0] << " detect " << file.file << " exited " << ours.status << "\n";
+      }
+      const ProcessRun pcl = runProcess({self, "--pcl-first-steps", file.file});
+      if (pcl.status == 0) process.add("PCL first steps program (load + 2 VoxelGrid + clusters): CPU", pcl.cpu_ms);
+    }
+  }
+  const std::string head = name + ": " + std::to_string(files.size()) + " capture(s) (" + size + "), " +
+                           std::to_string(points / std::max<std::size_t>(1, files.size())) +
+                           " points with depth on average";
+  printSet(head + "; detection stages (the detector's wall-clock timings_ms), warm, in-process, median of " +
+               std::to_string(repeat) + " runs each",
+           warm);
+  printSet(name + ": first steps and voxel grids, ours beside PCL, same clouds, same run (thread CPU time)", grids);
+  if (processes) printSet(name + ": fresh processes, one per capture", process);
+}
+
+int pclFirstStepsProcess(const std::string& file) {
+  try {
+    Capture cap = loadCapture(file);
+    const auto cloud = toPcl(cap.cloud);
+    std::printf("%zu\n", pclFirstSteps(cloud, DetectorConfig{}));
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+int runSets(const std::vector<std::string>& dirs, int repeat, bool processes, const std::string& self) {
+  std::vector<std::pair<std::string, std::vector<SetCapture>>> sets;
+  auto addFolder = [&](const std::string& name, const std::string& dir) {
+    std::vector<SetCapture> files;
+    for (const auto& f : listCaptures(dir)) files.push_back({f, std::nullopt});
+    if (files.empty()) throw InputError(dir, "folder holds no capture (.pcd, .ply, .rgbd.json)");
+    sets.emplace_back(name, std::move(files));
+  };
+  if (!dirs.empty()) {
+    for (const auto& d : dirs) addFolder(fs::path(d).filename().string(), d);
+  } else {
+    const fs::path root = fs::path(self).parent_path().parent_path() / "bench_sets";
+    for (const char* preset : {"table1", "fullrange"}) {
+      ensurePreset(preset, root / preset);
+      addFolder(preset, (root / preset).string());
+    }
+    const fs::path real = fs::path(CUTPOINT_SOURCE_DIR) / ".." / "shared" / "real";
+    std::error_code ec;
+    if (fs::is_directory(real, ec)) {
+      std::vector<SetCapture> frames;
+      for (const auto& entry : fs::directory_iterator(real))
+        if (fs::exists(entry.path() / "capture.rgbd.json"))
+          frames.push_back({(entry.path() / "capture.rgbd.json").string(), std::nullopt});  // manifests carry up
+      std::sort(frames.begin(), frames.end(), [](const auto& a, const auto& b) { return a.file < b.file; });
+      if (!frames.empty()) sets.emplace_back("real", std::move(frames));
+    } else {
+      std::cerr << "note: " << real << " absent, benchmarking without the real frames\n";
+    }
+  }
+  std::cout << "bench_detect: one core; load average at start: ";
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) == 3) std::cout << load[0] << " " << load[1] << " " << load[2];
+  std::cout << "\n";
+  for (const auto& [name, files] : sets) benchSet(name, files, repeat, processes, self);
+  if (getloadavg(load, 3) == 3)
+    std::cout << "\nload average at end: " << load[0] << " " << load[1] << " " << load[2] << "\n";
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> specs;
+  std::vector<std::string> specs, set_dirs;
   std::vector<char*> rest{argv[0]};
+  int repeat = 5;
+  bool processes = true;
+  std::error_code self_ec;
+  const std::string self = fs::read_symlink("/proc/self/exe", self_ec).string();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--pcl-first-steps" && i + 1 < argc) return pclFirstStepsProcess(argv[i + 1]);
     if (a == "--capture" && i + 1 < argc)
       specs.push_back(argv[++i]);
+    else if (a == "--set" && i + 1 < argc)
+      set_dirs.push_back(argv[++i]);
+    else if (a == "--repeat" && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--no-process")
+      processes = false;
     else
       rest.push_back(argv[i]);
   }
   if (specs.empty()) {
-    if (auto s = defaultSample(); !s.empty()) specs.push_back(s);
-    const fs::path real =
-        fs::path(CUTPOINT_SOURCE_DIR) / ".." / "shared" / "real" / "20230628_p5" / "capture.rgbd.json";
-    std::error_code ec;
-    if (fs::exists(real, ec))
-      specs.push_back(real.string() + "@-1,0,0");
-    else
-      std::cerr << "note: " << real << " absent, benchmarking without a real frame\n";
+    try {
+      detector();  // load the default stats and SVM before timing
+      return runSets(set_dirs, repeat, processes, self);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    }
   }
   try {
     for (const auto& spec : specs) {

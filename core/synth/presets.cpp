@@ -33,6 +33,7 @@ const SampleScene kSample[4] = {{CloudFormat::PcdCompressed, PeduncleKind::Horiz
 struct Preset {
   int count;
   std::string format, size, bin, kind;
+  bool unorganized = false;
 };
 
 Preset presetFor(const std::string& name) {
@@ -41,7 +42,11 @@ Preset presetFor(const std::string& name) {
   // pairs are the smallest files (under 1 MB a scene).
   if (name == "table1") return {150, "rgbd", "640x480", "cycle", "mixed"};
   if (name == "sample") return {4, "", "640x480", "", ""};  // per scene: kSample
-  throw InputError("--preset", "unknown preset '" + name + "' (table1, sample)");
+  // bench_detect's full-range set: every point with depth, out to the far
+  // background (3 m), as one unorganized binary PCD, the loader's and the
+  // voxel grid's heaviest 640x480 case.
+  if (name == "fullrange") return {12, "pcd-binary", "640x480", "any", "mixed", true};
+  throw InputError("--preset", "unknown preset '" + name + "' (table1, sample, fullrange)");
 }
 
 void parseSize(const std::string& text, int& width, int& height) {
@@ -123,7 +128,7 @@ std::vector<ScenePlan> planScenes(const PlanRequest& request) {
     p.name = "scene_" + std::string(std::max(0, digits - int(number.size())), '0') + number;
     p.width = width;
     p.height = height;
-    p.organized = !request.unorganized;
+    p.organized = !request.unorganized && !preset.unorganized;
     const bool cycling = bin == "cycle";
     const int per_bin_index = cycling ? i / 3 : i;
     if (!kind.empty()) p.kind = kind == "mixed" ? kKinds[per_bin_index % 3] : parseKind(kind);
