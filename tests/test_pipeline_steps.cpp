@@ -8,7 +8,10 @@
 #include <map>
 #include <random>
 #include <set>
+#include <thread>
 
+#include "cutpoint/io/assets.h"
+#include "cutpoint/pipeline/colour_model.h"
 #include "cutpoint/pipeline/cut_selection.h"
 #include "cutpoint/pipeline/expansion.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
@@ -254,6 +257,30 @@ TEST(VoxelGrid, EmptyAndAllInvalidClouds) {
   EXPECT_EQ(g.size(), 0);
   EXPECT_EQ(g.findPoint({0.f, 0.f, 3.f}), -1);
   EXPECT_EQ(VoxelGrid().find(Eigen::Vector3i::Zero()), -1);  // default-constructed
+}
+
+// Cells decided on first use, one at a time or in batches, from several
+// threads, agree with the SVM at each cell's centre (what the whole table
+// built at load gave).
+TEST(ColourModel, LazyCellsMatchTheSvmAtTheCellCentre) {
+  const ColourModel model = ColourModel::load(resolveAsset("svm.yml"), 5);
+  std::vector<Rgb> colours;  // every 7th cell of the 2^15, at a corner of the cell
+  for (int cell = 0; cell < (1 << 15); cell += 7)
+    colours.push_back(
+        {std::uint8_t((cell >> 10) << 3), std::uint8_t(((cell >> 5) & 31) << 3), std::uint8_t((cell & 31) << 3)});
+  std::vector<std::uint8_t> expected(colours.size());
+  for (std::size_t i = 0; i < colours.size(); ++i)
+    expected[i] = model.predictExact(
+        {std::uint8_t(colours[i][0] + 4), std::uint8_t(colours[i][1] + 4), std::uint8_t(colours[i][2] + 4)});
+  ASSERT_NE(std::count(expected.begin(), expected.end(), 1), 0);
+  ASSERT_NE(std::count(expected.begin(), expected.end(), 0), 0);
+  const ColourModel copy = model;  // shares the cells
+  std::vector<std::uint8_t> batch(colours.size()), single(colours.size());
+  std::thread other([&] { copy.classify(colours.data(), colours.size(), batch.data()); });
+  for (std::size_t i = colours.size(); i-- > 0;) single[i] = model.isTomato(colours[i]);
+  other.join();
+  EXPECT_EQ(batch, expected);
+  EXPECT_EQ(single, expected);
 }
 
 TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {

@@ -1,6 +1,9 @@
 #include "cutpoint/pipeline/colour_model.h"
 
+#include <algorithm>
+#include <atomic>
 #include <filesystem>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
 
@@ -13,10 +16,21 @@ struct ColourModel::Impl {
   cv::Ptr<cv::ml::SVM> svm;
 };
 
+// 0 = not decided yet, 1 = not tomato, 2 = tomato. Readers never block;
+// cells are decided under `fill` so each is predicted once.
+struct ColourModel::Lut {
+  explicit Lut(std::size_t n) : cells(new std::atomic<std::uint8_t>[n]), size(n) {
+    for (std::size_t i = 0; i < n; ++i) cells[i].store(0, std::memory_order_relaxed);
+  }
+  std::unique_ptr<std::atomic<std::uint8_t>[]> cells;
+  std::size_t size;
+  std::mutex fill;
+};
+
 ColourModel ColourModel::fromImpl(std::shared_ptr<const Impl> impl, int lut_bits) {
   ColourModel m;
   m.impl_ = std::move(impl);
-  m.buildLut(lut_bits);
+  m.initLut(lut_bits);
   return m;
 }
 
@@ -85,34 +99,69 @@ bool ColourModel::predictExact(const Rgb& rgb) const {
   return impl_->svm->predict(x) > 0.5f;
 }
 
-void ColourModel::buildLut(int bits) {
+void ColourModel::initLut(int bits) {
   lut_bits_ = bits;
-  lut_.clear();
+  lut_.reset();
   if (bits <= 0 || !valid()) return;
-  const int n = 1 << bits;
+  lut_ = std::make_shared<Lut>(std::size_t(1) << (3 * bits));
+}
+
+std::size_t ColourModel::cellOf(const Rgb& rgb) const {
+  const int shift = 8 - lut_bits_;
+  return (static_cast<std::size_t>(rgb[0] >> shift) << (2 * lut_bits_)) |
+         (static_cast<std::size_t>(rgb[1] >> shift) << lut_bits_) | static_cast<std::size_t>(rgb[2] >> shift);
+}
+
+void ColourModel::decideCells(const std::vector<std::size_t>& cells) const {
+  std::lock_guard<std::mutex> lock(lut_->fill);
+  std::vector<std::size_t> todo;
+  for (std::size_t c : cells)
+    if (lut_->cells[c].load(std::memory_order_relaxed) == 0) todo.push_back(c);
+  if (todo.empty()) return;
+  const int n = 1 << lut_bits_;
   const float step = 256.f / static_cast<float>(n);
-  cv::Mat x(n * n * n, 3, CV_32F);
-  int row = 0;
-  for (int r = 0; r < n; ++r)
-    for (int g = 0; g < n; ++g)
-      for (int b = 0; b < n; ++b, ++row) {
-        x.at<float>(row, 0) = (r + 0.5f) * step;
-        x.at<float>(row, 1) = (g + 0.5f) * step;
-        x.at<float>(row, 2) = (b + 0.5f) * step;
-      }
+  cv::Mat x(static_cast<int>(todo.size()), 3, CV_32F);
+  for (int row = 0; row < x.rows; ++row) {
+    const std::size_t c = todo[row];
+    const int r = static_cast<int>(c >> (2 * lut_bits_)), g = static_cast<int>((c >> lut_bits_) & (n - 1)),
+              b = static_cast<int>(c & (n - 1));
+    x.at<float>(row, 0) = (r + 0.5f) * step;  // the cell's centre
+    x.at<float>(row, 1) = (g + 0.5f) * step;
+    x.at<float>(row, 2) = (b + 0.5f) * step;
+  }
   cv::Mat out;
   impl_->svm->predict(x, out);
-  lut_.resize(static_cast<std::size_t>(n) * n * n);
-  for (int i = 0; i < out.rows; ++i) lut_[i] = out.at<float>(i) > 0.5f ? 1 : 0;
+  for (int row = 0; row < out.rows; ++row)
+    lut_->cells[todo[row]].store(out.at<float>(row) > 0.5f ? 2 : 1, std::memory_order_release);
 }
 
 bool ColourModel::isTomato(const Rgb& rgb) const {
-  if (lut_.empty()) return predictExact(rgb);
-  const int shift = 8 - lut_bits_;
-  const std::size_t i = (static_cast<std::size_t>(rgb[0] >> shift) << (2 * lut_bits_)) |
-                        (static_cast<std::size_t>(rgb[1] >> shift) << lut_bits_) |
-                        static_cast<std::size_t>(rgb[2] >> shift);
-  return lut_[i] != 0;
+  if (!lut_) return predictExact(rgb);
+  const std::size_t cell = cellOf(rgb);
+  std::uint8_t d = lut_->cells[cell].load(std::memory_order_acquire);
+  if (d == 0) {
+    decideCells({cell});
+    d = lut_->cells[cell].load(std::memory_order_acquire);
+  }
+  return d == 2;
+}
+
+void ColourModel::classify(const Rgb* colours, std::size_t n, std::uint8_t* out) const {
+  if (!lut_) {
+    for (std::size_t i = 0; i < n; ++i) out[i] = predictExact(colours[i]) ? 1 : 0;
+    return;
+  }
+  std::vector<std::size_t> unknown;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t cell = cellOf(colours[i]);
+    if (lut_->cells[cell].load(std::memory_order_acquire) == 0) unknown.push_back(cell);
+  }
+  if (!unknown.empty()) {
+    std::sort(unknown.begin(), unknown.end());
+    unknown.erase(std::unique(unknown.begin(), unknown.end()), unknown.end());
+    decideCells(unknown);
+  }
+  for (std::size_t i = 0; i < n; ++i) out[i] = lut_->cells[cellOf(colours[i])].load(std::memory_order_acquire) == 2;
 }
 
 }  // namespace cutpoint

@@ -1,6 +1,10 @@
 // Step 2's colour classifier (paper 3.2): an RGB SVM (cv::ml::SVM, RGB in
 // 0..255, class 1 = tomato; SPEC "Colour model"). Decisions are cached on a
 // coarse RGB grid so classifying a frame costs a table look-up per voxel.
+// A cell is decided the first time a colour in it is asked for (a frame
+// asks for a few hundred of the 2^15 cells), with the SVM at the cell's
+// centre, so loading a model costs no predictions and the decisions are
+// those of the whole table built at once.
 #pragma once
 #include <memory>
 #include <string>
@@ -32,17 +36,23 @@ class ColourModel {
   static ColourModel train(const std::vector<ColourSample>& samples, const SvmTrainParams& params, int lut_bits);
   void save(const std::string& file) const;  // atomic
 
-  bool isTomato(const Rgb& rgb) const;      // cached decision
+  bool isTomato(const Rgb& rgb) const;  // cached decision
+  // isTomato() of n colours into out[0..n) (1 = tomato), with the cells not
+  // yet decided predicted in one batch.
+  void classify(const Rgb* colours, std::size_t n, std::uint8_t* out) const;
   bool predictExact(const Rgb& rgb) const;  // straight from the SVM
   bool valid() const;
 
  private:
-  void buildLut(int bits);
+  void initLut(int bits);
+  std::size_t cellOf(const Rgb& rgb) const;
+  void decideCells(const std::vector<std::size_t>& cells) const;
   struct Impl;
+  struct Lut;
   // Shared by load() and train(): wraps a trained SVM and builds the cache.
   static ColourModel fromImpl(std::shared_ptr<const Impl> impl, int lut_bits);
   std::shared_ptr<const Impl> impl_;  // immutable once built: cheap to copy, thread safe
-  std::vector<std::uint8_t> lut_;
+  std::shared_ptr<Lut> lut_;          // shared by copies (same SVM, same decisions); cells filled atomically
   int lut_bits_ = 0;
 };
 

@@ -6,7 +6,7 @@ namespace cutpoint {
 
 std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColourModel& model) {
   std::vector<std::uint8_t> labels(grid.size());
-  for (int v = 0; v < grid.size(); ++v) labels[v] = model.isTomato(grid.meanColor(v)) ? 1 : 0;
+  model.classify(grid.meanColors().data(), labels.size(), labels.data());
   return labels;
 }
 

@@ -40,6 +40,7 @@ class VoxelGrid {
   Eigen::Vector3f center(int v) const { return (coords_[v].cast<float>().array() + 0.5f) * size_; }
   const Eigen::Vector3f& centroid(int v) const { return centroids_[v]; }  // mean of its points
   const Rgb& meanColor(int v) const { return colors_[v]; }
+  const std::vector<Rgb>& meanColors() const { return colors_; }  // by voxel
   int pointCount(int v) const { return offsets_[v + 1] - offsets_[v]; }
   const int* pointsBegin(int v) const { return indices_.data() + offsets_[v]; }
   const int* pointsEnd(int v) const { return indices_.data() + offsets_[v + 1]; }
