@@ -430,7 +430,12 @@ int runSets(const std::vector<std::string>& dirs, int repeat, bool processes, co
   auto addFolder = [&](const std::string& name, const std::string& dir) {
     std::vector<SetCapture> files;
     for (const auto& f : listCaptures(dir)) files.push_back({f, std::nullopt});
-    if (files.empty()) throw InputError(dir, "folder holds no capture (.pcd, .ply, .rgbd.json)");
+    if (files.empty())  // a folder of frame folders, as ../shared/real/
+      for (const auto& entry : fs::directory_iterator(dir))
+        if (fs::exists(entry.path() / "capture.rgbd.json"))
+          files.push_back({(entry.path() / "capture.rgbd.json").string(), std::nullopt});
+    std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a.file < b.file; });
+    if (files.empty()) throw InputError(dir, "folder holds no capture (.pcd, .ply, .rgbd.json, */capture.rgbd.json)");
     sets.emplace_back(name, std::move(files));
   };
   if (!dirs.empty()) {
@@ -443,16 +448,10 @@ int runSets(const std::vector<std::string>& dirs, int repeat, bool processes, co
     }
     const fs::path real = fs::path(CUTPOINT_SOURCE_DIR) / ".." / "shared" / "real";
     std::error_code ec;
-    if (fs::is_directory(real, ec)) {
-      std::vector<SetCapture> frames;
-      for (const auto& entry : fs::directory_iterator(real))
-        if (fs::exists(entry.path() / "capture.rgbd.json"))
-          frames.push_back({(entry.path() / "capture.rgbd.json").string(), std::nullopt});  // manifests carry up
-      std::sort(frames.begin(), frames.end(), [](const auto& a, const auto& b) { return a.file < b.file; });
-      if (!frames.empty()) sets.emplace_back("real", std::move(frames));
-    } else {
+    if (fs::is_directory(real, ec))
+      addFolder("real", real.string());  // manifests carry up
+    else
       std::cerr << "note: " << real << " absent, benchmarking without the real frames\n";
-    }
   }
   std::cout << "bench_detect: one core; load average at start: ";
   double load[3] = {0, 0, 0};
