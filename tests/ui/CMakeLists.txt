@@ -20,7 +20,7 @@ foreach(src ${CUTPOINT_UI_TEST_SOURCES})
                                         nlohmann_json::nlohmann_json)
   # The scene model's tests need neither VTK nor a display.
   set(needs_display ON)
-  if(name STREQUAL "test_scene")
+  if(name STREQUAL "test_scene" OR name STREQUAL "test_scene_pictures")
     set(needs_display OFF)
   else()
     target_link_libraries(${name} PRIVATE cutpoint_render)

@@ -77,6 +77,38 @@ void pixelRay(const Camera& c, double px, double py, int width, int height, Eige
   }
 }
 
+Camera framePoints(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& direction,
+                   const Eigen::Vector3d& view_up, double aspect, const CameraFit& fit) {
+  Bounds b;
+  for (const auto& p : points) b.extend(p);
+  Camera cam = frameBounds(b, direction, view_up, aspect, fit);
+  if (!b.valid()) return cam;
+  Eigen::Vector3d r, u, f;
+  cameraFrame(cam, &r, &u, &f);
+  // Centre on the points' extent across the view, then the nearest distance
+  // at which each point is inside the frustum.
+  double lo_r = 1e300, hi_r = -1e300, lo_u = 1e300, hi_u = -1e300;
+  for (const auto& pf : points) {
+    const Eigen::Vector3d p = pf.cast<double>();
+    if (!p.allFinite()) continue;
+    lo_r = std::min(lo_r, p.dot(r)), hi_r = std::max(hi_r, p.dot(r));
+    lo_u = std::min(lo_u, p.dot(u)), hi_u = std::max(hi_u, p.dot(u));
+  }
+  const Eigen::Vector3d c0 = b.center().cast<double>();
+  const Eigen::Vector3d c = c0 + r * ((lo_r + hi_r) * 0.5 - c0.dot(r)) + u * ((lo_u + hi_u) * 0.5 - c0.dot(u));
+  const double tv = std::tan(toRad(fit.view_angle_deg) * 0.5), th = tv * std::max(aspect, 1e-3);
+  double dist = 1e-3;
+  for (const auto& pf : points) {
+    const Eigen::Vector3d o = (pf.cast<double>() - c) * fit.margin;
+    if (!o.allFinite()) continue;
+    const double z = o.dot(f);
+    dist = std::max({dist, std::abs(o.dot(r)) / th - z, std::abs(o.dot(u)) / tv - z, -z + 1e-3});
+  }
+  cam.focal_point = c;
+  cam.position = c - f * dist;
+  return cam;
+}
+
 Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction, const Eigen::Vector3d& view_up,
                    double aspect, const CameraFit& fit) {
   Camera cam;
@@ -102,35 +134,92 @@ Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction, const
   return cam;
 }
 
+namespace {
+// Visible sensor geometry (points, cubes, spheres) in front of the sensor.
+std::vector<Eigen::Vector3d> sensorPoints(const Scene& scene) {
+  std::vector<Eigen::Vector3d> out;
+  for (const Structure& s : scene.structures) {
+    if (!s.visible || !sensorGeometry(s.kind)) continue;
+    for (const auto& pf : s.positions) {
+      const Eigen::Vector3d p = pf.cast<double>();
+      if (p.allFinite() && p.z() > 1e-3) out.push_back(p);
+    }
+  }
+  return out;
+}
+
+double quantile(std::vector<double>& v, double q) {
+  const auto nth = v.begin() + static_cast<long>(std::floor(std::clamp(q, 0.0, 1.0) * (v.size() - 1)));
+  std::nth_element(v.begin(), nth, v.end());
+  return *nth;
+}
+
+// The [lo, hi] quantile range of the points' image-plane tangents along
+// `right` and `up` (as seen from the origin looking along +z).
+struct TangentRange {
+  double x_lo = 0, x_hi = 0, y_lo = 0, y_hi = 0;
+};
+TangentRange tangentRange(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& right,
+                          const Eigen::Vector3d& up, double q) {
+  std::vector<double> tx, ty;
+  tx.reserve(points.size());
+  ty.reserve(points.size());
+  for (const auto& p : points) {
+    tx.push_back(p.dot(right) / p.z());
+    ty.push_back(p.dot(up) / p.z());
+  }
+  const double lo = 1.0 - std::clamp(q, 0.5, 1.0);
+  TangentRange r;
+  r.x_lo = quantile(tx, lo);
+  r.x_hi = quantile(tx, 1.0 - lo);
+  r.y_lo = quantile(ty, lo);
+  r.y_hi = quantile(ty, 1.0 - lo);
+  return r;
+}
+}  // namespace
+
+double framedAspect(const Scene& scene) {
+  const std::vector<Eigen::Vector3d> points = sensorPoints(scene);
+  if (points.empty() || scene.front_direction) return 0;
+  const Eigen::Vector3d f(0, 0, 1);
+  const Eigen::Vector3d u = perpendicular(scene.up.cast<double>(), f, Eigen::Vector3d(0, -1, 0));
+  const Eigen::Vector3d r = f.cross(u).normalized();
+  const TangentRange t = tangentRange(points, r, u, scene.front_fit_quantile);
+  const double h = t.y_hi - t.y_lo;
+  return h > kDegenerate ? (t.x_hi - t.x_lo) / h : 0;
+}
+
 Camera frontCamera(const Scene& scene, double aspect, const CameraFit& fit) {
   const Eigen::Vector3d up = scene.up.cast<double>();
   if (scene.front_direction) return frameBounds(scene.bounds(), scene.front_direction->cast<double>(), up, aspect, fit);
   Camera cam;
   cam.position = Eigen::Vector3d::Zero();
-  const Eigen::Vector3d f(0, 0, 1);
-  cam.view_up = perpendicular(up, f, Eigen::Vector3d(0, -1, 0));
+  const std::vector<Eigen::Vector3d> points = sensorPoints(scene);
+  if (points.empty()) return frameBounds(scene.bounds(), Eigen::Vector3d(0, 0, 1), up, aspect, fit);
+  // Look at the middle of the cloud's extent (a cloud off the optical axis
+  // still fills the view), with the capture's up as view-up.
+  const Eigen::Vector3d z(0, 0, 1);
+  const Eigen::Vector3d u0 = perpendicular(up, z, Eigen::Vector3d(0, -1, 0));
+  const Eigen::Vector3d r0 = z.cross(u0).normalized();
+  const TangentRange t = tangentRange(points, r0, u0, scene.front_fit_quantile);
+  const Eigen::Vector3d f = (z + r0 * (t.x_lo + t.x_hi) * 0.5 + u0 * (t.y_lo + t.y_hi) * 0.5).normalized();
+  cam.view_up = perpendicular(up, f, u0);
   const Eigen::Vector3d r = f.cross(cam.view_up).normalized();
   // Half-angle each point needs, as tan; fit a quantile of them.
-  std::vector<double> need;
-  std::vector<double> depths;
-  for (const Structure& s : scene.structures) {
-    if (!s.visible || !sensorGeometry(s.kind)) continue;
-    for (const auto& pf : s.positions) {
-      const Eigen::Vector3d p = pf.cast<double>();
-      if (!p.allFinite() || p.z() <= 1e-3) continue;
-      need.push_back(std::max(std::abs(p.dot(cam.view_up)), std::abs(p.dot(r)) / std::max(aspect, 1e-3)) / p.z());
-      depths.push_back(p.z());
-    }
+  std::vector<double> need, depths;
+  need.reserve(points.size());
+  depths.reserve(points.size());
+  for (const auto& p : points) {
+    const double depth = p.dot(f);
+    if (depth <= 1e-3) continue;
+    need.push_back(std::max(std::abs(p.dot(cam.view_up)), std::abs(p.dot(r)) / std::max(aspect, 1e-3)) / depth);
+    depths.push_back(depth);
   }
-  if (need.empty()) return frameBounds(scene.bounds(), f, up, aspect, fit);
-  const double q = std::clamp(double(scene.front_fit_quantile), 0.0, 1.0);
-  const auto nth = need.begin() + static_cast<long>(std::floor(q * (need.size() - 1)));
-  std::nth_element(need.begin(), nth, need.end());
-  const double angle = 2.0 * std::atan(*nth * fit.margin) * 180.0 / kPi;
+  if (need.empty()) return frameBounds(scene.bounds(), z, up, aspect, fit);
+  const double half_tan = quantile(need, scene.front_fit_quantile);
+  const double angle = 2.0 * std::atan(half_tan * fit.margin) * 180.0 / kPi;
   cam.view_angle_deg = std::clamp(angle, fit.min_front_angle_deg, fit.max_front_angle_deg);
-  const auto mid = depths.begin() + static_cast<long>(depths.size() / 2);
-  std::nth_element(depths.begin(), mid, depths.end());
-  cam.focal_point = f * *mid;
+  cam.focal_point = f * quantile(depths, 0.5);
   return cam;
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cutpoint/scene/scene.h"
 
@@ -35,9 +36,13 @@ struct CameraFit {
   double min_front_angle_deg = 10, max_front_angle_deg = 120;
 };
 
-// front: at the sensor origin looking down +z, view-up = the capture's up
-// (made perpendicular to z), field of view fitted to the scene.
+// front: at the sensor origin looking at the middle of the cloud's extent
+// (about +z), view-up = the capture's up, field of view fitted to the scene.
 Camera frontCamera(const Scene& scene, double aspect, const CameraFit& fit = {});
+// Width / height of what the front camera frames (its fitted quantile of the
+// cloud), for choosing an image size that the cloud fills: a rolled capture
+// (up = -x) is portrait. 0 when there is nothing to frame.
+double framedAspect(const Scene& scene);
 // side: from the right of the view (the in-image horizontal), view-up = up.
 Camera sideCamera(const Scene& scene, double aspect, const CameraFit& fit = {});
 // top: from above (along up) looking down, the sensor at the image bottom.
@@ -45,6 +50,10 @@ Camera topCamera(const Scene& scene, double aspect, const CameraFit& fit = {});
 // target N: the sensor's viewing direction, framing Scene::target_bounds[N].
 // Throws InputError("--camera", ...) if there is no such target.
 Camera targetCamera(const Scene& scene, int target, double aspect, const CameraFit& fit = {});
+// Looks along `direction` at the middle of `points` from just far enough to
+// see every one (tighter than their bounding box when it is deep).
+Camera framePoints(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& direction,
+                   const Eigen::Vector3d& view_up, double aspect, const CameraFit& fit = {});
 // Looks along `direction` at `bounds` from far enough to see all of it.
 Camera frameBounds(const Bounds& bounds, const Eigen::Vector3d& direction, const Eigen::Vector3d& view_up,
                    double aspect, const CameraFit& fit = {});

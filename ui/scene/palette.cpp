@@ -50,6 +50,8 @@ Color role(int node_role) {
       return rgb8(120, 70, 20);  // stem
     case 3:
       return rgb8(214, 39, 40);  // fruit (as the SVM's tomato)
+    case 4:
+      return rgb8(160, 90, 200);  // calyx
     default:
       return rgb8(150, 150, 160);  // other
   }
@@ -62,9 +64,10 @@ Color mahalanobis(double d, double max_d) {
 }
 Color grown(const Color& cluster_colour) { return mix(cluster_colour, Color{1.f, 1.f, 1.f}, 0.55f); }
 Color keptPath() { return rgb8(255, 140, 0); }
-Color path() { return rgb8(90, 90, 110); }
+Color path() { return rgb8(60, 110, 200); }
 Color edge() { return rgb8(60, 60, 60); }
 Color cutPlane() { return rgb8(255, 200, 0); }
+Color cutPlaneOutline() { return rgb8(200, 120, 0); }
 Color cutMarker() { return rgb8(255, 0, 255); }
 Color selection() { return rgb8(0, 230, 255); }
 Color groundTruth() { return rgb8(0, 200, 120); }

@@ -79,6 +79,12 @@ struct Structure {
   bool pickable = true;
   int pick_priority = 0;  // higher wins when elements of several structures are under the cursor
   int disc_sides = 48;    // Discs: polygon resolution (4 = square planes)
+  // Text: each label is moved beside its anchor so that no two labels overlap
+  // on screen, with a leader line where it had to move (label_placement.h).
+  bool place_labels = false;
+  // Lines: drawn over all geometry (like markers), for outlines that must
+  // show even where the cloud is in front.
+  bool on_top = false;
 
   int elementCount() const;
   Color colorOf(int element) const { return colors.empty() ? color : colors[element]; }
@@ -98,9 +104,18 @@ struct Bounds {
   float radius() const { return valid() ? (max - min).norm() * 0.5f : 0.f; }
 };
 
+// One row of a scene's colour key: a swatch and what the colour means.
+enum class LegendSwatch : std::uint8_t { Box, Dot, Ring, Line };
+struct LegendEntry {
+  std::string label;
+  Color color;
+  LegendSwatch swatch = LegendSwatch::Box;
+};
+
 struct Scene {
   std::vector<Structure> structures;
-  std::string caption;  // drawn at the top left of the image; empty = none
+  std::string caption;              // drawn at the top left of the image; empty = none
+  std::vector<LegendEntry> legend;  // drawn in a box at the bottom left; empty = none
   Color background{1.f, 1.f, 1.f};
   Eigen::Vector3f up{0.f, -1.f, 0.f};  // the capture's up, for camera presets
   std::vector<Bounds> target_bounds;   // per Trace target, for the `target N` camera

@@ -119,6 +119,7 @@ void appendLayer(Scene& scene, const Trace& trace, Stage stage, const SceneOptio
     s.opacity *= style.opacity;
     scene.add(std::move(s));
   }
+  if (options.legend && style.visible) mergeLegend(scene, stageLegend(trace, stage, options));
 }
 
 }  // namespace cutpoint::scene

@@ -1,4 +1,5 @@
 // Layers of the graph stages: slices, the DAG, the longest paths and the cut.
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,13 +13,16 @@ namespace cutpoint::scene::layers {
 namespace {
 constexpr int kGraphPriority = 2;
 constexpr int kCutPriority = 3;
-constexpr float kNodeGlyphScale = 1.6f;   // node sphere diameter, in slice thicknesses
 constexpr float kKeptNodeScale = 1.3f;    // kept-path spheres vs DAG node spheres
 constexpr float kChosenNodeScale = 2.0f;  // the chosen node among them
 constexpr float kPlaneOpacity = 0.18f;
 constexpr float kMinPlaneHalfSize = 0.01f;  // metres
-constexpr float kCutPlaneOpacity = 0.65f;
-constexpr float kSearchAxisWidth = 3.f, kEdgeWidth = 1.5f, kPathWidth = 2.f, kKeptWidth = 5.f;
+// Translucent enough that the peduncle shows through; the rim outlines it.
+constexpr float kCutPlaneOpacity = 0.4f;
+constexpr float kSearchAxisWidth = 3.f, kEdgeWidth = 2.5f, kPathWidth = 2.f, kKeptWidth = 5.f;
+constexpr float kCutRingWidth = 3.f, kCutRimWidth = 2.f;
+constexpr int kCutRingSides = 40;
+constexpr float kPi = 3.14159265358979f;
 constexpr float kLabelFontSize = 14.f;
 
 struct Shown {
@@ -35,8 +39,26 @@ std::vector<Shown> shownDirections(const Trace& trace, const SceneOptions& optio
   return out;
 }
 
-float nodeGlyphSize(const Trace& trace, const SliceGraph& g) {
-  return std::max(g.thickness, trace.dense.voxelSize()) * kNodeGlyphScale;
+// One voxel across (the paper draws nodes no bigger than the voxels they
+// stand for), so the edges between them stay visible.
+float nodeGlyphSize(const Trace& trace, const SliceGraph& g, const SceneOptions& options) {
+  return std::max(g.thickness, trace.dense.voxelSize()) * options.dag_node_scale;
+}
+
+// A closed polyline around `centre` in the plane normal to `normal`.
+void addRing(Structure& s, const Eigen::Vector3f& centre, const Eigen::Vector3f& normal, float radius, int sides,
+             const Color& c, const PickId& id) {
+  const Eigen::Vector3f n = normal.normalized();
+  const Eigen::Vector3f u = n.unitOrthogonal(), v = n.cross(u);
+  std::vector<int> line;
+  for (int k = 0; k <= sides; ++k) {
+    const float a = 2.f * kPi * k / sides;
+    line.push_back(static_cast<int>(s.positions.size()));
+    s.positions.push_back(centre + radius * (std::cos(a) * u + std::sin(a) * v));
+  }
+  s.polylines.push_back(std::move(line));
+  s.colors.push_back(c);
+  s.picks.push_back(id);
 }
 
 int roleOf(const DirectionTrace& d, int node) {
@@ -134,7 +156,7 @@ std::vector<Structure> dag(const Trace& trace, const SceneOptions& options) {
 
   for (const Shown& shown : shownDirections(trace, options)) {
     const SliceGraph& g = shown.trace->graph;
-    const float glyph = nodeGlyphSize(trace, g);
+    const float glyph = nodeGlyphSize(trace, g, options);
     const int base = static_cast<int>(edges.positions.size());
     for (int n = 0; n < static_cast<int>(g.nodes.size()); ++n) {
       const SliceNode& node = g.nodes[n];
@@ -177,7 +199,7 @@ std::vector<Structure> paths(const Trace& trace, const SceneOptions& options) {
     if (kp < 0 || kp >= static_cast<int>(d.paths.paths.size())) continue;
     addPolyline(kept, d.graph, d.paths.paths[kp], palette::keptPath(),
                 {PickKind::Path, kp, shown.target, shown.direction});
-    const float glyph = nodeGlyphSize(trace, d.graph) * kKeptNodeScale;
+    const float glyph = nodeGlyphSize(trace, d.graph, options) * kKeptNodeScale;
     for (int n : d.paths.paths[kp]) {
       if (n < 0 || n >= static_cast<int>(d.graph.nodes.size())) continue;
       kept_nodes.positions.push_back(d.graph.nodes[n].center);
@@ -192,37 +214,54 @@ std::vector<Structure> paths(const Trace& trace, const SceneOptions& options) {
 std::vector<Structure> cut(const Trace& trace, const SceneOptions& options) {
   Structure planes = makeStructure("cut_planes", StructureKind::Discs, options.cut_disc_radius, kCutPriority);
   planes.opacity = kCutPlaneOpacity;
-  Structure markers = makeStructure("cut_markers", StructureKind::Markers, options.marker_size, kCutPriority + 1);
+  Structure rims = makeStructure("cut_plane_outlines", StructureKind::Lines, kCutRimWidth, kCutPriority);
+  rims.pickable = false;
+  rims.on_top = true;  // the plane's rim and the ring show through leaves in front
+  Structure rings = makeStructure("cut_rings", StructureKind::Lines, kCutRingWidth, kCutPriority + 1);
+  rings.on_top = true;
+  Structure markers = makeStructure("cut_markers", StructureKind::Markers, options.cut_marker_size, kCutPriority + 1);
   Structure labels = makeStructure("target_labels", StructureKind::Text, kLabelFontSize, kCutPriority);
   labels.visible = options.target_labels;
   labels.pickable = false;
+  labels.place_labels = true;
   char text[96];
   int rejected = 0;
   for (int t : shownTargets(trace, options)) rejected += !trace.targets[t].accepted;
   const bool label_rejected = rejected <= options.max_rejected_labels;
-  for (int t : shownTargets(trace, options)) {
+  // Accepted targets first: they get the label spots nearest their anchors.
+  std::vector<int> order = shownTargets(trace, options);
+  std::stable_partition(order.begin(), order.end(), [&](int t) { return trace.targets[t].accepted; });
+  for (int t : order) {
     const TargetTrace& target = trace.targets[t];
     const int d = target.chosen_direction;
     if (target.accepted && d >= 0 && d < static_cast<int>(target.directions.size())) {
       const PickId id{PickKind::CuttingPoint, t, t, d};
+      const Eigen::Vector3f normal = target.directions[d].graph.axis.normalized();
+      const float peduncle_radius = std::max(0.f, target.width) * 0.5f;
+      const float plane_radius = std::max(options.cut_disc_radius, options.cut_plane_scale * peduncle_radius);
       planes.positions.push_back(target.cutting_point);
-      planes.normals.push_back(target.directions[d].graph.axis.normalized());
+      planes.normals.push_back(normal);
       planes.colors.push_back(palette::cutPlane());
+      planes.sizes.push_back(plane_radius);
       planes.picks.push_back(id);
+      addRing(rims, target.cutting_point, normal, plane_radius, planes.disc_sides, palette::cutPlaneOutline(), {});
+      addRing(rings, target.cutting_point, normal,
+              std::max(options.min_cut_ring_radius, options.cut_ring_scale * peduncle_radius), kCutRingSides,
+              palette::cutMarker(), id);
       markers.positions.push_back(target.cutting_point);
       markers.colors.push_back(palette::cutMarker());
       markers.picks.push_back(id);
-      std::snprintf(text, sizeof text, "  T%d D=%.2f", t, target.mahalanobis);
+      std::snprintf(text, sizeof text, "T%d D=%.2f", t, target.mahalanobis);
       labels.positions.push_back(target.cutting_point);
     } else {
       if (!label_rejected) continue;  // a field frame has dozens: labels would hide the cloud
-      std::snprintf(text, sizeof text, "  T%d rejected", t);
+      std::snprintf(text, sizeof text, "T%d rejected", t);
       labels.positions.push_back(target.fruit_top);
     }
     labels.texts.emplace_back(text);
     labels.colors.push_back(palette::contrast(options.background));
   }
-  return {planes, markers, labels};
+  return {planes, rims, rings, markers, labels};
 }
 
 }  // namespace cutpoint::scene::layers

@@ -2,6 +2,10 @@
 // and the expanded dense voxels.
 #include "cutpoint/scene/scene_layers.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <set>
+
 #include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::scene::layers {
@@ -120,3 +124,94 @@ std::vector<Structure> expanded(const Trace& trace, const SceneOptions& options)
 }
 
 }  // namespace cutpoint::scene::layers
+
+namespace cutpoint::scene {
+
+namespace {
+constexpr int kMaxClusterEntries = 6;  // more clusters than this share one "..." row
+constexpr int kRoleCount = 5;          // NodeRole values
+const char* const kRoleLabels[kRoleCount] = {"other node", "peduncle node", "stem node", "fruit node", "calyx node"};
+
+std::set<int> shownRoles(const Trace& trace, const SceneOptions& options) {
+  std::set<int> roles;
+  for (int t : layers::shownTargets(trace, options)) {
+    const int d = shownDirection(trace, t, options);
+    if (d < 0) continue;
+    for (NodeRole r : trace.targets[t].directions[d].node_roles) roles.insert(static_cast<int>(r));
+  }
+  return roles;
+}
+}  // namespace
+
+void mergeLegend(Scene& scene, const std::vector<LegendEntry>& entries) {
+  for (const LegendEntry& e : entries)
+    if (std::none_of(scene.legend.begin(), scene.legend.end(),
+                     [&](const LegendEntry& have) { return have.label == e.label; }))
+      scene.legend.push_back(e);
+}
+
+std::vector<LegendEntry> stageLegend(const Trace& trace, Stage stage, const SceneOptions& options) {
+  std::vector<LegendEntry> out;
+  char buf[96];
+  switch (stage) {
+    case Stage::Raw:
+    case Stage::Sparse:  // the cloud's own colours: nothing to explain
+      break;
+    case Stage::Svm:
+      out.push_back({"tomato (SVM)", palette::tomato()});
+      out.push_back({"other (SVM)", palette::notTomato()});
+      if (!options.svm_as_voxels) out.push_back({"too few points to label", rgb8(225, 225, 225)});
+      break;
+    case Stage::Clusters: {
+      int shown = 0;
+      for (int t : layers::shownTargets(trace, options)) {
+        const int c = trace.targets[t].cluster;
+        if (c < 0) continue;
+        if (++shown > kMaxClusterEntries) {
+          out.push_back({"... one colour per cluster", palette::cluster(c)});
+          break;
+        }
+        std::snprintf(buf, sizeof buf, "cluster %d (T%d)", c, t);
+        out.push_back({buf, palette::cluster(c)});
+      }
+      out.push_back({"fruit top", palette::contrast(options.background), LegendSwatch::Dot});
+      break;
+    }
+    case Stage::Expanded: {
+      const Color own = palette::cluster(0);
+      out.push_back({"cluster's own voxels", own});
+      out.push_back({"grown voxels (lighter)", palette::grown(own)});
+      break;
+    }
+    case Stage::Slices:
+      out.push_back({"a slice (colours cycle every 8)", palette::slice(0)});
+      out.push_back({"the next slice", palette::slice(1)});
+      out.push_back({"search direction", rgb8(0, 0, 0), LegendSwatch::Line});
+      break;
+    case Stage::Dag:
+      if (options.dag_coloring == DagColoring::Role) {
+        for (int r : shownRoles(trace, options))
+          if (r >= 0 && r < kRoleCount) out.push_back({kRoleLabels[r], palette::role(r), LegendSwatch::Dot});
+      } else {
+        const double max_d = trace.config.peduncle_max_mahalanobis;
+        out.push_back({"D = 0", palette::mahalanobis(0, max_d), LegendSwatch::Dot});
+        std::snprintf(buf, sizeof buf, "D = %.1f", max_d * 0.5);
+        out.push_back({buf, palette::mahalanobis(max_d * 0.5, max_d), LegendSwatch::Dot});
+        std::snprintf(buf, sizeof buf, "D >= %.1f (peduncle limit)", max_d);
+        out.push_back({buf, palette::mahalanobis(max_d, max_d), LegendSwatch::Dot});
+      }
+      out.push_back({"edge", palette::edge(), LegendSwatch::Line});
+      break;
+    case Stage::Paths:
+      out.push_back({"longest paths", palette::path(), LegendSwatch::Line});
+      out.push_back({"kept path (nodes by role)", palette::keptPath(), LegendSwatch::Line});
+      break;
+    case Stage::Cut:
+      out.push_back({"cutting point (ring ~ peduncle width)", palette::cutMarker(), LegendSwatch::Ring});
+      out.push_back({"scissors' plane", palette::cutPlane()});
+      break;
+  }
+  return out;
+}
+
+}  // namespace cutpoint::scene

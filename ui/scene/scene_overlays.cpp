@@ -123,6 +123,8 @@ void addGroundTruth(Scene& scene, const GroundTruth& gt) {
     s->layer = Stage::Cut;
     scene.add(std::move(*s));
   }
+  if (!gt.targets.empty())
+    mergeLegend(scene, {{"ground truth cut and centreline", palette::groundTruth(), LegendSwatch::Dot}});
 }
 
 Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model, const ScatterOptions& options) {

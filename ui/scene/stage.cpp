@@ -1,5 +1,7 @@
 #include "cutpoint/scene/stage.h"
 
+#include <filesystem>
+
 namespace cutpoint::scene {
 
 namespace {
@@ -36,6 +38,13 @@ std::string stageNameList() {
     out += stageName(s);
   }
   return out;
+}
+
+std::string captureTitle(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string folder = p.parent_path().filename().string();
+  const std::string file = p.filename().string();
+  return folder.empty() || folder == "." || folder == ".." ? file : folder + "/" + file;
 }
 
 }  // namespace cutpoint::scene

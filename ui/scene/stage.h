@@ -21,5 +21,8 @@ const char* stageTitle(Stage stage);                          // "SVM colour lab
 // "raw, svm, sparse, ..." for help texts and error messages.
 std::string stageNameList();
 inline int stageIndex(Stage stage) { return static_cast<int>(stage); }
+// A capture's name for titles: its folder and file ("20230628_p5/capture.rgbd.json"),
+// since field datasets keep one folder per capture with the same file names.
+std::string captureTitle(const std::string& path);
 
 }  // namespace cutpoint::scene

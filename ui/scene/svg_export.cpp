@@ -6,12 +6,17 @@
 #include <optional>
 #include <sstream>
 
+#include "cutpoint/scene/label_placement.h"
+#include "cutpoint/scene/scene_builder.h"
 #include "cutpoint/scene/shapes.h"
 
 namespace cutpoint::scene {
 
 namespace {
 constexpr double kMarkerRing = 2.0;  // pixels of contrasting ring, as the raster marker
+constexpr double kHalo = 3.0;        // pixels of background-coloured outline around free text
+constexpr double kBackingOpacity = 0.85, kFrameOpacity = 0.6;
+constexpr double kLegendFontPx = 13, kLegendLineWidth = 3;
 
 struct Item {
   double depth;  // painted far to near
@@ -159,7 +164,10 @@ class Painter {
             ss << "<line x1=\"" << a->pixel.x() << "\" y1=\"" << a->pixel.y() << "\" x2=\"" << b->pixel.x()
                << "\" y2=\"" << b->pixel.y() << "\" stroke=\"" << hex(s.colorOf(e)) << "\" stroke-width=\"" << s.size
                << "\" stroke-linecap=\"round\"" << opacityAttr(s.opacity) << "/>";
-            items_.push_back({(a->depth + b->depth) * 0.5, ss.str()});
+            if (s.on_top)
+              overlay_.push_back(ss.str());
+            else
+              items_.push_back({(a->depth + b->depth) * 0.5, ss.str()});
           }
         }
         break;
@@ -176,15 +184,86 @@ class Painter {
         }
         break;
       case StructureKind::Text:
+        if (s.place_labels) break;  // placed together in finish()
         for (int e = 0; e < n && e < static_cast<int>(s.texts.size()); ++e) {
           const auto pr = project(s.positions[e]);
           if (!pr) continue;
           ss.str("");
           ss << "<text x=\"" << pr->pixel.x() << "\" y=\"" << pr->pixel.y() << "\" font-size=\"" << s.size
-             << "\" xml:space=\"preserve\" fill=\"" << hex(s.colorOf(e)) << "\">" << escape(s.texts[e]) << "</text>";
+             << "\" xml:space=\"preserve\" fill=\"" << hex(s.colorOf(e)) << "\"" << halo() << ">" << escape(s.texts[e])
+             << "</text>";
           overlay_.push_back(ss.str());
         }
         break;
+    }
+  }
+
+  // Text outlined in the background colour, so it reads over the cloud.
+  std::string halo() const {
+    return " stroke=\"" + hex(scene_.background) + "\" stroke-width=\"" + std::to_string(kHalo) +
+           "\" stroke-linejoin=\"round\" paint-order=\"stroke\"";
+  }
+
+  std::string rect(const LabelBox& b, const Color& fill, double fill_opacity, const Color* frame) const {
+    std::ostringstream ss;
+    ss << "<rect x=\"" << b.x << "\" y=\"" << b.y << "\" width=\"" << b.w << "\" height=\"" << b.h << "\" fill=\""
+       << hex(fill) << "\" fill-opacity=\"" << fill_opacity << "\"";
+    if (frame) ss << " stroke=\"" << hex(*frame) << "\" stroke-opacity=\"" << kFrameOpacity << "\" stroke-width=\"1\"";
+    ss << "/>";
+    return ss.str();
+  }
+
+  void placedLabels(std::ostringstream& out) const {
+    const Color ink = palette::contrast(scene_.background);
+    for (const StructureLabels& group : placeSceneLabels(scene_, cam_, w_, h_)) {
+      const Structure* s = scene_.find(group.structure);
+      if (!s) continue;
+      for (std::size_t i = 0; i < group.labels.size(); ++i) {
+        const PlacedLabel& l = group.labels[i];
+        if (!l.shown) continue;
+        if (l.leader) {
+          const Eigen::Vector2d q(std::clamp(l.anchor.x(), l.box.x, l.box.x + l.box.w),
+                                  std::clamp(l.anchor.y(), l.box.y, l.box.y + l.box.h));
+          out << "<line x1=\"" << l.anchor.x() << "\" y1=\"" << l.anchor.y() << "\" x2=\"" << q.x() << "\" y2=\""
+              << q.y() << "\" stroke=\"" << hex(ink) << "\" stroke-width=\"1.5\"/>\n";
+        }
+        out << rect(l.box, scene_.background, kBackingOpacity, &ink) << "\n";
+        const Eigen::Vector2d c = l.box.center();
+        out << "<text x=\"" << c.x() << "\" y=\"" << c.y() << "\" font-size=\"" << s->size
+            << "\" text-anchor=\"middle\" dominant-baseline=\"central\" xml:space=\"preserve\" fill=\""
+            << hex(s->colorOf(static_cast<int>(i))) << "\">" << escape(s->texts[i]) << "</text>\n";
+      }
+    }
+  }
+
+  void legend(std::ostringstream& out) const {
+    if (scene_.legend.empty()) return;
+    const Color ink = palette::contrast(scene_.background);
+    const LegendLayout l = layoutLegend(scene_, w_, h_);
+    out << rect(l.box, scene_.background, kBackingOpacity, &ink) << "\n";
+    for (std::size_t i = 0; i < scene_.legend.size() && i < l.swatches.size(); ++i) {
+      const LegendEntry& e = scene_.legend[i];
+      const LabelBox& r = l.swatches[i];
+      const Eigen::Vector2d c = r.center();
+      switch (e.swatch) {
+        case LegendSwatch::Box:
+          out << rect(r, e.color, 1.0, &ink) << "\n";
+          break;
+        case LegendSwatch::Dot:
+          out << "<circle cx=\"" << c.x() << "\" cy=\"" << c.y() << "\" r=\"" << r.w * 0.5 << "\" fill=\""
+              << hex(e.color) << "\"/>\n";
+          break;
+        case LegendSwatch::Ring:
+          out << "<circle cx=\"" << c.x() << "\" cy=\"" << c.y() << "\" r=\"" << r.w * 0.4
+              << "\" fill=\"none\" stroke=\"" << hex(e.color) << "\" stroke-width=\"" << kLegendLineWidth << "\"/>\n";
+          break;
+        case LegendSwatch::Line:
+          out << "<line x1=\"" << r.x << "\" y1=\"" << c.y() << "\" x2=\"" << r.x + r.w << "\" y2=\"" << c.y()
+              << "\" stroke=\"" << hex(e.color) << "\" stroke-width=\"" << kLegendLineWidth << "\"/>\n";
+          break;
+      }
+      out << "<text x=\"" << l.texts[i].x << "\" y=\"" << l.texts[i].center().y() << "\" font-size=\"" << kLegendFontPx
+          << "\" dominant-baseline=\"central\" fill=\"" << hex(ink) << "\">" << escape(e.label) << "</text>\n";
     }
   }
 
@@ -197,12 +276,12 @@ class Painter {
         << "<rect width=\"100%\" height=\"100%\" fill=\"" << hex(scene_.background) << "\"/>\n";
     for (const Item& i : items_) out << i.svg << "\n";
     for (const std::string& s : overlay_) out << s << "\n";
+    placedLabels(out);
+    legend(out);
     if (!scene_.caption.empty())
       out << "<text x=\"" << 0.008 * w_ << "\" y=\"" << 0.008 * w_ + o_.caption_font_px << "\" font-size=\""
-          << o_.caption_font_px << "\" fill=\""
-          << hex(scene_.background.r + scene_.background.g + scene_.background.b > 1.5f ? Color{0, 0, 0}
-                                                                                        : Color{1, 1, 1})
-          << "\">" << escape(scene_.caption) << "</text>\n";
+          << o_.caption_font_px << "\" fill=\"" << hex(palette::contrast(scene_.background)) << "\"" << halo() << ">"
+          << escape(scene_.caption) << "</text>\n";
     out << "</svg>\n";
     return out.str();
   }
