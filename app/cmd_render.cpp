@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -25,6 +26,17 @@ namespace fs = std::filesystem;
 using namespace cutpoint::scene;
 
 constexpr int kDefaultWidth = 1280, kDefaultHeight = 720;
+// Without --size, a capture the front camera frames taller than wide (a
+// rolled camera, up = -x) is rendered in portrait so the cloud fills it.
+constexpr double kPortraitBelowAspect = 0.95;
+
+std::pair<int, int> autoSize(const Trace& trace) {
+  Scene raw = buildScene(trace, Stage::Raw);
+  const double aspect = framedAspect(raw);
+  if (aspect <= 0 || aspect >= kPortraitBelowAspect) return {kDefaultWidth, kDefaultHeight};
+  const double wide = std::max(aspect, double(kDefaultHeight) / kDefaultWidth);
+  return {2 * static_cast<int>(std::lround(kDefaultWidth * wide / 2)), kDefaultWidth};
+}
 constexpr int kSheetColumns = 3;
 
 struct RenderOptions {
@@ -221,6 +233,11 @@ int runRender(const RenderOptions& o) {
       GroundTruth gt;
       CaptureLabels labels;
       FigureOptions jo = fo;
+      jo.title = captureTitle(job.capture);
+      if (o.size.empty() && fo.camera.preset == CameraPreset::Front && !job.outputs.empty()) {
+        const auto [w, h] = autoSize(trace);
+        if (w != renderer.width() || h != renderer.height()) renderer.resize(w, h);
+      }
       if (target == kFirstAccepted) {  // the first accepted target, else the first one
         int first = 0;
         for (int t = static_cast<int>(trace.targets.size()) - 1; t >= 0; --t)
@@ -252,8 +269,9 @@ int runRender(const RenderOptions& o) {
         if (dataset)
           progress.step(captureStem(job.capture) + " " + f.name);
         else
-          std::cerr << (job.outputs.empty() ? job.sheet : job.outputs[i]) << ": " << f.name << " " << width << "x"
-                    << height << " rendered in " << render_s << " s (detection " << detect_s << " s)\n";
+          std::cerr << (job.outputs.empty() ? job.sheet : job.outputs[i]) << ": " << f.name << " " << renderer.width()
+                    << "x" << renderer.height() << " rendered in " << render_s << " s (detection " << detect_s
+                    << " s)\n";
       }
       if (!job.sheet.empty()) {
         SheetOptions so;
@@ -283,7 +301,9 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
   cmd->add_option("--out", o->out,
                   "Output file (one capture, one stage; .png/.svg/.pdf/.eps) or folder (<stem>_<stage>.<format>)");
   cmd->add_option("--sheet", o->sheet, "Figure sheet PNG tiling the stages with captions (a folder for datasets)");
-  cmd->add_option("--size", o->size, "Image (or sheet tile) size WxH, default 1280x720");
+  cmd->add_option("--size", o->size,
+                  "Image (or sheet tile) size WxH; default 1280x720, or portrait (about 720x1280) when the front "
+                  "camera frames a cloud taller than wide (a rolled capture)");
   cmd->add_option("--camera", o->camera,
                   "front | side | top | target (the first accepted) | 'target N' | camera JSON file (default front)");
   cmd->add_option("--format", o->format, "Format of files written into a folder: png, svg, pdf, eps (default png)");

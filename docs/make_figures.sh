@@ -51,6 +51,10 @@ close "$S3" --stage slices --out "$IMG/fig08_slices_horizontal.png"
 # Fig. 9: voxels with their directed acyclic graph; the longest paths.
 close "$S1" --stage dag   --out "$IMG/fig09_dag.png"
 close "$S1" --stage paths --out "$IMG/fig09_paths.png"
+# Figs. 9 and 10 as the paper draws them: the slice graph as a graph (rows =
+# slices, nodes by role, the longest paths, the kept one bold), PNG and SVG.
+render "$S1" --stage dag-graph --target accepted --out "$IMG/fig10_dag_graph.png"
+render "$S1" --stage dag-graph --target accepted --out "$IMG/fig10_dag_graph.svg"
 # Figs. 11-13: point cloud with cutting points, short / medium / long, with ground truth.
 close "$S0" --stage cut --labels --out "$IMG/fig11_cut_short.png"
 close "$S1" --stage cut --labels --out "$IMG/fig12_cut_medium.png"
@@ -71,7 +75,7 @@ if [ -d "$REAL" ]; then
   for frame in 20230628_p5; do
     [ -f "$REAL/$frame/capture.rgbd.json" ] || continue
     # The whole frame, then every stage around its first accepted target.
-    "$CUTPOINT" render "$REAL/$frame/capture.rgbd.json" --stage raw,svm,clusters,cut,curve \
+    "$CUTPOINT" render "$REAL/$frame/capture.rgbd.json" --stage raw,svm,clusters,cut,curve,dag-graph \
       --size "$SIZE" --out "$IMG/real"
     "$CUTPOINT" render "$REAL/$frame/capture.rgbd.json" --stage raw,svm,sparse,clusters,expanded,slices,dag,paths,cut \
       --target accepted --camera target --point-size 4 --size 640x360 --sheet "$IMG/real/${frame}_target_sheet.png"

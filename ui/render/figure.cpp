@@ -6,6 +6,7 @@
 #include "cutpoint/pipeline/trace.h"
 #include "cutpoint/render/curve_chart.h"
 #include "cutpoint/scene/curve.h"
+#include "cutpoint/scene/dag_layout.h"
 
 namespace cutpoint::scene {
 
@@ -13,6 +14,61 @@ namespace {
 constexpr float kLabelLineWidth = 3.f, kLabelMarkerSize = 10.f;
 const char* const kCurve = "curve";
 const char* const kScatter = "svm-scatter";
+const char* const kDagGraph = "dag-graph";
+
+// Stages whose own layer is the target's graph: `--camera target` frames that
+// layer rather than everything the target reached, so the graph fills the view.
+bool framesOwnLayer(Stage stage) { return stage == Stage::Slices || stage == Stage::Dag || stage == Stage::Paths; }
+
+// The corners of every element of the stage's own layer (cubes and spheres
+// by their size), for framing.
+std::vector<Eigen::Vector3f> ownLayerPoints(const Scene& scene, Stage stage) {
+  std::vector<Eigen::Vector3f> out;
+  for (const Structure& s : scene.structures) {
+    if (s.layer != stage || !s.visible || s.kind == StructureKind::Text || s.kind == StructureKind::Markers) continue;
+    const bool solid = s.kind == StructureKind::Cubes || s.kind == StructureKind::Spheres;
+    for (int e = 0; e < static_cast<int>(s.positions.size()); ++e) {
+      if (!solid) {
+        out.push_back(s.positions[e]);
+        continue;
+      }
+      const float h = s.sizeOf(e) * 0.5f;
+      for (int k = 0; k < 8; ++k)
+        out.push_back(s.positions[e] + Eigen::Vector3f((k & 1) ? h : -h, (k & 2) ? h : -h, (k & 4) ? h : -h));
+    }
+  }
+  return out;
+}
+
+// A target as the figures frame it: its fruit (the cluster's sparse voxels)
+// and the kept path from the fruit to the stem, with the cutting point;
+// everything expansion reached is often most of the plant.
+Bounds fruitAndPeduncle(const Trace& trace, int t) {
+  Bounds b;
+  if (t < 0 || t >= static_cast<int>(trace.targets.size())) return b;
+  const TargetTrace& target = trace.targets[t];
+  const float half = trace.sparse.voxelSize() * 0.5f;
+  if (target.cluster >= 0 && target.cluster < static_cast<int>(trace.clusters.size()))
+    for (int v : trace.clusters[target.cluster].sparse_voxels)
+      if (v >= 0 && v < trace.sparse.size()) {
+        b.extend(trace.sparse.center(v) - Eigen::Vector3f::Constant(half));
+        b.extend(trace.sparse.center(v) + Eigen::Vector3f::Constant(half));
+      }
+  const int d = target.chosen_direction;
+  if (d >= 0 && d < static_cast<int>(target.directions.size())) {
+    const DirectionTrace& dir = target.directions[d];
+    if (dir.choice.path >= 0 && dir.choice.path < static_cast<int>(dir.paths.paths.size()))
+      for (int n : dir.paths.paths[dir.choice.path])
+        if (n >= 0 && n < static_cast<int>(dir.graph.nodes.size())) b.extend(dir.graph.nodes[n].center);
+  }
+  if (target.accepted) b.extend(target.cutting_point);
+  return b;
+}
+
+std::string withTitle(const std::string& caption, const std::string& title) {
+  if (title.empty()) return caption;
+  return caption.empty() ? title : caption + "  -  " + title;
+}
 
 Structure labelStructure(const char* name, StructureKind kind, float size, const Color& c) {
   Structure s;
@@ -30,6 +86,7 @@ std::optional<FigureSpec> figureFromName(const std::string& name) {
   if (const auto stage = stageFromName(name)) return FigureSpec{FigureKind::Stage, *stage, stageName(*stage)};
   if (name == kCurve) return FigureSpec{FigureKind::Curve, Stage::Raw, kCurve};
   if (name == kScatter || name == "scatter") return FigureSpec{FigureKind::SvmScatter, Stage::Svm, kScatter};
+  if (name == kDagGraph) return FigureSpec{FigureKind::DagGraph, Stage::Dag, kDagGraph};
   return std::nullopt;
 }
 
@@ -38,10 +95,21 @@ std::vector<FigureSpec> allFigures() {
   for (Stage s : kAllStages) out.push_back({FigureKind::Stage, s, stageName(s)});
   out.push_back({FigureKind::Curve, Stage::Raw, kCurve});
   out.push_back({FigureKind::SvmScatter, Stage::Svm, kScatter});
+  out.push_back({FigureKind::DagGraph, Stage::Dag, kDagGraph});
   return out;
 }
 
-std::string figureNameList() { return stageNameList() + ", " + kCurve + ", " + kScatter; }
+std::string figureNameList() { return stageNameList() + ", " + kCurve + ", " + kScatter + ", " + kDagGraph; }
+
+int dagGraphTarget(const Trace& trace, const FigureOptions& options) {
+  const int n = static_cast<int>(trace.targets.size());
+  if (options.scene.target >= 0) return options.scene.target < n ? options.scene.target : -1;
+  for (int t = 0; t < n; ++t)
+    if (trace.targets[t].accepted) return t;
+  for (int t = 0; t < n; ++t)
+    if (!layoutDag(trace, t, options.scene.direction).empty()) return t;
+  return -1;
+}
 
 Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColourModel* model) {
   if (spec.kind == FigureKind::Curve) throw std::logic_error("figureScene: a curve is not a 3D scene");
@@ -50,9 +118,25 @@ Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOption
     so.background = options.scene.background;
     Scene scene = buildSvmScatterScene(trace, model, so);
     if (!options.scene.caption) scene.caption.clear();
+    if (options.scene.caption) scene.caption = withTitle(scene.caption, options.title);
+    return scene;
+  }
+  if (spec.kind == FigureKind::DagGraph) {
+    DagGraphStyle style;
+    style.background = options.scene.background;
+    style.caption = options.scene.caption;
+    style.title = options.title;
+    const int target = dagGraphTarget(trace, options);
+    Scene scene = dagGraphScene(layoutDag(trace, target, options.scene.direction), style);
+    if (target < 0 && options.scene.caption) scene.caption = withTitle("No target has a slice graph", options.title);
     return scene;
   }
   Scene scene = buildScene(trace, spec.stage, options.scene);
+  if (options.scene.caption) scene.caption = withTitle(scene.caption, options.title);
+  for (int t = 0; t < static_cast<int>(scene.target_bounds.size()); ++t) {
+    const Bounds tight = fruitAndPeduncle(trace, t);
+    if (tight.valid()) scene.target_bounds[t] = tight;
+  }
   if (options.ground_truth) addGroundTruth(scene, *options.ground_truth);
   if (options.labels) addLabels(scene, *options.labels);
   return scene;
@@ -74,6 +158,27 @@ Camera figureCamera(const Scene& scene, const FigureSpec& spec, const FigureOpti
   // The scatter lives in RGB space: only its own view or a camera file fit it.
   if (spec.kind == FigureKind::SvmScatter && options.camera.preset != CameraPreset::File)
     return frontCamera(scene, aspect);
+  if (spec.kind == FigureKind::DagGraph) {
+    if (options.camera.preset == CameraPreset::File) return loadCamera(options.camera.file);
+    Eigen::Vector2d lo(0, 0), hi(0, 0);
+    if (const Structure* nodes = scene.find("graph_nodes"); nodes && !nodes->positions.empty()) {
+      lo = hi = nodes->positions[0].head<2>().cast<double>();
+      for (const auto& p : nodes->positions)
+        lo = lo.cwiseMin(p.head<2>().cast<double>()), hi = hi.cwiseMax(p.head<2>().cast<double>());
+    }
+    return dagGraphCamera(lo, hi, aspect);
+  }
+  if (spec.kind == FigureKind::Stage && options.camera.preset == CameraPreset::Target && options.scene.target >= 0 &&
+      framesOwnLayer(spec.stage)) {
+    const std::vector<Eigen::Vector3f> own = ownLayerPoints(scene, spec.stage);
+    if (!own.empty()) {
+      Bounds b;
+      for (const auto& p : own) b.extend(p);
+      Eigen::Vector3d dir = b.center().cast<double>();
+      if (dir.z() <= 1e-3) dir = Eigen::Vector3d(0, 0, 1);
+      return framePoints(own, dir.normalized(), scene.up.cast<double>(), aspect);
+    }
+  }
   return presetCamera(options.camera, scene, aspect);
 }
 
@@ -120,6 +225,9 @@ void addLabels(Scene& scene, const CaptureLabels& labels) {
   }
   for (Structure* s : {&lines, &widths, &tops, &cuts})
     if (s->elementCount() > 0) scene.add(std::move(*s));
+  if (!labels.targets.empty())
+    mergeLegend(scene, {{"labelled centreline / fruit top", colour, LegendSwatch::Line},
+                        {"labelled cutting point", rgb8(0, 90, 255), LegendSwatch::Dot}});
 }
 
 }  // namespace cutpoint::scene

@@ -1,7 +1,8 @@
 // Figures of one Trace by name, as `cutpoint render --stage NAME` makes
 // them: every step-bar stage (the studio's scene, same builder), the
-// Mahalanobis curves ("curve") and the RGB scatter of the SVM ("svm-scatter",
-// alias "scatter", paper Fig. 5). Note `svm` is the step-bar stage (the 3D
+// Mahalanobis curves ("curve"), the RGB scatter of the SVM ("svm-scatter",
+// alias "scatter", paper Fig. 5) and the slice graph drawn as a graph
+// ("dag-graph", paper Figs. 9 and 10: dag_layout.h). Note `svm` is the step-bar stage (the 3D
 // SVM-label view), not the scatter.
 #pragma once
 #include <optional>
@@ -18,7 +19,7 @@ struct CaptureLabels;
 
 namespace cutpoint::scene {
 
-enum class FigureKind { Stage, Curve, SvmScatter };
+enum class FigureKind { Stage, Curve, SvmScatter, DagGraph };
 struct FigureSpec {
   FigureKind kind = FigureKind::Stage;
   Stage stage = Stage::Raw;  // for FigureKind::Stage
@@ -27,7 +28,7 @@ struct FigureSpec {
 std::optional<FigureSpec> figureFromName(const std::string& name);
 // Every canonical figure name, step-bar order first ("all" on the command line).
 std::vector<FigureSpec> allFigures();
-std::string figureNameList();  // "raw, svm, ..., cut, curve, svm-scatter"
+std::string figureNameList();  // "raw, svm, ..., cut, curve, svm-scatter, dag-graph"
 
 struct FigureOptions {
   SceneOptions scene;
@@ -37,7 +38,12 @@ struct FigureOptions {
   int curve_direction = -1;                   // -1: every direction side by side
   const GroundTruth* ground_truth = nullptr;  // overlaid on 3D stages when set
   const CaptureLabels* labels = nullptr;      // overlaid on 3D stages when set
+  std::string title;                          // the capture (captureTitle), appended to the caption
 };
+
+// The target the dag-graph figure shows: options.scene.target, else the
+// first accepted one, else the first with a slice graph (-1: none).
+int dagGraphTarget(const Trace& trace, const FigureOptions& options);
 
 // The Scene of a 3D figure (stages and scatter); throws std::logic_error for Curve.
 Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColourModel* model);
