@@ -1,5 +1,8 @@
-// The Targets list (accepted / rejected with the reason; a click frames the
-// target) and the Inspector of the selected point, voxel, node or cut.
+// The Targets list (filtered to accepted / rejected / all and sorted by D,
+// id or distance, accepted first; a click frames the target) and the
+// Inspector of the selected point, voxel, node or cut.
+#include <cstdio>
+
 #include "cutpoint/scene/curve.h"
 #include "cutpoint/studio/inspect.h"
 #include "cutpoint/studio/panel_util.h"
@@ -7,6 +10,10 @@
 namespace cutpoint::studio {
 using scene::PickId;
 using scene::PickKind;
+
+std::vector<int> StudioApp::listedTargets() const {
+  return trace_ ? orderTargets(*trace_, target_filter_, target_sort_) : std::vector<int>{};
+}
 
 void StudioApp::drawTargetsPanel() {
   Rect r = right_rect_;
@@ -19,7 +26,31 @@ void StudioApp::drawTargetsPanel() {
     ImGui::TextWrapped("No tomato cluster found (%d sparse voxels, %zu clusters).", trace_->sparse.size(),
                        trace_->clusters.size());
   } else {
-    for (int t = 0; t < static_cast<int>(trace_->targets.size()); ++t) {
+    int accepted = 0;
+    for (const TargetTrace& t : trace_->targets) accepted += t.accepted;
+    const int counts[3] = {accepted, static_cast<int>(trace_->targets.size()) - accepted,
+                           static_cast<int>(trace_->targets.size())};
+    const TargetFilter filters[3] = {TargetFilter::Accepted, TargetFilter::Rejected, TargetFilter::All};
+    for (int i = 0; i < 3; ++i) {
+      if (i > 0) ImGui::SameLine();
+      char label[48];
+      std::snprintf(label, sizeof label, "%s %d", targetFilterName(filters[i]), counts[i]);
+      if (ImGui::RadioButton(label, target_filter_ == filters[i])) target_filter_ = filters[i];
+    }
+    const TargetSort sorts[3] = {TargetSort::ByD, TargetSort::ById, TargetSort::ByDistance};
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(std::max(60.f, ImGui::GetContentRegionAvail().x));
+    if (ImGui::BeginCombo("##sort", targetSortName(target_sort_))) {
+      for (TargetSort sort : sorts)
+        if (ImGui::Selectable(targetSortName(sort), sort == target_sort_)) target_sort_ = sort;
+      ImGui::EndCombo();
+    }
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("by D: lowest Mahalanobis distance first; by distance: nearest the sensor first");
+    ImGui::BeginChild("##target_rows");
+    const std::vector<int> listed = listedTargets();
+    if (listed.empty()) ImGui::TextDisabled("none %s", targetFilterName(target_filter_));
+    for (int t : listed) {
       const TargetTrace& target = trace_->targets[t];
       const bool selected = selection_.target == t;
       ImGui::PushID(t);
@@ -29,7 +60,8 @@ void StudioApp::drawTargetsPanel() {
       if (ImGui::Selectable(summary.c_str(), selected)) selectTarget(t);
       ImGui::PopStyleColor();
       if (ImGui::IsItemHovered()) {
-        ImGui::SetTooltip("%s", summary.c_str());
+        ImGui::SetTooltip("%s (%.2f m from the sensor)", summary.c_str(),
+                          (target.accepted ? target.cutting_point : target.fruit_top).norm());
         PickId id;
         id.kind = PickKind::CuttingPoint;
         id.target = id.index = t;
@@ -38,6 +70,7 @@ void StudioApp::drawTargetsPanel() {
       }
       ImGui::PopID();
     }
+    ImGui::EndChild();
   }
   ImGui::End();
 }

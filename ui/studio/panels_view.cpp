@@ -173,9 +173,14 @@ void StudioApp::drawViewPanel() {
 
   ImDrawList* draw = ImGui::GetWindowDrawList();
   drawLabelOverlay(draw);
-  const std::string caption = std::string(scene::stageTitle(stage_)) +
-                              (capture_.empty() ? "" : "  -  " + fs::path(capture_).filename().string());
-  draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(255, 255, 255, 230), caption.c_str());
+  const std::string caption =
+      std::string(scene::stageTitle(stage_)) + (capture_.empty() ? "" : "  -  " + scene::captureTitle(capture_));
+  // On a backing box: the view's background may be light or busy.
+  const ImVec2 caption_size = ImGui::CalcTextSize(caption.c_str());
+  draw->AddRectFilled(ImVec2(origin.x + 4, origin.y + 3),
+                      ImVec2(origin.x + 12 + caption_size.x, origin.y + 9 + caption_size.y), IM_COL32(0, 0, 0, 150),
+                      3.f);
+  draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(255, 255, 255, 240), caption.c_str());
   const char* centre_text = nullptr;
   if (capture_.empty())
     centre_text = "Open a capture: drop a file or folder here, or use the Files panel";

@@ -4,6 +4,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -411,11 +412,13 @@ void StudioApp::computeLayout() {
   const float center_w = std::max(200.f, W - left_w - right_w);
   const float content_h = std::max(200.f, H - menu_h - status_h);
   const float curves_h = std::clamp(content_h * 0.30f, 140.f, 330.f);
+  const float dag_w = std::round(center_w * 0.36f);  // the DAG panel beside the curves
   menu_rect_ = {0, 0, W, menu_h};
   left_rect_ = {0, menu_h, left_w, content_h};
   right_rect_ = {left_w + center_w, menu_h, right_w, content_h};
   view_area_ = {left_w, menu_h, center_w, content_h - curves_h};
-  curves_rect_ = {left_w, menu_h + content_h - curves_h, center_w, curves_h};
+  curves_rect_ = {left_w, menu_h + content_h - curves_h, center_w - dag_w, curves_h};
+  dag_rect_ = {left_w + center_w - dag_w, menu_h + content_h - curves_h, dag_w, curves_h};
   status_rect_ = {0, H - status_h, W, status_h};
 }
 
@@ -436,6 +439,7 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   drawTargetsPanel();
   drawInspectorPanel();
   drawCurvesPanel();
+  drawDagPanel();
   drawViewPanel();    // last: hover and selection changes of this frame show at once
   drawRefitWindow();  // floats over the view
   if (!pending_camera_.empty() && trace_ && view_.width() > 1) {

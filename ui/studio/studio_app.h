@@ -14,6 +14,7 @@
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/trace.h"
 #include "cutpoint/scene/curve.h"
+#include "cutpoint/scene/dag_layout.h"
 #include "cutpoint/scene/scene.h"
 #include "cutpoint/scene/stage.h"
 #include "cutpoint/studio/detection_runner.h"
@@ -25,6 +26,7 @@
 #include "cutpoint/studio/refit.h"
 #include "cutpoint/studio/scene_view.h"
 #include "cutpoint/studio/script.h"
+#include "cutpoint/studio/target_list.h"
 
 struct ImDrawList;
 
@@ -143,6 +145,21 @@ class StudioApp {
   bool applyLabelEdit(const Edit& edit);
   void saveLabels();  // status bar says how it went
 
+  // --- Targets list: which targets show and in which order (target_list.h).
+  TargetFilter targetFilter() const { return target_filter_; }
+  TargetSort targetSort() const { return target_sort_; }
+  void setTargetOrder(TargetFilter filter, TargetSort sort) { target_filter_ = filter, target_sort_ = sort; }
+  std::vector<int> listedTargets() const;  // as the Targets panel lists them
+
+  // --- DAG panel (panel_dag.cpp): the slice graph of the selected target
+  // (else the curve panel's) as the paper draws it, linked to the 3D view.
+  const scene::DagLayout& dagLayout() const { return dag_.layout; }
+  // Window pixel of a node's circle as drawn last frame (none if not drawn).
+  std::optional<Eigen::Vector2f> dagPixelOf(int node) const;
+  // The node the panel shows selected (the selection, if it is one of its nodes), else -1.
+  int dagSelectedNode() const;
+  Rect dagRect() const { return dag_rect_; }
+
   // --- Refit (issue 5 items 3-5): the Refit window over the open dataset.
   RefitSession& refit() { return refit_; }
   RefitViewState& refitView() { return refit_view_; }
@@ -177,6 +194,7 @@ class StudioApp {
   void drawStatusBar();
   void drawCurve(const scene::CurveData& curve, Rect area);
   void drawRefitWindow();  // panels_refit.cpp
+  void drawDagPanel();     // panel_dag.cpp
   template <typename Path, typename Fail, typename Frame>
   void runRefitAction(const ScriptAction& a, Path path, Fail fail, Frame frame);  // script_runner.cpp
   template <typename Integer, typename Fail>
@@ -234,6 +252,21 @@ class StudioApp {
 
   RefitSession refit_;
   RefitViewState refit_view_;
+
+  TargetFilter target_filter_ = TargetFilter::All;
+  TargetSort target_sort_ = TargetSort::ByD;
+  struct DagPanel {
+    const Trace* trace = nullptr;  // the layout is of this trace's target / direction
+    int target = -1, direction = -1;
+    scene::DagLayout layout;
+    bool drawn = false;            // last frame drew the graph
+    Eigen::Vector2f origin{0, 0};  // window pixel of layout (0, 0)
+    float scale = 1;               // pixels per layout unit (y up in the layout, down on screen)
+    Rect canvas;                   // the visible part of the graph, window pixels
+    int scrolled_to = -1;          // the selected node last scrolled into view
+  };
+  DagPanel dag_;
+  Rect dag_rect_;
 
   // Layout (window pixels), recomputed when the window size changes.
   Rect menu_rect_, left_rect_, right_rect_, view_area_, curves_rect_, status_rect_;
