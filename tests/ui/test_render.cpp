@@ -18,6 +18,7 @@
 #include "cutpoint/render/display.h"
 #include "cutpoint/render/offscreen.h"
 #include "cutpoint/scene/camera.h"
+#include "cutpoint/scene/label_placement.h"
 #include "cutpoint/scene/picking.h"
 #include "cutpoint/scene/scene_builder.h"
 #include "cutpoint/scene/svg_export.h"
@@ -155,9 +156,12 @@ TEST_F(RenderTest, CuttingPointMarkerIsAtTheProjectedCuttingPoint) {
     ASSERT_TRUE(p);
     double sx = 0, sy = 0;
     int n = 0;
+    // The legend's swatch of the marker colour is not the marker.
+    const LabelBox legend = layoutLegend(scene, kW, kH).box;
     for (int y = 0; y < kH; ++y)
       for (int x = 0; x < kW; ++x)
-        if (near(image.at(x, y), palette::cutMarker(), 2)) sx += x + 0.5, sy += y + 0.5, ++n;
+        if (near(image.at(x, y), palette::cutMarker(), 2) && !legend.intersects({x + 0.5, y + 0.5, 0.1, 0.1}))
+          sx += x + 0.5, sy += y + 0.5, ++n;
     ASSERT_GT(n, 20) << "no marker-coloured pixels";
     EXPECT_NEAR(sx / n, p->pixel.x(), 2.0);
     EXPECT_NEAR(sy / n, p->pixel.y(), 2.0);

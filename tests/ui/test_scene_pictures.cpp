@@ -303,3 +303,24 @@ TEST(CaptureTitle, NamesTheFolderAndTheFile) {
   EXPECT_EQ(captureTitle("capture.pcd"), "capture.pcd");
   EXPECT_EQ(captureTitle("./capture.pcd"), "capture.pcd");
 }
+
+TEST_F(PicturesTest, CutLabelsKeepClearOfTheCutRingAndThePlaneRim) {
+  const Scene s = buildScene(trace(), Stage::Cut);
+  const int w = 640, h = 480;
+  for (const char* preset : {"front", "side", "target 0"}) {
+    SCOPED_TRACE(preset);
+    const Camera cam = presetCamera(parseCameraSpec(preset), s, double(w) / h);
+    const auto groups = placeSceneLabels(s, cam, w, h);
+    ASSERT_EQ(groups.size(), 1u);
+    for (const char* outline : {"cut_rings", "cut_plane_outlines"}) {
+      const Structure& o = get(s, outline);
+      ASSERT_TRUE(o.on_top);
+      for (const PlacedLabel& l : groups[0].labels)
+        for (const Eigen::Vector3f& p : o.positions) {
+          const auto px = projectToPixel(cam, p.cast<double>(), w, h);
+          ASSERT_TRUE(px);
+          EXPECT_FALSE(l.box.intersects({px->pixel.x(), px->pixel.y(), 0.01, 0.01})) << outline;
+        }
+    }
+  }
+}

@@ -142,6 +142,24 @@ std::vector<StructureLabels> placeSceneLabels(const Scene& scene, const Camera& 
   std::vector<LabelBox> obstacles;
   const LegendLayout legend = layoutLegend(scene, width, height, options);
   if (!scene.legend.empty()) obstacles.push_back(legend.box);
+  // Outlines drawn on top (the cut ring, the scissors' plane rim) stay visible.
+  for (const Structure& s : scene.structures) {
+    if (s.kind != StructureKind::Lines || !s.on_top || !s.visible) continue;
+    for (const auto& line : s.polylines) {
+      Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
+      for (int i : line) {
+        if (i < 0 || i >= static_cast<int>(s.positions.size())) continue;
+        const auto p = projectToPixel(camera, s.positions[i].cast<double>(), width, height);
+        if (!p) continue;
+        lo = lo.cwiseMin(p->pixel);
+        hi = hi.cwiseMax(p->pixel);
+      }
+      if ((lo.array() <= hi.array()).all()) {
+        const double pad = s.size * 0.5;
+        obstacles.push_back({lo.x() - pad, lo.y() - pad, hi.x() - lo.x() + 2 * pad, hi.y() - lo.y() + 2 * pad});
+      }
+    }
+  }
   if (!scene.caption.empty()) {
     const Eigen::Vector2d c = labelSize(scene.caption, kCaptionFontPx, options);
     obstacles.push_back({kCaptionInset * width, kCaptionInset * width, c.x(), c.y()});

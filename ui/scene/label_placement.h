@@ -56,7 +56,8 @@ std::vector<PlacedLabel> placeLabelsAvoiding(const std::vector<Eigen::Vector2d>&
                                              const LabelPlacementOptions& options = {});
 
 // Every Text structure with place_labels, placed together (no box of one
-// overlaps a box of another). One entry per such structure, in scene order,
+// overlaps a box of another, the legend, the caption, or the outlines drawn
+// on top such as the cut ring). One entry per such structure, in scene order,
 // each with one PlacedLabel per text.
 struct StructureLabels {
   std::string structure;

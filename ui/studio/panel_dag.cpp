@@ -21,6 +21,7 @@ constexpr float kMinRadius = 3.f;                    // pixels
 constexpr double kMarginUnits = 0.7, kRowLabelUnits = 1.3;
 constexpr float kEdgeWidth = 1.f, kPathWidth = 2.f, kKeptWidth = 4.5f, kRingWidth = 2.5f;
 constexpr float kMinRowLabelSpacing = 14.f;  // pixels between slice numbers
+constexpr float kRowLabelGapPx = 8.f;        // between a slice number and the row's first node
 const ImU32 kOutline = IM_COL32(20, 20, 20, 255);
 const ImU32 kHoverRing = IM_COL32(255, 255, 255, 255);
 }  // namespace
@@ -84,10 +85,14 @@ void StudioApp::drawDagPanel() {
   ImGui::BeginChild("##dag_canvas", ImVec2(avail.x, std::max(avail.y, 20.f)), false,
                     ImGuiWindowFlags_HorizontalScrollbar);
   const ImVec2 view = ImGui::GetContentRegionAvail();
-  const double lo_x = layout.min.x() - kMarginUnits - kRowLabelUnits, hi_x = layout.max.x() + kMarginUnits;
+  double lo_x = layout.min.x() - kMarginUnits - kRowLabelUnits;
+  const double hi_x = layout.max.x() + kMarginUnits;
   const double lo_y = layout.min.y() - kMarginUnits, hi_y = layout.max.y() + kMarginUnits;
   const float fit = static_cast<float>(std::min(view.x / (hi_x - lo_x), view.y / (hi_y - lo_y)));
   const float scale = std::clamp(fit, kMinScale, kMaxScale);
+  // The slice numbers need their width in pixels, whatever the scale.
+  const double label_units = (ImGui::CalcTextSize("s000").x + kRowLabelGapPx) / scale;
+  lo_x = std::min(lo_x, layout.min.x() - layout.node_radius - label_units);
   const ImVec2 content(static_cast<float>((hi_x - lo_x) * scale), static_cast<float>((hi_y - lo_y) * scale));
   const ImVec2 top_left = ImGui::GetCursorScreenPos();
   // Centred when it fits.
@@ -118,7 +123,7 @@ void StudioApp::drawDagPanel() {
   const int every = std::max(1, static_cast<int>(std::ceil(kMinRowLabelSpacing / scale)));
   for (const scene::DagNodeLayout& n : layout.nodes)
     if (n.column == 0 && n.row % every == 0) {
-      const ImVec2 p = pixel(Eigen::Vector2d(layout.min.x() - kRowLabelUnits, n.position.y()));
+      const ImVec2 p = pixel(Eigen::Vector2d(lo_x, n.position.y()));
       draw->AddText(ImVec2(p.x, p.y - ImGui::GetFontSize() * 0.5f), IM_COL32(170, 170, 170, 255),
                     ("s" + std::to_string(n.slice)).c_str());
     }
