@@ -4,6 +4,7 @@
 // folder with a progress bar. Starts its own Xvfb when there is no display.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -234,7 +235,9 @@ int runRender(const RenderOptions& o) {
       CaptureLabels labels;
       FigureOptions jo = fo;
       jo.title = captureTitle(job.capture);
-      if (o.size.empty() && fo.camera.preset == CameraPreset::Front && !job.outputs.empty()) {
+      const bool all_3d_stages = std::all_of(job.figures.begin(), job.figures.end(),
+                                             [](const FigureSpec& f) { return f.kind == FigureKind::Stage; });
+      if (o.size.empty() && fo.camera.preset == CameraPreset::Front && all_3d_stages && !job.outputs.empty()) {
         const auto [w, h] = autoSize(trace);
         if (w != renderer.width() || h != renderer.height()) renderer.resize(w, h);
       }

@@ -40,31 +40,6 @@ std::vector<Eigen::Vector3f> ownLayerPoints(const Scene& scene, Stage stage) {
   return out;
 }
 
-// A target as the figures frame it: its fruit (the cluster's sparse voxels)
-// and the kept path from the fruit to the stem, with the cutting point;
-// everything expansion reached is often most of the plant.
-Bounds fruitAndPeduncle(const Trace& trace, int t) {
-  Bounds b;
-  if (t < 0 || t >= static_cast<int>(trace.targets.size())) return b;
-  const TargetTrace& target = trace.targets[t];
-  const float half = trace.sparse.voxelSize() * 0.5f;
-  if (target.cluster >= 0 && target.cluster < static_cast<int>(trace.clusters.size()))
-    for (int v : trace.clusters[target.cluster].sparse_voxels)
-      if (v >= 0 && v < trace.sparse.size()) {
-        b.extend(trace.sparse.center(v) - Eigen::Vector3f::Constant(half));
-        b.extend(trace.sparse.center(v) + Eigen::Vector3f::Constant(half));
-      }
-  const int d = target.chosen_direction;
-  if (d >= 0 && d < static_cast<int>(target.directions.size())) {
-    const DirectionTrace& dir = target.directions[d];
-    if (dir.choice.path >= 0 && dir.choice.path < static_cast<int>(dir.paths.paths.size()))
-      for (int n : dir.paths.paths[dir.choice.path])
-        if (n >= 0 && n < static_cast<int>(dir.graph.nodes.size())) b.extend(dir.graph.nodes[n].center);
-  }
-  if (target.accepted) b.extend(target.cutting_point);
-  return b;
-}
-
 std::string withTitle(const std::string& caption, const std::string& title) {
   if (title.empty()) return caption;
   return caption.empty() ? title : caption + "  -  " + title;
@@ -133,10 +108,6 @@ Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOption
   }
   Scene scene = buildScene(trace, spec.stage, options.scene);
   if (options.scene.caption) scene.caption = withTitle(scene.caption, options.title);
-  for (int t = 0; t < static_cast<int>(scene.target_bounds.size()); ++t) {
-    const Bounds tight = fruitAndPeduncle(trace, t);
-    if (tight.valid()) scene.target_bounds[t] = tight;
-  }
   if (options.ground_truth) addGroundTruth(scene, *options.ground_truth);
   if (options.labels) addLabels(scene, *options.labels);
   return scene;

@@ -31,16 +31,30 @@ int shownDirection(const Trace& trace, int target, const SceneOptions& options) 
 
 namespace {
 
+// A target as the `target` camera frames it: its fruit (the cluster's sparse
+// voxels) and the kept path from the fruit to the stem with the cutting
+// point. Everything expansion reached is often most of the plant, so it only
+// stands in when there is no kept path.
 std::vector<Bounds> targetBounds(const Trace& trace) {
   std::vector<Bounds> out;
   const float half_dense = trace.dense.voxelSize() * 0.5f;
   const float half_sparse = trace.sparse.voxelSize() * 0.5f;
   for (const TargetTrace& t : trace.targets) {
     Bounds b;
-    for (int v : t.expanded_voxels) {
-      if (v < 0 || v >= trace.dense.size()) continue;
-      b.extend(trace.dense.center(v) - Eigen::Vector3f::Constant(half_dense));
-      b.extend(trace.dense.center(v) + Eigen::Vector3f::Constant(half_dense));
+    const int d = t.chosen_direction;
+    const DirectionTrace* kept = d >= 0 && d < static_cast<int>(t.directions.size()) ? &t.directions[d] : nullptr;
+    if (kept && kept->choice.path >= 0 && kept->choice.path < static_cast<int>(kept->paths.paths.size())) {
+      for (int n : kept->paths.paths[kept->choice.path])
+        if (n >= 0 && n < static_cast<int>(kept->graph.nodes.size())) {
+          b.extend(kept->graph.nodes[n].center - Eigen::Vector3f::Constant(half_dense));
+          b.extend(kept->graph.nodes[n].center + Eigen::Vector3f::Constant(half_dense));
+        }
+    } else {
+      for (int v : t.expanded_voxels) {
+        if (v < 0 || v >= trace.dense.size()) continue;
+        b.extend(trace.dense.center(v) - Eigen::Vector3f::Constant(half_dense));
+        b.extend(trace.dense.center(v) + Eigen::Vector3f::Constant(half_dense));
+      }
     }
     if (t.cluster >= 0 && t.cluster < static_cast<int>(trace.clusters.size()))
       for (int v : trace.clusters[t.cluster].sparse_voxels) {
