@@ -43,12 +43,17 @@ LabelPoint parsePoint(const json& j, const std::string& origin, const std::strin
       throw InputError(origin, what + " index must be a non-negative integer");
     p.index = it->get<std::int64_t>();
   }
+  if (auto it = j.find("estimated"); it != j.end() && !it->is_null()) {
+    if (!it->is_boolean()) throw InputError(origin, what + " estimated must be true or false");
+    p.estimated = it->get<bool>();
+  }
   return p;
 }
 
 json pointJson(const LabelPoint& p) {
   json j{{"xyz", vec3Json(p.position)}};
   if (p.index >= 0) j["index"] = p.index;
+  if (p.estimated) j["estimated"] = true;
   return j;
 }
 
@@ -94,7 +99,7 @@ std::optional<double> LabelledTarget::meanWidth() const {
 
 bool LabelledTarget::operator==(const LabelledTarget& o) const {
   return fruit_top == o.fruit_top && centerline == o.centerline && widths == o.widths &&
-         cutting_point == o.cutting_point && note == o.note;
+         cutting_point == o.cutting_point && note == o.note && peduncle_visible == o.peduncle_visible;
 }
 
 SampleClass CaptureLabels::sampleClass(std::uint32_t index) const {
@@ -238,6 +243,10 @@ CaptureLabels labelsFromJsonText(const std::string& text, const std::string& ori
         if (!it->is_string()) throw InputError(origin, name + " note must be a string");
         target.note = it->get<std::string>();
       }
+      if (auto it = tj.find("peduncle_visible"); it != tj.end() && !it->is_null()) {
+        if (!it->is_boolean()) throw InputError(origin, name + " peduncle_visible must be true or false");
+        target.peduncle_visible = it->get<bool>();
+      }
       labels.targets.push_back(std::move(target));
     }
   }
@@ -264,6 +273,7 @@ std::string labelsToJsonText(const CaptureLabels& labels) {
     tj["widths"] = widths;
     if (t.cutting_point) tj["cutting_point"] = pointJson(*t.cutting_point);
     tj["note"] = t.note;
+    if (!t.peduncle_visible) tj["peduncle_visible"] = false;
     targets.push_back(std::move(tj));
   }
   json tomato = json::array(), background = json::array();
@@ -309,8 +319,11 @@ std::vector<Eigen::Vector3d> resamplePolyline(const std::vector<Eigen::Vector3d>
   return out;
 }
 
+bool isGroundTruthTarget(const LabelledTarget& target) { return target.peduncle_visible; }
+
 std::string missingForGroundTruth(const LabelledTarget& target) {
   std::string missing;
+  if (!target.peduncle_visible) return "";  // nothing to cut: complete as labelled
   auto add = [&](const char* what) { missing += (missing.empty() ? "" : ", ") + std::string(what); };
   if (target.centerline.size() < 2) add("a centerline of at least 2 points");
   if (target.widths.empty()) add("a width measurement");
@@ -322,6 +335,8 @@ std::string missingForGroundTruth(const LabelledTarget& target) {
 
 GroundTruthTarget groundTruthTargetFromLabel(const LabelledTarget& target, int id, const std::string& origin,
                                              const DerivationParams& params) {
+  if (!target.peduncle_visible)
+    throw InputError(origin, "target " + std::to_string(id) + " is marked 'peduncle not visible': no ground truth");
   if (const std::string missing = missingForGroundTruth(target); !missing.empty())
     throw InputError(origin, "target " + std::to_string(id) + " is not complete: it needs " + missing);
   GroundTruthTarget g;
@@ -348,7 +363,8 @@ GroundTruth groundTruthFromLabels(const CaptureLabels& labels, const std::string
   gt.cloud = labels.capture;
   if (labels.up) gt.up = labels.up->normalized();
   for (std::size_t t = 0; t < labels.targets.size(); ++t)
-    gt.targets.push_back(groundTruthTargetFromLabel(labels.targets[t], static_cast<int>(t), origin, params));
+    if (isGroundTruthTarget(labels.targets[t]))
+      gt.targets.push_back(groundTruthTargetFromLabel(labels.targets[t], static_cast<int>(t), origin, params));
   return gt;
 }
 

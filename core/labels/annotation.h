@@ -13,7 +13,11 @@
 //                 "widths": [{"a": P, "b": P}], "cutting_point": P, "note": ""}],
 //    "colour_samples": {"tomato": [i, ...], "background": [i, ...]}}
 //   where P = {"xyz": [x, y, z]} or {"xyz": [x, y, z], "index": i} (the cloud
-//   point it was snapped to). Metres, camera frame, as every SPEC file.
+//   point it was snapped to), plus "estimated": true when the point was
+//   placed on the image where its pixel had no depth (its depth came from
+//   valid neighbours). A target whose peduncle cannot be seen carries
+//   "peduncle_visible": false (it is not ground truth for a cut).
+//   Metres, camera frame, as every SPEC file.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -36,7 +40,10 @@ inline constexpr int kLabelsVersion = 1;
 struct LabelPoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   std::int64_t index = -1;
-  bool operator==(const LabelPoint& o) const { return position == o.position && index == o.index; }
+  bool estimated = false;  // depth taken from neighbouring pixels, not measured at this one
+  bool operator==(const LabelPoint& o) const {
+    return position == o.position && index == o.index && estimated == o.estimated;
+  }
   bool operator!=(const LabelPoint& o) const { return !(*this == o); }
 };
 
@@ -53,6 +60,9 @@ struct LabelledTarget {
   std::vector<WidthMeasurement> widths;
   std::optional<LabelPoint> cutting_point;
   std::string note;
+  // false: the truss is labelled (fruit top) but its peduncle cannot be seen
+  // in the capture, so it has no cutting point and is no ground truth.
+  bool peduncle_visible = true;
 
   double length() const;                    // arc length of the centreline, 0 if < 2 points
   std::optional<double> meanWidth() const;  // of the width measurements
@@ -99,7 +109,8 @@ struct DerivationParams {
   double centerline_spacing_m = 0.0005;  // resampled centreline: a point at least every 0.5 mm
 };
 // What a target still lacks to become ground truth ("" when complete): a
-// centreline of >= 2 points, a width measurement, a cutting point.
+// centreline of >= 2 points, a width measurement, a cutting point. A target
+// whose peduncle is not visible is never ground truth (see isGroundTruthTarget).
 std::string missingForGroundTruth(const LabelledTarget& target);
 // length = centreline arc length, radius = mean width / 2, bin =
 // binForLength(length), centreline resampled densely, the fruit top (the first
@@ -108,6 +119,8 @@ std::string missingForGroundTruth(const LabelledTarget& target);
 // "no stem given". Throws InputError(origin, "target N: ...") for an incomplete one.
 GroundTruthTarget groundTruthTargetFromLabel(const LabelledTarget& target, int id, const std::string& origin,
                                              const DerivationParams& params = {});
+// Targets marked "peduncle not visible" are left out of the ground truth.
+bool isGroundTruthTarget(const LabelledTarget& target);
 GroundTruth groundTruthFromLabels(const CaptureLabels& labels, const std::string& origin,
                                   const DerivationParams& params = {});
 // A `*.labels.json` (derived) or a SPEC `*.gt.json`, by name; InputError otherwise.
@@ -168,6 +181,10 @@ struct SetNote {
   int target = -1;
   std::string note;
 };
+struct SetPeduncleVisible {
+  int target = -1;
+  bool visible = true;
+};
 struct SetSamples {
   std::vector<std::pair<std::uint32_t, SampleClass>> changes;
 };  // None removes
@@ -176,9 +193,10 @@ struct SetUp {
 };
 }  // namespace edits
 
-using Edit = std::variant<edits::AddTarget, edits::DeleteTarget, edits::ReplaceTarget, edits::SetPoint,
-                          edits::InsertCenterlinePoint, edits::DeleteCenterlinePoint, edits::AddWidth,
-                          edits::DeleteWidth, edits::SetNote, edits::SetSamples, edits::SetUp>;
+using Edit =
+    std::variant<edits::AddTarget, edits::DeleteTarget, edits::ReplaceTarget, edits::SetPoint,
+                 edits::InsertCenterlinePoint, edits::DeleteCenterlinePoint, edits::AddWidth, edits::DeleteWidth,
+                 edits::SetNote, edits::SetSamples, edits::SetUp, edits::SetPeduncleVisible>;
 
 // Applies `edit` and returns the edit that undoes it. Throws
 // std::invalid_argument, leaving `labels` unchanged, if the edit does not fit.

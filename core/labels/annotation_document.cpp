@@ -137,6 +137,12 @@ struct Applier {
     t.note = e.note;
     return edits::SetNote{e.target, std::move(old)};
   }
+  Edit operator()(const edits::SetPeduncleVisible& e) {
+    LabelledTarget& t = targetAt(labels, e.target);
+    const bool old = t.peduncle_visible;
+    t.peduncle_visible = e.visible;
+    return edits::SetPeduncleVisible{e.target, old};
+  }
   Edit operator()(const edits::SetSamples& e) {
     for (const auto& [index, cls] : e.changes) {
       if (labels.point_count >= 0 && static_cast<std::int64_t>(index) >= labels.point_count)
@@ -215,6 +221,8 @@ std::string describeEdit(const Edit& edit) {
         if constexpr (std::is_same_v<T, edits::AddWidth>) return "add width";
         if constexpr (std::is_same_v<T, edits::DeleteWidth>) return "delete width";
         if constexpr (std::is_same_v<T, edits::SetNote>) return "edit note";
+        if constexpr (std::is_same_v<T, edits::SetPeduncleVisible>)
+          return e.visible ? "peduncle visible" : "peduncle not visible";
         if constexpr (std::is_same_v<T, edits::SetSamples>)
           return "colour samples (" + std::to_string(e.changes.size()) + " points)";
         if constexpr (std::is_same_v<T, edits::SetUp>) return "set up direction";
