@@ -18,6 +18,7 @@
 #include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/render/figure.h"
+#include "cutpoint/scene/image_overlay.h"
 
 namespace cutpoint::app {
 namespace {
@@ -142,7 +143,78 @@ struct Job {
   std::string sheet;
 };
 
+// `--with` for the image stage: image layer names, or the stage names that
+// stand for them (svm, clusters, expanded, dag, paths, cut).
+ImageLayerSettings imageLayers(const std::string& with) {
+  ImageLayerSettings layers;
+  for (const std::string& name : split(with)) {
+    std::optional<ImageLayer> l = imageLayerFromName(name);
+    if (!l && name == "dag") l = ImageLayer::DagNodes;
+    if (!l && name == "paths") l = ImageLayer::KeptPath;
+    if (!l) {
+      std::string names;
+      for (int i = 0; i < kImageLayerCount; ++i) names += (i ? ", " : "") + std::string(imageLayerName(ImageLayer(i)));
+      throw InputError("--with", "unknown image layer '" + name + "' (one of: " + names + ")");
+    }
+    layers.enabled(*l) = true;
+  }
+  return layers;
+}
+
+// `--stage image`: the capture's colour image (no 3D, no display), its
+// accepted cutting points as markers with their target id, rejected fruit
+// tops dimmed; --labels overlays ground truth and labels; --with adds layers.
+int runImageRender(const RenderOptions& o) {
+  if (o.out.empty()) throw InputError("--out", "give --out FILE.png for --stage image");
+  if (!o.sheet.empty()) throw InputError("--sheet", "--stage image writes one PNG (--out), not a sheet");
+  std::error_code ec;
+  if (fs::is_directory(o.input, ec)) throw InputError(o.input, "--stage image renders one capture, not a folder");
+  if (!fs::exists(o.input, ec)) throw InputError(o.input, "no such file or folder");
+  ImageLayerSettings layers = imageLayers(o.with);
+  ImageFigureOptions figure;
+  if (!o.size.empty()) std::tie(figure.width, figure.height) = parseSize(o.size);
+  figure.legend = !o.no_caption;
+
+  Capture capture = loadCapture(o.input);
+  auto cloud = std::make_shared<const Cloud>(std::move(capture.cloud));
+  std::optional<CaptureImage> image = captureImageOf(cloud);
+  if (!image)
+    throw InputError(o.input,
+                     "has no image: it is an unorganized cloud (--stage image needs an RGB-D pair "
+                     "or an organized PCD/PLY)");
+  if (const std::string organs = organLabelsFileFor(o.input); !organs.empty() && layers.enabled(ImageLayer::Organs))
+    loadOrganLabels(*image, organs);
+  const ResolvedDetectorFlags flags = o.flags.resolve();
+  const Detector detector = Detector::fromConfig(flags.config);
+  const Trace trace = detector.run(cloud, flags.upFor(capture.up));
+  GroundTruth gt;
+  CaptureLabels labels;
+  const GroundTruth* gt_ptr = nullptr;
+  const CaptureLabels* labels_ptr = nullptr;
+  layers.enabled(ImageLayer::Labels) = layers.enabled(ImageLayer::GroundTruth) = o.labels;
+  if (o.labels) {
+    const std::string gt_file = besideCapture(o.input, ".gt.json"), labels_file = labelsPathForCapture(o.input);
+    if (fs::exists(gt_file, ec)) gt_ptr = &(gt = loadGroundTruth(gt_file));
+    if (fs::exists(labels_file, ec)) labels_ptr = &(labels = loadLabels(labels_file));
+    if (!gt_ptr && !labels_ptr)
+      std::cerr << o.input << ": --labels: no " << fs::path(gt_file).filename().string() << " or "
+                << fs::path(labels_file).filename().string() << " beside it\n";
+  }
+  const RgbBuffer out = renderImageFigure(*image, &trace, labels_ptr, gt_ptr, layers, figure);
+  Image png;
+  png.width = out.width;
+  png.height = out.height;
+  png.rgb = out.pixels;
+  writePng(png, o.out);
+  int accepted = 0;
+  for (const auto& t : trace.targets) accepted += t.accepted ? 1 : 0;
+  std::cerr << o.out << ": image " << out.width << "x" << out.height << ", " << accepted << " of "
+            << trace.targets.size() << " targets accepted\n";
+  return 0;
+}
+
 int runRender(const RenderOptions& o) {
+  if (o.stages == "image") return runImageRender(o);
   // Everything that can be checked is checked before detecting or opening a display.
   const std::vector<FigureSpec> figures = parseFigures(o.stages);
   const auto [width, height] = parseSize(o.size);
@@ -279,7 +351,9 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
   CLI::App* cmd =
       root.add_subcommand("render", "Render pipeline stages off-screen to PNG/SVG/PDF (same scenes as the studio)");
   cmd->add_option("CAPTURE", o->input, "Capture (.pcd, .ply, .rgbd.json) or a dataset folder")->required();
-  cmd->add_option("--stage", o->stages, "Stage(s), comma separated: " + figureNameList() + ", or all (default cut)");
+  cmd->add_option("--stage", o->stages,
+                  "Stage(s), comma separated: " + figureNameList() +
+                      ", or all (default cut); or image alone: the capture's colour image with the detections");
   cmd->add_option("--out", o->out,
                   "Output file (one capture, one stage; .png/.svg/.pdf/.eps) or folder (<stem>_<stage>.<format>)");
   cmd->add_option("--sheet", o->sheet, "Figure sheet PNG tiling the stages with captions (a folder for datasets)");
@@ -291,7 +365,9 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
                   "Show only target N, or 'accepted' (the first accepted one), and plot its curve; default all");
   cmd->add_option("--direction", o->direction,
                   "chosen (default) / all, an index, or vertical, horizontal+, horizontal-");
-  cmd->add_option("--with", o->with, "Extra stage layers drawn under the stage, comma separated");
+  cmd->add_option("--with", o->with,
+                  "Extra stage layers drawn under the stage, comma separated (--stage image: depth, organs, svm, "
+                  "clusters, expanded, fruit-tops, dag, path, cut)");
   cmd->add_option("--dag-colour", o->dag_colour, "DAG node colours: role (default) or d (Mahalanobis)");
   cmd->add_option("--background", o->background, "white (default), black, dark (the studio's) or R,G,B in 0..1");
   cmd->add_option("--point-size", o->point_size, "Cloud point size in pixels (default 2)");
