@@ -146,12 +146,13 @@ std::optional<PointRef> StudioApp::handleUnderCursor() const {
 }
 
 // A target to put a point on: the active one, or a new one.
-static int ensureTarget(StudioApp& app, const AnnotationDocument& doc) {
-  if (app.activeLabelTarget() >= 0 && app.activeLabelTarget() < static_cast<int>(doc.labels().targets.size()))
-    return app.activeLabelTarget();
-  if (!app.applyLabelEdit(edits::AddTarget{LabelledTarget{}, -1})) return -1;
-  app.setActiveLabelTarget(static_cast<int>(doc.labels().targets.size()) - 1);
-  return app.activeLabelTarget();
+int StudioApp::ensureLabelTarget() {
+  if (!labels_doc_) return -1;
+  if (label_target_ >= 0 && label_target_ < static_cast<int>(labels_doc_->labels().targets.size()))
+    return label_target_;
+  if (!applyLabelEdit(edits::AddTarget{LabelledTarget{}, -1})) return -1;
+  label_target_ = static_cast<int>(labels_doc_->labels().targets.size()) - 1;
+  return label_target_;
 }
 
 bool StudioApp::handleLabelMouse() {
@@ -223,7 +224,7 @@ bool StudioApp::handleLabelMouse() {
     status_ = "no cloud point under the cursor";
     return true;
   }
-  const int t = ensureTarget(*this, *labels_doc_);
+  const int t = ensureLabelTarget();
   if (t < 0) return true;
   switch (tool_) {
     case LabelTool::FruitTop:
@@ -427,14 +428,16 @@ void StudioApp::drawLabelsTab() {
     const LabelledTarget& l = targets[t];
     const auto w = l.meanWidth();
     char line[200];
-    std::snprintf(line, sizeof line, "L%d  length %s  width %s (%zu)  %s%s", t, mmText(l.length()).c_str(),
+    std::snprintf(line, sizeof line, "L%d  length %s  width %s (%zu)  %s%s%s", t, mmText(l.length()).c_str(),
                   w ? mmText(*w).c_str() : "-", l.widths.size(), l.fruit_top ? "top " : "",
-                  l.cutting_point ? "cut" : "");
+                  l.cutting_point ? "cut" : "", l.peduncle_visible ? "" : "  peduncle not visible");
     ImGui::PushID(t);
     if (ImGui::Selectable(line, t == label_target_)) label_target_ = t;
     const std::string missing = missingForGroundTruth(l);
     if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("%s", missing.empty() ? "complete: usable as ground truth" : ("missing: " + missing).c_str());
+      ImGui::SetTooltip("%s", !l.peduncle_visible ? "peduncle not visible: left out of the ground truth"
+                              : missing.empty()   ? "complete: usable as ground truth"
+                                                  : ("missing: " + missing).c_str());
     ImGui::PopID();
   }
   if (label_target_ >= 0 && label_target_ < static_cast<int>(targets.size())) {
@@ -445,8 +448,12 @@ void StudioApp::drawLabelsTab() {
     if (ImGui::InputTextWithHint("##note", "note (Enter)", note_buffer_, sizeof note_buffer_,
                                  ImGuiInputTextFlags_EnterReturnsTrue))
       applyLabelEdit(edits::SetNote{label_target_, note_buffer_});
+    // A ripe truss whose peduncle cannot be seen: labelled, but no ground truth for a cut.
+    bool not_visible = !l.peduncle_visible;
+    if (ImGui::Checkbox("peduncle not visible", &not_visible)) setPeduncleVisible(label_target_, !not_visible);
     for (std::size_t i = 0; i < l.widths.size(); ++i)
-      ImGui::BulletText("width %zu: %s", i, mmText(l.widths[i].width()).c_str());
+      ImGui::BulletText("width %zu: %s%s", i, mmText(l.widths[i].width()).c_str(),
+                        l.widths[i].a.estimated || l.widths[i].b.estimated ? " (depth estimated)" : "");
   }
   if (label_selected_) {
     if (const LabelPoint* p = findPoint(doc.labels(), *label_selected_)) {

@@ -53,6 +53,8 @@ Preferences loadPreferences(const std::string& file, std::string* warning) {
     readIf(j, "stage", prefs.stage);
     readIf(j, "show_raw_under_layers", prefs.show_raw_under_layers);
     readIf(j, "max_recent", prefs.max_recent);
+    readIf(j, "image_side_by_side", prefs.image_side_by_side);
+    readIf(j, "image_tab", prefs.image_tab);
   } catch (const std::exception& e) {
     if (warning) *warning = file + ": ignored (" + e.what() + "), using defaults";
     return Preferences{};
@@ -73,7 +75,9 @@ void savePreferences(const Preferences& prefs, const std::string& file) {
                   {"window_height", prefs.window_height},
                   {"stage", prefs.stage},
                   {"show_raw_under_layers", prefs.show_raw_under_layers},
-                  {"max_recent", prefs.max_recent}};
+                  {"max_recent", prefs.max_recent},
+                  {"image_side_by_side", prefs.image_side_by_side},
+                  {"image_tab", prefs.image_tab}};
   writeFileAtomic(file, j.dump(2) + "\n");
 }
 

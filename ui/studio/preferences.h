@@ -18,6 +18,8 @@ struct Preferences {
   int window_width = 1600, window_height = 900;
   std::string stage = "raw";
   bool show_raw_under_layers = true;  // raw cloud drawn under each stage's layer
+  bool image_side_by_side = false;    // image panel beside the 3D view, else tabbed with it
+  bool image_tab = false;             // tabbed: the image is the tab in front
   int max_recent = 12;
 };
 

@@ -46,6 +46,16 @@ const std::map<std::string, Arity>& verbs() {
       {"refit-write-stats", {1, 1}},
       {"refit-write-svm", {1, 1}},
       {"refit-compare", {0, 0}},
+      {"image-layout", {1, 1}},
+      {"image-tab", {1, 1}},
+      {"image-click", {2, 3}},
+      {"image-drag", {4, 5}},
+      {"image-zoom", {3, 3}},
+      {"image-fit", {0, 0}},
+      {"image-layer", {2, 3}},
+      {"new-label-target", {0, 0}},
+      {"label-target", {1, 1}},
+      {"peduncle-visible", {1, 1}},
   };
   return table;
 }

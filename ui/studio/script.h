@@ -35,6 +35,19 @@
 //   refit-compare             re-run detection with current and refit files (waits)
 //   expect refit-stats N      the statistics fit used N peduncles
 //   expect refit-table BIN N  before and after Table 1 both have N samples in BIN
+//   image-layout side|tabbed  the image panel beside the 3D view, or tabbed with it
+//   image-tab 3d|image        tabbed: which one is in front
+//   image-click X Y [right]   click at image pixel (X, Y) of the image panel (as laid out now)
+//   image-drag X0 Y0 X1 Y1 [FRAMES]  a left drag between image pixels (brush, rectangle, pan)
+//   image-zoom Z X Y          Z window pixels per image pixel, centred on image pixel (X, Y)
+//   image-fit                 the whole image in the panel
+//   image-layer NAME on|off [OPACITY]  colour depth organs svm clusters expanded fruit-tops dag
+//                             path cut labels ground-truth
+//   new-label-target          a new, empty labelled target becomes the active one
+//   label-target N            labelled target N becomes the active one
+//   peduncle-visible yes|no   the active labelled target's "peduncle not visible" field
+//   expect image-selection X Y TOL  the selection is marked within TOL pixels of image pixel (X, Y)
+//   expect label-width T MM TOL     labelled target T's mean width is MM +/- TOL millimetres
 //   expect stage NAME
 //   expect selection none|node T D N|cut T|point|sparse|dense
 //   expect targets N [accepted M]

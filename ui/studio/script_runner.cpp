@@ -138,6 +138,65 @@ std::string selectionText(const PickId& id) {
 
 }  // namespace
 
+// The image-* actions and the image labelling helpers (issue 11).
+template <typename Num, typename Integer, typename DriverT>
+void StudioApp::runImageAction(const ScriptAction& a, const std::string& where, Num num, Integer integer,
+                               DriverT& driver) {
+  const std::string& v = a.verb;
+  auto imageToWindow = [&](float x, float y) {
+    if (!image_shown_ || !image_view_.available()) throw InputError(where, "no image shown (image-tab image?)");
+    const auto w = windowPixelOfImage(Eigen::Vector2d(x, y));
+    if (!w || !image_rect_.contains(w->x(), w->y()))
+      throw InputError(where, "image pixel " + a.args[0] + " " + a.args[1] + " is outside the image panel");
+    return *w;
+  };
+  if (v == "image-layout") {
+    if (a.args[0] != "side" && a.args[0] != "tabbed") throw InputError(where, "image-layout side|tabbed");
+    setImageSideBySide(a.args[0] == "side");
+    driver.frames(2);
+  } else if (v == "image-tab") {
+    if (a.args[0] != "3d" && a.args[0] != "image") throw InputError(where, "image-tab 3d|image");
+    showImageTab(a.args[0] == "image");
+    driver.frames(2);
+  } else if (v == "image-click") {
+    const auto w = imageToWindow(num(0), num(1));
+    driver.click(w.x(), w.y(), a.args.size() > 2 && a.args[2] == "right" ? 1 : 0);
+  } else if (v == "image-drag") {
+    const auto w0 = imageToWindow(num(0), num(1)), w1 = imageToWindow(num(2), num(3));
+    driver.drag(w0.x(), w0.y(), w1.x(), w1.y(), a.args.size() > 4 ? std::max(1, integer(4)) : 10, 0);
+  } else if (v == "image-zoom") {
+    image_view_.setZoom(num(0), Eigen::Vector2d(num(1), num(2)));
+    driver.frames(1);
+  } else if (v == "image-fit") {
+    image_view_.fit();
+    driver.frames(1);
+  } else if (v == "image-layer") {
+    const auto layer = scene::imageLayerFromName(a.args[0]);
+    if (!layer) throw InputError(where, "unknown image layer '" + a.args[0] + "'");
+    if (a.args[1] != "on" && a.args[1] != "off") throw InputError(where, "image-layer NAME on|off [OPACITY]");
+    image_view_.layers().enabled(*layer) = a.args[1] == "on";
+    if (a.args.size() > 2) image_view_.layers().alpha(*layer) = std::clamp(num(2), 0.f, 1.f);
+    image_view_.layersChanged();
+    driver.frames(1);
+  } else if (v == "new-label-target") {
+    if (!labels_doc_) throw InputError(where, "no capture with labels open");
+    if (applyLabelEdit(edits::AddTarget{LabelledTarget{}, -1}))
+      label_target_ = static_cast<int>(labels_doc_->labels().targets.size()) - 1;
+    driver.frames(1);
+  } else if (v == "label-target") {
+    const int t = integer(0);
+    if (!labels_doc_ || t < 0 || t >= static_cast<int>(labels_doc_->labels().targets.size()))
+      throw InputError(where, "no labelled target " + a.args[0]);
+    label_target_ = t;
+    driver.frames(1);
+  } else if (v == "peduncle-visible") {
+    if (a.args[0] != "yes" && a.args[0] != "no") throw InputError(where, "peduncle-visible yes|no");
+    if (!labels_doc_ || label_target_ < 0) throw InputError(where, "no active labelled target");
+    setPeduncleVisible(label_target_, a.args[0] == "yes");
+    driver.frames(1);
+  }
+}
+
 // The refit-* actions and expectations (issue 5 items 3-5).
 template <typename Path, typename Fail, typename Frame>
 void StudioApp::runRefitAction(const ScriptAction& a, Path path, Fail fail, Frame frame) {
@@ -329,6 +388,9 @@ int StudioApp::runScript(const Script& script) {
       } else if (v == "print-scene") {
         std::printf("stage %s:\n%s", scene::stageName(stage_), view_.describeStage(stage_).c_str());
         std::fflush(stdout);
+      } else if (v.rfind("image-", 0) == 0 || v == "new-label-target" || v == "label-target" ||
+                 v == "peduncle-visible") {
+        runImageAction(a, where, num, integer, driver);
       } else if (v.rfind("refit-", 0) == 0) {
         runRefitAction(a, path, fail, [&] { driver.frames(1); });
       } else if (v == "expect") {
@@ -369,6 +431,24 @@ int StudioApp::runScript(const Script& script) {
         } else if (what == "labels") {
           const int n = labels_doc_ ? static_cast<int>(labels_doc_->labels().targets.size()) : -1;
           if (a.args.size() < 2 || n != integer(1)) fail(std::to_string(n) + " labelled targets");
+        } else if (what == "image-selection") {
+          const auto px = imageSelectionPixel();
+          if (a.args.size() != 4) throw InputError(where, "expect image-selection X Y TOL");
+          if (!px)
+            fail("nothing selected on the image");
+          else if ((*px - Eigen::Vector2d(num(1), num(2))).norm() > num(3))
+            fail("selection is at " + std::to_string(px->x()) + ", " + std::to_string(px->y()));
+        } else if (what == "label-width") {
+          if (a.args.size() != 4) throw InputError(where, "expect label-width T MM TOL");
+          const int t = integer(1);
+          const auto* doc = labels();
+          std::optional<double> w;
+          if (doc && t >= 0 && t < static_cast<int>(doc->labels().targets.size()))
+            w = doc->labels().targets[t].meanWidth();
+          if (!w)
+            fail("no width on labelled target " + a.args[1]);
+          else if (std::abs(*w * 1e3 - num(2)) > num(3))
+            fail("width is " + std::to_string(*w * 1e3) + " mm");
         } else if (what == "status-contains") {
           const std::string text = joined(a, 1);
           if (status_.find(text) == std::string::npos) fail("status is '" + status_ + "'");

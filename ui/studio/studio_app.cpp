@@ -4,6 +4,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -149,6 +150,7 @@ void StudioApp::openCapture(const std::string& file) {
     closeLabels();  // saves the previous capture's labels
     trace_.reset();
     view_.setTrace(nullptr);
+    image_view_.setTrace(nullptr, "");
     selection_ = {};
     hovered_.reset();
     curve_target_ = -1;
@@ -225,6 +227,7 @@ void StudioApp::applyResult(DetectionResult result) {
   const bool same_capture = trace_ && trace_->cloud == result.trace->cloud;
   trace_ = std::move(result.trace);
   view_.setTrace(trace_);
+  image_view_.setTrace(trace_, capture_);
   if ((!same_capture || !labels_doc_) && !shown_trace_only_) openLabelsForCapture();
   // Point indices survive a re-run; everything else is renumbered.
   if (!(same_capture && selection_.kind == PickKind::Point)) selection_ = {};
@@ -384,6 +387,8 @@ void StudioApp::handleShortcuts() {
   if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) cameraPreset("reset");
   if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false) && !width_first_) select({});
   if (ImGui::IsKeyPressed(GLFW_KEY_F5, false)) rerun();
+  if (ImGui::IsKeyPressed(GLFW_KEY_I, false) && !io.KeyCtrl && !prefs_.image_side_by_side)
+    showImageTab(!prefs_.image_tab);
   if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) {
     const std::string file = (fs::path(screenshot_folder_.empty() ? browse_folder_ : screenshot_folder_) /
                               ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png"))
@@ -414,7 +419,16 @@ void StudioApp::computeLayout() {
   menu_rect_ = {0, 0, W, menu_h};
   left_rect_ = {0, menu_h, left_w, content_h};
   right_rect_ = {left_w + center_w, menu_h, right_w, content_h};
-  view_area_ = {left_w, menu_h, center_w, content_h - curves_h};
+  // A strip above the centre picks the 3D view, the image, or both side by side.
+  const float mode_h = ImGui::GetFrameHeight() + 8.f;
+  mode_rect_ = {left_w, menu_h, center_w, mode_h};
+  view_area_ = {left_w, menu_h + mode_h, center_w, content_h - curves_h - mode_h};
+  image_area_ = view_area_;
+  if (prefs_.image_side_by_side) {
+    view_area_.w = std::floor(center_w * 0.5f);
+    image_area_.x = view_area_.x + view_area_.w;
+    image_area_.w = center_w - view_area_.w;
+  }
   curves_rect_ = {left_w, menu_h + content_h - curves_h, center_w, curves_h};
   status_rect_ = {0, H - status_h, W, status_h};
 }
@@ -436,7 +450,11 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   drawTargetsPanel();
   drawInspectorPanel();
   drawCurvesPanel();
-  drawViewPanel();    // last: hover and selection changes of this frame show at once
+  drawViewModeBar();
+  image_shown_ = prefs_.image_side_by_side || prefs_.image_tab;
+  if (image_shown_) drawImagePanel();
+  if (prefs_.image_side_by_side || !prefs_.image_tab)
+    drawViewPanel();  // last: hover and selection changes of this frame show at once
   drawRefitWindow();  // floats over the view
   if (!pending_camera_.empty() && trace_ && view_.width() > 1) {
     cameraPreset(pending_camera_);

@@ -20,6 +20,7 @@
 #include "cutpoint/studio/frame_timer.h"
 #include "cutpoint/studio/gl_window.h"
 #include "cutpoint/studio/image.h"
+#include "cutpoint/studio/image_view.h"
 #include "cutpoint/studio/label_tools.h"
 #include "cutpoint/studio/preferences.h"
 #include "cutpoint/studio/refit.h"
@@ -143,6 +144,20 @@ class StudioApp {
   bool applyLabelEdit(const Edit& edit);
   void saveLabels();  // status bar says how it went
 
+  // --- Image panel: the capture's colour image with the pipeline's layers,
+  // linked to the 3D view (panels_image.cpp).
+  ImageView& imageView() { return image_view_; }
+  bool imageSideBySide() const { return prefs_.image_side_by_side; }
+  void setImageSideBySide(bool side);
+  bool imageTabShown() const { return prefs_.image_tab; }  // tabbed: the image is in front
+  void showImageTab(bool image);
+  Rect imageRect() const { return image_rect_; }
+  // Window pixel of an image pixel as laid out last frame (nullopt: no image shown).
+  std::optional<Eigen::Vector2f> windowPixelOfImage(const Eigen::Vector2d& pixel) const;
+  // The image pixel where the current selection is marked on the image.
+  std::optional<Eigen::Vector2d> imageSelectionPixel() const;
+  bool setPeduncleVisible(int target, bool visible);  // a labels edit
+
   // --- Refit (issue 5 items 3-5): the Refit window over the open dataset.
   RefitSession& refit() { return refit_; }
   RefitViewState& refitView() { return refit_view_; }
@@ -177,10 +192,16 @@ class StudioApp {
   void drawStatusBar();
   void drawCurve(const scene::CurveData& curve, Rect area);
   void drawRefitWindow();  // panels_refit.cpp
+  void drawViewModeBar();  // panels_image.cpp
+  void drawImagePanel();
+  bool handleImageLabelMouse(const scene::CaptureImage& image, bool hovered);
+  void drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImage& image);
   template <typename Path, typename Fail, typename Frame>
   void runRefitAction(const ScriptAction& a, Path path, Fail fail, Frame frame);  // script_runner.cpp
   template <typename Integer, typename Fail>
   void expectRefit(const ScriptAction& a, Integer integer, Fail fail);
+  template <typename Num, typename Integer, typename DriverT>
+  void runImageAction(const ScriptAction& a, const std::string& where, Num num, Integer integer, DriverT& driver);
 
   StudioOptions options_;
   Preferences prefs_;
@@ -213,6 +234,7 @@ class StudioApp {
   bool handleLabelMouse();  // true when the left button belongs to a label tool
   void handleLabelShortcuts();
   void refreshDatasetLabels();
+  int ensureLabelTarget();  // the active labelled target, or a new one (-1 if none can be made)
   ViewGeometry viewGeometry() const;
   std::optional<LabelPoint> snapUnderCursor() const;
   std::optional<PointRef> handleUnderCursor() const;
@@ -234,6 +256,16 @@ class StudioApp {
 
   RefitSession refit_;
   RefitViewState refit_view_;
+
+  // Image panel.
+  ImageView image_view_;
+  Rect mode_rect_, image_area_, image_rect_;
+  bool image_shown_ = false;  // drawn this frame
+  int image_drag_button_ = -1;
+  bool image_drag_moved_ = false;
+  float image_press_x_ = 0, image_press_y_ = 0;
+  std::optional<Eigen::Vector2d> image_width_first_, image_rect_first_;
+  bool image_brushing_ = false;
 
   // Layout (window pixels), recomputed when the window size changes.
   Rect menu_rect_, left_rect_, right_rect_, view_area_, curves_rect_, status_rect_;

@@ -1,0 +1,399 @@
+// The Image panel: the capture's colour image (RGB-D pairs, organized
+// clouds) with its layers, zoom and pan, the pixel read-out, selection
+// linked with the 3D view, and the label tools on the image. What is drawn
+// comes from ui/scene's image overlay model; this file only draws it.
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "cutpoint/studio/inspect.h"
+#include "cutpoint/studio/panel_util.h"
+
+namespace cutpoint::studio {
+namespace fs = std::filesystem;
+using scene::ImageLayer;
+using scene::PickId;
+using scene::PickKind;
+
+namespace {
+constexpr float kImageClickSlopPx = 4.f;  // a press that moves less than this is a click
+constexpr float kLegendSwatch = 12.f, kScaleBarW = 150.f, kScaleBarH = 10.f;
+constexpr int kScaleBarSteps = 30;
+const ImU32 kSelectionRing = IM_COL32(255, 255, 255, 255);
+const ImU32 kSelectionInner = IM_COL32(0, 230, 255, 255);
+const ImU32 kWidthPreview = IM_COL32(60, 220, 255, 255);
+
+std::string mm(double metres) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f mm", metres * 1e3);
+  return buf;
+}
+ImVec2 vec(const Eigen::Vector2d& p) { return ImVec2(static_cast<float>(p.x()), static_cast<float>(p.y())); }
+}  // namespace
+
+void StudioApp::setImageSideBySide(bool side) {
+  if (side == prefs_.image_side_by_side) return;
+  prefs_.image_side_by_side = side;
+  relayout_ = true;  // the View and Image windows change places
+}
+
+void StudioApp::showImageTab(bool image) {
+  prefs_.image_tab = image;
+  if (!image) view_.setHighlight(std::nullopt, std::nullopt);  // redrawn as the 3D view comes back
+}
+
+std::optional<Eigen::Vector2f> StudioApp::windowPixelOfImage(const Eigen::Vector2d& pixel) const {
+  if (!image_view_.available()) return std::nullopt;
+  const Eigen::Vector2d w = image_view_.viewport().toWindow(pixel.x(), pixel.y());
+  return w.cast<float>();
+}
+
+std::optional<Eigen::Vector2d> StudioApp::imageSelectionPixel() const {
+  const scene::CaptureImage* image = image_view_.image();
+  if (!image || !trace_ || !selection_.valid()) return std::nullopt;
+  if (selection_.kind == PickKind::Point && selection_.index >= 0 &&
+      static_cast<std::size_t>(selection_.index) < image->cloud->size())
+    return image->pixelOf(static_cast<std::size_t>(selection_.index)).cast<double>();
+  const auto world = pickPosition(*trace_, selection_);
+  if (!world) return std::nullopt;
+  return image->project(world->cast<double>());
+}
+
+bool StudioApp::setPeduncleVisible(int target, bool visible) {
+  return applyLabelEdit(edits::SetPeduncleVisible{target, visible});
+}
+
+void StudioApp::drawViewModeBar() {
+  ImGui::SetNextWindowPos(ImVec2(mode_rect_.x, mode_rect_.y));
+  ImGui::SetNextWindowSize(ImVec2(mode_rect_.w, mode_rect_.h));
+  ImGui::Begin("##view_mode", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoBringToFrontOnFocus);
+  if (!prefs_.image_side_by_side) {
+    if (ImGui::RadioButton("3D view", !prefs_.image_tab)) showImageTab(false);
+    ImGui::SameLine();
+    if (ImGui::RadioButton("image", prefs_.image_tab)) showImageTab(true);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("The capture's colour image with the pipeline's layers (key I)");
+    ImGui::SameLine(0, 20);
+  }
+  bool side = prefs_.image_side_by_side;
+  if (ImGui::Checkbox("side by side", &side)) setImageSideBySide(side);
+  if (!image_view_.error().empty() && trace_) {
+    ImGui::SameLine(0, 20);
+    ImGui::TextDisabled("%s", image_view_.error().c_str());
+  }
+  ImGui::End();
+}
+
+bool StudioApp::handleImageLabelMouse(const scene::CaptureImage& image, bool hovered) {
+  if (!labels_doc_ || !trace_ || !labels_tab_open_ || tool_ == LabelTool::None) return false;
+  const ImGuiIO& io = ImGui::GetIO();
+  const ImageViewport& vp = image_view_.viewport();
+  const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
+  if (image_brushing_) {
+    const double radius = brush_radius_px_ / vp.zoom;
+    const auto add = scene::pixelsInCircle(image, at.x(), at.y(), radius);
+    brushed_.insert(brushed_.end(), add.begin(), add.end());
+    if (!ImGui::IsMouseDown(0)) {
+      std::sort(brushed_.begin(), brushed_.end());
+      brushed_.erase(std::unique(brushed_.begin(), brushed_.end()), brushed_.end());
+      if (!brushed_.empty()) applyLabelEdit(setSamplesEdit(brushed_, brush_class_));
+      brushed_.clear();
+      image_brushing_ = false;
+    }
+    return true;
+  }
+  if (image_rect_first_) {
+    if (!ImGui::IsMouseDown(0)) {
+      const auto inside =
+          scene::pixelsInRectangle(image, image_rect_first_->x(), image_rect_first_->y(), at.x(), at.y());
+      if (!inside.empty()) applyLabelEdit(setSamplesEdit(inside, brush_class_));
+      image_rect_first_.reset();
+    }
+    return true;
+  }
+  if (!hovered || !ImGui::IsMouseClicked(0)) return hovered && ImGui::IsMouseDown(0);
+  if (tool_ == LabelTool::Brush) {
+    image_brushing_ = true;
+    brushed_.clear();
+    return true;
+  }
+  if (tool_ == LabelTool::Rectangle) {
+    image_rect_first_ = at;
+    return true;
+  }
+  if (tool_ == LabelTool::Width && !image_width_first_) {
+    image_width_first_ = at;
+    status_ = "width: click the other side of the peduncle";
+    return true;
+  }
+  std::optional<LabelPoint> p;
+  const int active = label_target_;
+  const auto& targets = labels_doc_->labels().targets;
+  if (tool_ == LabelTool::Centerline && active >= 0 && active < static_cast<int>(targets.size()) &&
+      !targets[active].centerline.empty()) {
+    if (const auto from = image.project(targets[active].centerline.back().position))
+      p = scene::pointOnLine(image, *from, at);
+  }
+  if (tool_ == LabelTool::Width) {
+    const auto ends = scene::widthOnImage(image, *image_width_first_, at);
+    image_width_first_.reset();
+    if (!ends) {
+      status_ = "no depth along the drawn width: nothing placed";
+      return true;
+    }
+    const int t = ensureLabelTarget();
+    if (t < 0) return true;
+    WidthMeasurement w{ends->first, ends->second};
+    if (applyLabelEdit(edits::AddWidth{t, -1, w}))
+      status_ = "width " + mm(w.width()) + ((w.a.estimated || w.b.estimated) ? " (depth estimated)" : "");
+    return true;
+  }
+  if (!p) p = scene::pointAtPixel(image, at.x(), at.y());
+  if (!p) {
+    status_ = "no depth at or near this pixel: nothing placed";
+    return true;
+  }
+  const int t = ensureLabelTarget();
+  if (t < 0) return true;
+  switch (tool_) {
+    case LabelTool::FruitTop:
+      applyLabelEdit(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, *p});
+      break;
+    case LabelTool::CuttingPoint:
+      applyLabelEdit(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, *p});
+      break;
+    case LabelTool::Centerline:
+      applyLabelEdit(edits::InsertCenterlinePoint{t, -1, *p});
+      if (labels_doc_->labels().targets[t].centerline.size() >= 2)
+        status_ = "centreline " + mm(labels_doc_->labels().targets[t].length());
+      break;
+    default:
+      break;
+  }
+  if (p->estimated && tool_ != LabelTool::Centerline) status_ = "placed with estimated depth (no depth at that pixel)";
+  return true;
+}
+
+void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImage& image) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const ImageViewport& vp = image_view_.viewport();
+  if (image_width_first_) {
+    const Eigen::Vector2d a = vp.toWindow(image_width_first_->x(), image_width_first_->y());
+    draw->AddCircle(vec(a), 4.f, kWidthPreview, 12, 2.f);
+    if (image_rect_.contains(io.MousePos.x, io.MousePos.y)) {
+      draw->AddLine(vec(a), io.MousePos, kWidthPreview, 1.f);
+      // Live width at the line's foreground depth, as the second click will place it.
+      const Eigen::Vector2d b = vp.toImage(io.MousePos.x, io.MousePos.y);
+      if (const auto ends = scene::widthOnImage(image, *image_width_first_, b))
+        draw->AddText(ImVec2(io.MousePos.x + 10, io.MousePos.y - 16), kWidthPreview,
+                      mm((ends->first.position - ends->second.position).norm()).c_str());
+    }
+  }
+  const int t = label_target_;
+  if (labels_doc_ && labels_tab_open_ && tool_ == LabelTool::Centerline && t >= 0 &&
+      t < static_cast<int>(labels_doc_->labels().targets.size()) &&
+      !labels_doc_->labels().targets[t].centerline.empty() && image_rect_.contains(io.MousePos.x, io.MousePos.y)) {
+    if (const auto from = image.project(labels_doc_->labels().targets[t].centerline.back().position)) {
+      const Eigen::Vector2d a = vp.toWindow(from->x(), from->y());
+      draw->AddLine(vec(a), io.MousePos, IM_COL32(255, 235, 60, 160), 1.f);
+    }
+  }
+  if (labels_tab_open_ && tool_ == LabelTool::Brush && image_rect_.contains(io.MousePos.x, io.MousePos.y))
+    draw->AddCircle(io.MousePos, brush_radius_px_, IM_COL32(255, 255, 255, 200), 32, 1.5f);
+  if (image_rect_first_) {
+    const Eigen::Vector2d a = vp.toWindow(image_rect_first_->x(), image_rect_first_->y());
+    draw->AddRect(ImVec2(std::min<float>(a.x(), io.MousePos.x), std::min<float>(a.y(), io.MousePos.y)),
+                  ImVec2(std::max<float>(a.x(), io.MousePos.x), std::max<float>(a.y(), io.MousePos.y)),
+                  IM_COL32(255, 255, 255, 220), 0.f, 0, 1.5f);
+  }
+}
+
+void StudioApp::drawImagePanel() {
+  placeNextWindow(image_area_, relayout_);
+  ImGui::Begin("Image", nullptr,
+               ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse);
+  scene::ImageLayerSettings& layers = image_view_.layers();
+  // Tool row: fit, 1:1, zoom, layers.
+  if (ImGui::Button("fit")) image_view_.fit();
+  ImGui::SameLine(0, 3);
+  if (ImGui::Button("1:1") && image_view_.available()) image_view_.setZoom(1.0, image_view_.viewport().centre);
+  ImGui::SameLine();
+  ImGui::Text("%.0f%%", image_view_.viewport().zoom * 100.0);
+  ImGui::SameLine();
+  if (ImGui::Button("layers")) ImGui::OpenPopup("##image_layers");
+  if (ImGui::BeginPopup("##image_layers")) {
+    for (int i = 0; i < scene::kImageLayerCount; ++i) {
+      const ImageLayer l = static_cast<ImageLayer>(i);
+      ImGui::PushID(i);
+      bool changed = ImGui::Checkbox(scene::imageLayerName(l), &layers.enabled(l));
+      ImGui::SameLine(130);
+      ImGui::SetNextItemWidth(120);
+      changed |= ImGui::SliderFloat("##opacity", &layers.alpha(l), 0.f, 1.f, "%.2f");
+      if (changed) image_view_.layersChanged();
+      ImGui::PopID();
+    }
+    ImGui::EndPopup();
+  }
+  ImGui::SameLine();
+  ImGui::TextDisabled("wheel: zoom  right/middle drag: pan%s", tool_ == LabelTool::None ? ", left drag too" : "");
+
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  image_rect_ = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
+  image_view_.layout(image_rect_.x, image_rect_.y, image_rect_.w, image_rect_.h);
+  ImGui::Dummy(ImVec2(image_rect_.w, image_rect_.h));
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const scene::CaptureImage* image = image_view_.image();
+  if (!image) {
+    const char* text =
+        !trace_ ? "Open a capture with an image (an RGB-D pair or an organized cloud)" : image_view_.error().c_str();
+    const ImVec2 size = ImGui::CalcTextSize(text);
+    draw->AddText(ImVec2(origin.x + (image_rect_.w - size.x) * 0.5f, origin.y + image_rect_.h * 0.5f),
+                  IM_COL32(230, 230, 230, 255), text);
+    ImGui::End();
+    return;
+  }
+  ImageViewport& vp = image_view_.viewport();
+  draw->PushClipRect(ImVec2(image_rect_.x, image_rect_.y),
+                     ImVec2(image_rect_.x + image_rect_.w, image_rect_.y + image_rect_.h), true);
+  draw->AddRectFilled(ImVec2(image_rect_.x, image_rect_.y),
+                      ImVec2(image_rect_.x + image_rect_.w, image_rect_.y + image_rect_.h), IM_COL32(20, 20, 22, 255));
+  const unsigned texture = image_view_.texture();
+  draw->AddImage(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), vec(vp.toWindow(-0.5, -0.5)),
+                 vec(vp.toWindow(image->width - 0.5, image->height - 0.5)));
+
+  const scene::ImageOverlay overlay = scene::buildImageOverlay(
+      *image, trace_.get(), labels_doc_ && show_labels_ ? &labels_doc_->labels() : nullptr, nullptr, layers);
+
+  // Mouse: wheel zooms about the cursor; a label tool takes the left button;
+  // otherwise a left click selects and a drag pans (right and middle always pan).
+  ImGuiIO& io = ImGui::GetIO();
+  const bool hovered = ImGui::IsWindowHovered() && image_rect_.contains(io.MousePos.x, io.MousePos.y);
+  if (hovered && io.MouseWheel != 0.f)
+    image_view_.zoomAbout(std::pow(image_view_.settings().zoom_per_notch, io.MouseWheel), io.MousePos.x, io.MousePos.y);
+  const bool left_taken = image_drag_button_ < 0 && handleImageLabelMouse(*image, hovered);
+  if (hovered && image_drag_button_ < 0)
+    for (int b = 0; b < 3; ++b)
+      if (ImGui::IsMouseClicked(b) && !(b == 0 && left_taken)) {
+        image_drag_button_ = b;
+        image_drag_moved_ = false;
+        image_press_x_ = io.MousePos.x;
+        image_press_y_ = io.MousePos.y;
+      }
+  if (image_drag_button_ >= 0) {
+    if (ImGui::IsMouseDown(image_drag_button_)) {
+      if (std::hypot(io.MousePos.x - image_press_x_, io.MousePos.y - image_press_y_) > kImageClickSlopPx)
+        image_drag_moved_ = true;
+      if (image_drag_moved_) image_view_.pan(io.MouseDelta.x, io.MouseDelta.y);
+    } else {
+      if (!image_drag_moved_ && image_drag_button_ == 0 && trace_) {
+        const Eigen::Vector2d at = vp.toImage(image_press_x_, image_press_y_);
+        select(scene::pickOnImage(*image, overlay, at.x(), at.y(), image_view_.settings().pick_tolerance_px / vp.zoom));
+        if (labels_doc_) label_selected_.reset();
+      }
+      image_drag_button_ = -1;
+    }
+  }
+  if (hovered && ImGui::IsMouseDoubleClicked(0) && selection_.valid() && prefs_.image_side_by_side)
+    cameraPreset("selection");
+
+  // Pixel layers are in the texture; lines and markers are drawn here so
+  // they stay crisp at any zoom.
+  const float zoom_grow = static_cast<float>(std::clamp(vp.zoom, 1.0, 3.0));
+  for (const scene::ImagePolyline& line : overlay.lines) {
+    std::vector<ImVec2> pts;
+    for (const auto& p : line.pixels) pts.push_back(vec(vp.toWindow(p.x(), p.y())));
+    if (pts.size() >= 2)
+      draw->AddPolyline(pts.data(), static_cast<int>(pts.size()), toU32(line.color), 0, line.width_px * zoom_grow);
+    if (!line.text.empty() && !pts.empty())
+      draw->AddText(ImVec2(pts.back().x + 6, pts.back().y - 16), toU32(line.color), line.text.c_str());
+  }
+  for (const scene::ImageMarker& m : overlay.markers) {
+    const ImVec2 c = vec(vp.toWindow(m.pixel.x(), m.pixel.y()));
+    const float r = m.radius_px * zoom_grow;
+    const ImU32 col = toU32(m.color, m.dimmed ? 0.8f : 1.f);
+    if (m.cross) {
+      draw->AddLine(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r), col, 2.f);
+      draw->AddLine(ImVec2(c.x - r, c.y + r), ImVec2(c.x + r, c.y - r), col, 2.f);
+    } else if (m.bold) {
+      draw->AddCircle(c, r + 2.f, IM_COL32(255, 255, 255, 255), 20, 2.f);
+      draw->AddCircle(c, r, col, 20, 3.f);
+      draw->AddCircleFilled(c, std::max(1.5f, r / 3.f), col);
+    } else if (m.layer == ImageLayer::DagNodes) {
+      draw->AddCircleFilled(c, r, col);
+    } else {
+      draw->AddCircle(c, r, col, 16, 1.5f);
+    }
+    if (!m.text.empty()) draw->AddText(ImVec2(c.x + r + 3, c.y - r - 14), col, m.text.c_str());
+  }
+  // The selection, wherever it was made (here, in 3D, in the Targets list).
+  if (const auto sel = imageSelectionPixel()) {
+    const ImVec2 c = vec(vp.toWindow(sel->x(), sel->y()));
+    const float r = std::max(6.f, static_cast<float>(vp.zoom) * 0.75f);
+    draw->AddCircle(c, r + 2.f, kSelectionRing, 24, 2.f);
+    draw->AddCircle(c, r, kSelectionInner, 24, 2.f);
+  }
+  drawImageLabelPreview(draw, *image);
+
+  // Legend and scale bar.
+  float ly = image_rect_.y + 8.f;
+  const float lx = image_rect_.x + 8.f;
+  if (layers.enabled(ImageLayer::Organs) && !image->organ_labels.empty())
+    for (int k = 1; k < scene::kOrganClasses; ++k) {
+      draw->AddRectFilled(ImVec2(lx, ly), ImVec2(lx + kLegendSwatch, ly + kLegendSwatch), toU32(scene::organColor(k)));
+      draw->AddText(ImVec2(lx + kLegendSwatch + 4, ly - 2), IM_COL32(255, 255, 255, 255), scene::organName(k));
+      ly += kLegendSwatch + 4;
+    }
+  if (layers.enabled(ImageLayer::Depth)) {
+    const scene::DepthRange& range = image_view_.depthRange();
+    const float step = kScaleBarW / kScaleBarSteps;
+    for (int i = 0; i < kScaleBarSteps; ++i) {
+      const double z = range.near_m + (range.far_m - range.near_m) * (i + 0.5) / kScaleBarSteps;
+      draw->AddRectFilled(ImVec2(lx + i * step, ly), ImVec2(lx + (i + 1) * step + 0.5f, ly + kScaleBarH),
+                          toU32(scene::depthColor(z, range)));
+    }
+    char lo[32], hi[32];
+    std::snprintf(lo, sizeof lo, "%.2f m", range.near_m);
+    std::snprintf(hi, sizeof hi, "%.2f m", range.far_m);
+    draw->AddText(ImVec2(lx, ly + kScaleBarH + 2), IM_COL32(255, 255, 255, 255), lo);
+    draw->AddText(ImVec2(lx + kScaleBarW - ImGui::CalcTextSize(hi).x, ly + kScaleBarH + 2),
+                  IM_COL32(255, 255, 255, 255), hi);
+  }
+  draw->PopClipRect();
+
+  // Hover: the marker's story, else the pixel's colour, depth, label and point;
+  // the 3D view highlights the same element.
+  if (hovered && image_drag_button_ < 0) {
+    const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
+    const int m = scene::markerAt(overlay, at.x(), at.y(), image_view_.settings().pick_tolerance_px / vp.zoom);
+    if (m >= 0) {
+      if (overlay.markers[m].pick.valid()) hovered_ = overlay.markers[m].pick;
+      if (!overlay.markers[m].tooltip.empty()) ImGui::SetTooltip("%s", overlay.markers[m].tooltip.c_str());
+    } else if (const auto info = scene::pixelInfo(*image, at.x(), at.y())) {
+      std::string text = "pixel " + std::to_string(info->x) + ", " + std::to_string(info->y) + "\nRGB " +
+                         std::to_string(info->color[0]) + " " + std::to_string(info->color[1]) + " " +
+                         std::to_string(info->color[2]);
+      char buf[160];
+      if (info->depth_m) {
+        std::snprintf(buf, sizeof buf, "\ndepth %.3f m\npoint %.4f %.4f %.4f", *info->depth_m, info->point->x(),
+                      info->point->y(), info->point->z());
+        text += buf;
+        PickId id;
+        id.kind = PickKind::Point;
+        id.index = static_cast<int>(image->index(info->x, info->y));
+        hovered_ = id;
+      } else {
+        text += "\nno depth";
+      }
+      if (info->organ >= 0) text += std::string("\nlabel ") + scene::organName(info->organ);
+      ImGui::SetTooltip("%s", text.c_str());
+    }
+  }
+  if (image_width_first_ && ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) image_width_first_.reset();
+  ImGui::End();
+}
+
+}  // namespace cutpoint::studio
