@@ -95,6 +95,11 @@ TEST(ImageModel, AWidthAcrossAThinBarTakesTheBarsDepthNotTheWallBehind) {
   EXPECT_NEAR(ends->second.position.z(), 0.5, 1e-6);
   EXPECT_TRUE(ends->first.estimated) << "its own pixel saw the wall at 1 m";
   EXPECT_NEAR((ends->first.position - ends->second.position).norm(), 5 * 0.5 / 50, 1e-6);
+  // Drawn inside the hole, where no pixel on the line has depth: the wall's, estimated.
+  const auto inside = scene::widthOnImage(*image, Eigen::Vector2d(6, 6), Eigen::Vector2d(7, 7));
+  ASSERT_TRUE(inside);
+  EXPECT_TRUE(inside->first.estimated && inside->second.estimated);
+  EXPECT_NEAR(inside->first.position.z(), 1.0, 1e-6);
 }
 
 // --- The studio -----------------------------------------------------------------------

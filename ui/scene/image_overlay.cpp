@@ -207,8 +207,14 @@ std::optional<double> foregroundDepthAlong(const CaptureImage& image, const Eige
 std::optional<std::pair<LabelPoint, LabelPoint>> widthOnImage(const CaptureImage& image, const Eigen::Vector2d& a,
                                                               const Eigen::Vector2d& b,
                                                               const ImageDepthSettings& settings) {
-  const auto z = foregroundDepthAlong(image, a, b, settings);
-  if (!z) return std::nullopt;
+  std::optional<double> z = foregroundDepthAlong(image, a, b, settings);
+  if (!z) {  // no pixel on the line has depth: the nearest one around its middle
+    const Eigen::Vector2d mid = (a + b) * 0.5;
+    const auto q = nearestWithDepth(image, static_cast<int>(std::lround(mid.x())),
+                                    static_cast<int>(std::lround(mid.y())), settings.search_radius_px);
+    if (!q) return std::nullopt;
+    z = image.cloud->points[image.index(q->x(), q->y())].z();
+  }
   auto end = [&](const Eigen::Vector2d& p) {
     const int ix = static_cast<int>(std::lround(p.x())), iy = static_cast<int>(std::lround(p.y()));
     if (image.hasDepth(ix, iy) &&

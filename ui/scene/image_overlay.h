@@ -93,7 +93,8 @@ std::optional<double> foregroundDepthAlong(const CaptureImage& image, const Eige
                                            const Eigen::Vector2d& b, const ImageDepthSettings& settings = {});
 
 // Both ends of a width pair drawn on the image, at the segment's foreground
-// depth; an end is marked estimated when its own pixel's depth was not that
+// depth (no pixel on it with depth: the nearest pixel with depth to its
+// middle, within the search radius); an end is marked estimated when its own pixel's depth was not that
 // depth (within the band), and snapped to its cloud point otherwise.
 std::optional<std::pair<LabelPoint, LabelPoint>> widthOnImage(const CaptureImage& image, const Eigen::Vector2d& a,
                                                               const Eigen::Vector2d& b,

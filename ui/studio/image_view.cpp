@@ -36,6 +36,8 @@ void ImageView::setTrace(std::shared_ptr<const Trace> trace, const std::string& 
 }
 
 void ImageView::layout(float x, float y, float w, float h) {
+  // A fitted image stays fitted when the panel changes size (layout switch, window resize).
+  if (fitted_ && (std::max(1.f, w) != viewport_.w || std::max(1.f, h) != viewport_.h)) fit_pending_ = true;
   viewport_.x = x;
   viewport_.y = y;
   viewport_.w = std::max(1.f, w);
@@ -48,12 +50,13 @@ void ImageView::fit() {
   viewport_.zoom = std::min(viewport_.w / image_->width, viewport_.h / image_->height);
   viewport_.centre = Eigen::Vector2d(image_->width * 0.5 - 0.5, image_->height * 0.5 - 0.5);
   fit_pending_ = false;
+  fitted_ = true;
 }
 
 void ImageView::setZoom(double zoom, const Eigen::Vector2d& centre) {
   viewport_.zoom = std::clamp(zoom, 1e-3, settings_.max_zoom);
   viewport_.centre = centre;
-  fit_pending_ = false;
+  fit_pending_ = fitted_ = false;
 }
 
 void ImageView::zoomAbout(double factor, double wx, double wy) {
@@ -63,12 +66,12 @@ void ImageView::zoomAbout(double factor, double wx, double wy) {
   viewport_.zoom = std::clamp(viewport_.zoom * factor, min_zoom, settings_.max_zoom);
   const Eigen::Vector2d after = viewport_.toImage(wx, wy);
   viewport_.centre += before - after;
-  fit_pending_ = false;
+  fit_pending_ = fitted_ = false;
 }
 
 void ImageView::pan(double dx_window, double dy_window) {
   viewport_.centre -= Eigen::Vector2d(dx_window, dy_window) / viewport_.zoom;
-  fit_pending_ = false;
+  fit_pending_ = fitted_ = false;
 }
 
 unsigned ImageView::texture() {

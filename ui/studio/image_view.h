@@ -74,6 +74,7 @@ class ImageView {
   ImageViewport viewport_;
   ImageViewSettings settings_;
   bool fit_pending_ = true;
+  bool fitted_ = false;  // the zoom is the fit, not the user's
   bool texture_dirty_ = true;
   unsigned texture_ = 0;
 };
