@@ -12,6 +12,7 @@
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/io/json_file.h"
+#include "cutpoint/labels/annotation.h"
 
 namespace cutpoint {
 using nlohmann::json;
@@ -137,12 +138,6 @@ int SceneScore::count(PointOutcome outcome) const {
 }
 
 namespace {
-
-double polylineLength(const std::vector<Eigen::Vector3d>& line) {
-  double length = 0;
-  for (std::size_t k = 1; k < line.size(); ++k) length += (line[k] - line[k - 1]).norm();
-  return length;
-}
 
 // The target whose stem tolerance `p` is deepest inside, or -1; `distance`
 // gets the distance to that stem axis.
@@ -366,23 +361,27 @@ std::vector<EvalScene> loadEvalScenes(const std::string& gt_dir) {
   std::vector<std::string> files;
   for (const auto& entry : fs::directory_iterator(gt_dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.size() > std::string(kGtSuffix).size() &&
-        name.compare(name.size() - std::string(kGtSuffix).size(), std::string::npos, kGtSuffix) == 0)
+    if ((name.size() > std::string(kGtSuffix).size() &&
+         name.compare(name.size() - std::string(kGtSuffix).size(), std::string::npos, kGtSuffix) == 0) ||
+        isLabelsFile(entry.path().string()))
       files.push_back(entry.path().string());
   }
   if (ec) throw InputError(gt_dir, "cannot list the folder: " + ec.message());
-  if (files.empty()) throw InputError(gt_dir, "holds no *.gt.json ground-truth file");
+  if (files.empty()) throw InputError(gt_dir, "holds no *.gt.json ground-truth file (nor *.labels.json)");
   std::sort(files.begin(), files.end());
   std::vector<EvalScene> scenes;
   for (const std::string& f : files) {
     EvalScene s;
     s.gt_file = f;
-    s.gt = loadGroundTruth(f);
+    const bool from_labels = isLabelsFile(f);
+    // Labels (a labelling session's file, its capture possibly elsewhere) count as ground truth.
+    s.gt = from_labels ? loadGroundTruthOrLabels(f) : loadGroundTruth(f);
     const std::string base = fs::path(f).filename().string();
-    s.name = base.substr(0, base.size() - std::string(kGtSuffix).size());
+    const std::string suffix = from_labels ? ".labels.json" : kGtSuffix;
+    s.name = base.substr(0, base.size() - suffix.size());
     if (!s.gt.cloud.empty()) {
       s.cloud_file = (fs::path(f).parent_path() / s.gt.cloud).string();
-      s.name = captureStem(s.gt.cloud);
+      if (!from_labels) s.name = captureStem(s.gt.cloud);
     }
     scenes.push_back(std::move(s));
   }

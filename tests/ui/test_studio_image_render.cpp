@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <tuple>
 
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/labels/annotation.h"
 #include "cutpoint/render/offscreen.h"
 #include "cutpoint/scene/image_overlay.h"
 #include "cutpoint/scene/scene_builder.h"
@@ -152,6 +154,52 @@ TEST_F(RenderImage, ACaptureWithoutAnImageIsOneErrorAndNoFile) {
   EXPECT_NE(r.err.find("error: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("no image"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+// The real frames' labels (made on the image in the studio,
+// tests/data/real_labels/*.script): every ripe truss has a fruit top; only
+// those whose peduncle could be seen carry a centreline, width and cut.
+TEST(RealLabels, EveryTrussHasAFruitTopAndOnlyVisiblePedunclesAreGroundTruth) {
+  const fs::path dir = fs::path(CUTPOINT_SOURCE_DIR) / "tests/data/real_labels";
+  for (const auto& [frame, trusses, visible] : {std::tuple{"20230628_p5", 23, 1}, std::tuple{"20230525_p7", 11, 3}}) {
+    const CaptureLabels labels = loadLabels((dir / (std::string(frame) + ".labels.json")).string());
+    ASSERT_EQ(static_cast<int>(labels.targets.size()), trusses) << frame;
+    int seen = 0;
+    for (const LabelledTarget& t : labels.targets) {
+      EXPECT_TRUE(t.fruit_top) << frame;
+      if (t.peduncle_visible) {
+        ++seen;
+        EXPECT_EQ(missingForGroundTruth(t), "") << frame;
+      }
+    }
+    EXPECT_EQ(seen, visible) << frame;
+    EXPECT_EQ(static_cast<int>(groundTruthFromLabels(labels, frame).targets.size()), visible) << frame;
+  }
+}
+
+// `cutpoint eval` scores the real frames against those labels when the
+// frames are there (../shared/real beside the repository).
+TEST(RealLabels, EvalScoresTheRealFramesAgainstTheirLabels) {
+  const fs::path real = fs::path(CUTPOINT_SHARED_DIR) / "real";
+  std::error_code ec;
+  if (!fs::is_directory(real / "20230628_p5", ec) || !fs::is_directory(real / "20230525_p7", ec))
+    GTEST_SKIP() << real << " is absent: the real frames are not beside the repository";
+  const fs::path out = fs::temp_directory_path() / ("cutpoint_real_eval_" + std::to_string(getpid()) + ".md");
+  const CliRun r = run("eval " + q(fs::path(CUTPOINT_SOURCE_DIR) / "tests/data/real_labels") + " --run --md " + q(out));
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::FILE* f = std::fopen(out.string().c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  std::string md;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) md.append(buf, n);
+  std::fclose(f);
+  fs::remove(out);
+  EXPECT_NE(md.find("| 20230628_p5 | 1 |"), std::string::npos) << md.substr(0, 2000);
+  EXPECT_NE(md.find("| 20230525_p7 | 3 |"), std::string::npos) << md.substr(0, 2000);
 }
 
 }  // namespace

@@ -73,7 +73,8 @@ void loadOrganLabels(CaptureImage& image, const std::string& file);
 
 // --- Points from pixels (labelling on the image) ---------------------------------
 struct ImageDepthSettings {
-  int search_radius_px = 8;         // a pixel without depth looks this far for the nearest valid one
+  int search_radius_px =
+      16;  // a pixel without depth looks this far for the nearest valid one (real frames: 20-27 % have depth)
   double foreground_band_m = 0.03;  // along a drawn line: depths within this of the nearest count
 };
 
