@@ -44,6 +44,15 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("stem_min_width_sigmas", c.stem_min_width_sigmas);
   v("calyx_height", c.calyx_height);
   v("min_stem_clearance", c.min_stem_clearance);
+  v("cut_search", c.cut_search);
+  v("stem_max_tilt_deg", c.stem_max_tilt_deg);
+  v("stem_band_half_width", c.stem_band_half_width);
+  v("stem_band_depth", c.stem_band_depth);
+  v("stem_min_length", c.stem_min_length);
+  v("stem_max_radius", c.stem_max_radius);
+  v("stem_fit_iterations", c.stem_fit_iterations);
+  v("trace_min_free_length", c.trace_min_free_length);
+  v("trace_max_paths", c.trace_max_paths);
 }
 
 // Numbers must fit their field: a cast of 1e300 to float is undefined and
@@ -125,6 +134,20 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'min_stem_clearance' must be >= 0");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
+  if (c.cut_search != "trace" && c.cut_search != "dag")
+    throw InputError(origin, "'cut_search' must be \"trace\" or \"dag\"");
+  if (!(std::isfinite(c.stem_max_tilt_deg) && c.stem_max_tilt_deg >= 0.f && c.stem_max_tilt_deg <= 90.f))
+    throw InputError(origin, "'stem_max_tilt_deg' must be from 0 to 90");
+  positive(c.stem_band_half_width, "stem_band_half_width");
+  positive(c.stem_band_depth, "stem_band_depth");
+  positive(c.stem_min_length, "stem_min_length");
+  positive(c.stem_max_radius, "stem_max_radius");
+  if (c.stem_fit_iterations < 1 || c.stem_fit_iterations > 100000)
+    throw InputError(origin, "'stem_fit_iterations' must be from 1 to 100000");
+  if (c.trace_max_paths < 1 || c.trace_max_paths > 10000)
+    throw InputError(origin, "'trace_max_paths' must be from 1 to 10000");
+  if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))
+    throw InputError(origin, "'trace_min_free_length' must be >= 0");
   if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");
 }
 
@@ -151,7 +174,11 @@ DetectorConfig configFromJsonText(const std::string& text, const std::string& or
   return c;
 }
 
-DetectorConfig paperMethodConfig() { return DetectorConfig{}; }
+DetectorConfig paperMethodConfig() {
+  DetectorConfig c;
+  c.cut_search = "dag";
+  return c;
+}
 
 DetectorConfig loadConfig(const std::string& file) { return configFromJsonText(readFileText(file), file); }
 

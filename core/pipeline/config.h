@@ -63,6 +63,25 @@ struct DetectorConfig {
   // the junction would wound the stem.
   float min_stem_clearance = 0.004f;
 
+  // --- Beyond the paper: where its steps 4-5 lose the peduncle.
+  // "trace": fit the main stem, trace the peduncle as the shortest path of
+  // non-fruit voxels from the fruit to the stem, and cut on it (the default);
+  // "dag": the paper's slices, longest paths and first minimum of D.
+  std::string cut_search = "trace";
+  // The stem: a near-vertical line fitted by RANSAC to the non-tomato dense
+  // voxels around the fruit; voxels within its radius are the stem.
+  float stem_max_tilt_deg = 35.f;       // stems lean up to 20 deg, cameras roll up to 8
+  float stem_band_half_width = 0.008f;  // RANSAC inlier band across the line of sight
+  float stem_band_depth = 0.015f;       // ... and along it (a stem is seen as a half cylinder)
+  float stem_min_length = 0.03f;        // inliers must span this much along the axis
+  float stem_max_radius = 0.012f;       // wider is a leaf or a wall, not a stem
+  int stem_fit_iterations = 300;        // RANSAC line hypotheses (seeded by `seed`)
+  // The peduncle trace must be this thin along its free part: median width
+  // at most mu_w + stem_min_width_sigmas sigma_w; shorter free parts are too
+  // short to cut clear of the stem.
+  float trace_min_free_length = 0.003f;
+  int trace_max_paths = 12;  // junctions with the stem tried, nearest first
+
   int occlusionBridgeSteps() const {  // in dense voxels
     return static_cast<int>(std::ceil(occlusion_bridge_depth / dense_voxel_size - 1e-4f));
   }
@@ -71,7 +90,7 @@ struct DetectorConfig {
 
 // The paper's method as first implemented here (`--method paper`): kept
 // selectable, and scored beside the default, while the default detector goes
-// beyond the paper. Today it equals the defaults.
+// beyond the paper (the defaults with cut_search = "dag").
 DetectorConfig paperMethodConfig();
 
 // Throws InputError naming `file` on unreadable JSON, unknown keys, wrong

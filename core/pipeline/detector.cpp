@@ -4,6 +4,8 @@
 
 #include "cutpoint/io/assets.h"
 #include "cutpoint/pipeline/expansion.h"
+#include "cutpoint/pipeline/peduncle_trace.h"
+#include "cutpoint/pipeline/stem_model.h"
 
 namespace cutpoint {
 
@@ -88,73 +90,113 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   t.dense_is_tomato = classifyVoxels(t.dense, colour_);
   t.timings.classify += clock.lap();
 
-  const auto directions = searchDirections(config_, t.up);
-  for (std::size_t k = 0; k < t.clusters.size(); ++k) {
-    const TomatoCluster& cluster = t.clusters[k];
-    TargetTrace target;
-    target.cluster = static_cast<int>(k);
-    target.fruit_top = cluster.fruit_top;
-    // Step 3.
-    target.cluster_dense_voxels = denseVoxelsOfCluster(t.sparse, t.dense, cluster.sparse_voxels);
-    const Expansion expansion = expandUpward(t.dense, target.cluster_dense_voxels, cluster.fruit_top, t.up, config_);
-    target.expanded_voxels = expansion.voxels;
-    target.expanded_cluster_count = expansion.cluster_voxel_count;
-    // The graph is built above the fruit top: lower cluster voxels are the
-    // fruit's body, which the search must not start inside.
+  // Steps 3-5, one target per cluster.
+  for (std::size_t k = 0; k < t.clusters.size(); ++k) t.targets.push_back(detectTarget(t, static_cast<int>(k)));
+  t.timings.select += clock.lap();
+  t.timings.total = total.lap();
+  return t;
+}
+
+TargetTrace Detector::detectTarget(Trace& t, int k) const {
+  StageClock clock;
+  const TomatoCluster& cluster = t.clusters[k];
+  TargetTrace target;
+  target.cluster = k;
+  target.fruit_top = cluster.fruit_top;
+  // Step 3.
+  target.cluster_dense_voxels = denseVoxelsOfCluster(t.sparse, t.dense, cluster.sparse_voxels);
+  const Expansion expansion = expandUpward(t.dense, target.cluster_dense_voxels, cluster.fruit_top, t.up, config_);
+  target.expanded_voxels = expansion.voxels;
+  target.expanded_cluster_count = expansion.cluster_voxel_count;
+  t.timings.expand += clock.lap();
+  const std::uint32_t target_seed = config_.seed ^ static_cast<std::uint32_t>(0x27D4EB2Fu * (k + 1));
+
+  if (config_.cut_search == "trace") {
+    // Beyond the paper: fit the stem, trace the peduncle from fruit to stem.
+    std::vector<int> candidates;
+    for (int v : target.expanded_voxels)
+      if (!t.dense_is_tomato[v]) candidates.push_back(v);
+    target.stem = fitStem(t.dense, candidates, t.up, kViewAxis, config_, target_seed);
+    t.timings.graph += clock.lap();
+    PeduncleTraceInput in;
+    in.dense = &t.dense;
+    in.cloud = t.cloud.get();
+    in.dense_is_tomato = &t.dense_is_tomato;
+    in.region = target.expanded_voxels;
+    in.cluster_voxel_count = target.expanded_cluster_count;
+    in.fruit_top = cluster.fruit_top;
+    in.up = t.up;
+    in.view_axis = kViewAxis;
+    target.directions.push_back(tracePeduncle(in, target.stem, stats_, config_, target_seed ^ 0x165667B1u));
+    t.timings.paths += clock.lap();
+  } else {
+    // The paper: the graph is built above the fruit top; lower cluster voxels
+    // are the fruit's body, which the search must not start inside.
     std::vector<int> graph_voxels;
     for (int v : target.expanded_voxels)
       if ((t.dense.center(v) - cluster.fruit_top).dot(t.up) >= -config_.growth_floor_below_top)
         graph_voxels.push_back(v);
-    t.timings.expand += clock.lap();
-
-    for (std::size_t di = 0; di < directions.size() && !graph_voxels.empty(); ++di) {
-      DirectionTrace d;
-      d.name = directions[di].name;
-      // Step 4.
-      d.graph = buildSliceGraph(t.dense, graph_voxels, directions[di].axis, kViewAxis,
-                                config_.effectiveSliceThickness(), config_.occlusionBridgeSteps());
-      measureNodes(d.graph, t.dense, *cloud, cluster.fruit_top, t.up, stats_);
-      std::vector<std::uint8_t> node_is_fruit(d.graph.nodes.size(), 0);
-      for (std::size_t n = 0; n < d.graph.nodes.size(); ++n)
-        for (int v : d.graph.nodes[n].voxels)
-          if (t.dense_is_tomato[v]) node_is_fruit[n] = 1;
-      d.node_roles = classifyNodes(d.graph, node_is_fruit, stats_, config_);
-      t.timings.graph += clock.lap();
-      // Step 5.
-      d.paths = enumerateLongestPaths(d.graph, config_.max_paths);
-      t.timings.paths += clock.lap();
-      const std::uint32_t seed = config_.seed ^ static_cast<std::uint32_t>(0x27D4EB2Fu * (k + 1) + 0x165667B1u * di);
-      d.choice = choosePathNode(d.graph, d.paths, d.node_roles, config_, seed, &t.dense);
-      if (d.choice.accepted) d.cutting_point = d.graph.nodes[d.choice.node].center;
-      t.timings.select += clock.lap();
-      target.directions.push_back(std::move(d));
-    }
-    // Keep the direction whose candidate has the lower Mahalanobis distance.
-    for (std::size_t di = 0; di < target.directions.size(); ++di) {
-      const DirectionTrace& d = target.directions[di];
-      if (d.choice.accepted && (target.chosen_direction < 0 ||
-                                d.choice.mahalanobis < target.directions[target.chosen_direction].choice.mahalanobis))
-        target.chosen_direction = static_cast<int>(di);
-    }
-    if (target.chosen_direction >= 0) {
-      const DirectionTrace& d = target.directions[target.chosen_direction];
-      const SliceNode& node = d.graph.nodes[d.choice.node];
-      target.accepted = true;
-      target.cutting_point = d.cutting_point;
-      target.mahalanobis = d.choice.mahalanobis;
-      target.width = node.width;
-      target.distance = node.distance;
+    if (target.cluster_dense_voxels.empty()) {
+      target.reason = "cluster has no dense voxels (too few points per dense voxel)";
+    } else if (graph_voxels.empty()) {
+      target.reason = "no dense voxels at or above the fruit top to slice";
     } else {
-      target.reason = target.cluster_dense_voxels.empty()
-                          ? "cluster has no dense voxels (too few points per dense voxel)"
-                      : graph_voxels.empty() ? "no dense voxels at or above the fruit top to slice"
-                                             : combineReasons(target.directions);
+      const auto directions = searchDirections(config_, t.up);
+      for (std::size_t di = 0; di < directions.size(); ++di) {
+        const std::uint32_t seed = config_.seed ^ static_cast<std::uint32_t>(0x27D4EB2Fu * (k + 1) + 0x165667B1u * di);
+        target.directions.push_back(searchDirection(t, cluster, graph_voxels, directions[di], seed));
+      }
     }
-    t.targets.push_back(std::move(target));
   }
+  chooseDirection(target);
+  if (!target.accepted && target.reason.empty())
+    target.reason = target.cluster_dense_voxels.empty() ? "cluster has no dense voxels (too few points per dense voxel)"
+                                                        : combineReasons(target.directions);
   t.timings.select += clock.lap();
-  t.timings.total = total.lap();
-  return t;
+  return target;
+}
+
+DirectionTrace Detector::searchDirection(Trace& t, const TomatoCluster& cluster, const std::vector<int>& graph_voxels,
+                                         const SearchDirection& direction, std::uint32_t seed) const {
+  StageClock clock;
+  DirectionTrace d;
+  d.name = direction.name;
+  // Step 4.
+  d.graph = buildSliceGraph(t.dense, graph_voxels, direction.axis, kViewAxis, config_.effectiveSliceThickness(),
+                            config_.occlusionBridgeSteps());
+  measureNodes(d.graph, t.dense, *t.cloud, cluster.fruit_top, t.up, stats_);
+  std::vector<std::uint8_t> node_is_fruit(d.graph.nodes.size(), 0);
+  for (std::size_t n = 0; n < d.graph.nodes.size(); ++n)
+    for (int v : d.graph.nodes[n].voxels)
+      if (t.dense_is_tomato[v]) node_is_fruit[n] = 1;
+  d.node_roles = classifyNodes(d.graph, node_is_fruit, stats_, config_);
+  t.timings.graph += clock.lap();
+  // Step 5.
+  d.paths = enumerateLongestPaths(d.graph, config_.max_paths);
+  t.timings.paths += clock.lap();
+  d.choice = choosePathNode(d.graph, d.paths, d.node_roles, config_, seed, &t.dense);
+  if (d.choice.accepted) d.cutting_point = d.graph.nodes[d.choice.node].center;
+  t.timings.select += clock.lap();
+  return d;
+}
+
+// Keep the direction whose candidate has the lower Mahalanobis distance (the
+// paper's comparison of the vertical and horizontal candidates).
+void Detector::chooseDirection(TargetTrace& target) {
+  for (std::size_t di = 0; di < target.directions.size(); ++di) {
+    const DirectionTrace& d = target.directions[di];
+    if (d.choice.accepted && (target.chosen_direction < 0 ||
+                              d.choice.mahalanobis < target.directions[target.chosen_direction].choice.mahalanobis))
+      target.chosen_direction = static_cast<int>(di);
+  }
+  if (target.chosen_direction < 0) return;
+  const DirectionTrace& d = target.directions[target.chosen_direction];
+  const SliceNode& node = d.graph.nodes[d.choice.node];
+  target.accepted = true;
+  target.cutting_point = d.cutting_point;
+  target.mahalanobis = d.choice.mahalanobis;
+  target.width = node.width;
+  target.distance = node.distance;
 }
 
 }  // namespace cutpoint

@@ -1,7 +1,9 @@
 // The pipeline: composes the five steps and records everything in a Trace.
 #pragma once
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "cutpoint/pipeline/colour_model.h"
 #include "cutpoint/pipeline/config.h"
@@ -23,6 +25,14 @@ class Detector {
   const ColourModel& colour() const { return colour_; }
 
  private:
+  // Steps 3-5 for one cluster: expansion, then the stem and the traced
+  // peduncle (cut_search "trace") or the paper's search along each direction.
+  TargetTrace detectTarget(Trace& t, int cluster) const;
+  // Steps 4-5 of the paper along one search direction.
+  DirectionTrace searchDirection(Trace& t, const TomatoCluster& cluster, const std::vector<int>& graph_voxels,
+                                 const SearchDirection& direction, std::uint32_t seed) const;
+  static void chooseDirection(TargetTrace& target);
+
   DetectorConfig config_;
   PeduncleStats stats_;
   ColourModel colour_;

@@ -24,6 +24,14 @@ json timingsJson(const StageTimings& t) {
           {"graph", t.graph},       {"paths", t.paths},       {"select", t.select},   {"total", t.total}};
 }
 
+// "vertical" or "horizontal", as SPEC's output names the search direction:
+// a traced peduncle's is its own direction at the cut.
+std::string directionName(const DirectionTrace& d, const Eigen::Vector3f& up) {
+  if (d.name == "traced")
+    return std::abs(d.graph.axis.dot(up.normalized())) >= std::sqrt(0.5f) ? "vertical" : "horizontal";
+  return d.name.rfind("horizontal", 0) == 0 ? "horizontal" : "vertical";
+}
+
 }  // namespace
 
 std::vector<SearchDirection> searchDirections(const DetectorConfig& config, const Eigen::Vector3f& up_in) {
@@ -51,7 +59,7 @@ std::string detectionJson(const Trace& trace, const std::string& input) {
     }
     const DirectionTrace& d = t.directions[t.chosen_direction];
     targets.push_back({{"cutting_point", vec(t.cutting_point)},
-                       {"direction", d.name.rfind("horizontal", 0) == 0 ? "horizontal" : "vertical"},
+                       {"direction", directionName(d, trace.up)},
                        {"direction_sign", d.name},
                        {"search_axis", vec(d.graph.axis)},
                        {"mahalanobis", t.mahalanobis},

@@ -12,6 +12,7 @@
 #include "cutpoint/pipeline/cut_selection.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/slice_graph.h"
+#include "cutpoint/pipeline/stem_model.h"
 #include "cutpoint/pipeline/tomato_clusters.h"
 #include "cutpoint/pipeline/voxel_grid.h"
 
@@ -30,10 +31,11 @@ struct TargetTrace {
   int cluster = -1;
   Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();
   std::vector<int> cluster_dense_voxels;
-  std::vector<int> expanded_voxels;  // dense ids; the cluster's own first
-  int expanded_cluster_count = 0;    // the first this many of expanded_voxels
-  std::vector<DirectionTrace> directions;
-  int chosen_direction = -1;  // index into directions, -1 if none accepted
+  std::vector<int> expanded_voxels;        // dense ids; the cluster's own first
+  int expanded_cluster_count = 0;          // the first this many of expanded_voxels
+  StemModel stem;                          // cut_search "trace": the stem fitted around this fruit
+  std::vector<DirectionTrace> directions;  // the paper's search directions, or the one "traced" chain
+  int chosen_direction = -1;               // index into directions, -1 if none accepted
   bool accepted = false;
   std::string reason;  // why rejected
   Eigen::Vector3f cutting_point = Eigen::Vector3f::Zero();

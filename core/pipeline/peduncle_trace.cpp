@@ -1,0 +1,281 @@
+#include "cutpoint/pipeline/peduncle_trace.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <queue>
+
+#include "cutpoint/pipeline/cut_selection.h"
+#include "cutpoint/pipeline/voxel_scratch.h"
+
+namespace cutpoint {
+
+namespace {
+
+// What a voxel of the target's region is to the trace.
+enum class Kind : std::uint8_t { Fruit, Free, Stem, OtherFruit };
+
+Eigen::Vector3f widthAxisFor(const Eigen::Vector3f& tangent, const Eigen::Vector3f& view_axis) {
+  Eigen::Vector3f w = tangent.cross(view_axis);
+  if (w.norm() < 1e-6f) w = tangent.unitOrthogonal();
+  return w.normalized();
+}
+
+// One chain of path voxels (local ids, from the attachment to the stem) as a
+// graph of cross-sections, its roles and the cut.
+DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
+                             const DetectorConfig& config, std::uint32_t seed, const std::vector<Kind>& kind,
+                             const VoxelScratch& local, const std::vector<int>& chain) {
+  DirectionTrace d;
+  d.name = "traced";
+  d.graph.view_axis = in.view_axis;
+  const VoxelGrid& grid = *in.dense;
+  const float voxel = grid.voxelSize();
+  d.graph.thickness = voxel;
+  const float peduncle_max_width = static_cast<float>(stats.mu_w + config.stem_min_width_sigmas * stats.sigma_w);
+  const int n = static_cast<int>(in.region.size());
+  const int m = static_cast<int>(chain.size());
+  std::vector<Eigen::Vector3f> at(m);
+  for (int k = 0; k < m; ++k) at[k] = grid.centroid(in.region[chain[k]]);
+
+  // Each node is a path voxel with the free voxels around it that are nearer
+  // to it than to any other path voxel (a cross-section of the peduncle).
+  const float reach = 0.5f * peduncle_max_width + voxel;
+  std::vector<int> owner(n, -1), frontier;
+  for (int k = 0; k < m; ++k) {
+    owner[chain[k]] = k;
+    frontier.push_back(chain[k]);
+  }
+  auto nearestNode = [&](const Eigen::Vector3f& p, float& best) {
+    int arg = -1;
+    best = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < m; ++k) {
+      const float q = (at[k] - p).squaredNorm();
+      if (q < best) best = q, arg = k;
+    }
+    best = std::sqrt(best);
+    return arg;
+  };
+  while (!frontier.empty()) {
+    const int i = frontier.back();
+    frontier.pop_back();
+    grid.forEachNeighbour(in.region[i], [&](int nb) {
+      const int j = local.get(nb);
+      if (j < 0 || owner[j] >= 0 || kind[j] != Kind::Free) return;
+      float gap;
+      const int k = nearestNode(grid.centroid(nb), gap);
+      if (gap > reach) return;
+      owner[j] = k;
+      frontier.push_back(j);
+    });
+  }
+
+  SliceGraph& g = d.graph;
+  g.nodes.resize(m);
+  g.slice_count = m;
+  for (int i = 0; i < n; ++i)
+    if (owner[i] >= 0) g.nodes[owner[i]].voxels.push_back(in.region[i]);
+  float arc = 0.f;
+  std::vector<Eigen::Vector3f> tangent(m);
+  for (int k = 0; k < m; ++k) {
+    SliceNode& node = g.nodes[k];
+    node.slice = k;
+    std::sort(node.voxels.begin(), node.voxels.end());
+    tangent[k] = (at[std::min(k + 2, m - 1)] - at[std::max(k - 2, 0)]).normalized();
+    const Eigen::Vector3f width_axis = widthAxisFor(tangent[k], in.view_axis);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double count = 0;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (int v : node.voxels) {
+      sum += grid.centroid(v).cast<double>() * grid.pointCount(v);
+      count += grid.pointCount(v);
+      for (const int* p = grid.pointsBegin(v); p != grid.pointsEnd(v); ++p) {
+        const float s = in.cloud->points[*p].dot(width_axis);
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+      }
+    }
+    if (k > 0) arc += (at[k] - at[k - 1]).norm();
+    node.center = (sum / count).cast<float>();
+    node.width = hi - lo;
+    node.distance = arc;
+    node.height = (node.center - in.fruit_top).dot(in.up);
+    node.mahalanobis = mahalanobis(stats, node.width, node.distance);
+    for (int v : node.voxels) {
+      g.voxels.push_back(v);
+      g.voxel_slice.push_back(k);
+      g.voxel_node.push_back(k);
+    }
+    if (k + 1 < m) g.edges.emplace_back(k, k + 1);
+  }
+  g.children.assign(m, {});
+  g.parent_count.assign(m, 0);
+  for (const auto& [a, b] : g.edges) {
+    g.children[a].push_back(b);
+    ++g.parent_count[b];
+  }
+  d.paths.paths.push_back({});
+  for (int k = 0; k < m; ++k) d.paths.paths[0].push_back(k);
+  d.paths.total_paths = d.paths.longest_paths = 1;
+  d.paths.longest_length = m;
+
+  // Roles along the chain; the cut may only fall on a thin node clear of
+  // the stem (a cut at the junction wounds the plant).
+  d.node_roles.assign(m, NodeRole::Other);
+  d.node_roles[0] = NodeRole::Fruit;
+  d.node_roles[m - 1] = NodeRole::Stem;
+  std::vector<int> positions;
+  std::vector<float> widths;
+  for (int k = 1; k + 1 < m; ++k) {
+    const SliceNode& node = g.nodes[k];
+    if (stem.distance(node.center) - stem.radius < config.min_stem_clearance) continue;
+    positions.push_back(k);
+    widths.push_back(node.width);
+    if (node.width <= peduncle_max_width && node.mahalanobis <= config.peduncle_max_mahalanobis)
+      d.node_roles[k] = NodeRole::Peduncle;
+  }
+  g.axis = (at[m - 1] - at[0]).normalized();
+  g.width_axis = widthAxisFor(g.axis, in.view_axis);
+  d.choice.path = 0;
+  if (positions.empty() ||
+      g.nodes[positions.back()].distance - g.nodes[positions.front()].distance + voxel < config.trace_min_free_length) {
+    d.choice.reason = "the traced peduncle is too short to cut clear of the stem";
+    return d;
+  }
+  d.choice.segment_begin = positions.front();
+  d.choice.segment_end = positions.back();
+  std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+  if (widths[widths.size() / 2] > peduncle_max_width) {
+    d.choice.reason = "peduncle not visible: the way from the fruit to the stem is wider than a peduncle";
+    return d;
+  }
+  std::vector<double> values;
+  for (int k : positions) values.push_back(g.nodes[k].mahalanobis);
+  const HillClimbResult hc = hillClimbFirstMinimum(values, config.hill_climb_window, config.hill_climb_restarts, seed);
+  for (int q : hc.local_minima) d.choice.local_minima.push_back(positions[q]);
+  for (int q : hc.local_minima) {
+    const int k = positions[q];
+    if (d.node_roles[k] != NodeRole::Peduncle) continue;
+    d.choice.position = d.choice.node = k;
+    d.choice.mahalanobis = g.nodes[k].mahalanobis;
+    d.choice.accepted = true;
+    d.cutting_point = g.nodes[k].center;
+    g.axis = tangent[k];
+    g.width_axis = widthAxisFor(tangent[k], in.view_axis);
+    return d;
+  }
+  char text[160];
+  std::snprintf(text, sizeof(text),
+                "no node of the traced peduncle, clear of the stem, matches the peduncle statistics (lowest D %.2f)",
+                *std::min_element(values.begin(), values.end()));
+  d.choice.reason = text;
+  return d;
+}
+
+}  // namespace
+
+DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
+                             const DetectorConfig& config, std::uint32_t seed) {
+  DirectionTrace d;
+  d.name = "traced";
+  d.graph.view_axis = in.view_axis;
+  const VoxelGrid& grid = *in.dense;
+  const float voxel = grid.voxelSize();
+  d.graph.thickness = voxel;
+  if (!stem.found) {
+    d.choice.reason = "peduncle not visible: " + stem.reason;
+    return d;
+  }
+  // A stem's visible voxels lie on its surface, about a radius from the
+  // axis; the next layer out is where a peduncle meets it.
+  const float stem_core = stem.radius + 0.5f * voxel, stem_touch = stem.radius + 1.5f * voxel;
+
+  const int n = static_cast<int>(in.region.size());
+  VoxelScratch local(grid.size(), -1);
+  std::vector<Kind> kind(n);
+  for (int i = 0; i < n; ++i) {
+    const int v = in.region[i];
+    local.set(v, i);
+    if ((*in.dense_is_tomato)[v])
+      kind[i] = i < in.cluster_voxel_count ? Kind::Fruit : Kind::OtherFruit;
+    else
+      kind[i] = stem.distance(grid.centroid(v)) <= stem_core ? Kind::Stem : Kind::Free;
+  }
+
+  // Shortest paths of free voxels from the fruit to the stem's surface. A
+  // voxel touching the stem ends a path (the search does not go on from it),
+  // so no path runs along the stem's surface to another junction.
+  std::vector<float> dist(n, std::numeric_limits<float>::infinity());
+  std::vector<int> prev(n, -1), touching;
+  using Entry = std::pair<float, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  for (int i = 0; i < n; ++i)
+    if (kind[i] == Kind::Fruit) {
+      dist[i] = 0.f;
+      queue.push({0.f, i});
+    }
+  while (!queue.empty()) {
+    const auto [cost, i] = queue.top();
+    queue.pop();
+    if (cost > dist[i]) continue;
+    const int v = in.region[i];
+    if (kind[i] == Kind::Free && stem.distance(grid.centroid(v)) <= stem_touch) {
+      touching.push_back(i);
+      continue;
+    }
+    grid.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int nb) {
+      const int j = local.get(nb);
+      if (j < 0 || kind[j] != Kind::Free) return;
+      const float c = cost + (grid.centroid(nb) - grid.centroid(v)).norm();
+      if (c < dist[j]) {
+        dist[j] = c;
+        prev[j] = i;
+        queue.push({c, j});
+      }
+    });
+  }
+  if (touching.empty()) {
+    d.choice.reason = "peduncle not visible: no path of non-fruit voxels leads from the fruit to the stem";
+    return d;
+  }
+  auto touchesFruit = [&](int i) {
+    bool touches = kind[i] == Kind::Fruit;
+    grid.forEachNeighbour(in.region[i], [&](int nb) {
+      const int j = local.get(nb);
+      if (j >= 0 && kind[j] == Kind::Fruit) touches = true;
+    });
+    return touches;
+  };
+  // Junctions in order of path length; the first whose chain holds a cut
+  // wins. A fruit hanging against the stem gives short paths beside the
+  // peduncle's: their chains are too short and are passed over.
+  DirectionTrace first_rejected;
+  bool any_rejected = false;
+  int tried = 0;
+  for (int end : touching) {
+    std::vector<int> path;  // local ids, fruit first
+    for (int i = end; i >= 0; i = prev[i]) path.push_back(i);
+    std::reverse(path.begin(), path.end());
+    // The chain starts where the path leaves the fruit: calyx sepals lie on
+    // the fruit, so the last path voxel touching a fruit voxel is the
+    // attachment.
+    int leave = 0;
+    for (int k = 0; k < static_cast<int>(path.size()); ++k)
+      if (touchesFruit(path[k])) leave = k;
+    if (static_cast<int>(path.size()) - leave < 3) continue;
+    DirectionTrace candidate =
+        evaluateChain(in, stem, stats, config, seed, kind, local, std::vector<int>(path.begin() + leave, path.end()));
+    if (candidate.choice.accepted) return candidate;
+    if (!any_rejected) first_rejected = std::move(candidate);
+    any_rejected = true;
+    if (++tried >= config.trace_max_paths) break;
+  }
+  if (any_rejected) return first_rejected;
+  d.choice.reason = "the fruit touches the stem: no peduncle between them to cut";
+  return d;
+}
+
+}  // namespace cutpoint

@@ -1,0 +1,40 @@
+// Beyond the paper (steps 4-5 of the default method): the peduncle as the
+// shortest path of non-fruit voxels from the fruit to the fitted stem. The
+// path's voxels and their surroundings are cut into cross-sections, one node
+// per path voxel, so the result is a chain graph from a fruit node through
+// peduncle nodes to a stem node: the same DirectionTrace the paper's slices
+// give, which the studio, the figures and the curves read unchanged. The cut
+// is the first local minimum of D(n) along the chain, with d(n) measured
+// along the path from where it leaves the fruit (docs/method.md, "Traced
+// peduncle").
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "cutpoint/io/cloud.h"
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/pipeline/stem_model.h"
+#include "cutpoint/pipeline/trace.h"
+#include "cutpoint/pipeline/voxel_grid.h"
+
+namespace cutpoint {
+
+struct PeduncleTraceInput {
+  const VoxelGrid* dense = nullptr;
+  const Cloud* cloud = nullptr;
+  const std::vector<std::uint8_t>* dense_is_tomato = nullptr;
+  std::vector<int> region;      // the target's expanded dense voxels, its cluster's first
+  int cluster_voxel_count = 0;  // the first this many of `region` are the cluster's
+  Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();
+  Eigen::Vector3f up = Eigen::Vector3f(0, -1, 0);
+  Eigen::Vector3f view_axis = Eigen::Vector3f::UnitZ();
+};
+
+// Fills a DirectionTrace named "traced": the chain graph, its one path, the
+// node roles and the choice (accepted, or the reason it is not).
+DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
+                             const DetectorConfig& config, std::uint32_t seed);
+
+}  // namespace cutpoint

@@ -1,0 +1,143 @@
+#include "cutpoint/pipeline/stem_model.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace cutpoint {
+
+namespace {
+
+constexpr int kMinCandidates = 8;          // fewer voxels cannot hold a stem and its surroundings
+constexpr int kMaxScoredVoxels = 600;      // hypotheses are scored on an even subsample of this many
+constexpr float kMeanFrontDepth = 0.785f;  // mean depth of a half cylinder's visible face, in radii (pi/4)
+
+// Across the line of sight (`lateral`) and along it (`depth`), both
+// perpendicular to the line direction `d`.
+void bandFrame(const Eigen::Vector3f& d, const Eigen::Vector3f& view_axis, Eigen::Vector3f& lateral,
+               Eigen::Vector3f& depth) {
+  lateral = d.cross(view_axis);
+  if (lateral.norm() < 1e-6f) lateral = d.unitOrthogonal();
+  lateral.normalize();
+  depth = lateral.cross(d).normalized();
+  if (depth.dot(view_axis) < 0.f) depth = -depth;
+}
+
+}  // namespace
+
+float StemModel::distance(const Eigen::Vector3f& p) const {
+  const Eigen::Vector3f r = p - point;
+  return (r - r.dot(direction) * direction).norm();
+}
+
+float StemModel::along(const Eigen::Vector3f& p) const { return (p - point).dot(direction); }
+
+StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, const Eigen::Vector3f& up,
+                  const Eigen::Vector3f& view_axis, const DetectorConfig& config, std::uint32_t seed) {
+  StemModel m;
+  const int n = static_cast<int>(candidates.size());
+  if (n < kMinCandidates) {
+    m.reason = "too few non-fruit voxels around the fruit to look for a stem";
+    return m;
+  }
+  std::vector<Eigen::Vector3f> c(n);
+  for (int i = 0; i < n; ++i) c[i] = dense.centroid(candidates[i]);
+  const int step = std::max(1, n / kMaxScoredVoxels);
+  const float band = config.stem_band_half_width, depth_band = config.stem_band_depth;
+  const float cos_tilt = std::cos(config.stem_max_tilt_deg * static_cast<float>(M_PI) / 180.f);
+  const Eigen::Vector3f u = up.normalized();
+
+  // Voxels in the band, and in the shell of the same width just outside it.
+  auto count = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& d, int stride, int& in, int& shell) {
+    Eigen::Vector3f lateral, depth;
+    bandFrame(d, view_axis, lateral, depth);
+    in = shell = 0;
+    for (int k = 0; k < n; k += stride) {
+      const Eigen::Vector3f r = c[k] - p;
+      if (std::abs(r.dot(depth)) > depth_band) continue;
+      const float l = std::abs(r.dot(lateral));
+      if (l <= band)
+        ++in;
+      else if (l <= 2.f * band)
+        ++shell;
+    }
+  };
+
+  std::mt19937 rng(seed);
+  int best_score = 0;
+  Eigen::Vector3f best_p = Eigen::Vector3f::Zero(), best_d = Eigen::Vector3f::Zero();
+  for (int it = 0; it < config.stem_fit_iterations; ++it) {
+    const int i = static_cast<int>(rng() % static_cast<std::uint32_t>(n));
+    const int j = static_cast<int>(rng() % static_cast<std::uint32_t>(n));
+    Eigen::Vector3f d = c[j] - c[i];
+    const float len = d.norm();
+    if (len < 0.5f * config.stem_min_length) continue;
+    d /= len;
+    if (d.dot(u) < 0.f) d = -d;
+    if (d.dot(u) < cos_tilt) continue;
+    int in = 0, shell = 0;
+    count(c[i], d, step, in, shell);
+    if (in - shell > best_score) {
+      best_score = in - shell;
+      best_p = c[i];
+      best_d = d;
+    }
+  }
+  if (best_score == 0) {
+    m.reason = "no near-vertical line of voxels around the fruit (no stem in view)";
+    return m;
+  }
+
+  // Refit the axis direction to the inliers (principal axis), then read the
+  // band's centre and half-width across the line of sight.
+  Eigen::Vector3f lateral, depth;
+  bandFrame(best_d, view_axis, lateral, depth);
+  std::vector<int> inliers;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3f r = c[k] - best_p;
+    if (std::abs(r.dot(depth)) <= depth_band && std::abs(r.dot(lateral)) <= band) inliers.push_back(k);
+  }
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (int k : inliers) mean += c[k];
+  mean /= static_cast<float>(inliers.size());
+  Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+  for (int k : inliers) cov += (c[k] - mean) * (c[k] - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig(cov);
+  Eigen::Vector3f d = eig.eigenvectors().col(2).normalized();
+  if (d.dot(u) < 0.f) d = -d;
+  if (d.dot(u) < cos_tilt) d = best_d;  // a short, wide band: keep the hypothesis
+  bandFrame(d, view_axis, lateral, depth);
+  std::vector<float> offsets;
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (int k : inliers) {
+    const Eigen::Vector3f r = c[k] - mean;
+    offsets.push_back(r.dot(lateral));
+    lo = std::min(lo, r.dot(d));
+    hi = std::max(hi, r.dot(d));
+  }
+  std::sort(offsets.begin(), offsets.end());
+  const auto quantile = [&](float q) {
+    return offsets[std::min(offsets.size() - 1, static_cast<std::size_t>(q * (offsets.size() - 1) + 0.5f))];
+  };
+  const float q05 = quantile(0.05f), q95 = quantile(0.95f);
+  m.radius = 0.5f * (q95 - q05) + 0.5f * dense.voxelSize();
+  m.direction = d;
+  m.point = mean + 0.5f * (q05 + q95) * lateral + kMeanFrontDepth * m.radius * depth;
+  m.length = hi - lo;
+  m.inliers = static_cast<int>(inliers.size());
+  if (m.length < config.stem_min_length) {
+    m.reason = "the most stem-like line of voxels is too short to be the stem";
+    return m;
+  }
+  if (m.radius > config.stem_max_radius) {
+    m.reason = "the most stem-like line of voxels is too wide to be a stem";
+    return m;
+  }
+  m.found = true;
+  return m;
+}
+
+}  // namespace cutpoint

@@ -1,0 +1,42 @@
+// Beyond the paper: the main stem near a target, as a near-vertical cylinder
+// fitted to the non-tomato dense voxels around the fruit. A peduncle that
+// touches the stem merges with it in every slice; with the stem's surface
+// known, the peduncle is what leaves it, and a "stem cut" is a cut within
+// its radius (docs/method.md, "Stem model").
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/voxel_grid.h"
+
+namespace cutpoint {
+
+struct StemModel {
+  bool found = false;
+  std::string reason;                                   // why not, when not found
+  Eigen::Vector3f point = Eigen::Vector3f::Zero();      // on the estimated axis
+  Eigen::Vector3f direction = Eigen::Vector3f::Zero();  // unit, against gravity
+  float radius = 0.f;                                   // from the visible band's half-width
+  float length = 0.f;                                   // extent of the inliers along the axis
+  int inliers = 0;                                      // candidate voxels in the fitted band
+
+  // Distance from `p` to the axis.
+  float distance(const Eigen::Vector3f& p) const;
+  // Position of `p` along the axis, from `point`.
+  float along(const Eigen::Vector3f& p) const;
+};
+
+// RANSAC over lines through pairs of candidate voxel centroids that lean at
+// most stem_max_tilt_deg from `up`: a hypothesis scores the voxels in a band
+// (stem_band_half_width across the line of sight, stem_band_depth along it)
+// less those in the shell just outside it, since a leaf fills both and a stem
+// only the band. The best line is refitted to its inliers; the radius is the
+// band's half-width, and the axis lies that far behind the visible surface.
+// Deterministic in `seed`.
+StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, const Eigen::Vector3f& up,
+                  const Eigen::Vector3f& view_axis, const DetectorConfig& config, std::uint32_t seed);
+
+}  // namespace cutpoint
