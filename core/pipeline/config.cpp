@@ -53,6 +53,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("stem_fit_iterations", c.stem_fit_iterations);
   v("trace_min_free_length", c.trace_min_free_length);
   v("trace_max_paths", c.trace_max_paths);
+  v("trace_cut", c.trace_cut);
 }
 
 // Numbers must fit their field: a cast of 1e300 to float is undefined and
@@ -144,6 +145,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   positive(c.stem_max_radius, "stem_max_radius");
   if (c.stem_fit_iterations < 1 || c.stem_fit_iterations > 100000)
     throw InputError(origin, "'stem_fit_iterations' must be from 1 to 100000");
+  if (c.trace_cut != "middle" && c.trace_cut != "first_minimum")
+    throw InputError(origin, "'trace_cut' must be \"middle\" or \"first_minimum\"");
   if (c.trace_max_paths < 1 || c.trace_max_paths > 10000)
     throw InputError(origin, "'trace_max_paths' must be from 1 to 10000");
   if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))

@@ -81,6 +81,10 @@ struct DetectorConfig {
   // short to cut clear of the stem.
   float trace_min_free_length = 0.003f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
+  // Where on the traced peduncle to cut: "middle" (D with mu_d at half the
+  // traced length, lowest node) or "first_minimum" (the paper's: first local
+  // minimum of D with the statistics' mu_d, by hill climbing).
+  std::string trace_cut = "middle";
 
   int occlusionBridgeSteps() const {  // in dense voxels
     return static_cast<int>(std::ceil(occlusion_bridge_depth / dense_voxel_size - 1e-4f));

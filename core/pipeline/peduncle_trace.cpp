@@ -98,7 +98,12 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
         hi = std::max(hi, s);
       }
     }
-    if (k > 0) arc += (at[k] - at[k - 1]).norm();
+    // Across the line of sight, like the paper's d(n) here: a step across an
+    // occlusion gap is mostly depth, not peduncle length.
+    if (k > 0) {
+      const Eigen::Vector3f step = at[k] - at[k - 1];
+      arc += (step - step.dot(in.view_axis) * in.view_axis).norm();
+    }
     node.center = (sum / count).cast<float>();
     node.width = hi - lo;
     node.distance = arc;
@@ -122,6 +127,14 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   d.paths.total_paths = d.paths.longest_paths = 1;
   d.paths.longest_length = m;
 
+  // "middle": d(n) is expected at half the traced length, not at the
+  // statistics' mu_d, so the cut falls mid-way between fruit and stem
+  // whatever the peduncle's length.
+  if (config.trace_cut == "middle") {
+    PeduncleStats centred = stats;
+    centred.mu_d = 0.5 * g.nodes[m - 1].distance;
+    for (SliceNode& node : g.nodes) node.mahalanobis = mahalanobis(centred, node.width, node.distance);
+  }
   // Roles along the chain; the cut may only fall on a thin node clear of
   // the stem (a cut at the junction wounds the plant).
   d.node_roles.assign(m, NodeRole::Other);
@@ -154,9 +167,26 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   }
   std::vector<double> values;
   for (int k : positions) values.push_back(g.nodes[k].mahalanobis);
+  if (config.trace_cut == "middle") {
+    int best = -1;
+    for (int k : positions)
+      if (d.node_roles[k] == NodeRole::Peduncle && (best < 0 || g.nodes[k].mahalanobis < g.nodes[best].mahalanobis))
+        best = k;
+    if (best >= 0) {
+      d.choice.position = d.choice.node = best;
+      d.choice.mahalanobis = g.nodes[best].mahalanobis;
+      d.choice.accepted = true;
+      d.choice.local_minima = {best};
+      d.cutting_point = g.nodes[best].center;
+      g.axis = tangent[best];
+      g.width_axis = widthAxisFor(tangent[best], in.view_axis);
+      return d;
+    }
+  }
   const HillClimbResult hc = hillClimbFirstMinimum(values, config.hill_climb_window, config.hill_climb_restarts, seed);
   for (int q : hc.local_minima) d.choice.local_minima.push_back(positions[q]);
   for (int q : hc.local_minima) {
+    if (config.trace_cut == "middle") break;
     const int k = positions[q];
     if (d.node_roles[k] != NodeRole::Peduncle) continue;
     d.choice.position = d.choice.node = k;
@@ -190,8 +220,9 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     return d;
   }
   // A stem's visible voxels lie on its surface, about a radius from the
-  // axis; the next layer out is where a peduncle meets it.
-  const float stem_core = stem.radius + 0.5f * voxel, stem_touch = stem.radius + 1.5f * voxel;
+  // axis. A path reaches the stem where it touches one of them (26-adjacent:
+  // a peduncle in front of the stem is beside it in the image, not joined).
+  const float stem_core = stem.radius + 0.5f * voxel;
 
   const int n = static_cast<int>(in.region.size());
   VoxelScratch local(grid.size(), -1);
@@ -222,7 +253,13 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     queue.pop();
     if (cost > dist[i]) continue;
     const int v = in.region[i];
-    if (kind[i] == Kind::Free && stem.distance(grid.centroid(v)) <= stem_touch) {
+    bool at_stem = false;
+    if (kind[i] == Kind::Free)
+      grid.forEachNeighbour(v, [&](int nb) {
+        const int j = local.get(nb);
+        if (j >= 0 && kind[j] == Kind::Stem) at_stem = true;
+      });
+    if (at_stem) {
       touching.push_back(i);
       continue;
     }
