@@ -180,6 +180,8 @@ DetectorConfig configFromJsonText(const std::string& text, const std::string& or
 DetectorConfig paperMethodConfig() {
   DetectorConfig c;
   c.cut_search = "dag";
+  c.growth_floor_below_top = 0.003f;
+  c.occlusion_bridge_depth = 0.0f;
   return c;
 }
 

@@ -29,17 +29,21 @@ struct DetectorConfig {
   Eigen::Vector3f up{0.f, -1.f, 0.f};     // against gravity, camera frame
   float max_growth_height = 0.08f;        // above the fruit top
   float max_growth_radius = 0.08f;        // horizontal distance from the fruit top
-  float growth_floor_below_top = 0.003f;  // grown voxels stay above top - this
+  // Grown voxels stay above top - this. The highest red point of a tilted
+  // fruit is not where its peduncle leaves it: the calyx sits up to 6 mm
+  // lower on the generated scenes (the paper's method keeps 3 mm).
+  float growth_floor_below_top = 0.012f;
   // true: every growth step goes up or sideways, never down; false: growth
   // goes anywhere in the half-space above the floor, so a landscape
   // peduncle that sags towards its stem is still followed.
   bool growth_steps_never_down = false;
   // Steps 3-4: voxels beside each other in the image but up to this far
   // apart along the line of sight count as adjacent (one view cannot see
-  // what joins them). 0 = plain 26-adjacency, the paper's (and the
-  // default: on generated scenes bridging 12 mm merged vertical peduncles
-  // with the stem behind them more often than it joined them to the fruit).
-  float occlusion_bridge_depth = 0.0f;
+  // what joins them). 0 = plain 26-adjacency, the paper's: there bridging
+  // merged vertical peduncles with the stem behind them. The traced peduncle
+  // bridges 20 mm (a peduncle often leaves the back of its fruit) and joins
+  // the stem only by plain adjacency, so the default bridges.
+  float occlusion_bridge_depth = 0.02f;
 
   // --- Step 4: slicing and the directed acyclic graph.
   float slice_thickness = 0.0f;        // 0 = the dense voxel size

@@ -100,7 +100,11 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     }
     // Across the line of sight, like the paper's d(n) here: a step across an
     // occlusion gap is mostly depth, not peduncle length.
-    if (k > 0) {
+    // A first step across an occlusion gap leaves the fruit's front surface
+    // for a peduncle that starts behind it: the peduncle starts there.
+    const bool bridged_off_fruit =
+        k == 1 && std::abs(grid.coord(in.region[chain[1]]).z() - grid.coord(in.region[chain[0]]).z()) > 1;
+    if (k > 0 && !bridged_off_fruit) {
       const Eigen::Vector3f step = at[k] - at[k - 1];
       arc += (step - step.dot(in.view_axis) * in.view_axis).norm();
     }
@@ -168,9 +172,13 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   std::vector<double> values;
   for (int k : positions) values.push_back(g.nodes[k].mahalanobis);
   if (config.trace_cut == "middle") {
+    // The node nearest the middle of the traced length; widths on a single
+    // view of a 3 mm voxel chain are too noisy to pull the cut off-centre.
+    const float middle = 0.5f * g.nodes[m - 1].distance;
     int best = -1;
     for (int k : positions)
-      if (d.node_roles[k] == NodeRole::Peduncle && (best < 0 || g.nodes[k].mahalanobis < g.nodes[best].mahalanobis))
+      if (d.node_roles[k] == NodeRole::Peduncle &&
+          (best < 0 || std::abs(g.nodes[k].distance - middle) <= std::abs(g.nodes[best].distance - middle)))
         best = k;
     if (best >= 0) {
       d.choice.position = d.choice.node = best;
