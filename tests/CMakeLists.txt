@@ -17,6 +17,9 @@ foreach(src ${CUTPOINT_TEST_SOURCES})
     CUTPOINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CUTPOINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     CUTPOINT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  if(name STREQUAL "test_real_frames")  # reads the frames' organ labels
+    target_link_libraries(${name} PRIVATE opencv_imgcodecs)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 add_subdirectory(fuzz)

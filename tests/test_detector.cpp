@@ -1,4 +1,6 @@
-// The whole pipeline on small built scenes: fruit, peduncle, stem.
+// The whole pipeline on small built scenes: fruit, peduncle, stem. The
+// paper's method (slices and the DAG along each search direction) here; the
+// default traced peduncle in test_stem_trace.cpp.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -68,7 +70,7 @@ class DetectorScenes : public ::testing::TestWithParam<bool> {};
 TEST_P(DetectorScenes, FindsTheCutOnThePeduncleThroughTheRightDirection) {
   const bool horizontal = GetParam();
   Scene s = scene(horizontal);
-  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Detector detector(paperMethodConfig(), defaultStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), {0, -1, 0});
   ASSERT_EQ(t.clusters.size(), 1u);
   ASSERT_EQ(t.targets.size(), 1u);
@@ -112,7 +114,7 @@ TEST(Detector, RejectsAFruitWhosePeduncleReachesNoStem) {
 
 TEST(Detector, DeterministicAndSpecJson) {
   Scene s = scene(false);
-  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Detector detector(paperMethodConfig(), defaultStats(), trainedRedModel());
   auto cloud = std::make_shared<const Cloud>(s.cloud);
   const Trace a = detector.run(cloud, {0, -1, 0});
   const Trace b = detector.run(cloud, {0, -1, 0});
@@ -137,7 +139,7 @@ TEST(Detector, HorizontalSearchAlsoRunsOnRolledCamera) {
   Scene s = scene(false);
   for (auto& p : s.cloud.points) p = Eigen::Vector3f(p.y(), -p.x(), p.z());
   for (auto& p : s.peduncle) p = Eigen::Vector3f(p.y(), -p.x(), p.z());
-  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Detector detector(paperMethodConfig(), defaultStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), {-1, 0, 0});
   ASSERT_EQ(t.targets.size(), 1u);
   ASSERT_TRUE(t.targets[0].accepted) << t.targets[0].reason;

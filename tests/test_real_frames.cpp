@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/pipeline/detector.h"
@@ -69,4 +71,38 @@ TEST(RealFrames, EveryFrameLoadsAndRuns) {
     ++frames;
   }
   EXPECT_EQ(frames, 5);
+}
+
+// A detector must say "not visible" rather than cut a leaf: every accepted
+// cutting point, projected into the frame's organ labels, must not fall on
+// a leaf (3) or fruit (2) pixel. The labels have no peduncle class:
+// peduncles are stem (1) or unlabelled (0).
+TEST(RealFrames, NoCuttingPointFallsOnALeafOrAFruit) {
+  if (!fs::exists(kReal)) GTEST_SKIP() << kReal << " is absent: real-frame test skipped";
+  const Detector detector = Detector::fromConfig(DetectorConfig{});
+  const Intrinsics k = loadIntrinsics((kReal / "intrinsics.json").string());
+  int frames = 0, cuts = 0;
+  for (const auto& entry : fs::directory_iterator(kReal)) {
+    const fs::path manifest = entry.path() / "capture.rgbd.json";
+    if (!fs::exists(manifest)) continue;
+    const cv::Mat labels = cv::imread((entry.path() / "label.png").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(labels.empty()) << entry.path() / "label.png";
+    ASSERT_EQ(labels.type(), CV_8UC1);
+    const Capture cap = loadCapture(manifest.string());
+    const Trace t = detector.run(std::make_shared<const Cloud>(cap.cloud), *cap.up);
+    for (const auto& target : t.targets) {
+      if (!target.accepted) continue;
+      const Eigen::Vector3f& p = target.cutting_point;
+      const int u = static_cast<int>(std::lround(k.fx * p.x() / p.z() + k.cx));
+      const int v = static_cast<int>(std::lround(k.fy * p.y() / p.z() + k.cy));
+      ASSERT_TRUE(u >= 0 && v >= 0 && u < labels.cols && v < labels.rows) << manifest << " cut off the image";
+      const int label = labels.at<std::uint8_t>(v, u);
+      EXPECT_NE(label, 2) << manifest << ": cut at pixel (" << u << ", " << v << ") is on a fruit";
+      EXPECT_NE(label, 3) << manifest << ": cut at pixel (" << u << ", " << v << ") is on a leaf";
+      ++cuts;
+    }
+    ++frames;
+  }
+  EXPECT_EQ(frames, 5);
+  std::printf("real frames: %d accepted cutting points checked against the organ labels\n", cuts);
 }

@@ -1,0 +1,204 @@
+// The stem model and the traced peduncle (the default cut search) on small
+// built scenes: a fitted stem beside a leaf, and cuts that land on the
+// peduncle, clear of the stem, whatever way the peduncle runs.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/detector.h"
+#include "cutpoint/pipeline/stem_model.h"
+#include "synthetic_shapes.h"
+
+using namespace cutpoint;
+using namespace cutpoint::testing;
+
+namespace {
+
+const Eigen::Vector3f kUp(0.f, -1.f, 0.f), kView(0.f, 0.f, 1.f);
+
+PeduncleStats defaultStats() {
+  PeduncleStats s;  // same values as assets/stats.json
+  s.mu_w = 0.0045;
+  s.sigma_w = 0.0010;
+  s.mu_d = 0.013;
+  s.sigma_d = 0.0039;
+  return s;
+}
+
+// The front half of a cylinder, as one view sees it.
+void addVisibleTube(Cloud& c, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r, const Rgb& rgb) {
+  Cloud all;
+  addTube(all, a, b, r, rgb);
+  const Eigen::Vector3f axis = (b - a).normalized();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const Eigen::Vector3f rel = all.points[i] - a;
+    const Eigen::Vector3f radial = rel - rel.dot(axis) * axis;
+    if (radial.dot(kView) < 0.f) {  // faces the camera
+      c.points.push_back(all.points[i]);
+      c.colors.push_back(rgb);
+    }
+  }
+}
+
+// A flat leaf facing the camera: a grid of points in the plane z = `z`.
+void addLeaf(Cloud& c, const Eigen::Vector3f& corner, float width, float height) {
+  for (float x = 0.f; x <= width; x += 0.001f)
+    for (float y = 0.f; y <= height; y += 0.001f) {
+      c.points.push_back(corner + Eigen::Vector3f(x, y, 0.f));
+      c.colors.push_back(kGreen);
+    }
+}
+
+std::vector<int> allVoxels(const VoxelGrid& g) {
+  std::vector<int> v(g.size());
+  for (int i = 0; i < g.size(); ++i) v[i] = i;
+  return v;
+}
+
+float distanceToSegment(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const Eigen::Vector3f ab = b - a;
+  const float t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.f, 1.f);
+  return (a + t * ab - p).norm();
+}
+
+}  // namespace
+
+TEST(StemModel, FitsTheStemBesideALeafNotTheLeaf) {
+  Cloud c;
+  const Eigen::Vector3f axis_top(0.02f, -0.10f, 0.45f), axis_bottom(0.02f, 0.03f, 0.45f);
+  addVisibleTube(c, axis_bottom, axis_top, 0.006f, kGreen);
+  addLeaf(c, {-0.07f, -0.06f, 0.44f}, 0.06f, 0.05f);  // a leaf larger than the stem's band, left of it
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.003f, 1);
+  const StemModel stem = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, 1);
+  ASSERT_TRUE(stem.found) << stem.reason;
+  EXPECT_GT(std::abs(stem.direction.dot(kUp)), std::cos(3.f * static_cast<float>(M_PI) / 180.f));
+  EXPECT_NEAR(stem.radius, 0.006f, 0.002f);
+  // The axis lies behind the visible surface, near the true one.
+  EXPECT_LT(stem.distance(Eigen::Vector3f(0.02f, -0.03f, 0.45f)), 0.0025f);
+  EXPECT_GT(stem.length, 0.1f);
+}
+
+TEST(StemModel, ALeafAloneIsNoStem) {
+  Cloud c;
+  addLeaf(c, {-0.03f, -0.05f, 0.44f}, 0.06f, 0.06f);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.003f, 1);
+  const StemModel stem = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, 1);
+  EXPECT_FALSE(stem.found);
+  EXPECT_FALSE(stem.reason.empty());
+}
+
+TEST(StemModel, TheSameSeedGivesTheSameStem) {
+  Cloud c;
+  addVisibleTube(c, {0.f, 0.03f, 0.4f}, {0.01f, -0.1f, 0.4f}, 0.005f, kGreen);
+  addLeaf(c, {0.02f, -0.05f, 0.39f}, 0.04f, 0.03f);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.003f, 1);
+  const StemModel a = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, 7);
+  const StemModel b = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, 7);
+  EXPECT_EQ(a.found, b.found);
+  EXPECT_EQ(a.point, b.point);
+  EXPECT_EQ(a.direction, b.direction);
+  EXPECT_EQ(a.radius, b.radius);
+}
+
+// Fruit of radius 20 mm at z = 0.45 m; its peduncle runs from the fruit top
+// along `peduncle` to a vertical stem of radius 6 mm through `stem_x`.
+struct BuiltScene {
+  Cloud cloud;
+  std::vector<Eigen::Vector3f> peduncle;
+  Eigen::Vector3f stem_x;
+};
+
+BuiltScene builtScene(const std::vector<Eigen::Vector3f>& peduncle, const Eigen::Vector3f& stem_x) {
+  BuiltScene s{{}, peduncle, stem_x};
+  addSphere(s.cloud, {0.f, 0.f, 0.45f}, 0.02f, kRed);
+  for (std::size_t i = 0; i + 1 < peduncle.size(); ++i)
+    addVisibleTube(s.cloud, peduncle[i], peduncle[i + 1], 0.0022f, kGreen);
+  addVisibleTube(s.cloud, stem_x + Eigen::Vector3f(0, 0.04f, 0), stem_x + Eigen::Vector3f(0, -0.12f, 0), 0.006f,
+                 kGreen);
+  finish(s.cloud);
+  return s;
+}
+
+void expectCutOnThePeduncle(const BuiltScene& s, const char* direction) {
+  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
+  ASSERT_EQ(t.targets.size(), 1u);
+  const TargetTrace& target = t.targets[0];
+  ASSERT_TRUE(target.accepted) << target.reason;
+  ASSERT_TRUE(target.stem.found) << target.stem.reason;
+  // SPEC's rules: within radius + 4 mm of the centreline, between 15 and
+  // 85 % of its length, and more than stem radius + 3 mm from the stem axis.
+  float best = 1e9f, at = 0.f, length = 0.f;
+  for (std::size_t i = 0; i + 1 < s.peduncle.size(); ++i) {
+    const float dist = distanceToSegment(target.cutting_point, s.peduncle[i], s.peduncle[i + 1]);
+    const Eigen::Vector3f ab = s.peduncle[i + 1] - s.peduncle[i];
+    if (dist < best) {
+      best = dist;
+      at = length + std::clamp((target.cutting_point - s.peduncle[i]).dot(ab) / ab.squaredNorm(), 0.f, 1.f) * ab.norm();
+    }
+    length += ab.norm();
+  }
+  EXPECT_LT(best, 0.0022f + 0.004f);
+  EXPECT_GT(at / length, 0.15f);
+  EXPECT_LT(at / length, 0.85f);
+  const Eigen::Vector3f off_axis = target.cutting_point - s.stem_x;
+  EXPECT_GT(std::hypot(off_axis.x(), off_axis.z()), 0.006f + 0.003f) << "a stem cut";
+  // The trace is a chain from a fruit node through peduncle nodes to a stem node.
+  const DirectionTrace& d = target.directions[target.chosen_direction];
+  EXPECT_EQ(d.name, "traced");
+  EXPECT_EQ(d.node_roles.front(), NodeRole::Fruit);
+  EXPECT_EQ(d.node_roles.back(), NodeRole::Stem);
+  EXPECT_EQ(d.node_roles[d.choice.node], NodeRole::Peduncle);
+  EXPECT_EQ(d.paths.paths.size(), 1u);
+  const auto j = nlohmann::json::parse(detectionJson(t, "x.pcd"));
+  ASSERT_EQ(j["targets"].size(), 1u);
+  EXPECT_EQ(j["targets"][0]["direction"], direction);
+}
+
+TEST(TracedPeduncle, VerticalPeduncleToAStemBeside) {
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  expectCutOnThePeduncle(builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f}),
+                         "vertical");
+}
+
+TEST(TracedPeduncle, LandscapePeduncleToAStemFarToTheSide) {
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  expectCutOnThePeduncle(builtScene({top, {0.f, -0.024f, 0.45f}, {0.034f, -0.027f, 0.45f}}, {0.042f, 0.f, 0.45f}),
+                         "horizontal");
+}
+
+TEST(TracedPeduncle, AFruitHangingAgainstTheStemIsCutOnItsPeduncleNotAtTheContact) {
+  // The fruit's side nearly touches the stem (2 mm gap), the peduncle arcs
+  // up and over to it: the shortest way from fruit to stem is the contact.
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  expectCutOnThePeduncle(builtScene({top, {0.004f, -0.036f, 0.45f}, {0.016f, -0.044f, 0.45f}, {0.022f, -0.046f, 0.45f}},
+                                    {0.028f, 0.f, 0.45f}),
+                         "vertical");
+}
+
+TEST(TracedPeduncle, RejectsWithAReasonWhenNoPeduncleJoinsFruitAndStem) {
+  Cloud c;
+  addSphere(c, {0.f, 0.f, 0.45f}, 0.02f, kRed);
+  addVisibleTube(c, {0.05f, 0.04f, 0.45f}, {0.05f, -0.12f, 0.45f}, 0.006f, kGreen);  // a stem, nothing joins it
+  finish(c);
+  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Trace t = detector.run(std::make_shared<const Cloud>(c), kUp);
+  ASSERT_EQ(t.targets.size(), 1u);
+  EXPECT_FALSE(t.targets[0].accepted);
+  EXPECT_NE(t.targets[0].reason.find("not visible"), std::string::npos) << t.targets[0].reason;
+}
+
+TEST(TracedPeduncle, PaperMethodStaysSelectable) {
+  const DetectorConfig paper = paperMethodConfig();
+  EXPECT_EQ(paper.cut_search, "dag");
+  EXPECT_FLOAT_EQ(paper.growth_floor_below_top, 0.003f);
+  EXPECT_FLOAT_EQ(paper.occlusion_bridge_depth, 0.f);
+  EXPECT_EQ(DetectorConfig{}.cut_search, "trace");
+  // A config file can select either; anything else is an error.
+  EXPECT_EQ(configFromJsonText(R"({"cut_search": "dag"})", "x.json").cut_search, "dag");
+  EXPECT_THROW(configFromJsonText(R"({"cut_search": "both"})", "x.json"), InputError);
+}
