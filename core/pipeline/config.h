@@ -29,17 +29,21 @@ struct DetectorConfig {
   Eigen::Vector3f up{0.f, -1.f, 0.f};     // against gravity, camera frame
   float max_growth_height = 0.08f;        // above the fruit top
   float max_growth_radius = 0.08f;        // horizontal distance from the fruit top
-  float growth_floor_below_top = 0.003f;  // grown voxels stay above top - this
+  // Grown voxels stay above top - this. The highest red point of a tilted
+  // fruit is not where its peduncle leaves it: the calyx sits up to 6 mm
+  // lower on the generated scenes (the paper's method keeps 3 mm).
+  float growth_floor_below_top = 0.012f;
   // true: every growth step goes up or sideways, never down; false: growth
   // goes anywhere in the half-space above the floor, so a landscape
   // peduncle that sags towards its stem is still followed.
   bool growth_steps_never_down = false;
   // Steps 3-4: voxels beside each other in the image but up to this far
   // apart along the line of sight count as adjacent (one view cannot see
-  // what joins them). 0 = plain 26-adjacency, the paper's (and the
-  // default: on generated scenes bridging 12 mm merged vertical peduncles
-  // with the stem behind them more often than it joined them to the fruit).
-  float occlusion_bridge_depth = 0.0f;
+  // what joins them). 0 = plain 26-adjacency, the paper's: there bridging
+  // merged vertical peduncles with the stem behind them. The traced peduncle
+  // bridges 20 mm (a peduncle often leaves the back of its fruit) and joins
+  // the stem only by plain adjacency, so the default bridges.
+  float occlusion_bridge_depth = 0.02f;
 
   // --- Step 4: slicing and the directed acyclic graph.
   float slice_thickness = 0.0f;        // 0 = the dense voxel size
@@ -63,6 +67,29 @@ struct DetectorConfig {
   // the junction would wound the stem.
   float min_stem_clearance = 0.004f;
 
+  // --- Beyond the paper: where its steps 4-5 lose the peduncle.
+  // "trace": fit the main stem, trace the peduncle as the shortest path of
+  // non-fruit voxels from the fruit to the stem, and cut on it (the default);
+  // "dag": the paper's slices, longest paths and first minimum of D.
+  std::string cut_search = "trace";
+  // The stem: a near-vertical line fitted by RANSAC to the non-tomato dense
+  // voxels around the fruit; voxels within its radius are the stem.
+  float stem_max_tilt_deg = 35.f;       // stems lean up to 20 deg, cameras roll up to 8
+  float stem_band_half_width = 0.008f;  // RANSAC inlier band across the line of sight
+  float stem_band_depth = 0.015f;       // ... and along it (a stem is seen as a half cylinder)
+  float stem_min_length = 0.03f;        // inliers must span this much along the axis
+  float stem_max_radius = 0.012f;       // wider is a leaf or a wall, not a stem
+  int stem_fit_iterations = 300;        // RANSAC line hypotheses (seeded by `seed`)
+  // The peduncle trace must be this thin along its free part: median width
+  // at most mu_w + stem_min_width_sigmas sigma_w; shorter free parts are too
+  // short to cut clear of the stem.
+  float trace_min_free_length = 0.003f;
+  int trace_max_paths = 12;  // junctions with the stem tried, nearest first
+  // Where on the traced peduncle to cut: "middle" (D with mu_d at half the
+  // traced length, lowest node) or "first_minimum" (the paper's: first local
+  // minimum of D with the statistics' mu_d, by hill climbing).
+  std::string trace_cut = "middle";
+
   int occlusionBridgeSteps() const {  // in dense voxels
     return static_cast<int>(std::ceil(occlusion_bridge_depth / dense_voxel_size - 1e-4f));
   }
@@ -71,7 +98,7 @@ struct DetectorConfig {
 
 // The paper's method as first implemented here (`--method paper`): kept
 // selectable, and scored beside the default, while the default detector goes
-// beyond the paper. Today it equals the defaults.
+// beyond the paper (the defaults with cut_search = "dag").
 DetectorConfig paperMethodConfig();
 
 // Throws InputError naming `file` on unreadable JSON, unknown keys, wrong
