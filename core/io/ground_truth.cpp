@@ -22,7 +22,7 @@ Eigen::Vector3d vec3(const json& j, const std::string& file, const std::string& 
   if (!v.allFinite()) throw InputError(file, what + " is not finite");
   return v;
 }
-json toJson(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json toJson(const Eigen::Vector3d& v) { return jsonArray(v); }
 
 double number(const json& t, const char* key, const std::string& file, int id) {
   auto it = t.find(key);
@@ -97,7 +97,7 @@ void saveGroundTruth(const GroundTruth& gt, const std::string& file) {
                        {"stem_radius_m", g.stem_radius_m}});
   }
   json j{{"cloud", gt.cloud}, {"up", toJson(gt.up)}, {"targets", targets}};
-  writeFileAtomic(file, j.dump(2) + "\n");
+  writeFileAtomic(file, dumpJson(j, 2));
 }
 
 }  // namespace cutpoint

@@ -10,6 +10,7 @@
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/json_file.h"
 
 namespace cutpoint {
 namespace fs = std::filesystem;
@@ -32,7 +33,7 @@ Eigen::Vector3d parseVec3(const json& j, const std::string& origin, const std::s
   return v;
 }
 
-json vec3Json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec3Json(const Eigen::Vector3d& v) { return jsonArray(v); }
 
 LabelPoint parsePoint(const json& j, const std::string& origin, const std::string& what) {
   if (!j.is_object() || !j.contains("xyz")) throw InputError(origin, what + " must be an object {\"xyz\": [x, y, z]}");
@@ -274,7 +275,7 @@ std::string labelsToJsonText(const CaptureLabels& labels) {
   if (labels.point_count >= 0) j["point_count"] = labels.point_count;
   j["targets"] = targets;
   j["colour_samples"] = {{"tomato", tomato}, {"background", background}};
-  return j.dump(1) + "\n";
+  return dumpJson(j, 1);
 }
 
 CaptureLabels loadLabels(const std::string& file) { return labelsFromJsonText(readFileText(file), file); }

@@ -8,6 +8,7 @@
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/json_file.h"
 
 namespace cutpoint {
 using nlohmann::json;
@@ -81,7 +82,8 @@ void readValue(const json& j, Eigen::Vector3f& out, const std::string& key, cons
   }
 }
 
-json toJson(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+json toJson(const Eigen::Vector3f& v) { return jsonArray(v); }
+json toJson(float v) { return jsonNumber(v); }
 template <class T>
 json toJson(const T& v) {
   return v;
@@ -159,7 +161,7 @@ std::string configToJsonText(const DetectorConfig& config) {
   DetectorConfig c = config;
   json j = json::object();
   visitFields(c, [&](const char* key, auto& field) { j[key] = toJson(field); });
-  return j.dump(2) + "\n";
+  return dumpJson(j, 2);
 }
 
 void saveConfig(const DetectorConfig& config, const std::string& file) {

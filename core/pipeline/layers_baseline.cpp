@@ -3,6 +3,8 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 
+#include "cutpoint/io/json_file.h"
+
 namespace cutpoint {
 using nlohmann::json;
 
@@ -11,7 +13,7 @@ namespace {
 // The camera looks along +z in its optical frame (SPEC "Frames and units").
 const Eigen::Vector3f kViewAxis = Eigen::Vector3f::UnitZ();
 
-json toJson(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+json toJson(const Eigen::Vector3f& v) { return jsonArray(v); }
 
 // The proposed method's slices of `voxels` along up, with every slice's
 // components merged back into one node: a layer. Empty slices have no layer.
@@ -127,9 +129,9 @@ std::string layersDetectionJson(const Trace& trace, const LayersResult& result, 
     targets.push_back({{"cutting_point", toJson(t.cutting_point)},
                        {"direction", "vertical"},
                        {"search_axis", toJson(t.layers.axis)},
-                       {"mahalanobis", t.mahalanobis},
-                       {"width_m", t.width},
-                       {"distance_m", t.distance},
+                       {"mahalanobis", jsonNumber(t.mahalanobis)},
+                       {"width_m", jsonNumber(t.width)},
+                       {"distance_m", jsonNumber(t.distance)},
                        {"fruit_top", toJson(t.fruit_top)},
                        {"cluster_voxels", cluster_voxels},
                        {"layer", t.choice.node},
@@ -141,7 +143,7 @@ std::string layersDetectionJson(const Trace& trace, const LayersResult& result, 
                {"expand", s.expand},     {"layers", result.layers_ms}, {"total", shared + result.layers_ms}};
   json j{{"input", input},     {"method", "layers"},   {"up", toJson(result.up)},
          {"targets", targets}, {"rejected", rejected}, {"timings_ms", timings}};
-  return j.dump(2) + "\n";
+  return dumpJson(j, 2);
 }
 
 }  // namespace cutpoint

@@ -34,7 +34,7 @@ PeduncleStats loadStats(const std::string& file) {
 void saveStats(const PeduncleStats& s, const std::string& file) {
   json j{{"mu_w", s.mu_w},       {"sigma_w", s.sigma_w}, {"mu_d", s.mu_d},
          {"sigma_d", s.sigma_d}, {"samples", s.samples}, {"source", s.source}};
-  writeFileAtomic(file, j.dump(2) + "\n");
+  writeFileAtomic(file, dumpJson(j, 2));
 }
 
 }  // namespace cutpoint

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "cutpoint/io/json_file.h"
+
 namespace cutpoint {
 using nlohmann::json;
 
@@ -16,12 +18,18 @@ Eigen::Vector3f rotateAboutView(const Eigen::Vector3f& v, float degrees) {
   return Eigen::AngleAxisf(a, kViewAxis) * v;
 }
 
-json vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector3f& v) { return jsonArray(v); }
 json ivec(const Eigen::Vector3i& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+// Timings in ms to the nanosecond the clock counts in: sums of durations
+// carry binary noise (0.038583000000000006) that means nothing.
+constexpr double kTimingStepsPerMs = 1e6;
+json timing(double ms) { return jsonNumber(std::round(ms * kTimingStepsPerMs) / kTimingStepsPerMs); }
+
 json timingsJson(const StageTimings& t) {
-  return {{"voxelize", t.voxelize}, {"classify", t.classify}, {"cluster", t.cluster}, {"expand", t.expand},
-          {"graph", t.graph},       {"paths", t.paths},       {"select", t.select},   {"total", t.total}};
+  return {{"voxelize", timing(t.voxelize)}, {"classify", timing(t.classify)}, {"cluster", timing(t.cluster)},
+          {"expand", timing(t.expand)},     {"graph", timing(t.graph)},       {"paths", timing(t.paths)},
+          {"select", timing(t.select)},     {"total", timing(t.total)}};
 }
 
 }  // namespace
@@ -54,9 +62,9 @@ std::string detectionJson(const Trace& trace, const std::string& input) {
                        {"direction", d.name.rfind("horizontal", 0) == 0 ? "horizontal" : "vertical"},
                        {"direction_sign", d.name},
                        {"search_axis", vec(d.graph.axis)},
-                       {"mahalanobis", t.mahalanobis},
-                       {"width_m", t.width},
-                       {"distance_m", t.distance},
+                       {"mahalanobis", jsonNumber(t.mahalanobis)},
+                       {"width_m", jsonNumber(t.width)},
+                       {"distance_m", jsonNumber(t.distance)},
                        {"fruit_top", vec(t.fruit_top)},
                        {"cluster_voxels", cluster_voxels}});
   }
@@ -65,7 +73,7 @@ std::string detectionJson(const Trace& trace, const std::string& input) {
          {"targets", targets},
          {"rejected", rejected},
          {"timings_ms", timingsJson(trace.timings)}};
-  return j.dump(2) + "\n";
+  return dumpJson(j, 2);
 }
 
 std::string traceJson(const Trace& trace, const std::string& input) {
@@ -99,9 +107,9 @@ std::string traceJson(const Trace& trace, const std::string& input) {
         nodes.push_back({{"slice", n.slice},
                          {"voxels", n.voxels},
                          {"center", vec(n.center)},
-                         {"w", n.width},
-                         {"d", n.distance},
-                         {"D", n.mahalanobis},
+                         {"w", jsonNumber(n.width)},
+                         {"d", jsonNumber(n.distance)},
+                         {"D", jsonNumber(n.mahalanobis)},
                          {"role", roleName(d.node_roles[i])}});
       }
       json edges = json::array();
@@ -109,7 +117,7 @@ std::string traceJson(const Trace& trace, const std::string& input) {
       directions.push_back({{"name", d.name},
                             {"axis", vec(d.graph.axis)},
                             {"width_axis", vec(d.graph.width_axis)},
-                            {"slice_thickness", d.graph.thickness},
+                            {"slice_thickness", jsonNumber(d.graph.thickness)},
                             {"slice_count", d.graph.slice_count},
                             {"voxel_slice", d.graph.voxel_slice},
                             {"nodes", nodes},
@@ -125,7 +133,7 @@ std::string traceJson(const Trace& trace, const std::string& input) {
                             {"segment", json::array({d.choice.segment_begin, d.choice.segment_end})},
                             {"local_minima", d.choice.local_minima},
                             {"accepted", d.choice.accepted},
-                            {"mahalanobis", d.choice.mahalanobis},
+                            {"mahalanobis", jsonNumber(d.choice.mahalanobis)},
                             {"reason", d.choice.reason},
                             {"cutting_point", vec(d.cutting_point)}});
     }
@@ -138,20 +146,24 @@ std::string traceJson(const Trace& trace, const std::string& input) {
                        {"accepted", t.accepted},
                        {"reason", t.reason},
                        {"cutting_point", vec(t.cutting_point)},
-                       {"mahalanobis", t.mahalanobis}});
+                       {"mahalanobis", jsonNumber(t.mahalanobis)}});
   }
   const auto& s = trace.stats;
   json j{{"input", input},
          {"up", vec(trace.up)},
          {"points", trace.cloud ? trace.cloud->size() : 0},
-         {"stats", {{"mu_w", s.mu_w}, {"sigma_w", s.sigma_w}, {"mu_d", s.mu_d}, {"sigma_d", s.sigma_d}}},
+         {"stats",
+          {{"mu_w", jsonNumber(s.mu_w)},
+           {"sigma_w", jsonNumber(s.sigma_w)},
+           {"mu_d", jsonNumber(s.mu_d)},
+           {"sigma_d", jsonNumber(s.sigma_d)}}},
          {"config", json::parse(configToJsonText(trace.config))},
-         {"sparse", {{"voxel_size", trace.sparse.voxelSize()}, {"voxels", sparse}}},
-         {"dense", {{"voxel_size", trace.dense.voxelSize()}, {"voxels", dense}}},
+         {"sparse", {{"voxel_size", jsonNumber(trace.sparse.voxelSize())}, {"voxels", sparse}}},
+         {"dense", {{"voxel_size", jsonNumber(trace.dense.voxelSize())}, {"voxels", dense}}},
          {"clusters", clusters},
          {"targets", targets},
          {"timings_ms", timingsJson(trace.timings)}};
-  return j.dump() + "\n";
+  return dumpJson(j, -1);
 }
 
 }  // namespace cutpoint
