@@ -1,56 +1,95 @@
-// Flags every command that runs the detector shares: --config, --stats,
-// --svm, --up. The command line wins over the config file, and an explicit
-// --up wins over a manifest's own up (SPEC).
+// What every subcommand of `cutpoint` shares: the one command-line
+// convention (errors, placeholders, strict numbers and vectors, quiet foreign
+// libraries), the detector flags (--config, --stats, --svm, --up, --method),
+// writing results (files, `-` for stdout, folders made before a run) and the
+// batch runner behind --jobs.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <functional>
 #include <optional>
-#include <sstream>
+#include <ostream>
 #include <string>
+#include <vector>
 
-#include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/config.h"
 
 namespace cutpoint::app {
 
-inline Eigen::Vector3f parseUp(const std::string& text) {
-  std::stringstream ss(text);
-  Eigen::Vector3f v;
-  char c1 = 0, c2 = 0;
-  if (!(ss >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !v.allFinite() || v.norm() < 1e-6f)
-    throw InputError("--up", "expected three numbers X,Y,Z of a non-zero vector, got '" + text + "'");
-  return v.normalized();
-}
+// Placeholders for --help, so it says what goes where instead of CLI11's TEXT.
+inline constexpr const char* kFile = "FILE";
+inline constexpr const char* kDir = "DIR";
+inline constexpr const char* kPath = "PATH";
+inline constexpr const char* kN = "N";
+inline constexpr const char* kXyz = "X,Y,Z";
 
-// The flags once resolved: the config (file + overrides) and an explicit up.
+// --- Errors and the streams the user sees ---------------------------------
+// Exit status of every subcommand: 0 done, 1 the run failed, 2 bad usage or
+// bad input (with one `error: ...` line on stderr naming the file or flag).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailed = 1;
+inline constexpr int kExitBadInput = 2;
+
+// Foreign libraries (libpng through OpenCV, PCL's console) print their own
+// lines on the C stderr. Unless `verbose`, this points file descriptor 2 at
+// /dev/null and keeps std::cerr on the original stderr, so only cutpoint's
+// own messages reach the user. Builds with AddressSanitizer keep fd 2 (its
+// reports go there). Call once, before any thread starts.
+void quietForeignLibraries(bool verbose);
+// The original stderr as a file descriptor, for isatty().
+int userStderrFd();
+
+// --- Strict parsing of arguments -------------------------------------------
+// "X,Y,Z": exactly three numbers, nothing else, each a finite float. Throws
+// InputError(option, ...).
+Eigen::Vector3f parseVector3(const std::string& text, const std::string& option);
+// A direction: parseVector3, and its length must be a usable non-zero float
+// (`1e30,0,0` is refused: its length overflows). Returned normalized.
+Eigen::Vector3f parseDirection(const std::string& text, const std::string& option);
+
+// --- Detector flags ---------------------------------------------------------
+// The detector's method: "proposed" is today's default detector, "paper" the
+// paper's method as implemented (paperMethodConfig()).
+DetectorConfig methodConfig(const std::string& method);
+
+// The flags once resolved: the config (method + file + overrides) and an
+// explicit up.
 struct ResolvedDetectorFlags {
   DetectorConfig config;
   std::optional<Eigen::Vector3f> up_override;
   // The up vector for one capture: --up, else the capture's own, else the config's.
-  Eigen::Vector3f upFor(const std::optional<Eigen::Vector3f>& capture_up) const {
-    if (up_override) return *up_override;
-    if (capture_up) return *capture_up;
-    return config.up.normalized();
-  }
+  Eigen::Vector3f upFor(const std::optional<Eigen::Vector3f>& capture_up) const;
 };
 
+// Flags every command that runs the detector shares: --method, --config,
+// --stats, --svm, --up. The command line wins over the config file, and an
+// explicit --up wins over a manifest's own up (SPEC).
 struct DetectorFlags {
-  std::string config_file, stats, svm, up;
-
-  void add(CLI::App& cmd) {
-    cmd.add_option("--config", config_file, "Detector config JSON (keys as in DetectorConfig)");
-    cmd.add_option("--stats", stats, "Peduncle statistics file (SPEC); default assets/stats.json");
-    cmd.add_option("--svm", svm, "OpenCV SVM colour model; default assets/svm.yml");
-    cmd.add_option("--up", up, "Up vector X,Y,Z in the camera frame; default 0,-1,0 or the manifest's");
-  }
-  ResolvedDetectorFlags resolve() const {
-    ResolvedDetectorFlags r;
-    r.config = config_file.empty() ? DetectorConfig{} : loadConfig(config_file);
-    if (!stats.empty()) r.config.stats_file = stats;
-    if (!svm.empty()) r.config.svm_file = svm;
-    if (!up.empty()) r.up_override = parseUp(up);
-    if (r.up_override) r.config.up = *r.up_override;
-    return r;
-  }
+  std::string method = "proposed", config_file, stats, svm, up;
+  void add(CLI::App& cmd, bool with_method = true);
+  ResolvedDetectorFlags resolve() const;
 };
+
+// --- Writing results --------------------------------------------------------
+// `text` to `path`, atomically; "-" is stdout.
+void writeOutput(const std::string& path, const std::string& text);
+// Creates `dir` (and its parents) and checks a file can be made in it, so a
+// long run fails before its first capture, not after it. Throws InputError.
+void prepareOutputFolder(const std::string& dir);
+// Creates the folder a file `path` goes into (none for "-").
+void prepareParentFolder(const std::string& path);
+
+// --- Batches ----------------------------------------------------------------
+// --jobs: 0 = every core.
+int resolveJobs(int jobs);
+// Runs work(i) for i in [0, n) on `jobs` threads, then report(i) on the
+// calling thread in index order as soon as work 0..i is done, so output
+// order never depends on the thread count. An exception from work(i) is
+// rethrown by report(i)'s turn through `fail(i, exception)`, which decides
+// whether the batch goes on (returns true) or stops (returns false; the
+// exception is then rethrown once the threads have stopped).
+void runOrdered(std::size_t n, int jobs, const std::function<void(std::size_t)>& work,
+                const std::function<void(std::size_t)>& report,
+                const std::function<bool(std::size_t, const std::exception_ptr&)>& fail);
 
 }  // namespace cutpoint::app

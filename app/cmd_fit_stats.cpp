@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli_common.h"
 #include "command.h"
 #include "cutpoint/eval/stats_fit.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
@@ -31,10 +32,12 @@ const CommandRegistrar kRegistrar("fit-stats", 60, [](CLI::App& root, int& exit_
   CLI::App* cmd =
       root.add_subcommand("fit-stats", "Refit the peduncle width/distance statistics from labels and ground truth");
   cmd->add_option("DATASET", o->datasets, "Folders (searched recursively) or *.labels.json / *.gt.json files")
+      ->type_name("PATH...")
       ->required();
-  cmd->add_option("--out", o->out, "Statistics JSON to write (SPEC format, metres)")->required();
+  cmd->add_option("--out", o->out, "Statistics JSON to write (SPEC format, metres)")->type_name("FILE")->required();
   cmd->add_flag("--hist", o->histograms, "Also print histograms of width, distance and length");
   cmd->add_option("--bins", o->params.histogram_bins, "Histogram bins")
+      ->type_name("N")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->callback([o, &exit_code] { exit_code = runFitStats(*o); });

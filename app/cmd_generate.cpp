@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli_common.h"
 #include "command.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
@@ -115,21 +116,27 @@ const CommandRegistrar kRegistrar("generate", 30, [](CLI::App& root, int& exit_c
   auto o = std::make_shared<GenerateOptions>();
   o->jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   CLI::App* cmd = root.add_subcommand("generate", "Make synthetic greenhouse RGB-D captures with ground truth");
-  cmd->add_option("--out", o->out, "Output folder (created if missing)")->required();
+  cmd->add_option("--out", o->out, "Output folder (created if missing)")->type_name("DIR")->required();
   cmd->add_option("--preset", o->request.preset,
-                  "table1: 150 scenes, 50 per Table 1 bin (RGB-D); sample: the 4 bundled scenes (one per format)");
-  cmd->add_option("--count", o->request.count, "Number of scenes (default: the preset's, else 10)");
-  cmd->add_option("--seed", o->request.seed, "Seed; scene i is seeded from (seed, i)")->capture_default_str();
+                  "table1: 150 scenes, 50 per Table 1 bin (RGB-D); sample: the 4 bundled scenes (one per format)")
+      ->type_name("NAME");
+  cmd->add_option("--count", o->request.count, "Number of scenes (default: the preset's, else 10)")->type_name("N");
+  cmd->add_option("--seed", o->request.seed, "Seed; scene i is seeded from (seed, i)")
+      ->type_name("N")
+      ->capture_default_str();
   cmd->add_option("--format", o->request.format,
                   "pcd-ascii | pcd-binary | pcd-compressed | ply-ascii | ply-binary | rgbd | mixed "
-                  "(default: the preset's, else pcd-binary)");
-  cmd->add_option("--size", o->request.size, "Image size WxH (default 640x480)");
+                  "(default: the preset's, else pcd-binary)")
+      ->type_name("NAME");
+  cmd->add_option("--size", o->request.size, "Image size WxH (default 640x480)")->type_name("WxH");
   cmd->add_option("--bin", o->request.bin,
                   "Peduncle length bin: short (11-23 mm) | medium (23-26) | long (27-42) | any "
-                  "(default: presets cycle through the three)");
-  cmd->add_option("--kind", o->request.kind, "Peduncle kind: vertical | horizontal | adjacent | mixed (default mixed)");
+                  "(default: presets cycle through the three)")
+      ->type_name("NAME");
+  cmd->add_option("--kind", o->request.kind, "Peduncle kind: vertical | horizontal | adjacent | mixed (default mixed)")
+      ->type_name("NAME");
   cmd->add_flag("--unorganized", o->request.unorganized, "PCD: write only points with depth (no NaN grid)");
-  cmd->add_option("--jobs", o->jobs, "Worker threads (default: all cores)")->check(CLI::PositiveNumber);
+  cmd->add_option("--jobs", o->jobs, "Worker threads (default: all cores)")->type_name("N")->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet", o->quiet, "No per-scene progress lines");
   cmd->callback([o, &exit_code] { exit_code = runGenerate(*o); });
 });

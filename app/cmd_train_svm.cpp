@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 
+#include "cli_common.h"
 #include "command.h"
 #include "cutpoint/eval/colour_validation.h"
 #include "cutpoint/labels/colour_samples.h"
@@ -94,25 +95,38 @@ const CommandRegistrar kRegistrar("train-svm", 61, [](CLI::App& root, int& exit_
   CLI::App* cmd = root.add_subcommand("train-svm", "Train the RGB colour SVM from labelled colour samples");
   cmd->add_option("DATASET", o->datasets,
                   "Folders (recursive), *.labels.json, labelled clouds, or colour images with a label image")
+      ->type_name("PATH...")
       ->required();
-  cmd->add_option("--out", o->out, "OpenCV SVM model to write (YAML/XML)")->required();
-  cmd->add_option("--folds", o->folds, "Cross-validation folds")->check(CLI::Range(2, 100))->capture_default_str();
+  cmd->add_option("--out", o->out, "OpenCV SVM model to write (YAML/XML)")->type_name("FILE")->required();
+  cmd->add_option("--folds", o->folds, "Cross-validation folds")
+      ->type_name("N")
+      ->check(CLI::Range(2, 100))
+      ->capture_default_str();
   cmd->add_option("--max-samples", o->max_samples, "Training samples, split evenly between the classes")
+      ->type_name("N")
       ->check(CLI::Range(std::size_t{4}, std::size_t{1000000}))
       ->capture_default_str();
   cmd->add_option("--max-per-source", o->gather.max_per_source_per_class,
                   "Samples kept per class from each file before balancing (0 = all)")
+      ->type_name("N")
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of every random draw")->capture_default_str();
-  cmd->add_option("--c", o->svm.c, "SVM soft-margin penalty C")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of every random draw")->type_name("N")->capture_default_str();
+  cmd->add_option("--c", o->svm.c, "SVM soft-margin penalty C")
+      ->type_name("C")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--gamma", o->svm.gamma, "RBF kernel gamma, in (0..255 RGB)^-2")
+      ->type_name("GAMMA")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--tomato-labels", (*lists)[0], "Per-point cloud labels that are tomato (comma list)")
+      ->type_name("LIST")
       ->capture_default_str();
-  cmd->add_option("--skip-labels", (*lists)[1], "Per-point cloud labels used as neither class");
-  cmd->add_option("--image-tomato-labels", (*lists)[2], "label.png values that are tomato")->capture_default_str();
-  cmd->add_option("--image-skip-labels", (*lists)[3], "label.png values used as neither class");
+  cmd->add_option("--skip-labels", (*lists)[1], "Per-point cloud labels used as neither class")->type_name("LIST");
+  cmd->add_option("--image-tomato-labels", (*lists)[2], "label.png values that are tomato")
+      ->type_name("LIST")
+      ->capture_default_str();
+  cmd->add_option("--image-skip-labels", (*lists)[3], "label.png values used as neither class")->type_name("LIST");
   cmd->add_flag("-v,--verbose", o->verbose, "List every source and every skipped input");
   cmd->callback([o, lists, &exit_code] {
     o->gather.point_classes.tomato = parseLabelList((*lists)[0]);

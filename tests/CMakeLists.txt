@@ -17,6 +17,10 @@ foreach(src ${CUTPOINT_TEST_SOURCES})
     CUTPOINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CUTPOINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     CUTPOINT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  # Tests that run the `cutpoint` binary fail without it: build it first.
+  if(name MATCHES "^test_(cli_.*|evaluation)$" AND TARGET cutpoint)
+    add_dependencies(${name} cutpoint)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 add_subdirectory(fuzz)
