@@ -6,7 +6,8 @@
 #   - it detects more targets than the baseline in every bin;
 #   - it detects more than the baseline on the scenes whose peduncle runs
 #     beside the stem (scored by `eval --pred` on just those scenes).
-# Both tables are printed and kept in OUT for the closing note.
+# The table (table1.txt, table1.md) and the per-scene list (scenes.csv) are
+# kept in OUT for the closing note.
 #   table1_eval.sh BIN_DIR [OUT]
 set -euo pipefail
 BIN=$1
@@ -43,28 +44,45 @@ for s in json.load(open(f"{out}/scenes/generate.json"))["scenes"]:
             os.symlink(f"{out}/scenes/{f}", f"{out}/adjacent/{f}")
 PY
 
+# One run scores every method (proposed, paper when it differs, layers): one
+# table, a row per method. The checks below tally the per-scene list.
+"$BIN/cutpoint" eval "$OUT/scenes" --run --csv "$OUT/scenes.csv" --md "$OUT/table1.md" \
+  --out-pred "$OUT/pred" > "$OUT/table1.txt" 2> "$OUT/table1.log"
 for m in proposed layers; do
-  "$BIN/cutpoint" eval "$OUT/scenes" --run --method $m --csv "$OUT/$m.csv" --md "$OUT/$m.md" \
-    --out-pred "$OUT/pred_$m" > "$OUT/$m.txt" 2> "$OUT/$m.log"
-  "$BIN/cutpoint" eval "$OUT/adjacent" --pred "$OUT/pred_$m" --csv "$OUT/${m}_adjacent.csv" > /dev/null 2>&1
-  echo "== $m"; sed -n '3,9p' "$OUT/$m.md"; grep -E "^- (Stem cuts|False positives):" "$OUT/$m.md"
+  "$BIN/cutpoint" eval "$OUT/adjacent" --pred "$OUT/pred/$m" --csv "$OUT/${m}_adjacent.csv" > /dev/null 2>&1
 done
+sed -n '1,/^Legend:/p' "$OUT/table1.txt" | grep -v '^Legend:'
 
 python3 - "$OUT" <<'PY'
 import csv, sys
 out = sys.argv[1]
-def table(name):
-    return {r[0]: r[1:] for r in csv.reader(open(f"{out}/{name}.csv"))}
-p, l = table("proposed"), table("layers")
-pa, la = table("proposed_adjacent"), table("layers_adjacent")
+BINS = ["short", "medium", "long"]
+def tally(name, method=None):
+    """metric -> [short, medium, long, all] from a per-scene list."""
+    t = {k: [0, 0, 0, 0] for k in ("samples", "detected", "stem_cuts")}
+    for r in csv.DictReader(open(f"{out}/{name}.csv")):
+        if method is not None and r["method"] != method:
+            continue
+        cols = [BINS.index(r["bin"]), 3] if r["bin"] in BINS else [3]
+        for c in cols:
+            if r["kind"] == "target":
+                t["samples"][c] += 1
+                t["detected"][c] += r["outcome"] == "detected"
+            elif r["outcome"] == "stem cut":
+                t["stem_cuts"][c] += 1
+    return t
+p, l = tally("scenes", "proposed"), tally("scenes", "layers [20]")
+pa, la = tally("proposed_adjacent"), tally("layers_adjacent")
 failures = []
-if int(p["stem_cuts"][3]) != 0:
+if p["samples"][3] == 0:
+    failures.append("no target was scored")
+if p["stem_cuts"][3] != 0:
     failures.append(f"proposed method made {p['stem_cuts'][3]} stem cut(s)")
-for i, b in enumerate(["short", "medium", "long", "all"]):
-    if not int(p["detected"][i]) > int(l["detected"][i]):
+for i, b in enumerate(BINS + ["all"]):
+    if not p["detected"][i] > l["detected"][i]:
         failures.append(f"{b}: proposed {p['detected'][i]} not above layers {l['detected'][i]}")
 print(f"beside the stem: proposed {pa['detected'][3]}/{pa['samples'][3]}, layers {la['detected'][3]}/{la['samples'][3]}")
-if not int(pa["detected"][3]) > int(la["detected"][3]):
+if not pa["detected"][3] > la["detected"][3]:
     failures.append("beside the stem: proposed not above layers")
 for f in failures:
     print("FAIL:", f)

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "cutpoint/eval/evaluation.h"
@@ -362,6 +363,65 @@ TEST(EvalFiles, BadGroundTruthFolderOrFileNamesIt) {
 
 namespace {
 
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      cells.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      cells.emplace_back();
+    } else {
+      cells.back() += c;
+    }
+  }
+  return cells;
+}
+
+// `eval --csv` (a row per target and per point) tallied back into the
+// metric -> short,medium,long,all cells of Table 1.
+std::map<std::string, std::vector<std::string>> tableFromSceneCsv(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z");
+  const std::vector<std::string> bins{"short", "medium", "long"};
+  std::map<std::string, std::vector<int>> counts;
+  for (const char* m :
+       {"samples", "detected", "stem_cuts", "false_positives", "duplicates", "reported_points", "missing_predictions"})
+    counts[m] = std::vector<int>(4, 0);
+  std::set<std::string> missing;
+  auto add = [&](const char* metric, const std::string& bin) {
+    const auto b = std::find(bins.begin(), bins.end(), bin);
+    if (b != bins.end()) ++counts[metric][b - bins.begin()];
+    ++counts[metric][3];
+  };
+  while (std::getline(in, line)) {
+    const auto cells = splitCsvLine(line);
+    EXPECT_EQ(cells.size(), 11u) << line;
+    if (cells.size() != 11u) continue;
+    if (cells[2] == "target") {
+      add("samples", cells[4]);
+      if (cells[5] == "detected") add("detected", cells[4]);
+      if (cells[6] == "no prediction file") missing.insert(cells[1]);
+    } else {
+      add("reported_points", "");
+      if (cells[5] == "stem cut") add("stem_cuts", cells[4]);
+      if (cells[5] == "false positive") add("false_positives", "");
+      if (cells[5] == "duplicate") add("duplicates", "");
+    }
+  }
+  counts["missing_predictions"][3] = static_cast<int>(missing.size());
+  std::map<std::string, std::vector<std::string>> rows;
+  for (const auto& [metric, cells] : counts)
+    for (int c : cells) rows[metric].push_back(std::to_string(c));
+  return rows;
+}
+
 struct RunResult {
   int status = -1;
   std::string out, err;
@@ -379,6 +439,7 @@ RunResult runCutpoint(const std::string& args, const fs::path& scratch) {
   return r;
 }
 
+// The binary is a build dependency of this test: missing, it is a failure.
 bool haveBinary() { return fs::exists(CUTPOINT_BIN_DIR "/cutpoint"); }
 
 }  // namespace
@@ -387,7 +448,7 @@ bool haveBinary() { return fs::exists(CUTPOINT_BIN_DIR "/cutpoint"); }
 // cut plus a point in the air (medium), a point at 95 % of the peduncle
 // (long, no detection), and a scene with no prediction file (long).
 TEST(EvalCommand, ScoresAPredictionFolder) {
-  if (!haveBinary()) GTEST_SKIP() << "build the cutpoint binary first: " CUTPOINT_BIN_DIR "/cutpoint";
+  ASSERT_TRUE(haveBinary()) << "no cutpoint binary at " CUTPOINT_BIN_DIR "/cutpoint";
   const fs::path root = freshDir("cmd"), gt_dir = root / "gt", pred = root / "pred";
   fs::create_directories(gt_dir);
   fs::create_directories(pred);
@@ -406,16 +467,17 @@ TEST(EvalCommand, ScoresAPredictionFolder) {
   const RunResult r = runCutpoint(
       "eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string() + " --md " + md.string(), root);
   ASSERT_EQ(r.status, 0) << r.err;
-  auto rows = parseCsv(readFileText(csv.string()));
+  auto rows = tableFromSceneCsv(readFileText(csv.string()));
   EXPECT_EQ(rows["samples"], (std::vector<std::string>{"1", "1", "2", "4"}));
   EXPECT_EQ(rows["detected"], (std::vector<std::string>{"1", "0", "0", "1"}));
   EXPECT_EQ(rows["stem_cuts"], (std::vector<std::string>{"0", "1", "1", "2"}));
   EXPECT_EQ(rows["false_positives"][3], "1");
   EXPECT_EQ(rows["missing_predictions"][3], "1");
   EXPECT_NE(r.out.find("Number of samples"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("scene_3: 0/1 detected, no prediction file"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no prediction file  (e.g. scene_3)"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("scene_3.json"), std::string::npos) << r.err;  // the missing file is reported
-  EXPECT_NE(readFileText(md.string()).find("| Detected | 1 | 0 | 0 | 1 |"), std::string::npos);
+  EXPECT_NE(readFileText(md.string()).find("| 1 (100.0%) | 0 (0.0%) | 0 (0.0%) | 1 (25.0%) |"), std::string::npos)
+      << readFileText(md.string());
 
   // A broken prediction file: one line naming it, non-zero exit, no report written.
   writeText(pred / "scene_3.json", "{\"targets\": [{\"cutting_point\": [0, 0]}]}");
@@ -487,7 +549,7 @@ Vector3d atFraction(const GroundTruthTarget& t, double f) {
 // on every target's stem axis, scene 2 one point 30 cm behind the fruit,
 // scene 3 points at 5 % and 95 % of every peduncle.
 TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
-  if (!haveBinary()) GTEST_SKIP() << "build the cutpoint binary first: " CUTPOINT_BIN_DIR "/cutpoint";
+  ASSERT_TRUE(haveBinary()) << "no cutpoint binary at " CUTPOINT_BIN_DIR "/cutpoint";
   const fs::path root = freshDir("generated"), gt_dir = root / "gt", pred = root / "pred";
   fs::create_directories(pred);
   const RunResult gen = runCutpoint("generate --out " + gt_dir.string() + " --count 4 --seed 7 --quiet", root);
@@ -524,7 +586,7 @@ TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
   const RunResult r =
       runCutpoint("eval " + gt_dir.string() + " --pred " + pred.string() + " --csv " + csv.string(), root);
   ASSERT_EQ(r.status, 0) << r.err;
-  auto rows = parseCsv(readFileText(csv.string()));
+  auto rows = tableFromSceneCsv(readFileText(csv.string()));
   const std::vector<std::string> bins{"short", "medium", "long"};
   for (int b = 0; b < 3; ++b) {
     EXPECT_EQ(rows["samples"][b], std::to_string(targets_per_bin[bins[b]])) << bins[b];
@@ -545,7 +607,7 @@ TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
 // --run on generated scenes: the predictions it writes, scored again with
 // --pred, give the same table; the layers baseline runs the same way.
 TEST(EvalCommand, RunWritesPredictionsThatScoreTheSameWithPred) {
-  if (!haveBinary()) GTEST_SKIP() << "build the cutpoint binary first: " CUTPOINT_BIN_DIR "/cutpoint";
+  ASSERT_TRUE(haveBinary()) << "no cutpoint binary at " CUTPOINT_BIN_DIR "/cutpoint";
   const fs::path root = freshDir("run"), gt_dir = root / "gt";
   const RunResult gen =
       runCutpoint("generate --out " + gt_dir.string() + " --count 3 --seed 11 --format pcd-compressed --quiet", root);
@@ -567,15 +629,16 @@ TEST(EvalCommand, RunWritesPredictionsThatScoreTheSameWithPred) {
     ASSERT_EQ(run.status, 0) << run.err;
     EXPECT_NE(run.err.find("eval: 3/3 scenes"), std::string::npos) << run.err;  // plain progress lines off a tty
     for (const char* name : {"scene_000", "scene_001", "scene_002"}) {
-      const auto j = nlohmann::json::parse(readFileText((out / (std::string(name) + ".json")).string()));
+      const auto j = nlohmann::json::parse(readFileText((out / method / (std::string(name) + ".json")).string()));
       EXPECT_TRUE(j["targets"].is_array());
       EXPECT_EQ(j.value("method", "proposed"), method);
     }
-    const RunResult again =
-        runCutpoint("eval " + gt_dir.string() + " --pred " + out.string() + " --csv " + pred_csv.string(), root);
+    const RunResult again = runCutpoint(
+        "eval " + gt_dir.string() + " --pred " + (out / method).string() + " --csv " + pred_csv.string(), root);
     ASSERT_EQ(again.status, 0) << again.err;
-    EXPECT_EQ(readFileText(run_csv.string()), readFileText(pred_csv.string())) << method;
-    EXPECT_EQ(parseCsv(readFileText(run_csv.string()))["samples"][3], std::to_string([&] {
+    EXPECT_EQ(tableFromSceneCsv(readFileText(run_csv.string())), tableFromSceneCsv(readFileText(pred_csv.string())))
+        << method;
+    EXPECT_EQ(tableFromSceneCsv(readFileText(run_csv.string()))["samples"][3], std::to_string([&] {
                 int n = 0;
                 for (const auto& s : loadEvalScenes(gt_dir.string())) n += static_cast<int>(s.gt.targets.size());
                 return n;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -201,6 +202,9 @@ SceneScore scoreScene(const GroundTruth& gt, const std::vector<Eigen::Vector3d>&
               stemCutOwner(gt, t.peduncle_centerline[k], rules, nullptr) < 0;
     }
     s.target_undetectable.push_back(!clear);
+    s.target_fruit_tops.push_back(!t.fruit_top.isZero()      ? t.fruit_top
+                                  : !t.fruit_center.isZero() ? t.fruit_center
+                                                             : t.peduncle_centerline.front());
   }
   for (const Eigen::Vector3d& p : points) {
     PointScore ps;
@@ -359,6 +363,207 @@ std::string reportMarkdown(const EvalReport& r) {
 
 void writeReportCsv(const EvalReport& r, const std::string& file) { writeFileAtomic(file, reportCsv(r)); }
 void writeReportMarkdown(const EvalReport& r, const std::string& file) { writeFileAtomic(file, reportMarkdown(r)); }
+
+namespace {
+
+// "no node ... statistics (lowest D = 12.31)" and "... (lowest D = 9.80)"
+// are one reason: a trailing parenthesis holding a number is dropped.
+std::string withoutNumbers(std::string reason) {
+  const std::size_t open = reason.rfind(" (");
+  if (open != std::string::npos && !reason.empty() && reason.back() == ')' &&
+      reason.find_first_of("0123456789", open) != std::string::npos)
+    reason.erase(open);
+  return reason;
+}
+
+// The detector gives one reason per search direction ("vertical: X;
+// horizontal+: X; horizontal-: Y"): each said once, numbers dropped, so the
+// same failure in every direction reads as that failure.
+std::string groupableReason(const std::string& reason) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = reason.find("; ", start);
+    std::string part = reason.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    for (const char* direction : {"vertical: ", "horizontal+: ", "horizontal-: "})
+      if (part.rfind(direction, 0) == 0) part.erase(0, std::strlen(direction));
+    part = withoutNumbers(part);
+    if (std::find(parts.begin(), parts.end(), part) == parts.end()) parts.push_back(part);
+    if (end == std::string::npos) break;
+    start = end + 2;
+  }
+  std::string joined;
+  for (const std::string& part : parts) joined += (joined.empty() ? "" : "; ") + part;
+  return joined;
+}
+
+std::string cell(const BinTally& t) {
+  if (t.samples == 0) return "-";
+  return std::to_string(t.detected) + " (" + fixed(t.percent(), 1) + "%)";
+}
+
+std::string plural(int n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
+
+std::string countsLine(const EvalReport& r) {
+  std::string line = plural(r.stem_cuts, "stem cut", "stem cuts") + ", " +
+                     plural(r.false_positives, "false positive", "false positives") + ", " +
+                     plural(r.duplicates, "duplicate hit", "duplicate hits") + " of " +
+                     plural(r.reported_points, "reported point", "reported points");
+  if (r.missing_predictions > 0)
+    line += "; " + plural(r.missing_predictions, "scene", "scenes") + " without a prediction file";
+  return line;
+}
+
+int targetCount(const EvalReport& r) { return r.bins[3].samples; }
+
+}  // namespace
+
+std::string missReason(const SceneScore& s, int i, const MatchRules& rules) {
+  if (i < 0 || i >= static_cast<int>(s.target_detected.size()) || s.target_detected[i]) return "";
+  if (s.prediction_missing) return "no prediction file";
+  if (i < static_cast<int>(s.target_undetectable.size()) && s.target_undetectable[i])
+    return "undetectable by the rules (no point of the window is clear of the stem)";
+  for (const PointScore& p : s.points)
+    if (p.outcome == PointOutcome::StemCut && (p.target == i || p.peduncle_target == i)) return "cut on the stem";
+  const bool have_top = i < static_cast<int>(s.target_fruit_tops.size());
+  if (have_top) {
+    const Eigen::Vector3d& top = s.target_fruit_tops[i];
+    for (const PointScore& p : s.points)
+      if (p.outcome == PointOutcome::FalsePositive && (p.point - top).norm() <= rules.stray_point_radius_m)
+        return "cutting point off the peduncle (outside the tolerance)";
+    const SceneScore::Rejection* nearest = nullptr;
+    double best = rules.rejected_fruit_radius_m;
+    for (const SceneScore::Rejection& r : s.rejections) {
+      const double d = (r.fruit_top - top).norm();
+      if (d <= best) {
+        best = d;
+        nearest = &r;
+      }
+    }
+    if (nearest) return "rejected: " + groupableReason(nearest->reason);
+  }
+  return "nothing reported at this fruit (no tomato cluster found there)";
+}
+
+std::vector<MissGroup> missSummary(const EvalReport& r, std::size_t max_examples) {
+  std::vector<MissGroup> groups;
+  for (const SceneScore& s : r.scenes) {
+    for (int i = 0; i < static_cast<int>(s.target_detected.size()); ++i) {
+      const std::string reason = missReason(s, i, r.rules);
+      if (reason.empty()) continue;
+      auto g = std::find_if(groups.begin(), groups.end(), [&](const MissGroup& m) { return m.reason == reason; });
+      if (g == groups.end()) g = groups.insert(groups.end(), MissGroup{reason, 0, {}});
+      ++g->count;
+      if (g->examples.size() < max_examples &&
+          std::find(g->examples.begin(), g->examples.end(), s.name) == g->examples.end())
+        g->examples.push_back(s.name);
+    }
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const MissGroup& a, const MissGroup& b) { return a.count > b.count; });
+  return groups;
+}
+
+std::string table1Text(const std::vector<EvalReport>& methods, const std::string& title, std::size_t max_examples) {
+  std::ostringstream o;
+  if (methods.empty()) return "";
+  char line[256];
+  auto row = [&](const std::string& head, auto value) {
+    std::snprintf(line, sizeof line, "%-28s", head.c_str());
+    o << line;
+    for (int b = 0; b < 4; ++b) {
+      std::snprintf(line, sizeof line, "%14s", value(b).c_str());
+      o << line;
+    }
+    o << "\n";
+  };
+  const EvalReport& first = methods.front();
+  o << "Table 1: " << title << "\n";
+  row("", [&](int b) { return std::string(kBinTitles[b]); });
+  row("Length of peduncles [mm]", [&](int b) { return std::string(kBinLengths[b]); });
+  row("Number of samples", [&](int b) { return std::to_string(first.bins[b].samples); });
+  for (const EvalReport& m : methods) row("Detected: " + m.label, [&](int b) { return cell(m.bins[b]); });
+  for (const EvalReport& m : methods)
+    row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
+  o << "\n";
+  for (const EvalReport& m : methods) o << m.label << ": " << countsLine(m) << "\n";
+  if (first.gt_cuts_are_stem_cuts > 0 || first.gt_undetectable > 0)
+    o << "Ground truth: " << plural(first.gt_cuts_are_stem_cuts, "cutting point is a", "cutting points are")
+      << " stem cut, " << plural(first.gt_undetectable, "target is", "targets are") << " undetectable by the rules\n";
+  for (const EvalReport& m : methods) {
+    const std::vector<MissGroup> groups = missSummary(m, max_examples);
+    int misses = 0;
+    for (const MissGroup& g : groups) misses += g.count;
+    o << "\nMisses of " << m.label << ": " << misses << " of " << targetCount(m) << " targets\n";
+    for (const MissGroup& g : groups) {
+      std::snprintf(line, sizeof line, "  %4d  ", g.count);
+      o << line << g.reason << "  (e.g. ";
+      for (std::size_t k = 0; k < g.examples.size(); ++k) o << (k ? ", " : "") << g.examples[k];
+      o << ")\n";
+    }
+  }
+  o << "\nLegend: " << legend(first.rules) << "\n";
+  return o.str();
+}
+
+std::string table1Markdown(const std::vector<EvalReport>& methods, const std::string& title, std::size_t max_examples) {
+  std::ostringstream o;
+  if (methods.empty()) return "";
+  const EvalReport& first = methods.front();
+  o << "# Table 1: " << title << "\n\n";
+  o << "| | Short | Medium | Long | All |\n|---|---:|---:|---:|---:|\n";
+  auto row = [&](const std::string& head, auto value) {
+    o << "| " << head;
+    for (int b = 0; b < 4; ++b) o << " | " << value(b);
+    o << " |\n";
+  };
+  row("Length of peduncles [mm]", [&](int b) { return std::string(kBinLengths[b]); });
+  row("Number of samples", [&](int b) { return std::to_string(first.bins[b].samples); });
+  for (const EvalReport& m : methods) row("Detected: " + m.label, [&](int b) { return cell(m.bins[b]); });
+  for (const EvalReport& m : methods)
+    row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
+  o << "\n";
+  for (const EvalReport& m : methods) o << "- " << m.label << ": " << countsLine(m) << "\n";
+  for (const EvalReport& m : methods) {
+    o << "\n## Misses of " << m.label << "\n\n| Targets | Reason | Examples |\n|---:|---|---|\n";
+    for (const MissGroup& g : missSummary(m, max_examples)) {
+      o << "| " << g.count << " | " << g.reason << " | ";
+      for (std::size_t k = 0; k < g.examples.size(); ++k) o << (k ? ", " : "") << g.examples[k];
+      o << " |\n";
+    }
+  }
+  o << "\n" << legend(first.rules) << "\n";
+  return o.str();
+}
+
+std::string sceneListCsv(const std::vector<EvalReport>& methods) {
+  auto field = [](const std::string& v) {
+    if (v.find_first_of(",\"\n") == std::string::npos) return v;
+    std::string q = "\"";
+    for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  };
+  std::ostringstream o;
+  o << "method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z\n";
+  for (const EvalReport& m : methods) {
+    for (const SceneScore& s : m.scenes) {
+      for (int i = 0; i < static_cast<int>(s.target_detected.size()); ++i)
+        o << field(m.label) << "," << field(s.name) << ",target," << i << "," << field(s.target_bins[i]) << ","
+          << (s.target_detected[i] ? "detected" : "missed") << "," << field(missReason(s, i, m.rules)) << ",,,,\n";
+      for (const PointScore& p : s.points) {
+        o << field(m.label) << "," << field(s.name) << ",point,";
+        if (p.target >= 0)
+          o << p.target << "," << field(s.target_bins[p.target]);
+        else
+          o << ",";
+        o << "," << outcomeName(p.outcome) << ",,";
+        if (p.outcome != PointOutcome::FalsePositive) o << fixed(p.distance_m * 1000, 2);
+        o << "," << fixed(p.point.x(), 5) << "," << fixed(p.point.y(), 5) << "," << fixed(p.point.z(), 5) << "\n";
+      }
+    }
+  }
+  return o.str();
+}
 
 std::vector<EvalScene> loadEvalScenes(const std::string& gt_dir) {
   std::error_code ec;

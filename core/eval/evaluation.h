@@ -35,6 +35,12 @@ struct MatchRules {
   double stem_margin_m = 0.003;      // added to the stem radius
   double min_fraction = 0.15;        // of the centerline's arc length, from the fruit end
   double max_fraction = 0.85;
+  // Why a target was missed (missReason): a fruit the producer rejected
+  // within this distance of the target's fruit top was its attempt at it,
+  double rejected_fruit_radius_m = 0.03;
+  // and a stray reported point within this distance of the fruit top (a
+  // peduncle is at most 42 mm long) was a cut meant for it.
+  double stray_point_radius_m = 0.06;
 };
 
 // Nearest point of a polyline to `p`.
@@ -75,7 +81,13 @@ struct SceneScore {
   // window is clear of every stem tolerance (no point can detect it).
   std::vector<bool> target_gt_cut_is_stem_cut, target_undetectable;
   std::vector<PointScore> points;
-  std::vector<std::string> notes;  // free text from the producer, e.g. the detector's rejections
+  std::vector<std::string> notes;                  // free text from the producer, e.g. the detector's rejections
+  std::vector<Eigen::Vector3d> target_fruit_tops;  // per target, for matching rejections
+  struct Rejection {
+    Eigen::Vector3d fruit_top = Eigen::Vector3d::Zero();
+    std::string reason;
+  };
+  std::vector<Rejection> rejections;  // fruits the producer found but gave no cut for
   int detected() const;
   int count(PointOutcome outcome) const;
 };
@@ -113,6 +125,29 @@ std::string reportCsv(const EvalReport& report);
 std::string reportMarkdown(const EvalReport& report);                         // Table 1, counts, legend, every scene
 void writeReportCsv(const EvalReport& report, const std::string& file);       // atomic
 void writeReportMarkdown(const EvalReport& report, const std::string& file);  // atomic
+
+// --- Table 1 over several methods, as the paper prints it -------------------
+// Why target `target` of a scored scene was missed, in words that group
+// (numbers dropped): no prediction file, undetectable by the rules, a cut on
+// the stem, a point off the peduncle, the producer's rejection reason, or
+// nothing reported near the fruit. "" when it was detected.
+std::string missReason(const SceneScore& scene, int target, const MatchRules& rules = {});
+struct MissGroup {
+  std::string reason;
+  int count = 0;
+  std::vector<std::string> examples;  // scene names, at most the few asked for
+};
+// Every miss of `report` grouped by reason, the most frequent first.
+std::vector<MissGroup> missSummary(const EvalReport& report, std::size_t max_examples = 3);
+// One table, a row per method (each report's label), the bins as columns;
+// then stem cuts and false positives per method, the misses grouped by
+// reason with a few example scenes, and the legend.
+std::string table1Text(const std::vector<EvalReport>& methods, const std::string& title, std::size_t max_examples = 3);
+std::string table1Markdown(const std::vector<EvalReport>& methods, const std::string& title,
+                           std::size_t max_examples = 3);
+// Every scene of every method, one row per target and one per reported
+// point: method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z.
+std::string sceneListCsv(const std::vector<EvalReport>& methods);
 
 // A ground-truth folder: every `*.gt.json` in it (not recursive), sorted.
 struct EvalScene {

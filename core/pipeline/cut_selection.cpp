@@ -1,6 +1,7 @@
 #include "cutpoint/pipeline/cut_selection.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <numeric>
@@ -281,6 +282,9 @@ PathChoice choosePathNode(const SliceGraph& g, const PathSet& paths, const std::
   if (best.accepted) return best;
   if (!any_stretch) {
     best.reason = "path does not pass from the fruit through a peduncle to a stem node";
+  } else if (!std::isfinite(lowest_rejected)) {
+    // Every stretch was too near its stem node: no D was ever measured.
+    best.reason = "no node between fruit and stem is clear of the stem (min_stem_clearance)";
   } else {
     char text[160];
     std::snprintf(

@@ -1,0 +1,143 @@
+// `cutpoint eval` prints Table 1 as the paper does: one table, a row per
+// method, then the misses grouped by reason with a few example scenes; the
+// per-scene list goes to --csv; an empty or missing prediction folder is an
+// error.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli_run.h"
+#include "cutpoint/eval/evaluation.h"
+#include "scratch_dir.h"
+
+namespace cutpoint {
+namespace {
+namespace fs = std::filesystem;
+using Eigen::Vector3d;
+using testing::freshDir;
+using testing::quoted;
+using testing::runCli;
+using testing::slurp;
+
+const fs::path kData = fs::path(CUTPOINT_SOURCE_DIR) / "data";
+
+GroundTruth straightTarget(const std::string& bin) {
+  GroundTruth gt;
+  GroundTruthTarget t;
+  t.bin = bin;
+  t.peduncle_length_m = 0.02;
+  t.peduncle_radius_m = 0.002;
+  for (int k = 0; k <= 20; ++k) t.peduncle_centerline.push_back(Vector3d(0, -0.001 * k, 0.4));
+  t.cutting_point = Vector3d(0, -0.01, 0.4);
+  t.fruit_top = Vector3d(0, 0, 0.4);
+  t.fruit_center = Vector3d(0, 0.02, 0.4);
+  t.stem_axis = {Vector3d(0.05, -0.2, 0.4), Vector3d(0.05, 0.2, 0.4)};
+  t.stem_radius_m = 0.005;
+  gt.targets.push_back(t);
+  return gt;
+}
+
+TEST(EvalTable, MissesAreGroupedByReasonWithAFewExamples) {
+  std::vector<SceneScore> scenes;
+  for (int i = 0; i < 5; ++i) {
+    SceneScore s = scoreScene(straightTarget("short"), {});
+    s.name = "scene_" + std::to_string(i);
+    // Four rejections whose D differs: one reason once the number is dropped.
+    if (i < 4)
+      s.rejections.push_back(
+          {Vector3d(0, -0.002, 0.4), "no node matches (lowest D = " + std::to_string(i + 10) + ".5)"});
+    scenes.push_back(s);
+  }
+  SceneScore hit = scoreScene(straightTarget("short"), {Vector3d(0, -0.01, 0.4)});
+  hit.name = "scene_hit";
+  scenes.push_back(hit);
+  // The same failure in every search direction is one reason, said once.
+  SceneScore directions = scoreScene(straightTarget("medium"), {});
+  directions.name = "scene_directions";
+  directions.rejections.push_back({Vector3d(0, 0, 0.4),
+                                   "vertical: no node matches (lowest D = 3.1); horizontal+: no "
+                                   "node matches (lowest D = 4.2); horizontal-: no node matches"});
+  scenes.push_back(directions);
+  SceneScore stray = scoreScene(straightTarget("long"), {Vector3d(0.02, -0.03, 0.4)});
+  stray.name = "scene_stray";
+  scenes.push_back(stray);
+  const EvalReport report = tallyScenes(scenes, MatchRules{}, "proposed");
+  const auto groups = missSummary(report, 3);
+  ASSERT_EQ(groups.size(), 3u);
+  EXPECT_EQ(groups[0].reason, "rejected: no node matches");
+  EXPECT_EQ(groups[0].count, 5);
+  EXPECT_EQ(groups[0].examples, (std::vector<std::string>{"scene_0", "scene_1", "scene_2"}));
+  EXPECT_EQ(groups[1].count, 1);
+  EXPECT_EQ(groups[2].count, 1);
+  EXPECT_EQ(missReason(report.scenes[5], 0), "");  // detected
+  EXPECT_EQ(missReason(report.scenes[6], 0), "rejected: no node matches");
+
+  const EvalReport other = tallyScenes(scenes, MatchRules{}, "layers [20]");
+  const std::string text = table1Text({report, other}, "test");
+  EXPECT_NE(text.find("Detected: proposed"), std::string::npos) << text;
+  EXPECT_NE(text.find("Detected: layers [20]"), std::string::npos) << text;
+  EXPECT_EQ(text.find("Number of samples"), text.rfind("Number of samples")) << "one table for both: " << text;
+  EXPECT_NE(text.find("   5  rejected: no node matches  (e.g. scene_0, scene_1, scene_2)"), std::string::npos) << text;
+  EXPECT_EQ(text.find("scene_3"), std::string::npos) << "more examples than asked for: " << text;
+
+  const std::string csv = sceneListCsv({report, other});
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * (8 + 2)) << csv;  // header, 8 targets + 2 points each
+  EXPECT_NE(csv.find("proposed,scene_3,target,0,short,missed,rejected: no node matches,"), std::string::npos) << csv;
+}
+
+TEST(EvalCommand, OneTableForEveryMethod) {
+  const fs::path root = freshDir("methods"), csv = root / "scenes.csv";
+  const auto r = runCli("eval " + quoted(kData.string()) + " --run --jobs 2 --csv " + quoted(csv.string()), root);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.find("Table 1: "), 0u) << r.out;
+  EXPECT_NE(r.out.find("Detected: proposed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Detected: layers [20]"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("inf"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Misses of proposed"), std::string::npos) << r.out;
+  const std::string rows = slurp(csv);
+  EXPECT_NE(rows.find("\nproposed,scene_000,target,"), std::string::npos) << rows;
+  EXPECT_NE(rows.find("\nlayers [20],scene_000,target,"), std::string::npos) << rows;
+
+  // A chosen list, in the order given; one job gives the same per-scene list.
+  const fs::path csv1 = root / "one.csv";
+  const auto one = runCli(
+      "eval " + quoted(kData.string()) + " --run --method layers,proposed --jobs 1 --csv " + quoted(csv1.string()),
+      root);
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_LT(one.out.find("Detected: layers [20]"), one.out.find("Detected: proposed")) << one.out;
+  std::string sorted_a = rows, sorted_b = slurp(csv1);
+  std::vector<std::string> a, b;
+  for (auto [text, lines] : {std::pair{&sorted_a, &a}, std::pair{&sorted_b, &b}}) {
+    std::istringstream in(*text);
+    for (std::string line; std::getline(in, line);) lines->push_back(line);
+    std::sort(lines->begin(), lines->end());
+  }
+  EXPECT_EQ(a, b);
+
+  const auto bad = runCli("eval " + quoted(kData.string()) + " --run --method proposed,nope", root);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err.rfind("error: --method: ", 0), 0u) << bad.err;
+}
+
+TEST(EvalCommand, EmptyOrMissingPredictionFolderIsAnError) {
+  const fs::path root = freshDir("emptypred"), empty = root / "empty";
+  fs::create_directories(empty);
+  const auto r = runCli("eval " + quoted(kData.string()) + " --pred " + quoted(empty.string()), root);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(r.err.rfind("error: " + empty.string() + ": ", 0), 0u) << r.err;
+  EXPECT_EQ(r.out, "");
+  const auto missing = runCli("eval " + quoted(kData.string()) + " --pred " + quoted((root / "nope").string()), root);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_EQ(missing.err.rfind("error: " + (root / "nope").string() + ": no such folder", 0), 0u) << missing.err;
+  // Predictions, but for none of the scenes: also an error.
+  std::ofstream(empty / "other.json") << R"({"targets": []})";
+  const auto none = runCli("eval " + quoted(kData.string()) + " --pred " + quoted(empty.string()), root);
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("none of the 4 scenes"), std::string::npos) << none.err;
+}
+
+}  // namespace
+}  // namespace cutpoint
