@@ -31,11 +31,16 @@ void copyRgbd(const std::string& stem, const fs::path& dir) {
     fs::copy_file(kData / (stem + part), dir / (stem + part));
 }
 
-// The detection JSON without its timings (the only part that differs between runs).
-nlohmann::json withoutTimings(const fs::path& file) {
-  nlohmann::json j = nlohmann::json::parse(slurp(file));
-  j.erase("timings_ms");
-  return j;
+// The file's bytes with the timings' numbers blanked (the only part that
+// differs between runs).
+std::string withoutTimings(const fs::path& file) {
+  const std::string text = slurp(file);
+  const std::size_t begin = text.find("\"timings_ms\"");
+  EXPECT_NE(begin, std::string::npos) << file;
+  if (begin == std::string::npos) return text;
+  const std::size_t end = text.find('}', begin);
+  return text.substr(0, begin) + std::regex_replace(text.substr(begin, end - begin), std::regex("[0-9.e+-]+"), "#") +
+         text.substr(end);
 }
 
 TEST(CliDetect, BatchOutputsAreNamedByPathRelativeToTheInputsCommonFolder) {
@@ -163,7 +168,7 @@ TEST(CliDetect, JobsGiveTheSameFilesInTheSameOrderAsOneJob) {
   for (const auto& entry : fs::directory_iterator(root / "j1")) {
     const fs::path other = root / "j2" / entry.path().filename();
     ASSERT_TRUE(fs::exists(other)) << other;
-    EXPECT_EQ(withoutTimings(entry.path()), withoutTimings(other)) << entry.path();
+    EXPECT_EQ(withoutTimings(entry.path()), withoutTimings(other)) << entry.path();  // byte for byte
     ++compared;
   }
   EXPECT_EQ(compared, 4);
