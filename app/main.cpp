@@ -38,10 +38,14 @@ int main(int argc, char** argv) {
   using namespace cutpoint::app;
   // Before parsing: --verbose decides whether foreign libraries may print,
   // and nothing they say should come before our own first line.
-  bool verbose = false;
-  for (int i = 1; i < argc; ++i)
+  // `render` prints its progress with the C stdio and VTK's own lines are
+  // its business: it keeps stderr as it is.
+  bool verbose = false, render = false;
+  for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--verbose") == 0) verbose = true;
-  quietForeignLibraries(verbose);
+    if (std::strcmp(argv[i], "render") == 0) render = true;
+  }
+  quietForeignLibraries(verbose || render);
 
   CLI::App root{"cutpoint: find where to cut tomato peduncles in RGB-D point clouds"};
   root.set_version_flag("--version", std::string("cutpoint ") + CUTPOINT_VERSION);
