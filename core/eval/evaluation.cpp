@@ -377,8 +377,8 @@ std::string withoutNumbers(std::string reason) {
 }
 
 // The detector gives one reason per search direction ("vertical: X;
-// horizontal+: X; horizontal-: Y"): each said once, numbers dropped, so the
-// same failure in every direction reads as that failure.
+// horizontal+: X; horizontal-: Y"): each said once, numbers dropped, in one
+// order, so the same failure in every direction reads as that failure.
 std::string groupableReason(const std::string& reason) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -392,6 +392,7 @@ std::string groupableReason(const std::string& reason) {
     if (end == std::string::npos) break;
     start = end + 2;
   }
+  std::sort(parts.begin(), parts.end());  // "A; B" and "B; A" are one group
   std::string joined;
   for (const std::string& part : parts) joined += (joined.empty() ? "" : "; ") + part;
   return joined;
