@@ -5,7 +5,8 @@
 # build there is no cutpoint-render and `cutpoint render` says so.
 file(GLOB CUTPOINT_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 list(FILTER CUTPOINT_COMMANDS EXCLUDE REGEX "cmd_render\\.cpp$")
-add_executable(cutpoint main.cpp render_exec.cpp ${CUTPOINT_COMMANDS})
+add_executable(cutpoint main.cpp cli_common.cpp render_exec.cpp ${CUTPOINT_COMMANDS})
+target_compile_definitions(cutpoint PRIVATE CUTPOINT_VERSION="${PROJECT_VERSION}")
 cutpoint_target_defaults(cutpoint)
 target_include_directories(cutpoint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cutpoint PRIVATE cutpoint_core CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

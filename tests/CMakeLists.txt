@@ -20,6 +20,10 @@ foreach(src ${CUTPOINT_TEST_SOURCES})
   if(name STREQUAL "test_real_frames")  # reads the frames' organ labels
     target_link_libraries(${name} PRIVATE opencv_imgcodecs)
   endif()
+  # Tests that run the `cutpoint` binary fail without it: build it first.
+  if(name MATCHES "^test_(cli_.*|evaluation)$" AND TARGET cutpoint)
+    add_dependencies(${name} cutpoint)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 add_subdirectory(fuzz)
