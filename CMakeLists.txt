@@ -42,7 +42,9 @@ endif()
 # Warnings every target of ours is built with: the tree builds clean with
 # them, and -Werror keeps it so.
 function(cutpoint_target_defaults target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Werror
+  # -Werror on the GCC (Release) build, the gate; the Clang sanitizer build
+  # reports its own further warnings without failing on them.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow $<$<CXX_COMPILER_ID:GNU>:-Werror>
     # GCC 12 at -O3 reports std::variant's own storage as maybe-uninitialized
     # when a variant is assigned in a loop (tests/test_annotation.cpp): a
     # known false positive of that warning, so it stays a warning there.

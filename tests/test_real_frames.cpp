@@ -2,8 +2,8 @@
 // camera rolled ~90 degrees: up = -x). Skipped when the folder is absent.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>

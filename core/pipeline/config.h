@@ -26,9 +26,9 @@ struct DetectorConfig {
   int min_cluster_voxels = 4;        // sparse voxels; smaller clusters are dropped
 
   // --- Step 3: upward expansion on dense voxels.
-  Eigen::Vector3f up{0.f, -1.f, 0.f};     // against gravity, camera frame
-  float max_growth_height = 0.08f;        // above the fruit top
-  float max_growth_radius = 0.08f;        // horizontal distance from the fruit top
+  Eigen::Vector3f up{0.f, -1.f, 0.f};  // against gravity, camera frame
+  float max_growth_height = 0.08f;     // above the fruit top
+  float max_growth_radius = 0.08f;     // horizontal distance from the fruit top
   // Grown voxels stay above top - this. The highest red point of a tilted
   // fruit is not where its peduncle leaves it: the calyx sits up to 6 mm
   // lower on the generated scenes (the paper's method keeps 3 mm).
