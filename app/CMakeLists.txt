@@ -14,7 +14,7 @@ if(TARGET cutpoint_synth)
   target_link_libraries(cutpoint PRIVATE cutpoint_synth)
 endif()
 if(TARGET cutpoint_render)
-  add_executable(cutpoint-render render_main.cpp cmd_render.cpp)
+  add_executable(cutpoint-render render_main.cpp cli_common.cpp cmd_render.cpp)
   cutpoint_target_defaults(cutpoint-render)
   target_include_directories(cutpoint-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(cutpoint-render PRIVATE cutpoint_render cutpoint_core CLI11::CLI11
