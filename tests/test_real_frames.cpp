@@ -43,7 +43,7 @@ TEST(RealFrames, LoadsAsRgbdPairAndDetectRunsWithoutError) {
       std::string(CUTPOINT_BIN_DIR) + "/cutpoint detect '" + manifest.string() + "' --up -1,0,0 2>/dev/null", status);
   ASSERT_EQ(status, 0) << out;
   const auto j = nlohmann::json::parse(out);
-  EXPECT_EQ(j["input"], "capture.rgbd.json");
+  EXPECT_EQ(j["input"], manifest.string());  // the path as given
   EXPECT_FLOAT_EQ(j["up"][0].get<float>(), -1.f);
   EXPECT_TRUE(j["targets"].is_array());
   EXPECT_TRUE(j["rejected"].is_array());

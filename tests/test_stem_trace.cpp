@@ -192,11 +192,31 @@ TEST(TracedPeduncle, RejectsWithAReasonWhenNoPeduncleJoinsFruitAndStem) {
   EXPECT_NE(t.targets[0].reason.find("not visible"), std::string::npos) << t.targets[0].reason;
 }
 
+TEST(TracedPeduncle, AFruitBeyondTheTargetRangeIsRejectedAsNotVisible) {
+  // The vertical scene, 0.5 m farther away: where a peduncle is a few pixels wide.
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
+  for (auto& p : s.cloud.points) p.z() += 0.5f;
+  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Trace far = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
+  ASSERT_EQ(far.targets.size(), 1u);
+  EXPECT_FALSE(far.targets[0].accepted);
+  EXPECT_NE(far.targets[0].reason.find("not visible at this range"), std::string::npos) << far.targets[0].reason;
+  // With no range limit the same fruit is traced and cut.
+  DetectorConfig unlimited;
+  unlimited.max_target_range = 0.f;
+  const Trace t =
+      Detector(unlimited, defaultStats(), trainedRedModel()).run(std::make_shared<const Cloud>(s.cloud), kUp);
+  ASSERT_EQ(t.targets.size(), 1u);
+  EXPECT_TRUE(t.targets[0].accepted) << t.targets[0].reason;
+}
+
 TEST(TracedPeduncle, PaperMethodStaysSelectable) {
   const DetectorConfig paper = paperMethodConfig();
   EXPECT_EQ(paper.cut_search, "dag");
   EXPECT_FLOAT_EQ(paper.growth_floor_below_top, 0.003f);
   EXPECT_FLOAT_EQ(paper.occlusion_bridge_depth, 0.f);
+  EXPECT_FLOAT_EQ(paper.max_target_range, 0.f);
   EXPECT_EQ(DetectorConfig{}.cut_search, "trace");
   // A config file can select either; anything else is an error.
   EXPECT_EQ(configFromJsonText(R"({"cut_search": "dag"})", "x.json").cut_search, "dag");

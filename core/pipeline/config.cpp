@@ -46,6 +46,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("calyx_height", c.calyx_height);
   v("min_stem_clearance", c.min_stem_clearance);
   v("cut_search", c.cut_search);
+  v("max_target_range", c.max_target_range);
   v("stem_max_tilt_deg", c.stem_max_tilt_deg);
   v("stem_band_half_width", c.stem_band_half_width);
   v("stem_band_depth", c.stem_band_depth);
@@ -137,6 +138,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'min_stem_clearance' must be >= 0");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
+  if (!(std::isfinite(c.max_target_range) && c.max_target_range >= 0.f))
+    throw InputError(origin, "'max_target_range' must be >= 0 (0 = no limit)");
   if (c.cut_search != "trace" && c.cut_search != "dag")
     throw InputError(origin, "'cut_search' must be \"trace\" or \"dag\"");
   if (!(std::isfinite(c.stem_max_tilt_deg) && c.stem_max_tilt_deg >= 0.f && c.stem_max_tilt_deg <= 90.f))
@@ -182,6 +185,7 @@ DetectorConfig configFromJsonText(const std::string& text, const std::string& or
 DetectorConfig paperMethodConfig() {
   DetectorConfig c;
   c.cut_search = "dag";
+  c.max_target_range = 0.f;
   c.growth_floor_below_top = 0.003f;
   c.occlusion_bridge_depth = 0.0f;
   return c;

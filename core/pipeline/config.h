@@ -72,6 +72,12 @@ struct DetectorConfig {
   // non-fruit voxels from the fruit to the stem, and cut on it (the default);
   // "dag": the paper's slices, longest paths and first minimum of D.
   std::string cut_search = "trace";
+  // Fruit farther from the camera than this (along the line of sight) are
+  // rejected as "peduncle not visible at this range": beyond it a peduncle is
+  // 2 to 4 pixels wide and a 3 mm voxel chain cannot tell it from a leaf's
+  // edge (on the real frames 14 of the 18 cuts made, all beyond 0.78 m, fell
+  // on a leaf or a fruit). 0 = no limit, the paper's method.
+  float max_target_range = 0.75f;
   // The stem: a near-vertical line fitted by RANSAC to the non-tomato dense
   // voxels around the fruit; voxels within its radius are the stem.
   float stem_max_tilt_deg = 35.f;       // stems lean up to 20 deg, cameras roll up to 8

@@ -1,6 +1,7 @@
 #include "cutpoint/pipeline/detector.h"
 
 #include <chrono>
+#include <cstdio>
 
 #include "cutpoint/io/assets.h"
 #include "cutpoint/pipeline/expansion.h"
@@ -103,6 +104,14 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
   TargetTrace target;
   target.cluster = k;
   target.fruit_top = cluster.fruit_top;
+  if (config_.max_target_range > 0.f && cluster.fruit_top.dot(kViewAxis) > config_.max_target_range) {
+    char text[200];
+    std::snprintf(text, sizeof(text),
+                  "peduncle not visible at this range: the fruit is %.2f m away, beyond max_target_range (%.2f m)",
+                  cluster.fruit_top.dot(kViewAxis), config_.max_target_range);
+    target.reason = text;
+    return target;
+  }
   // Step 3.
   target.cluster_dense_voxels = denseVoxelsOfCluster(t.sparse, t.dense, cluster.sparse_voxels);
   const Expansion expansion = expandUpward(t.dense, target.cluster_dense_voxels, cluster.fruit_top, t.up, config_);

@@ -13,6 +13,7 @@ namespace {
 
 constexpr int kMinCandidates = 8;          // fewer voxels cannot hold a stem and its surroundings
 constexpr int kMaxScoredVoxels = 600;      // hypotheses are scored on an even subsample of this many
+constexpr float kMaxShellDensity = 0.3f;   // (2 x fuller shell) / band; table1: same detections, fewer FPs
 constexpr float kMeanFrontDepth = 0.785f;  // mean depth of a half cylinder's visible face, in radii (pi/4)
 
 // Across the line of sight (`lateral`) and along it (`depth`), both
@@ -50,20 +51,27 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
   const float cos_tilt = std::cos(config.stem_max_tilt_deg * static_cast<float>(M_PI) / 180.f);
   const Eigen::Vector3f u = up.normalized();
 
-  // Voxels in the band, and in the shell of the same width just outside it.
+  // Voxels in the band, and in the shells of the same width on either side
+  // of it: the fuller shell counts, so a band along a leaf's edge (empty on
+  // one side only) scores no better than one inside the leaf.
   auto count = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& d, int stride, int& in, int& shell) {
     Eigen::Vector3f lateral, depth;
     bandFrame(d, view_axis, lateral, depth);
-    in = shell = 0;
+    in = 0;
+    int left = 0, right = 0;
     for (int k = 0; k < n; k += stride) {
       const Eigen::Vector3f r = c[k] - p;
       if (std::abs(r.dot(depth)) > depth_band) continue;
-      const float l = std::abs(r.dot(lateral));
-      if (l <= band)
+      const float l = r.dot(lateral);
+      if (std::abs(l) <= band) {
         ++in;
-      else if (l <= 2.f * band)
-        ++shell;
+      } else if (l > band && l <= 2.f * band) {
+        ++right;
+      } else if (l < -band && l >= -2.f * band) {
+        ++left;
+      }
     }
+    shell = 2 * std::max(left, right);
   };
 
   std::mt19937 rng(seed);
@@ -134,6 +142,15 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
   }
   if (m.radius > config.stem_max_radius) {
     m.reason = "the most stem-like line of voxels is too wide to be a stem";
+    return m;
+  }
+  // The fitted band must stand free: voxels filling a shell beside it (at
+  // kMaxShellDensity of the band's density or more, over the whole candidate
+  // set) make it a strip of a leaf, not a stem.
+  int in = 0, shell = 0;
+  count(mean + 0.5f * (q05 + q95) * lateral, d, 1, in, shell);
+  if (shell > kMaxShellDensity * in) {
+    m.reason = "the most stem-like line of voxels has a surface beside it (a leaf, not a stem)";
     return m;
   }
   m.found = true;

@@ -32,8 +32,9 @@ struct StemModel {
 // RANSAC over lines through pairs of candidate voxel centroids that lean at
 // most stem_max_tilt_deg from `up`: a hypothesis scores the voxels in a band
 // (stem_band_half_width across the line of sight, stem_band_depth along it)
-// less those in the shell just outside it, since a leaf fills both and a stem
-// only the band. The best line is refitted to its inliers; the radius is the
+// less twice those in the fuller of the two equally wide shells beside it: a
+// leaf fills a shell (both inside it, one along its edge), a stem neither.
+// The best line is refitted to its inliers; the radius is the
 // band's half-width, and the axis lies that far behind the visible surface.
 // Deterministic in `seed`.
 StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, const Eigen::Vector3f& up,
