@@ -398,6 +398,21 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
   cmd->add_flag("--svm-voxels", o->svm_voxels, "svm stage: sparse voxel cubes instead of labelled points");
   cmd->add_flag("--no-caption", o->no_caption, "No stage title in the image");
   cmd->add_flag("--no-raw", o->no_raw, "No raw cloud under the stage's layer (smaller SVG files)");
+  // Placeholders that say what goes there (CLI11 shows TEXT otherwise).
+  const std::pair<const char*, const char*> placeholders[] = {{"CAPTURE", "FILE|DIR"},
+                                                              {"--stage", "STAGE[,STAGE...]"},
+                                                              {"--out", "FILE|DIR"},
+                                                              {"--sheet", "FILE|DIR"},
+                                                              {"--size", "WxH"},
+                                                              {"--camera", "CAMERA"},
+                                                              {"--format", "png|svg|pdf|eps"},
+                                                              {"--target", "N|accepted"},
+                                                              {"--direction", "DIRECTION"},
+                                                              {"--with", "LAYER[,LAYER...]"},
+                                                              {"--dag-colour", "role|d"},
+                                                              {"--background", "COLOUR"},
+                                                              {"--point-size", "PIXELS"}};
+  for (const auto& [name, type] : placeholders) cmd->get_option(name)->type_name(type);
   o->flags.add(*cmd);
   cmd->callback([o, &exit_code] { exit_code = runRender(*o); });
 });

@@ -48,7 +48,7 @@ TEST(Adversarial, LatticeWithAstronomicallyManyPathsHitsTheCap) {
         c.colors.push_back(kGreen);
       }
   finish(c);
-  DetectorConfig config;
+  DetectorConfig config = paperMethodConfig();  // the paper's DAG and its path cap
   config.max_paths = 300;
   const Trace t = detect(c, config);
   ASSERT_EQ(t.targets.size(), 1u);
@@ -114,7 +114,7 @@ TEST(Adversarial, CoordinatesOf1e30AreSkippedAndTheRestStillWorks) {
     c.colors.push_back(kRed);
   }
   finish(c);
-  DetectorConfig config;
+  DetectorConfig config = paperMethodConfig();
   config.max_range = std::numeric_limits<float>::infinity();  // let them reach the grid
   const Trace t = detect(c, config);
   EXPECT_EQ(t.sparse.skippedPoints(), 1000u);

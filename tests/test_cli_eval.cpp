@@ -103,9 +103,9 @@ TEST(EvalCommand, OneTableForEveryMethod) {
 
   // A chosen list, in the order given; one job gives the same per-scene list.
   const fs::path csv1 = root / "one.csv";
-  const auto one = runCli(
-      "eval " + quoted(kData.string()) + " --run --method layers,proposed --jobs 1 --csv " + quoted(csv1.string()),
-      root);
+  const auto one = runCli("eval " + quoted(kData.string()) + " --run --method layers,proposed,paper --jobs 1 --csv " +
+                              quoted(csv1.string()),
+                          root);
   ASSERT_EQ(one.status, 0) << one.err;
   EXPECT_LT(one.out.find("Detected: layers [20]"), one.out.find("Detected: proposed")) << one.out;
   std::string sorted_a = rows, sorted_b = slurp(csv1);

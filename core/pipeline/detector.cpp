@@ -105,10 +105,12 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
   target.cluster = k;
   target.fruit_top = cluster.fruit_top;
   if (config_.max_target_range > 0.f && cluster.fruit_top.dot(kViewAxis) > config_.max_target_range) {
-    char text[200];
+    // One wording for every such fruit, so reports group them; the fruit
+    // top in the result says how far it is.
+    char text[160];
     std::snprintf(text, sizeof(text),
-                  "peduncle not visible at this range: the fruit is %.2f m away, beyond max_target_range (%.2f m)",
-                  cluster.fruit_top.dot(kViewAxis), config_.max_target_range);
+                  "peduncle not visible at this range: the fruit is farther than max_target_range (%.2f m)",
+                  config_.max_target_range);
     target.reason = text;
     return target;
   }

@@ -35,7 +35,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   constexpr std::size_t kHeader = 4, kPoint = 9;
   if (size < kHeader) return 0;
 
-  DetectorConfig config = defaults.config;
+  // Bit 7 picks the cut search: clear, the paper's method (the seed corpus);
+  // set, the default traced peduncle.
+  DetectorConfig config = (data[0] & 0x80) ? defaults.config : paperMethodConfig();
   const float sparse[] = {0.008f, 0.010f, 0.012f, 0.016f}, dense[] = {0.002f, 0.003f, 0.004f, 0.005f};
   config.sparse_voxel_size = sparse[data[0] & 3];
   config.dense_voxel_size = dense[(data[0] >> 2) & 3];

@@ -198,8 +198,11 @@ TEST(RealLabels, EvalScoresTheRealFramesAgainstTheirLabels) {
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) md.append(buf, n);
   std::fclose(f);
   fs::remove(out);
-  EXPECT_NE(md.find("| 20230628_p5 | 1 |"), std::string::npos) << md.substr(0, 2000);
-  EXPECT_NE(md.find("| 20230525_p7 | 3 |"), std::string::npos) << md.substr(0, 2000);
+  // The labels hold 4 visible peduncles (1 on 20230628_p5, 3 on
+  // 20230525_p7; one is over 42 mm long, in no bin), scored as targets.
+  EXPECT_NE(md.find("Table 1: 2 scenes"), std::string::npos) << md.substr(0, 2000);
+  EXPECT_NE(md.find("| Number of samples | 0 | 0 | 3 | 4 |"), std::string::npos) << md.substr(0, 2000);
+  EXPECT_NE(md.find("## Misses of proposed"), std::string::npos) << md.substr(0, 2000);
 }
 
 }  // namespace
