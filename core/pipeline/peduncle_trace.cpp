@@ -84,7 +84,12 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     SliceNode& node = g.nodes[k];
     node.slice = k;
     std::sort(node.voxels.begin(), node.voxels.end());
-    tangent[k] = (at[std::min(k + 2, m - 1)] - at[std::max(k - 2, 0)]).normalized();
+    // Along the path; where it doubles back on itself, along the chain's chord.
+    const Eigen::Vector3f along = at[std::min(k + 2, m - 1)] - at[std::max(k - 2, 0)];
+    const Eigen::Vector3f chord = at[m - 1] - at[0];
+    tangent[k] = along.norm() > 1e-6f   ? along.normalized()
+                 : chord.norm() > 1e-6f ? chord.normalized()
+                                        : Eigen::Vector3f(in.up.normalized());
     const Eigen::Vector3f width_axis = widthAxisFor(tangent[k], in.view_axis);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double count = 0;
@@ -154,7 +159,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     if (node.width <= peduncle_max_width && node.mahalanobis <= config.peduncle_max_mahalanobis)
       d.node_roles[k] = NodeRole::Peduncle;
   }
-  g.axis = (at[m - 1] - at[0]).normalized();
+  g.axis = (at[m - 1] - at[0]).norm() > 1e-6f ? Eigen::Vector3f((at[m - 1] - at[0]).normalized()) : tangent[0];
   g.width_axis = widthAxisFor(g.axis, in.view_axis);
   d.choice.path = 0;
   if (positions.empty() ||
