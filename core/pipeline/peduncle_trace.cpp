@@ -262,7 +262,9 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       queue.push({0.f, i});
     }
   while (!queue.empty()) {
-    const auto [cost, i] = queue.top();
+    // Plain names, not a structured binding: the lambda below captures them.
+    const float cost = queue.top().first;
+    const int i = queue.top().second;
     queue.pop();
     if (cost > dist[i]) continue;
     const int v = in.region[i];
