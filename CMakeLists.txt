@@ -55,6 +55,9 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tsl-robin-map REQUIRED)
+# imgcodecs only for tests, which write images as other tools do; the
+# libraries and programs read and write PNG/JPEG with libpng and libjpeg
+# (core/io/image_file.h).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs ml)
 find_package(Threads REQUIRED)
 

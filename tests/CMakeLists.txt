@@ -17,9 +17,9 @@ foreach(src ${CUTPOINT_TEST_SOURCES})
     CUTPOINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CUTPOINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     CUTPOINT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-  if(name STREQUAL "test_real_frames")  # reads the frames' organ labels
-    target_link_libraries(${name} PRIVATE opencv_imgcodecs)
-  endif()
+  # OpenCV writes and reads test images as another tool would, independently
+  # of our own codec (core/io/image_file.h).
+  target_link_libraries(${name} PRIVATE opencv_imgcodecs)
   # Tests that run the `cutpoint` binary fail without it: build it first.
   if(name MATCHES "^test_(cli_.*|evaluation)$" AND TARGET cutpoint)
     add_dependencies(${name} cutpoint)

@@ -16,12 +16,12 @@
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_io_detail.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/image_file.h"
 #include "cutpoint/io/json_file.h"
 
 namespace cutpoint {
@@ -165,15 +165,8 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
   std::error_code ec;
   if (!fs::is_regular_file(color_file, ec)) throw InputError(color_file, "no such colour image");
   if (!fs::is_regular_file(depth_file, ec)) throw InputError(depth_file, "no such depth image");
-  cv::Mat color, depth;
-  try {
-    color = cv::imread(color_file, cv::IMREAD_COLOR);
-    depth = cv::imread(depth_file, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(color_file, std::string("cannot decode image: ") + e.err);
-  }
-  if (color.empty()) throw InputError(color_file, "not a readable PNG/JPG image");
-  if (depth.empty()) throw InputError(depth_file, "not a readable PNG image");
+  const cv::Mat color = readImageFile(color_file, ImageRead::Color);
+  const cv::Mat depth = readImageFile(depth_file, ImageRead::Unchanged);
   if (depth.type() != CV_16UC1) throw InputError(depth_file, "depth must be a single-channel 16-bit PNG");
   if (color.size() != depth.size())
     throw InputError(depth_file, "depth is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +

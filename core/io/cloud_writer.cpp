@@ -10,11 +10,11 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/image_file.h"
 
 namespace cutpoint {
 namespace fs = std::filesystem;
@@ -142,13 +142,7 @@ std::string pcdAsciiBody(const Cloud& cloud, const std::vector<std::size_t>& ind
 }
 
 std::string pngBytes(const cv::Mat& image, const std::string& file) {
-  std::vector<std::uint8_t> buffer;
-  try {
-    if (!cv::imencode(".png", image, buffer)) throw InputError(file, "PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    throw InputError(file, std::string("PNG encoding failed: ") + e.what());
-  }
-  return std::string(buffer.begin(), buffer.end());
+  return encodePng(image, file);
 }
 
 }  // namespace

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <set>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/image_file.h"
 #include "cutpoint/io/json_file.h"
 
 namespace cutpoint {
@@ -97,15 +97,8 @@ std::vector<ColourSample> samplesFromPointLabels(const Cloud& cloud, const Point
 
 std::vector<ColourSample> samplesFromLabelImage(const std::string& color_file, const std::string& label_file,
                                                 const LabelImageClasses& classes) {
-  cv::Mat color, label;
-  try {
-    color = cv::imread(color_file, cv::IMREAD_UNCHANGED);
-    label = cv::imread(label_file, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(color_file, std::string("cannot decode image: ") + e.err);
-  }
-  if (color.empty()) throw InputError(color_file, "not a readable colour image");
-  if (label.empty()) throw InputError(label_file, "not a readable label image");
+  const cv::Mat color = readImageFile(color_file, ImageRead::Unchanged);
+  const cv::Mat label = readImageFile(label_file, ImageRead::Unchanged);
   if (color.depth() != CV_8U || (color.channels() != 3 && color.channels() != 4))
     throw InputError(color_file, "colour image must be 8-bit RGB or RGBA");
   if (label.type() != CV_8UC1) throw InputError(label_file, "label image must be 8-bit single channel");

@@ -3,12 +3,12 @@
 # compiler) that CTest runs over the seed corpus and every saved crash in
 # regressions/<name>/, and with CUTPOINT_FUZZ=ON as fuzz_<name>, linked to
 # libFuzzer. `.ci/fuzz` runs the latter; README "Fuzzing" says how.
-set(CUTPOINT_FUZZ_TARGETS pcd ply intrinsics labels config detect)
+set(CUTPOINT_FUZZ_TARGETS pcd ply intrinsics labels config detect image)
 
 add_executable(make_fuzz_corpus make_corpus.cpp)
 cutpoint_target_defaults(make_fuzz_corpus)
 target_include_directories(make_fuzz_corpus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(make_fuzz_corpus PRIVATE cutpoint_core)
+target_link_libraries(make_fuzz_corpus PRIVATE cutpoint_core opencv_imgcodecs)
 
 set(CUTPOINT_FUZZ_CORPUS ${CMAKE_BINARY_DIR}/fuzz-corpus)
 add_test(NAME fuzz_seed_corpus COMMAND make_fuzz_corpus ${CUTPOINT_FUZZ_CORPUS})

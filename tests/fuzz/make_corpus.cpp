@@ -1,6 +1,6 @@
 // Writes the seed corpus of every fuzz target from valid files made by the
 // project's own writers: make_fuzz_corpus OUT  ->  OUT/pcd, OUT/ply,
-// OUT/intrinsics, OUT/labels, OUT/config, OUT/detect. A few hand-written
+// OUT/intrinsics, OUT/labels, OUT/config, OUT/detect, OUT/image. A few hand-written
 // files add the field layouts SPEC allows that our writer never produces.
 #include <cmath>
 #include <cstdio>
@@ -8,8 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+#include <vector>
 
 #include "cutpoint/io/cloud_writer.h"
+#include "cutpoint/io/image_file.h"
 #include "cutpoint/labels/annotation.h"
 #include "cutpoint/pipeline/config.h"
 #include "synthetic_shapes.h"
@@ -180,6 +185,21 @@ void detectSeeds(const fs::path& dir) {
 
 }  // namespace
 
+// Small images of every type a capture holds; the JPEG comes from OpenCV, as
+// a camera tool would write it.
+void imageSeeds(const fs::path& dir) {
+  for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1}) {
+    cv::Mat m(6, 9, type);
+    cv::randu(m, 0, type == CV_16UC1 ? 4000 : 256);
+    writeText(dir / ("t" + std::to_string(type) + ".png"), encodePng(m, "seed"));
+  }
+  cv::Mat colour(16, 16, CV_8UC3);
+  cv::randu(colour, 0, 256);
+  std::vector<std::uint8_t> jpeg;
+  if (!cv::imencode(".jpg", colour, jpeg)) throw std::runtime_error("JPEG encoding failed");
+  writeText(dir / "colour.jpg", std::string(jpeg.begin(), jpeg.end()));
+}
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
@@ -188,7 +208,8 @@ int main(int argc, char** argv) {
   const fs::path out = argv[1];
   const std::pair<const char*, void (*)(const fs::path&)> targets[] = {
       {"pcd", pcdSeeds},       {"ply", plySeeds},       {"intrinsics", intrinsicsSeeds},
-      {"labels", labelsSeeds}, {"config", configSeeds}, {"detect", detectSeeds}};
+      {"labels", labelsSeeds}, {"config", configSeeds}, {"detect", detectSeeds},
+      {"image", imageSeeds}};
   try {
     for (const auto& [name, write] : targets) {
       fs::remove_all(out / name);  // no stale seeds from an older generator

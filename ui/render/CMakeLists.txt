@@ -14,7 +14,7 @@ add_library(cutpoint_render STATIC ${CUTPOINT_RENDER_SOURCES})
 cutpoint_target_defaults(cutpoint_render)
 target_link_libraries(cutpoint_render
   PUBLIC cutpoint_scene cutpoint_core ${VTK_LIBRARIES}
-  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs X11::X11)
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc X11::X11)
 set_target_properties(cutpoint_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Registers the OpenGL2 / FreeType / GL2PS / context-2D object factories in
 # every executable that links this library.

@@ -1,11 +1,11 @@
 // PNG in and out, and the figure sheet (tiles with caption strips).
 #include <algorithm>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/image_file.h"
 #include "cutpoint/render/offscreen.h"
 
 namespace cutpoint::scene {
@@ -32,14 +32,11 @@ void writePng(const Image& image, const std::string& file) {
   cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.rgb.data()));
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", bgr, png)) throw InputError(file, "PNG encoding failed");
-  writeFileAtomic(file, std::string(png.begin(), png.end()));
+  writeFileAtomic(file, encodePng(bgr, file));
 }
 
 Image readPng(const std::string& file) {
-  cv::Mat bgr = cv::imread(file, cv::IMREAD_COLOR);
-  if (bgr.empty()) throw InputError(file, "cannot read as an image");
+  const cv::Mat bgr = readImageFile(file, ImageRead::Color);
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   Image image;

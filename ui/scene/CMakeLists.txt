@@ -7,7 +7,7 @@ add_library(cutpoint_scene STATIC ${CUTPOINT_SCENE_SOURCES})
 cutpoint_target_defaults(cutpoint_scene)
 target_link_libraries(cutpoint_scene
   PUBLIC cutpoint_core
-  PRIVATE nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+  PRIVATE nlohmann_json::nlohmann_json opencv_imgproc)
 # The image overlay model reads organ label PNGs and draws `render --stage image` with OpenCV.
 target_include_directories(cutpoint_scene PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(cutpoint_scene PROPERTIES POSITION_INDEPENDENT_CODE ON)

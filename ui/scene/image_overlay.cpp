@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/image_file.h"
 #include "cutpoint/io/ground_truth.h"
 #include "cutpoint/io/json_file.h"
 #include "cutpoint/pipeline/trace.h"
@@ -117,13 +117,7 @@ std::string organLabelsFileFor(const std::string& capture_file) {
 }
 
 void loadOrganLabels(CaptureImage& image, const std::string& file) {
-  cv::Mat m;
-  try {
-    m = cv::imread(file, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(file, std::string("cannot decode the organ label image: ") + e.err);
-  }
-  if (m.empty()) throw InputError(file, "not a readable organ label PNG");
+  const cv::Mat m = readImageFile(file, ImageRead::Unchanged);
   if (m.cols != image.width || m.rows != image.height)
     throw InputError(file, "organ labels are " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
                                " but the capture is " + std::to_string(image.width) + "x" +

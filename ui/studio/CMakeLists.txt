@@ -13,6 +13,6 @@ add_library(cutpoint_studio_lib STATIC ${CUTPOINT_STUDIO_SOURCES})
 cutpoint_target_defaults(cutpoint_studio_lib)
 target_link_libraries(cutpoint_studio_lib
   PUBLIC cutpoint_render cutpoint_scene cutpoint_core PkgConfig::IMGUI glfw OpenGL::GL ${VTK_LIBRARIES}
-  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc Threads::Threads)
 target_include_directories(cutpoint_studio_lib PRIVATE ${OpenCV_INCLUDE_DIRS})
 vtk_module_autoinit(TARGETS cutpoint_studio_lib MODULES ${VTK_LIBRARIES})

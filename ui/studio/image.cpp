@@ -1,11 +1,11 @@
 #include "cutpoint/studio/image.h"
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/io/image_file.h"
 
 namespace cutpoint::studio {
 
@@ -31,9 +31,7 @@ void savePng(const RgbImage& image, const std::string& file) {
   const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.pixels.data()));
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  std::vector<std::uint8_t> png;
-  if (!cv::imencode(".png", bgr, png)) throw InputError(file, "PNG encoding failed");
-  writeFileAtomic(file, std::string(png.begin(), png.end()));
+  writeFileAtomic(file, encodePng(bgr, file));
 }
 
 }  // namespace cutpoint::studio
