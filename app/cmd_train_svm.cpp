@@ -2,6 +2,8 @@
 // [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/labels/colour_samples.h),
 // reports k-fold accuracy and the confusion matrix, trains the RGB SVM on all
 // of them and writes the OpenCV model the detector reads (SPEC "Colour model").
+// `cutpoint score-svm DATASET... [--svm FILE]`: how a model (the shipped one
+// by default) separates ripe fruit from unripe fruit and everything else.
 #include <array>
 #include <iomanip>
 #include <iostream>
@@ -11,6 +13,7 @@
 #include "cli_common.h"
 #include "command.h"
 #include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/io/assets.h"
 #include "cutpoint/labels/colour_samples.h"
 #include "cutpoint/pipeline/colour_model.h"
 
@@ -89,9 +92,77 @@ std::vector<int> parseLabelList(const std::string& text) {
   return out;
 }
 
+// The options that say what a sample is, shared by train-svm and score-svm.
+struct SampleClassOptions {
+  std::array<std::string, 4> lists{"2", "", "2", ""};  // point tomato/skip, image tomato/skip
+  void add(CLI::App* cmd, GatherOptions& gather) {
+    cmd->add_option("--max-per-source", gather.max_per_source_per_class,
+                    "Samples kept per class from each file before balancing (0 = all)")
+        ->type_name("N")
+        ->capture_default_str();
+    cmd->add_option("--tomato-labels", lists[0], "Per-point cloud labels that are tomato (comma list)")
+        ->type_name("LIST")
+        ->capture_default_str();
+    cmd->add_option("--skip-labels", lists[1], "Per-point cloud labels used as neither class")->type_name("LIST");
+    cmd->add_option("--image-tomato-labels", lists[2], "label.png values that are tomato")
+        ->type_name("LIST")
+        ->capture_default_str();
+    cmd->add_option("--image-skip-labels", lists[3], "label.png values used as neither class")->type_name("LIST");
+    cmd->add_option("--ripe-red-excess", gather.ripe.min_red_excess,
+                    "Only fruit samples with R - max(G,B) >= N (0..255) are tomato, the other fruit are background "
+                    "(ripe fruit is what a harvester wants; 40 suits the real frames); -1 = every fruit sample")
+        ->type_name("N")
+        ->check(CLI::Range(-1, 255))
+        ->capture_default_str();
+  }
+  void apply(GatherOptions& gather) const {
+    gather.point_classes.tomato = parseLabelList(lists[0]);
+    gather.point_classes.skip = parseLabelList(lists[1]);
+    gather.image_classes.tomato = parseLabelList(lists[2]);
+    gather.image_classes.skip = parseLabelList(lists[3]);
+  }
+};
+
+struct ScoreSvmOptions {
+  std::vector<std::string> datasets;
+  std::string svm = "svm.yml";
+  GatherOptions gather;
+};
+
+// One row per kind of sample: how many the model calls tomato.
+int runScoreSvm(ScoreSvmOptions o) {
+  const std::string model_file = resolveAsset(o.svm);
+  const ColourModel model = ColourModel::load(model_file, 0);
+  const GatheredSamples gathered = gatherColourSamples(o.datasets, o.gather);
+  struct Row {
+    const char* name;
+    std::size_t samples = 0, called_tomato = 0;
+  } rows[3] = {{o.gather.ripe.enabled() ? "tomato (ripe fruit)" : "tomato (all fruit)"}, {"unripe fruit"},
+               {"everything else"}};
+  for (const ColourSample& c : gathered.samples) {
+    Row& r = rows[c.tomato ? 0 : c.unripe_fruit ? 1 : 2];
+    ++r.samples;
+    r.called_tomato += model.predictExact(c.rgb) ? 1 : 0;
+  }
+  std::cout << "Model " << model_file << " on " << gathered.samples.size() << " samples from "
+            << gathered.sources.size() << " sources";
+  if (o.gather.ripe.enabled()) std::cout << "; fruit is ripe when R - max(G,B) >= " << o.gather.ripe.min_red_excess;
+  std::cout << "\n"
+            << std::left << std::setw(22) << "samples" << std::right << std::setw(10) << "count" << std::setw(16)
+            << "called tomato\n";
+  for (const Row& r : rows) {
+    if (r.samples == 0 && &r == &rows[1]) continue;  // no ripe rule: no unripe class
+    std::cout << std::left << std::setw(22) << r.name << std::right << std::setw(10) << r.samples << std::setw(15)
+              << (r.samples ? percent(double(r.called_tomato) / double(r.samples)) : std::string("-")) << "\n";
+  }
+  const ConfusionMatrix m = scoreColourModel(model, gathered.samples);
+  std::cout << confusionText(m);
+  return 0;
+}
+
 const CommandRegistrar kRegistrar("train-svm", 61, [](CLI::App& root, int& exit_code) {
   auto o = std::make_shared<TrainSvmOptions>();
-  auto lists = std::make_shared<std::array<std::string, 4>>(std::array<std::string, 4>{"2", "", "2", ""});
+  auto classes = std::make_shared<SampleClassOptions>();
   CLI::App* cmd = root.add_subcommand("train-svm", "Train the RGB colour SVM from labelled colour samples");
   cmd->add_option("DATASET", o->datasets,
                   "Folders (recursive), *.labels.json, labelled clouds, or colour images with a label image")
@@ -106,10 +177,6 @@ const CommandRegistrar kRegistrar("train-svm", 61, [](CLI::App& root, int& exit_
       ->type_name("N")
       ->check(CLI::Range(std::size_t{4}, std::size_t{1000000}))
       ->capture_default_str();
-  cmd->add_option("--max-per-source", o->gather.max_per_source_per_class,
-                  "Samples kept per class from each file before balancing (0 = all)")
-      ->type_name("N")
-      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of every random draw")->type_name("N")->capture_default_str();
   cmd->add_option("--c", o->svm.c, "SVM soft-margin penalty C")
       ->type_name("C")
@@ -119,21 +186,30 @@ const CommandRegistrar kRegistrar("train-svm", 61, [](CLI::App& root, int& exit_
       ->type_name("GAMMA")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--tomato-labels", (*lists)[0], "Per-point cloud labels that are tomato (comma list)")
-      ->type_name("LIST")
-      ->capture_default_str();
-  cmd->add_option("--skip-labels", (*lists)[1], "Per-point cloud labels used as neither class")->type_name("LIST");
-  cmd->add_option("--image-tomato-labels", (*lists)[2], "label.png values that are tomato")
-      ->type_name("LIST")
-      ->capture_default_str();
-  cmd->add_option("--image-skip-labels", (*lists)[3], "label.png values used as neither class")->type_name("LIST");
+  classes->add(cmd, o->gather);
   cmd->add_flag("-v,--verbose", o->verbose, "List every source and every skipped input");
-  cmd->callback([o, lists, &exit_code] {
-    o->gather.point_classes.tomato = parseLabelList((*lists)[0]);
-    o->gather.point_classes.skip = parseLabelList((*lists)[1]);
-    o->gather.image_classes.tomato = parseLabelList((*lists)[2]);
-    o->gather.image_classes.skip = parseLabelList((*lists)[3]);
+  cmd->callback([o, classes, &exit_code] {
+    classes->apply(o->gather);
     exit_code = runTrainSvm(*o);
+  });
+});
+
+const CommandRegistrar kScoreRegistrar("score-svm", 62, [](CLI::App& root, int& exit_code) {
+  auto o = std::make_shared<ScoreSvmOptions>();
+  auto classes = std::make_shared<SampleClassOptions>();
+  CLI::App* cmd =
+      root.add_subcommand("score-svm", "How a colour model separates ripe fruit from unripe fruit and the rest");
+  cmd->add_option("DATASET", o->datasets,
+                  "Folders (recursive), *.labels.json, labelled clouds, or colour images with a label image")
+      ->type_name("PATH...")
+      ->required();
+  cmd->add_option("--svm", o->svm, "OpenCV SVM model to score (relative names resolve against assets/)")
+      ->type_name("FILE")
+      ->capture_default_str();
+  classes->add(cmd, o->gather);
+  cmd->callback([o, classes, &exit_code] {
+    classes->apply(o->gather);
+    exit_code = runScoreSvm(*o);
   });
 });
 

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <regex>
 
 #include "cutpoint/eval/colour_validation.h"
 #include "cutpoint/io/atomic_file.h"
@@ -189,6 +190,43 @@ TEST(TrainSvmCommand, TrainsWritesALoadableModelOrFailsCleanly) {
   EXPECT_NE(run("train-svm " + dir.string() + " --out " + never + " --tomato-labels 9", nullptr, &err), 0);
   EXPECT_NE(err.find("both classes"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(never));
+}
+
+// The ripe rule: fruit pixels redder than the rule are tomato, the other
+// fruit pixels background (unripe), and score-svm reports the three kinds.
+TEST(TrainSvmCommand, RipeRuleMakesGreenFruitBackgroundAndScoreSvmReportsEachKind) {
+  const fs::path dir = freshDir("ripe");
+  // Row 0: ripe fruit (R - max(G,B) = 170); row 1: green fruit (-60); rows 2-3: leaf.
+  cv::Mat color(4, 6, CV_8UC3, cv::Scalar(50, 130, 70)), label(4, 6, CV_8UC1, cv::Scalar(3));
+  color.row(0).setTo(cv::Scalar(30, 40, 210));  // BGR
+  label.rowRange(0, 2).setTo(cv::Scalar(2));
+  cv::imwrite((dir / "color.png").string(), color);
+  cv::imwrite((dir / "label.png").string(), label);
+  GatherOptions options;
+  EXPECT_EQ(countTomato(gatherColourSamples({dir.string()}, options).samples), 12u);
+  options.ripe.min_red_excess = 40;
+  const GatheredSamples g = gatherColourSamples({dir.string()}, options);
+  ASSERT_EQ(g.samples.size(), 24u);
+  EXPECT_EQ(countTomato(g.samples), 6u);
+  std::size_t unripe = 0;
+  for (const ColourSample& c : g.samples) {
+    unripe += c.unripe_fruit ? 1 : 0;
+    EXPECT_FALSE(c.tomato && c.unripe_fruit);
+    if (c.tomato) {
+      EXPECT_EQ(c.rgb, (Rgb{210, 40, 30}));
+    }
+  }
+  EXPECT_EQ(unripe, 6u);
+
+  std::string out, err;
+  ASSERT_EQ(run("score-svm " + dir.string() + " --ripe-red-excess 40", &out, &err), 0) << err;
+  // The shipped model calls the ripe red tomato and neither the green fruit nor the leaf.
+  EXPECT_TRUE(std::regex_search(out, std::regex(R"(tomato \(ripe fruit\) +6 +100\.00 %)"))) << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex(R"(unripe fruit +6 +0\.00 %)"))) << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex(R"(everything else +12 +0\.00 %)"))) << out;
+  EXPECT_NE(run("score-svm " + dir.string() + " --ripe-red-excess 300", nullptr, &err), 0);
+  EXPECT_NE(run("score-svm " + dir.string() + " --svm " + (dir / "none.yml").string(), nullptr, &err), 0);
+  EXPECT_NE(err.find("none.yml"), std::string::npos) << err;
 }
 
 // Samples of a real frame: every pixel, or only those with depth (the

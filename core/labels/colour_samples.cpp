@@ -178,6 +178,8 @@ GatheredSamples gatherColourSamples(const std::vector<std::string>& paths, const
   GatheredSamples out;
   std::uint64_t source_seed = options.seed;
   auto add = [&](std::vector<ColourSample> s, const std::string& file, const char* kind) {
+    for (ColourSample& c : s)
+      if (c.tomato && !options.ripe.ripe(c.rgb)) c.tomato = false, c.unripe_fruit = true;
     s = subsamplePerClass(s, options.max_per_source_per_class, source_seed++);
     SampleSource src{file, kind};
     for (const auto& c : s) (c.tomato ? src.tomato : src.background)++;

@@ -9,6 +9,7 @@
 //    every other pixel that has colour -> background).
 // Sampling is seeded and capped per class, because SVM training is O(n^2).
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,9 +29,22 @@ struct LabelImageClasses {  // label.png beside color.png
   std::vector<int> skip{};
 };
 
+// What the harvester wants as "tomato": ripe fruit. Off (-1), every sample
+// labelled fruit is tomato; else only those with R - max(G, B) at least
+// this (0..255), and the other fruit samples are background (unripe fruit
+// must not grow a cluster). On the real frames 40 keeps 81 % of the fruit
+// pixels of the ripe frame (20230628_p5) and 20 % of a green one
+// (20230525_p7), against 1 to 2 % of leaf and stem pixels.
+struct RipeRule {
+  int min_red_excess = -1;
+  bool enabled() const { return min_red_excess >= 0; }
+  bool ripe(const Rgb& c) const { return !enabled() || int(c[0]) - std::max(int(c[1]), int(c[2])) >= min_red_excess; }
+};
+
 struct GatherOptions {
   PointLabelClasses point_classes;
   LabelImageClasses image_classes;
+  RipeRule ripe;
   std::size_t max_per_source_per_class = 50000;  // 0 = keep all; bounds memory on big datasets
   std::uint64_t seed = 1;
 };

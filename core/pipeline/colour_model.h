@@ -17,6 +17,7 @@ namespace cutpoint {
 struct ColourSample {
   Rgb rgb;
   bool tomato;
+  bool unripe_fruit = false;  // labelled fruit that the ripe rule made background
 };
 
 struct SvmTrainParams {
