@@ -174,10 +174,11 @@ TEST(TracedPeduncle, LandscapePeduncleToAStemFarToTheSide) {
 TEST(TracedPeduncle, AFruitHangingAgainstTheStemIsCutOnItsPeduncleNotAtTheContact) {
   // The fruit's side nearly touches the stem (2 mm gap), the peduncle arcs
   // up and over to it: the shortest way from fruit to stem is the contact.
+  // At its middle (18 of 37 mm) the arc runs 56 degrees from up: horizontal.
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   expectCutOnThePeduncle(builtScene({top, {0.004f, -0.036f, 0.45f}, {0.016f, -0.044f, 0.45f}, {0.022f, -0.046f, 0.45f}},
                                     {0.028f, 0.f, 0.45f}),
-                         "vertical");
+                         "horizontal");
 }
 
 TEST(TracedPeduncle, RejectsWithAReasonWhenNoPeduncleJoinsFruitAndStem) {

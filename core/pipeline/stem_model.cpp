@@ -15,6 +15,10 @@ constexpr int kMinCandidates = 8;          // fewer voxels cannot hold a stem an
 constexpr int kMaxScoredVoxels = 600;      // hypotheses are scored on an even subsample of this many
 constexpr float kMaxShellDensity = 0.3f;   // (2 x fuller shell) / band; table1: same detections, fewer FPs
 constexpr float kMeanFrontDepth = 0.785f;  // mean depth of a half cylinder's visible face, in radii (pi/4)
+// Voxel centroids at the band's edges sit inside the stem's silhouette; this
+// share of a voxel added to the 5-95 % half-width makes the radius unbiased
+// on table1 (median error +0.9 mm with half a voxel, about 0 with 0.2).
+constexpr float kEdgeVoxelShare = 0.2f;
 
 // Across the line of sight (`lateral`) and along it (`depth`), both
 // perpendicular to the line direction `d`.
@@ -131,7 +135,7 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
     return offsets[std::min(offsets.size() - 1, static_cast<std::size_t>(q * (offsets.size() - 1) + 0.5f))];
   };
   const float q05 = quantile(0.05f), q95 = quantile(0.95f);
-  m.radius = 0.5f * (q95 - q05) + 0.5f * dense.voxelSize();
+  m.radius = 0.5f * (q95 - q05) + kEdgeVoxelShare * dense.voxelSize();
   m.direction = d;
   m.point = mean + 0.5f * (q05 + q95) * lateral + kMeanFrontDepth * m.radius * depth;
   m.length = hi - lo;
