@@ -55,10 +55,23 @@ close "$S1" --stage paths --out "$IMG/fig09_paths.png"
 # slices, nodes by role, the longest paths, the kept one bold), PNG and SVG.
 render "$S1" --stage dag-graph --target accepted --out "$IMG/fig10_dag_graph.png"
 render "$S1" --stage dag-graph --target accepted --out "$IMG/fig10_dag_graph.svg"
-# Figs. 11-13: point cloud with cutting points, short / medium / long, with ground truth.
-close "$S0" --stage cut --labels --out "$IMG/fig11_cut_short.png"
-close "$S1" --stage cut --labels --out "$IMG/fig12_cut_medium.png"
-close "$S2" --stage cut --labels --out "$IMG/fig13_cut_long.png"
+# Figs. 11-13: point cloud with cutting points, short / medium / long, with
+# ground truth. As in the paper, each shows a detection that counts: the
+# first scene of a fixed table1 draw whose every reported point is a hit on a
+# target of that bin (`eval`'s own scoring picks it, not us).
+TABLE1=$(mktemp -d)
+trap 'rm -rf "$TABLE1"; case "$DATA" in "$ROOT/data") ;; *) rm -rf "$DATA" ;; esac' EXIT
+"$CUTPOINT" generate --preset table1 --seed 1 --count 40 --out "$TABLE1" --quiet
+"$CUTPOINT" eval "$TABLE1" --run --method proposed --csv "$TABLE1/eval.csv" >/dev/null
+hit_scene() {  # the first scene whose reported points are all hits, one at least on a $1 target
+  awk -F, -v bin="$1" '$3 == "point" { seen[$2] = 1; if ($6 != "hit") bad[$2] = 1; else if ($5 == bin) ok[$2] = 1 }
+    END { for (s in seen) if (ok[s] && !bad[s]) print s }' "$TABLE1/eval.csv" | sort | head -n 1
+}
+for pair in short:fig11_cut_short medium:fig12_cut_medium long:fig13_cut_long; do
+  name=$(hit_scene "${pair%%:*}")
+  [ -n "$name" ] || { echo "make_figures.sh: no ${pair%%:*} hit in the table1 draw" >&2; exit 1; }
+  close "$TABLE1/$name.rgbd.json" --stage cut --labels --out "$IMG/${pair#*:}.png"
+done
 close "$S3" --stage cut --labels --out "$IMG/fig13b_cut_horizontal.png"
 # Mahalanobis curves D(n), w(n), d(n) along the kept path, both directions.
 render "$S1" --stage curve --out "$IMG/curve_medium.png"
