@@ -231,12 +231,12 @@ TEST_F(StudioImageTest, AWidthPairPlacedOnTheImageReadsBackInMillimetres) {
   const double radius_px = g.peduncle_radius_m * image().k.fx / mid.z();
   ASSERT_GT(radius_px, 1.0) << "the generated peduncle is too thin on the image to measure";
   app_->imageView().setZoom(12, *m);
-  app_->setLabelTool(LabelTool::Width);
+  app_->labels().setTool(LabelTool::Width);
   frames(3);  // the Labels tab opens
   const Eigen::Vector2d p0 = *m - across * radius_px, p1 = *m + across * radius_px;
   click(windowOfImage(p0));
   click(windowOfImage(p1));
-  const AnnotationDocument* doc = app_->labels();
+  const AnnotationDocument* doc = app_->labels().document();
   ASSERT_NE(doc, nullptr);
   ASSERT_EQ(doc->labels().targets.size(), 1u) << app_->status();
   ASSERT_EQ(doc->labels().targets[0].widths.size(), 1u) << app_->status();
@@ -253,7 +253,7 @@ TEST_F(StudioImageTest, AWidthPairPlacedOnTheImageReadsBackInMillimetres) {
   input_.keys_pressed.clear();
   input_.ctrl = false;
   frames(1);
-  EXPECT_TRUE(app_->labels()->labels().targets[0].widths.empty());
+  EXPECT_TRUE(app_->labels().document()->labels().targets[0].widths.empty());
 }
 
 TEST_F(StudioImageTest, ACuttingPointClickedWhereThePixelHasNoDepthIsEstimated) {
@@ -272,10 +272,10 @@ TEST_F(StudioImageTest, ACuttingPointClickedWhereThePixelHasNoDepthIsEstimated) 
       }
   ASSERT_TRUE(hole) << "no pixel without depth near the cut";
   app_->imageView().setZoom(12, hole->cast<double>());
-  app_->setLabelTool(LabelTool::CuttingPoint);
+  app_->labels().setTool(LabelTool::CuttingPoint);
   frames(3);
   click(windowOfImage(hole->cast<double>()));
-  const AnnotationDocument* doc = app_->labels();
+  const AnnotationDocument* doc = app_->labels().document();
   ASSERT_NE(doc, nullptr);
   ASSERT_EQ(doc->labels().targets.size(), 1u) << app_->status();
   ASSERT_TRUE(doc->labels().targets[0].cutting_point);
@@ -283,7 +283,7 @@ TEST_F(StudioImageTest, ACuttingPointClickedWhereThePixelHasNoDepthIsEstimated) 
   const auto back = image().project(doc->labels().targets[0].cutting_point->position);
   EXPECT_NEAR((*back - hole->cast<double>()).norm(), 0, 0.51);
   // Saved and read back, the flag survives; so does "peduncle not visible".
-  ASSERT_TRUE(app_->setPeduncleVisible(0, false));
+  ASSERT_TRUE(app_->labels().setPeduncleVisible(0, false));
   app_->saveLabels();
   const CaptureLabels loaded = loadLabels(labelsPathForCapture(capture_));
   ASSERT_EQ(loaded.targets.size(), 1u);

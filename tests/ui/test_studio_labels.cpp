@@ -55,7 +55,7 @@ class StudioLabelsTest : public ::testing::Test {
     app_->init();
     app_->open(capture_);
     ASSERT_TRUE(app_->waitForDetection()) << app_->lastError();
-    ASSERT_NE(app_->labels(), nullptr) << app_->labelsError();
+    ASSERT_NE(app_->labels().document(), nullptr) << app_->labels().openError();
     // Frame the first target's peduncle so it spans many pixels.
     const auto& centerline = gt_.targets[0].peduncle_centerline;
     scene::Bounds b;
@@ -141,7 +141,7 @@ class StudioLabelsTest : public ::testing::Test {
         n += isWidthColour(image.at(static_cast<int>(p.x()) + dx, static_cast<int>(p.y()) + dy));
     return n;
   }
-  const CaptureLabels& labels() { return app_->labels()->labels(); }
+  const CaptureLabels& labels() { return app_->labels().document()->labels(); }
 
   fs::path dir_;
   std::string capture_;
@@ -151,7 +151,7 @@ class StudioLabelsTest : public ::testing::Test {
 };
 
 TEST_F(StudioLabelsTest, WidthByTwoClicksReadsBackAndUndoRedoRestoreIt) {
-  app_->setLabelTool(LabelTool::Width);
+  app_->labels().setTool(LabelTool::Width);
   frames(2);  // the Labels tab opens
   const auto [pa, pb] = acrossPeduncle();
   const auto sa = snapAt(pa.x(), pa.y()), sb = snapAt(pb.x(), pb.y());
@@ -182,13 +182,13 @@ TEST_F(StudioLabelsTest, WidthByTwoClicksReadsBackAndUndoRedoRestoreIt) {
   EXPECT_GT(widthPixelsNear(mid), 3);
 
   key(GLFW_KEY_S, true);  // Ctrl+S
-  EXPECT_FALSE(app_->labels()->dirty());
+  EXPECT_FALSE(app_->labels().document()->dirty());
   const CaptureLabels saved = loadLabels(labelsPathForCapture(capture_));
   EXPECT_EQ(saved, labels());
 }
 
 TEST_F(StudioLabelsTest, DraggingAWidthEndMovesItAndUndoPutsItBack) {
-  app_->setLabelTool(LabelTool::Width);
+  app_->labels().setTool(LabelTool::Width);
   frames(2);
   const auto [pa, pb] = acrossPeduncle();
   click(pa.x(), pa.y());
@@ -216,7 +216,7 @@ TEST_F(StudioLabelsTest, DraggingAWidthEndMovesItAndUndoPutsItBack) {
 }
 
 TEST_F(StudioLabelsTest, BrushAddsColourSamplesAsOneUndoStep) {
-  app_->setLabelTool(LabelTool::Brush);
+  app_->labels().setTool(LabelTool::Brush);
   frames(2);
   // The fruit's point nearest the sensor: red skin, no calyx.
   const auto& t = gt_.targets[0];
@@ -250,7 +250,7 @@ TEST_F(StudioLabelsTest, LabelStartedFromADetectionCarriesItsPoints) {
   const LabelledTarget from = labelFromDetection(*app_->trace(), 0);
   ASSERT_TRUE(from.fruit_top.has_value());
   EXPECT_GE(from.fruit_top->index, 0);
-  ASSERT_TRUE(app_->applyLabelEdit(edits::AddTarget{from, -1}));
+  ASSERT_TRUE(app_->labels().apply(edits::AddTarget{from, -1}));
   EXPECT_EQ(labels().targets.size(), 1u);
   if (app_->trace()->targets[0].accepted) {
     EXPECT_TRUE(labels().targets[0].cutting_point.has_value());

@@ -61,10 +61,6 @@ std::optional<Eigen::Vector2d> StudioApp::imageSelectionPixel() const {
   return image->project(world->cast<double>());
 }
 
-bool StudioApp::setPeduncleVisible(int target, bool visible) {
-  return applyLabelEdit(edits::SetPeduncleVisible{target, visible});
-}
-
 void StudioApp::drawViewModeBar() {
   ImGui::SetNextWindowPos(ImVec2(mode_rect_.x, mode_rect_.y));
   ImGui::SetNextWindowSize(ImVec2(mode_rect_.w, mode_rect_.h));
@@ -87,124 +83,36 @@ void StudioApp::drawViewModeBar() {
   ImGui::End();
 }
 
-bool StudioApp::handleImageLabelMouse(const scene::CaptureImage& image, bool hovered) {
-  if (!labels_doc_ || !trace_ || !labels_tab_open_ || tool_ == LabelTool::None) return false;
-  const ImGuiIO& io = ImGui::GetIO();
-  const ImageViewport& vp = image_view_.viewport();
-  const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
-  if (image_brushing_) {
-    const double radius = brush_radius_px_ / vp.zoom;
-    const auto add = scene::pixelsInCircle(image, at.x(), at.y(), radius);
-    brushed_.insert(brushed_.end(), add.begin(), add.end());
-    if (!ImGui::IsMouseDown(0)) {
-      std::sort(brushed_.begin(), brushed_.end());
-      brushed_.erase(std::unique(brushed_.begin(), brushed_.end()), brushed_.end());
-      if (!brushed_.empty()) applyLabelEdit(setSamplesEdit(brushed_, brush_class_));
-      brushed_.clear();
-      image_brushing_ = false;
-    }
-    return true;
-  }
-  if (image_rect_first_) {
-    if (!ImGui::IsMouseDown(0)) {
-      const auto inside =
-          scene::pixelsInRectangle(image, image_rect_first_->x(), image_rect_first_->y(), at.x(), at.y());
-      if (!inside.empty()) applyLabelEdit(setSamplesEdit(inside, brush_class_));
-      image_rect_first_.reset();
-    }
-    return true;
-  }
-  if (!hovered || !ImGui::IsMouseClicked(0)) return hovered && ImGui::IsMouseDown(0);
-  if (tool_ == LabelTool::Brush) {
-    image_brushing_ = true;
-    brushed_.clear();
-    return true;
-  }
-  if (tool_ == LabelTool::Rectangle) {
-    image_rect_first_ = at;
-    return true;
-  }
-  if (tool_ == LabelTool::Width && !image_width_first_) {
-    image_width_first_ = at;
-    status_ = "width: click the other side of the peduncle";
-    return true;
-  }
-  std::optional<LabelPoint> p;
-  const int active = label_target_;
-  const auto& targets = labels_doc_->labels().targets;
-  if (tool_ == LabelTool::Centerline && active >= 0 && active < static_cast<int>(targets.size()) &&
-      !targets[active].centerline.empty()) {
-    if (const auto from = image.project(targets[active].centerline.back().position))
-      p = scene::pointOnLine(image, *from, at);
-  }
-  if (tool_ == LabelTool::Width) {
-    const auto ends = scene::widthOnImage(image, *image_width_first_, at);
-    image_width_first_.reset();
-    if (!ends) {
-      status_ = "no depth along the drawn width: nothing placed";
-      return true;
-    }
-    const int t = ensureLabelTarget();
-    if (t < 0) return true;
-    WidthMeasurement w{ends->first, ends->second};
-    if (applyLabelEdit(edits::AddWidth{t, -1, w}))
-      status_ = "width " + mm(w.width()) + ((w.a.estimated || w.b.estimated) ? " (depth estimated)" : "");
-    return true;
-  }
-  if (!p) p = scene::pointAtPixel(image, at.x(), at.y());
-  if (!p) {
-    status_ = "no depth at or near this pixel: nothing placed";
-    return true;
-  }
-  const int t = ensureLabelTarget();
-  if (t < 0) return true;
-  switch (tool_) {
-    case LabelTool::FruitTop:
-      applyLabelEdit(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, *p});
-      break;
-    case LabelTool::CuttingPoint:
-      applyLabelEdit(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, *p});
-      break;
-    case LabelTool::Centerline:
-      applyLabelEdit(edits::InsertCenterlinePoint{t, -1, *p});
-      if (labels_doc_->labels().targets[t].centerline.size() >= 2)
-        status_ = "centreline " + mm(labels_doc_->labels().targets[t].length());
-      break;
-    default:
-      break;
-  }
-  if (p->estimated && tool_ != LabelTool::Centerline) status_ = "placed with estimated depth (no depth at that pixel)";
-  return true;
-}
-
 void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImage& image) {
   const ImGuiIO& io = ImGui::GetIO();
   const ImageViewport& vp = image_view_.viewport();
-  if (image_width_first_) {
-    const Eigen::Vector2d a = vp.toWindow(image_width_first_->x(), image_width_first_->y());
+  if (const auto& first = labels_.imageWidthStart()) {
+    const Eigen::Vector2d a = vp.toWindow(first->x(), first->y());
     draw->AddCircle(vec(a), 4.f, kWidthPreview, 12, 2.f);
     if (image_rect_.contains(io.MousePos.x, io.MousePos.y)) {
       draw->AddLine(vec(a), io.MousePos, kWidthPreview, 1.f);
       // Live width at the line's foreground depth, as the second click will place it.
       const Eigen::Vector2d b = vp.toImage(io.MousePos.x, io.MousePos.y);
-      if (const auto ends = scene::widthOnImage(image, *image_width_first_, b))
+      if (const auto ends = scene::widthOnImage(image, *first, b))
         draw->AddText(ImVec2(io.MousePos.x + 10, io.MousePos.y - 16), kWidthPreview,
                       mm((ends->first.position - ends->second.position).norm()).c_str());
     }
   }
-  const int t = label_target_;
-  if (labels_doc_ && labels_tab_open_ && tool_ == LabelTool::Centerline && t >= 0 &&
-      t < static_cast<int>(labels_doc_->labels().targets.size()) &&
-      !labels_doc_->labels().targets[t].centerline.empty() && image_rect_.contains(io.MousePos.x, io.MousePos.y)) {
-    if (const auto from = image.project(labels_doc_->labels().targets[t].centerline.back().position)) {
+  const int t = labels_.activeTarget();
+  const AnnotationDocument* doc = labels_.document();
+  const bool labelling = labels_.panel().tab_open;
+  if (doc && labelling && labels_.tool() == LabelTool::Centerline && t >= 0 &&
+      t < static_cast<int>(doc->labels().targets.size()) && !doc->labels().targets[t].centerline.empty() &&
+      image_rect_.contains(io.MousePos.x, io.MousePos.y)) {
+    if (const auto from = image.project(doc->labels().targets[t].centerline.back().position)) {
       const Eigen::Vector2d a = vp.toWindow(from->x(), from->y());
       draw->AddLine(vec(a), io.MousePos, IM_COL32(255, 235, 60, 160), 1.f);
     }
   }
-  if (labels_tab_open_ && tool_ == LabelTool::Brush && image_rect_.contains(io.MousePos.x, io.MousePos.y))
-    draw->AddCircle(io.MousePos, brush_radius_px_, IM_COL32(255, 255, 255, 200), 32, 1.5f);
-  if (image_rect_first_) {
-    const Eigen::Vector2d a = vp.toWindow(image_rect_first_->x(), image_rect_first_->y());
+  if (labelling && labels_.tool() == LabelTool::Brush && image_rect_.contains(io.MousePos.x, io.MousePos.y))
+    draw->AddCircle(io.MousePos, labels_.brushRadiusPx(), IM_COL32(255, 255, 255, 200), 32, 1.5f);
+  if (const auto& corner = labels_.imageRectangleStart()) {
+    const Eigen::Vector2d a = vp.toWindow(corner->x(), corner->y());
     draw->AddRect(ImVec2(std::min<float>(a.x(), io.MousePos.x), std::min<float>(a.y(), io.MousePos.y)),
                   ImVec2(std::max<float>(a.x(), io.MousePos.x), std::max<float>(a.y(), io.MousePos.y)),
                   IM_COL32(255, 255, 255, 220), 0.f, 0, 1.5f);
@@ -238,7 +146,8 @@ void StudioApp::drawImagePanel() {
     ImGui::EndPopup();
   }
   ImGui::SameLine();
-  ImGui::TextDisabled("wheel: zoom  right/middle drag: pan%s", tool_ == LabelTool::None ? ", left drag too" : "");
+  ImGui::TextDisabled("wheel: zoom  right/middle drag: pan%s",
+                      labels_.tool() == LabelTool::None ? ", left drag too" : "");
 
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
@@ -265,8 +174,8 @@ void StudioApp::drawImagePanel() {
   draw->AddImage(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), vec(vp.toWindow(-0.5, -0.5)),
                  vec(vp.toWindow(image->width - 0.5, image->height - 0.5)));
 
-  const scene::ImageOverlay overlay = scene::buildImageOverlay(
-      *image, trace_.get(), labels_doc_ && show_labels_ ? &labels_doc_->labels() : nullptr, nullptr, layers);
+  const scene::ImageOverlay overlay =
+      scene::buildImageOverlay(*image, trace_.get(), labels_.shownLabels(), nullptr, layers);
 
   // Mouse: wheel zooms about the cursor; a label tool takes the left button;
   // otherwise a left click selects and a drag pans (right and middle always pan).
@@ -274,7 +183,17 @@ void StudioApp::drawImagePanel() {
   const bool hovered = ImGui::IsWindowHovered() && image_rect_.contains(io.MousePos.x, io.MousePos.y);
   if (hovered && io.MouseWheel != 0.f)
     image_view_.zoomAbout(std::pow(image_view_.settings().zoom_per_notch, io.MouseWheel), io.MousePos.x, io.MousePos.y);
-  const bool left_taken = image_drag_button_ < 0 && handleImageLabelMouse(*image, hovered);
+  bool left_taken = false;
+  if (image_drag_button_ < 0 && trace_) {
+    const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
+    LabelPointer pointer;
+    pointer.x = at.x();
+    pointer.y = at.y();
+    pointer.hovered = hovered;
+    pointer.pressed = ImGui::IsMouseClicked(0);
+    pointer.down = ImGui::IsMouseDown(0);
+    left_taken = labels_.imagePointer(pointer, *image, vp.zoom);
+  }
   if (hovered && image_drag_button_ < 0)
     for (int b = 0; b < 3; ++b)
       if (ImGui::IsMouseClicked(b) && !(b == 0 && left_taken)) {
@@ -292,7 +211,7 @@ void StudioApp::drawImagePanel() {
       if (!image_drag_moved_ && image_drag_button_ == 0 && trace_) {
         const Eigen::Vector2d at = vp.toImage(image_press_x_, image_press_y_);
         select(scene::pickOnImage(*image, overlay, at.x(), at.y(), image_view_.settings().pick_tolerance_px / vp.zoom));
-        if (labels_doc_) label_selected_.reset();
+        labels_.clearSelectedPoint();
       }
       image_drag_button_ = -1;
     }
@@ -392,7 +311,7 @@ void StudioApp::drawImagePanel() {
       ImGui::SetTooltip("%s", text.c_str());
     }
   }
-  if (image_width_first_ && ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) image_width_first_.reset();
+  if (labels_.imageWidthStart() && ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) labels_.cancelImageWidth();
   ImGui::End();
 }
 

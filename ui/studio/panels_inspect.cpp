@@ -81,7 +81,7 @@ void StudioApp::drawInspectorPanel() {
   r.h = right_rect_.h * 0.68f;
   placeNextWindow(r, relayout_);
   ImGui::Begin("Inspector");
-  labels_tab_open_ = false;
+  labels_.panel().tab_open = false;
   if (!ImGui::BeginTabBar("##inspector_tabs")) {
     ImGui::End();
     return;
@@ -90,12 +90,12 @@ void StudioApp::drawInspectorPanel() {
     drawSelectionInfo();
     ImGui::EndTabItem();
   }
-  if (ImGui::BeginTabItem("Labels", nullptr, select_labels_tab_ ? ImGuiTabItemFlags_SetSelected : 0)) {
-    labels_tab_open_ = true;
+  if (ImGui::BeginTabItem("Labels", nullptr, labels_.panel().select_tab ? ImGuiTabItemFlags_SetSelected : 0)) {
+    labels_.panel().tab_open = true;
     drawLabelsTab();
     ImGui::EndTabItem();
   }
-  select_labels_tab_ = false;
+  labels_.panel().select_tab = false;
   ImGui::EndTabBar();
   ImGui::End();
 }

@@ -28,7 +28,7 @@ void StudioApp::drawMenuBar() {
       ImGui::EndMenu();
     }
     if (ImGui::MenuItem("Re-run detection", "F5", false, !capture_.empty())) rerun();
-    if (ImGui::MenuItem("Save labels", "Ctrl+S", false, labels_doc_.has_value())) saveLabels();
+    if (ImGui::MenuItem("Save labels", "Ctrl+S", false, labels_.document() != nullptr)) saveLabels();
     if (ImGui::MenuItem("Save view screenshot", "F12", false, trace_ != nullptr)) {
       const std::string file =
           (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
@@ -127,7 +127,7 @@ void StudioApp::drawViewPanel() {
   // button is the tool's and the right button orbits.
   ImGuiIO& io = ImGui::GetIO();
   const bool hovered = ImGui::IsWindowHovered() && view_rect_.contains(io.MousePos.x, io.MousePos.y);
-  const bool labelling = labels_tab_open_ && tool_ != LabelTool::None;
+  const bool labelling = labels_.panel().tab_open && labels_.tool() != LabelTool::None;
   const bool left_taken = !dragging_ && handleLabelMouse();
   if (hovered && !dragging_) {
     for (int b = 0; b < 3; ++b)

@@ -1,16 +1,13 @@
-// StudioApp::runScript: executes the action scripts of script.h against the
-// running application, frame by frame, with synthetic mouse and keys.
+#include "cutpoint/studio/script_runner.h"
+
 #include <GLFW/glfw3.h>
-#include <imgui.h>
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
-#include <map>
 #include <thread>
 
 #include "cutpoint/io/errors.h"
@@ -40,77 +37,6 @@ int keyCode(const std::string& name, const std::string& where) {
   throw InputError(where, "unknown key '" + name + "'");
 }
 
-std::string joined(const ScriptAction& a, std::size_t from) {
-  std::string s;
-  for (std::size_t i = from; i < a.args.size(); ++i) s += (i > from ? " " : "") + a.args[i];
-  return s;
-}
-
-// Drives the app with synthetic input; the mouse rests outside every window.
-class Driver {
- public:
-  explicit Driver(StudioApp& app) : app_(app) { park(); }
-  void park() {
-    in_.has_mouse = true;
-    in_.x = in_.y = -FLT_MAX;
-    in_.buttons = {false, false, false};
-  }
-  void frames(int n, RgbImage* capture = nullptr) {
-    for (int i = 0; i < n; ++i) {
-      app_.frame(&in_, i + 1 == n ? capture : nullptr);
-      in_.keys_pressed.clear();
-      in_.wheel = 0;
-      in_.ctrl = in_.shift = false;
-    }
-  }
-  void click(float x, float y, int button) {
-    in_.x = x;
-    in_.y = y;
-    frames(1);  // hover first, as a real cursor would
-    in_.buttons[button] = true;
-    frames(1);
-    in_.buttons[button] = false;
-    frames(1);
-    park();
-    frames(1);  // the selection is drawn
-  }
-  void drag(float x0, float y0, float x1, float y1, int steps, int button) {
-    in_.x = x0;
-    in_.y = y0;
-    frames(1);
-    in_.buttons[button] = true;
-    frames(1);
-    for (int i = 1; i <= steps; ++i) {
-      const float t = static_cast<float>(i) / steps;
-      in_.x = x0 + (x1 - x0) * t;
-      in_.y = y0 + (y1 - y0) * t;
-      frames(1);
-    }
-    in_.buttons[button] = false;
-    frames(1);
-    park();
-  }
-  void wheel(float x, float y, float amount) {
-    in_.x = x;
-    in_.y = y;
-    in_.wheel = amount;
-    frames(1);
-    park();
-    frames(1);
-  }
-  void key(int code, bool ctrl, bool shift) {
-    in_.keys_pressed = {code};
-    in_.ctrl = ctrl;
-    in_.shift = shift;
-    frames(1);
-    frames(1);
-  }
-
- private:
-  StudioApp& app_;
-  SyntheticInput in_;
-};
-
 // CPU time of the whole process (all threads: UI, llvmpipe, the detector), ms.
 double processCpuMs() {
   rusage u{};
@@ -138,333 +64,545 @@ std::string selectionText(const PickId& id) {
 
 }  // namespace
 
-// The image-* actions and the image labelling helpers (issue 11).
-template <typename Num, typename Integer, typename DriverT>
-void StudioApp::runImageAction(const ScriptAction& a, const std::string& where, Num num, Integer integer,
-                               DriverT& driver) {
-  const std::string& v = a.verb;
-  auto imageToWindow = [&](float x, float y) {
-    if (!image_shown_ || !image_view_.available()) throw InputError(where, "no image shown (image-tab image?)");
-    const auto w = windowPixelOfImage(Eigen::Vector2d(x, y));
-    if (!w || !image_rect_.contains(w->x(), w->y()))
-      throw InputError(where, "image pixel " + a.args[0] + " " + a.args[1] + " is outside the image panel");
-    return *w;
+int StudioApp::runScript(const Script& script) { return ScriptRunner(*this, script).run(); }
+
+const std::map<std::string, ScriptRunner::Handler>& ScriptRunner::verbTable() {
+  static const std::map<std::string, Handler> table = {
+      {"open", &ScriptRunner::open},
+      {"wait-detection", &ScriptRunner::waitDetection},
+      {"stage", &ScriptRunner::stage},
+      {"key", &ScriptRunner::key},
+      {"click", &ScriptRunner::clickAt},
+      {"drag", &ScriptRunner::dragAt},
+      {"wheel", &ScriptRunner::wheel},
+      {"click-node", &ScriptRunner::clickElement},
+      {"click-cut", &ScriptRunner::clickElement},
+      {"select-node", &ScriptRunner::selectNode},
+      {"select-target", &ScriptRunner::selectTarget},
+      {"set", &ScriptRunner::set},
+      {"tool", &ScriptRunner::tool},
+      {"label-from-detection", &ScriptRunner::fromDetection},
+      {"save-labels", &ScriptRunner::saveLabels},
+      {"camera", &ScriptRunner::camera},
+      {"orbit", &ScriptRunner::orbit},
+      {"wait", &ScriptRunner::wait},
+      {"screenshot", &ScriptRunner::screenshot},
+      {"view-screenshot", &ScriptRunner::viewScreenshot},
+      {"reset-timer", &ScriptRunner::resetTimer},
+      {"print-timer", &ScriptRunner::printTimer},
+      {"print-scene", &ScriptRunner::printScene},
+      {"image-layout", &ScriptRunner::imageLayout},
+      {"image-tab", &ScriptRunner::imageTab},
+      {"image-click", &ScriptRunner::imageClick},
+      {"image-drag", &ScriptRunner::imageDrag},
+      {"image-zoom", &ScriptRunner::imageZoom},
+      {"image-fit", &ScriptRunner::imageFit},
+      {"image-layer", &ScriptRunner::imageLayer},
+      {"new-label-target", &ScriptRunner::newLabelTarget},
+      {"label-target", &ScriptRunner::labelTarget},
+      {"peduncle-visible", &ScriptRunner::peduncleVisible},
+      {"refit-open", &ScriptRunner::refit},
+      {"refit-stats", &ScriptRunner::refit},
+      {"refit-svm", &ScriptRunner::refit},
+      {"refit-compare", &ScriptRunner::refit},
+      {"refit-write-stats", &ScriptRunner::refit},
+      {"refit-write-svm", &ScriptRunner::refit},
+      {"expect", &ScriptRunner::expect},
+      {"quit", &ScriptRunner::quit},
   };
-  if (v == "image-layout") {
-    if (a.args[0] != "side" && a.args[0] != "tabbed") throw InputError(where, "image-layout side|tabbed");
-    setImageSideBySide(a.args[0] == "side");
-    driver.frames(2);
-  } else if (v == "image-tab") {
-    if (a.args[0] != "3d" && a.args[0] != "image") throw InputError(where, "image-tab 3d|image");
-    showImageTab(a.args[0] == "image");
-    driver.frames(2);
-  } else if (v == "image-click") {
-    const auto w = imageToWindow(num(0), num(1));
-    driver.click(w.x(), w.y(), a.args.size() > 2 && a.args[2] == "right" ? 1 : 0);
-  } else if (v == "image-drag") {
-    const auto w0 = imageToWindow(num(0), num(1)), w1 = imageToWindow(num(2), num(3));
-    driver.drag(w0.x(), w0.y(), w1.x(), w1.y(), a.args.size() > 4 ? std::max(1, integer(4)) : 10, 0);
-  } else if (v == "image-zoom") {
-    image_view_.setZoom(num(0), Eigen::Vector2d(num(1), num(2)));
-    driver.frames(1);
-  } else if (v == "image-fit") {
-    image_view_.fit();
-    driver.frames(1);
-  } else if (v == "image-layer") {
-    const auto layer = scene::imageLayerFromName(a.args[0]);
-    if (!layer) throw InputError(where, "unknown image layer '" + a.args[0] + "'");
-    if (a.args[1] != "on" && a.args[1] != "off") throw InputError(where, "image-layer NAME on|off [OPACITY]");
-    image_view_.layers().enabled(*layer) = a.args[1] == "on";
-    if (a.args.size() > 2) image_view_.layers().alpha(*layer) = std::clamp(num(2), 0.f, 1.f);
-    image_view_.layersChanged();
-    driver.frames(1);
-  } else if (v == "new-label-target") {
-    if (!labels_doc_) throw InputError(where, "no capture with labels open");
-    if (applyLabelEdit(edits::AddTarget{LabelledTarget{}, -1}))
-      label_target_ = static_cast<int>(labels_doc_->labels().targets.size()) - 1;
-    driver.frames(1);
-  } else if (v == "label-target") {
-    const int t = integer(0);
-    if (!labels_doc_ || t < 0 || t >= static_cast<int>(labels_doc_->labels().targets.size()))
-      throw InputError(where, "no labelled target " + a.args[0]);
-    label_target_ = t;
-    driver.frames(1);
-  } else if (v == "peduncle-visible") {
-    if (a.args[0] != "yes" && a.args[0] != "no") throw InputError(where, "peduncle-visible yes|no");
-    if (!labels_doc_ || label_target_ < 0) throw InputError(where, "no active labelled target");
-    setPeduncleVisible(label_target_, a.args[0] == "yes");
-    driver.frames(1);
-  }
+  return table;
 }
 
-// The refit-* actions and expectations (issue 5 items 3-5).
-template <typename Path, typename Fail, typename Frame>
-void StudioApp::runRefitAction(const ScriptAction& a, Path path, Fail fail, Frame frame) {
-  constexpr auto kPollPause = std::chrono::milliseconds(10);  // frames while a refit job runs
-  const std::string& v = a.verb;
-  refit_view_.open = true;
-  frame();  // the window binds itself to the open dataset
-  bool ok = true;
-  if (v == "refit-stats") {
-    ok = refit_.fitStats();
-  } else if (v == "refit-svm" || v == "refit-compare") {
-    if (v == "refit-svm")
-      refit_.startSvm();
-    else
-      refit_.startCompare(config_);
-    while (refit_.svmBusy() || refit_.compareBusy()) {
-      frame();
-      std::this_thread::sleep_for(kPollPause);
-    }
-    ok = refit_.error().empty() && (v == "refit-svm" ? refit_.svm().has_value() : refit_.comparison().has_value());
-  } else if (v == "refit-write-stats") {
-    ok = refit_.writeStats(path(a.args[0]));
-  } else if (v == "refit-write-svm") {
-    ok = refit_.writeSvm(path(a.args[0]));
-  }
-  if (!ok) fail(refit_.error().empty() ? "no result" : refit_.error());
-  frame();
+const std::map<std::string, ScriptRunner::Handler>& ScriptRunner::expectTable() {
+  static const std::map<std::string, Handler> table = {
+      {"stage", &ScriptRunner::expectStage},
+      {"selection", &ScriptRunner::expectSelection},
+      {"targets", &ScriptRunner::expectTargets},
+      {"pixel", &ScriptRunner::expectPixel},
+      {"labels", &ScriptRunner::expectLabels},
+      {"image-selection", &ScriptRunner::expectImageSelection},
+      {"label-width", &ScriptRunner::expectLabelWidth},
+      {"status-contains", &ScriptRunner::expectStatus},
+      {"refit-stats", &ScriptRunner::expectRefitStats},
+      {"refit-table", &ScriptRunner::expectRefitTable},
+  };
+  return table;
 }
 
-template <typename Integer, typename Fail>
-void StudioApp::expectRefit(const ScriptAction& a, Integer integer, Fail fail) {
-  const std::string& what = a.args[0];
-  if (what == "refit-stats") {
-    const int n = refit_.stats() ? refit_.stats()->stats.samples : -1;
-    if (a.args.size() != 2 || n != integer(1)) fail(std::to_string(n) + " peduncles");
-  } else if (what == "refit-table") {
-    const auto& c = refit_.comparison();
-    const auto bin = std::find(EvalReport::kBins.begin(), EvalReport::kBins.end(), a.args.size() > 1 ? a.args[1] : "");
-    if (!c || a.args.size() != 3 || bin == EvalReport::kBins.end()) {
-      fail(c ? "expect refit-table BIN N" : "no comparison");
-    } else {
-      const std::size_t i = static_cast<std::size_t>(bin - EvalReport::kBins.begin());
-      if (c->before.bins[i].samples != integer(2) || c->after.bins[i].samples != integer(2))
-        fail(std::to_string(c->before.bins[i].samples) + " / " + std::to_string(c->after.bins[i].samples) + " samples");
-    }
-  } else {
-    fail("unknown refit expectation");
-  }
+ScriptRunner::ScriptRunner(StudioApp& app, const Script& script)
+    : app_(app), script_(script), base_(fs::path(script.file).parent_path()) {
+  park();
 }
 
-int StudioApp::runScript(const Script& script) {
-  Driver driver(*this);
-  const fs::path base = fs::path(script.file).parent_path();
-  auto path = [&](const std::string& p) { return fs::path(p).is_absolute() || base.empty() ? p : (base / p).string(); };
-  int failures = 0;
-  double cpu_at_reset = processCpuMs();
-  for (const ScriptAction& a : script.actions) {
-    const std::string where = script.file + ":" + std::to_string(a.line);
-    auto fail = [&](const std::string& what) {
-      std::cerr << where << ": expectation failed: " << a.text() << " (" << what << ")\n";
-      ++failures;
-    };
-    auto num = [&](std::size_t i) { return scriptFloat(script, a, i); };
-    auto integer = [&](std::size_t i) { return scriptInt(script, a, i); };
+int ScriptRunner::run() {
+  cpu_at_reset_ = processCpuMs();
+  for (const ScriptAction& a : script_.actions) {
+    action_ = &a;
+    where_ = script_.file + ":" + std::to_string(a.line);
     try {
-      const std::string& v = a.verb;
-      if (v == "open") {
-        open(path(a.args[0]));
-        driver.frames(1);
-        if (!error_.empty()) throw InputError(where, error_);
-      } else if (v == "wait-detection") {
-        if (!waitForDetection())
-          throw InputError(where, "detection failed: " + (error_.empty() ? std::string("no capture") : error_));
-        driver.frames(1);
-      } else if (v == "stage") {
-        const auto s = scene::stageFromName(a.args[0]);
-        if (!s) throw InputError(where, "unknown stage '" + a.args[0] + "' (one of " + scene::stageNameList() + ")");
-        setStage(*s);
-        driver.frames(1);
-      } else if (v == "key") {
-        bool ctrl = false, shift = false;
-        for (std::size_t i = 1; i < a.args.size(); ++i) {
-          if (a.args[i] == "ctrl")
-            ctrl = true;
-          else if (a.args[i] == "shift")
-            shift = true;
-          else
-            throw InputError(where, "unknown modifier '" + a.args[i] + "'");
-        }
-        driver.key(keyCode(a.args[0], where), ctrl, shift);
-      } else if (v == "click") {
-        driver.click(num(0), num(1), a.args.size() > 2 && a.args[2] == "right" ? 1 : 0);
-      } else if (v == "drag") {
-        const int steps = a.args.size() > 4 && a.args[4] != "right" ? integer(4) : 10;
-        const bool right = a.args.back() == "right";
-        driver.drag(num(0), num(1), num(2), num(3), std::max(1, steps), right ? 1 : 0);
-      } else if (v == "wheel") {
-        driver.wheel(num(0), num(1), num(2));
-      } else if (v == "click-node" || v == "click-cut") {
-        if (!trace_) throw InputError(where, "no trace shown");
-        PickId id;
-        if (v == "click-node") {
-          id.kind = PickKind::Node;
-          id.target = integer(0);
-          id.direction = integer(1);
-          id.index = integer(2);
-        } else {
-          id.kind = PickKind::CuttingPoint;
-          id.target = id.index = integer(0);
-        }
-        const auto world = pickPosition(*trace_, id);
-        if (!world) throw InputError(where, "no such element in the trace");
-        const auto pixel = windowPixelOf(*world);
-        if (!pixel || !view_rect_.contains(pixel->x(), pixel->y()))
-          throw InputError(where, "the element is not inside the view");
-        driver.click(pixel->x(), pixel->y(), 0);
-      } else if (v == "select-node") {
-        PickId id;
-        id.kind = PickKind::Node;
-        id.target = integer(0);
-        id.direction = integer(1);
-        id.index = integer(2);
-        select(id);
-        driver.frames(1);
-      } else if (v == "select-target") {
-        selectTarget(integer(0));
-        driver.frames(1);
-      } else if (v == "set") {
-        setParameter(a.args[0], a.args[1]);
-        driver.frames(1);
-      } else if (v == "tool") {
-        static const std::map<std::string, LabelTool> tools = {
-            {"inspect", LabelTool::None},          {"fruit-top", LabelTool::FruitTop},
-            {"centreline", LabelTool::Centerline}, {"centerline", LabelTool::Centerline},
-            {"width", LabelTool::Width},           {"cutting-point", LabelTool::CuttingPoint},
-            {"brush", LabelTool::Brush},           {"rectangle", LabelTool::Rectangle}};
-        const auto it = tools.find(a.args[0]);
-        if (it == tools.end()) throw InputError(where, "unknown tool '" + a.args[0] + "'");
-        setLabelTool(it->second);
-        driver.frames(2);
-      } else if (v == "label-from-detection") {
-        if (!trace_ || !labels_doc_) throw InputError(where, "no capture with labels open");
-        const int t = integer(0);
-        if (t < 0 || t >= static_cast<int>(trace_->targets.size()))
-          throw InputError(where, "no detection target " + a.args[0]);
-        if (applyLabelEdit(edits::AddTarget{labelFromDetection(*trace_, t), -1}))
-          label_target_ = static_cast<int>(labels_doc_->labels().targets.size()) - 1;
-        driver.frames(1);
-      } else if (v == "save-labels") {
-        saveLabels();
-        if (!labels_doc_ || labels_doc_->dirty()) throw InputError(where, "labels not saved: " + status_);
-      } else if (v == "camera") {
-        cameraPreset(joined(a, 0));
-        driver.frames(1);
-      } else if (v == "orbit") {
-        const int steps = std::max(1, integer(1));
-        const double step = num(0) / steps;
-        for (int i = 0; i < steps; ++i) {
-          orbit(step, 0);
-          driver.frames(1);
-        }
-      } else if (v == "wait") {
-        driver.frames(std::max(0, integer(0)));
-      } else if (v == "screenshot") {
-        RgbImage image;
-        driver.frames(1, &image);
-        savePng(image, path(a.args[0]));
-      } else if (v == "view-screenshot") {
-        driver.frames(1);
-        saveViewScreenshot(path(a.args[0]));
-      } else if (v == "reset-timer") {
-        timer_.reset();
-        view_.resetRenderTimes();
-        cpu_at_reset = processCpuMs();
-      } else if (v == "print-timer") {
-        const FrameStats s = timer_.stats();
-        const auto& renders = view_.renderTimes();
-        double render_sum = 0;
-        for (double r : renders) render_sum += r;
-        std::printf(
-            "%s: %d frames, mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms (%.1f fps); "
-            "VTK renders %zu, mean %.1f ms; CPU %.1f ms per frame (all threads); last stage step %.1f ms, "
-            "last re-run %.1f ms (detect %.1f ms), scene build %.1f ms; load average %.2f\n",
-            a.args[0].c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), renders.size(),
-            renders.empty() ? 0.0 : render_sum / renders.size(),
-            s.frames > 0 ? (processCpuMs() - cpu_at_reset) / (s.frames + 1) : 0.0, stage_latency_ms_, rerun_latency_ms_,
-            last_detect_ms_, view_.lastBuildMs(), loadAverage());
-        std::fflush(stdout);
-      } else if (v == "print-scene") {
-        std::printf("stage %s:\n%s", scene::stageName(stage_), view_.describeStage(stage_).c_str());
-        std::fflush(stdout);
-      } else if (v.rfind("image-", 0) == 0 || v == "new-label-target" || v == "label-target" ||
-                 v == "peduncle-visible") {
-        runImageAction(a, where, num, integer, driver);
-      } else if (v.rfind("refit-", 0) == 0) {
-        runRefitAction(a, path, fail, [&] { driver.frames(1); });
-      } else if (v == "expect") {
-        const std::string& what = a.args[0];
-        if (what.rfind("refit-", 0) == 0) {
-          expectRefit(a, integer, fail);
-        } else if (what == "stage") {
-          if (a.args.size() < 2 || scene::stageName(stage_) != a.args[1])
-            fail(std::string("stage is ") + scene::stageName(stage_));
-        } else if (what == "selection") {
-          const std::string want = joined(a, 1), have = selectionText(selection_);
-          const bool kind_only = a.args.size() == 2 && want != "none";
-          if (kind_only ? have.rfind(want, 0) != 0 : have != want) fail("selection is " + have);
-        } else if (what == "targets") {
-          if (!trace_) {
-            fail("no trace");
-          } else {
-            const int n = static_cast<int>(trace_->targets.size());
-            int accepted = 0;
-            for (const auto& t : trace_->targets) accepted += t.accepted;
-            if (n != integer(1)) fail(std::to_string(n) + " targets");
-            if (a.args.size() >= 4 && a.args[2] == "accepted" && accepted != integer(3))
-              fail(std::to_string(accepted) + " accepted");
-          }
-        } else if (what == "pixel") {
-          if (a.args.size() != 7) throw InputError(where, "expect pixel X Y R G B TOLERANCE");
-          RgbImage image;
-          driver.frames(1, &image);
-          const int x = integer(1), y = integer(2), tol = integer(6);
-          if (x < 0 || y < 0 || x >= image.width || y >= image.height) {
-            fail("outside the window");
-          } else {
-            const auto px = image.at(x, y);
-            if (std::abs(px[0] - integer(3)) > tol || std::abs(px[1] - integer(4)) > tol ||
-                std::abs(px[2] - integer(5)) > tol)
-              fail("pixel is " + std::to_string(px[0]) + " " + std::to_string(px[1]) + " " + std::to_string(px[2]));
-          }
-        } else if (what == "labels") {
-          const int n = labels_doc_ ? static_cast<int>(labels_doc_->labels().targets.size()) : -1;
-          if (a.args.size() < 2 || n != integer(1)) fail(std::to_string(n) + " labelled targets");
-        } else if (what == "image-selection") {
-          const auto px = imageSelectionPixel();
-          if (a.args.size() != 4) throw InputError(where, "expect image-selection X Y TOL");
-          if (!px)
-            fail("nothing selected on the image");
-          else if ((*px - Eigen::Vector2d(num(1), num(2))).norm() > num(3))
-            fail("selection is at " + std::to_string(px->x()) + ", " + std::to_string(px->y()));
-        } else if (what == "label-width") {
-          if (a.args.size() != 4) throw InputError(where, "expect label-width T MM TOL");
-          const int t = integer(1);
-          const auto* doc = labels();
-          std::optional<double> w;
-          if (doc && t >= 0 && t < static_cast<int>(doc->labels().targets.size()))
-            w = doc->labels().targets[t].meanWidth();
-          if (!w)
-            fail("no width on labelled target " + a.args[1]);
-          else if (std::abs(*w * 1e3 - num(2)) > num(3))
-            fail("width is " + std::to_string(*w * 1e3) + " mm");
-        } else if (what == "status-contains") {
-          const std::string text = joined(a, 1);
-          if (status_.find(text) == std::string::npos) fail("status is '" + status_ + "'");
-        } else {
-          throw InputError(where, "unknown expectation '" + what + "'");
-        }
-      } else if (v == "quit") {
-        break;
-      }
+      const auto it = verbTable().find(a.verb);
+      if (it == verbTable().end()) error("the studio cannot run '" + a.verb + "'");
+      (this->*(it->second))();
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 2;
     }
-    if (window_.shouldClose()) break;
+    if (quit_ || app_.windowClosing()) break;
   }
-  return failures == 0 ? 0 : 1;
+  return failures_ == 0 ? 0 : 1;
+}
+
+std::string ScriptRunner::joined(std::size_t from) const {
+  std::string s;
+  for (std::size_t i = from; i < argCount(); ++i) s += (i > from ? " " : "") + arg(i);
+  return s;
+}
+
+std::string ScriptRunner::path(const std::string& p) const {
+  return fs::path(p).is_absolute() || base_.empty() ? p : (base_ / p).string();
+}
+
+void ScriptRunner::error(const std::string& what) const { throw InputError(where_, what); }
+
+void ScriptRunner::fail(const std::string& what) {
+  std::cerr << where_ << ": expectation failed: " << action_->text() << " (" << what << ")\n";
+  ++failures_;
+}
+
+// ---------------------------------------------------------------- synthetic input
+
+void ScriptRunner::park() {
+  input_.has_mouse = true;
+  input_.x = input_.y = -FLT_MAX;
+  input_.buttons = {false, false, false};
+}
+
+void ScriptRunner::frames(int n, RgbImage* capture) {
+  for (int i = 0; i < n; ++i) {
+    app_.frame(&input_, i + 1 == n ? capture : nullptr);
+    input_.keys_pressed.clear();
+    input_.wheel = 0;
+    input_.ctrl = input_.shift = false;
+  }
+}
+
+void ScriptRunner::click(float x, float y, int button) {
+  input_.x = x;
+  input_.y = y;
+  frames(1);  // hover first, as a real cursor would
+  input_.buttons[button] = true;
+  frames(1);
+  input_.buttons[button] = false;
+  frames(1);
+  park();
+  frames(1);  // the selection is drawn
+}
+
+void ScriptRunner::drag(float x0, float y0, float x1, float y1, int steps, int button) {
+  input_.x = x0;
+  input_.y = y0;
+  frames(1);
+  input_.buttons[button] = true;
+  frames(1);
+  for (int i = 1; i <= steps; ++i) {
+    const float t = static_cast<float>(i) / steps;
+    input_.x = x0 + (x1 - x0) * t;
+    input_.y = y0 + (y1 - y0) * t;
+    frames(1);
+  }
+  input_.buttons[button] = false;
+  frames(1);
+  park();
+}
+
+Eigen::Vector2f ScriptRunner::imageToWindow(float x, float y) const {
+  if (!app_.imageShown() || !app_.imageView().available()) error("no image shown (image-tab image?)");
+  const auto w = app_.windowPixelOfImage(Eigen::Vector2d(x, y));
+  if (!w || !app_.imageRect().contains(w->x(), w->y()))
+    error("image pixel " + arg(0) + " " + arg(1) + " is outside the image panel");
+  return *w;
+}
+
+// ---------------------------------------------------------------- documents, stage, selection
+
+void ScriptRunner::open() {
+  app_.open(path(arg(0)));
+  frames(1);
+  if (!app_.lastError().empty()) error(app_.lastError());
+}
+
+void ScriptRunner::waitDetection() {
+  if (!app_.waitForDetection())
+    error("detection failed: " + (app_.lastError().empty() ? std::string("no capture") : app_.lastError()));
+  frames(1);
+}
+
+void ScriptRunner::stage() {
+  const auto s = scene::stageFromName(arg(0));
+  if (!s) error("unknown stage '" + arg(0) + "' (one of " + scene::stageNameList() + ")");
+  app_.setStage(*s);
+  frames(1);
+}
+
+void ScriptRunner::key() {
+  bool ctrl = false, shift = false;
+  for (std::size_t i = 1; i < argCount(); ++i) {
+    if (arg(i) == "ctrl")
+      ctrl = true;
+    else if (arg(i) == "shift")
+      shift = true;
+    else
+      error("unknown modifier '" + arg(i) + "'");
+  }
+  input_.keys_pressed = {keyCode(arg(0), where_)};
+  input_.ctrl = ctrl;
+  input_.shift = shift;
+  frames(1);
+  frames(1);
+}
+
+void ScriptRunner::clickAt() { click(num(0), num(1), argCount() > 2 && arg(2) == "right" ? 1 : 0); }
+
+void ScriptRunner::dragAt() {
+  const int steps = argCount() > 4 && arg(4) != "right" ? integer(4) : 10;
+  const bool right = action_->args.back() == "right";
+  drag(num(0), num(1), num(2), num(3), std::max(1, steps), right ? 1 : 0);
+}
+
+void ScriptRunner::wheel() {
+  input_.x = num(0);
+  input_.y = num(1);
+  input_.wheel = num(2);
+  frames(1);
+  park();
+  frames(1);
+}
+
+void ScriptRunner::clickElement() {
+  const Trace* trace = app_.trace();
+  if (!trace) error("no trace shown");
+  PickId id;
+  if (action_->verb == "click-node") {
+    id.kind = PickKind::Node;
+    id.target = integer(0);
+    id.direction = integer(1);
+    id.index = integer(2);
+  } else {
+    id.kind = PickKind::CuttingPoint;
+    id.target = id.index = integer(0);
+  }
+  const auto world = pickPosition(*trace, id);
+  if (!world) error("no such element in the trace");
+  const auto pixel = app_.windowPixelOf(*world);
+  if (!pixel || !app_.viewRect().contains(pixel->x(), pixel->y())) error("the element is not inside the view");
+  click(pixel->x(), pixel->y(), 0);
+}
+
+void ScriptRunner::selectNode() {
+  PickId id;
+  id.kind = PickKind::Node;
+  id.target = integer(0);
+  id.direction = integer(1);
+  id.index = integer(2);
+  app_.select(id);
+  frames(1);
+}
+
+void ScriptRunner::selectTarget() {
+  app_.selectTarget(integer(0));
+  frames(1);
+}
+
+void ScriptRunner::set() {
+  app_.setParameter(arg(0), arg(1));
+  frames(1);
+}
+
+// ---------------------------------------------------------------- labels
+
+void ScriptRunner::tool() {
+  static const std::map<std::string, LabelTool> tools = {
+      {"inspect", LabelTool::None},          {"fruit-top", LabelTool::FruitTop},
+      {"centreline", LabelTool::Centerline}, {"centerline", LabelTool::Centerline},
+      {"width", LabelTool::Width},           {"cutting-point", LabelTool::CuttingPoint},
+      {"brush", LabelTool::Brush},           {"rectangle", LabelTool::Rectangle}};
+  const auto it = tools.find(arg(0));
+  if (it == tools.end()) error("unknown tool '" + arg(0) + "'");
+  app_.labels().setTool(it->second);
+  frames(2);
+}
+
+void ScriptRunner::fromDetection() {
+  LabelSession& labels = app_.labels();
+  const Trace* trace = app_.trace();
+  if (!trace || !labels.document()) error("no capture with labels open");
+  const int t = integer(0);
+  if (t < 0 || t >= static_cast<int>(trace->targets.size())) error("no detection target " + arg(0));
+  labels.addTarget(labelFromDetection(*trace, t));
+  frames(1);
+}
+
+void ScriptRunner::saveLabels() {
+  app_.saveLabels();
+  const AnnotationDocument* doc = app_.labels().document();
+  if (!doc || doc->dirty()) error("labels not saved: " + app_.status());
+}
+
+void ScriptRunner::newLabelTarget() {
+  LabelSession& labels = app_.labels();
+  if (!labels.document()) error("no capture with labels open");
+  labels.addTarget(LabelledTarget{});
+  frames(1);
+}
+
+void ScriptRunner::labelTarget() {
+  LabelSession& labels = app_.labels();
+  const int t = integer(0);
+  if (!labels.document() || t < 0 || t >= labels.targetCount()) error("no labelled target " + arg(0));
+  labels.setActiveTarget(t);
+  frames(1);
+}
+
+void ScriptRunner::peduncleVisible() {
+  if (arg(0) != "yes" && arg(0) != "no") error("peduncle-visible yes|no");
+  LabelSession& labels = app_.labels();
+  if (!labels.document() || labels.activeTarget() < 0) error("no active labelled target");
+  labels.setPeduncleVisible(labels.activeTarget(), arg(0) == "yes");
+  frames(1);
+}
+
+// ---------------------------------------------------------------- view, frames, timing
+
+void ScriptRunner::camera() {
+  app_.cameraPreset(joined(0));
+  frames(1);
+}
+
+void ScriptRunner::orbit() {
+  const int steps = std::max(1, integer(1));
+  const double step = num(0) / steps;
+  for (int i = 0; i < steps; ++i) {
+    app_.orbit(step, 0);
+    frames(1);
+  }
+}
+
+void ScriptRunner::wait() { frames(std::max(0, integer(0))); }
+
+void ScriptRunner::screenshot() {
+  RgbImage image;
+  frames(1, &image);
+  savePng(image, path(arg(0)));
+}
+
+void ScriptRunner::viewScreenshot() {
+  frames(1);
+  app_.saveViewScreenshot(path(arg(0)));
+}
+
+void ScriptRunner::resetTimer() {
+  app_.frameTimer().reset();
+  app_.view().resetRenderTimes();
+  cpu_at_reset_ = processCpuMs();
+}
+
+void ScriptRunner::printTimer() {
+  const FrameStats s = app_.frameTimer().stats();
+  const auto& renders = app_.view().renderTimes();
+  double render_sum = 0;
+  for (double r : renders) render_sum += r;
+  std::printf(
+      "%s: %d frames, mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms (%.1f fps); "
+      "VTK renders %zu, mean %.1f ms; CPU %.1f ms per frame (all threads); last stage step %.1f ms, "
+      "last re-run %.1f ms (detect %.1f ms), scene build %.1f ms; load average %.2f\n",
+      arg(0).c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), renders.size(),
+      renders.empty() ? 0.0 : render_sum / renders.size(),
+      s.frames > 0 ? (processCpuMs() - cpu_at_reset_) / (s.frames + 1) : 0.0, app_.lastStageLatencyMs(),
+      app_.lastRerunLatencyMs(), app_.lastDetectMs(), app_.view().lastBuildMs(), loadAverage());
+  std::fflush(stdout);
+}
+
+void ScriptRunner::printScene() {
+  std::printf("stage %s:\n%s", scene::stageName(app_.stage()), app_.view().describeStage(app_.stage()).c_str());
+  std::fflush(stdout);
+}
+
+void ScriptRunner::quit() { quit_ = true; }
+
+// ---------------------------------------------------------------- image panel
+
+void ScriptRunner::imageLayout() {
+  if (arg(0) != "side" && arg(0) != "tabbed") error("image-layout side|tabbed");
+  app_.setImageSideBySide(arg(0) == "side");
+  frames(2);
+}
+
+void ScriptRunner::imageTab() {
+  if (arg(0) != "3d" && arg(0) != "image") error("image-tab 3d|image");
+  app_.showImageTab(arg(0) == "image");
+  frames(2);
+}
+
+void ScriptRunner::imageClick() {
+  const auto w = imageToWindow(num(0), num(1));
+  click(w.x(), w.y(), argCount() > 2 && arg(2) == "right" ? 1 : 0);
+}
+
+void ScriptRunner::imageDrag() {
+  const auto w0 = imageToWindow(num(0), num(1)), w1 = imageToWindow(num(2), num(3));
+  drag(w0.x(), w0.y(), w1.x(), w1.y(), argCount() > 4 ? std::max(1, integer(4)) : 10, 0);
+}
+
+void ScriptRunner::imageZoom() {
+  app_.imageView().setZoom(num(0), Eigen::Vector2d(num(1), num(2)));
+  frames(1);
+}
+
+void ScriptRunner::imageFit() {
+  app_.imageView().fit();
+  frames(1);
+}
+
+void ScriptRunner::imageLayer() {
+  const auto layer = scene::imageLayerFromName(arg(0));
+  if (!layer) error("unknown image layer '" + arg(0) + "'");
+  if (arg(1) != "on" && arg(1) != "off") error("image-layer NAME on|off [OPACITY]");
+  ImageView& view = app_.imageView();
+  view.layers().enabled(*layer) = arg(1) == "on";
+  if (argCount() > 2) view.layers().alpha(*layer) = std::clamp(num(2), 0.f, 1.f);
+  view.layersChanged();
+  frames(1);
+}
+
+// ---------------------------------------------------------------- refit
+
+void ScriptRunner::refit() {
+  constexpr auto kPollPause = std::chrono::milliseconds(10);  // frames while a refit job runs
+  const std::string& v = action_->verb;
+  RefitSession& session = app_.refit();
+  app_.refitView().open = true;
+  frames(1);  // the window binds itself to the open dataset
+  bool ok = true;
+  if (v == "refit-stats") {
+    ok = session.fitStats();
+  } else if (v == "refit-svm" || v == "refit-compare") {
+    if (v == "refit-svm")
+      session.startSvm();
+    else
+      session.startCompare(app_.config());
+    while (session.svmBusy() || session.compareBusy()) {
+      frames(1);
+      std::this_thread::sleep_for(kPollPause);
+    }
+    ok = session.error().empty() && (v == "refit-svm" ? session.svm().has_value() : session.comparison().has_value());
+  } else if (v == "refit-write-stats") {
+    ok = session.writeStats(path(arg(0)));
+  } else if (v == "refit-write-svm") {
+    ok = session.writeSvm(path(arg(0)));
+  }
+  if (!ok) fail(session.error().empty() ? "no result" : session.error());
+  frames(1);
+}
+
+// ---------------------------------------------------------------- expectations
+
+void ScriptRunner::expect() {
+  const std::string& what = arg(0);
+  const auto it = expectTable().find(what);
+  if (it != expectTable().end())
+    (this->*(it->second))();
+  else if (what.rfind("refit-", 0) == 0)
+    fail("unknown refit expectation");
+  else
+    error("unknown expectation '" + what + "'");
+}
+
+void ScriptRunner::expectStage() {
+  const char* shown = scene::stageName(app_.stage());
+  if (argCount() < 2 || shown != arg(1)) fail(std::string("stage is ") + shown);
+}
+
+void ScriptRunner::expectSelection() {
+  const std::string want = joined(1), have = selectionText(app_.selection());
+  const bool kind_only = argCount() == 2 && want != "none";
+  if (kind_only ? have.rfind(want, 0) != 0 : have != want) fail("selection is " + have);
+}
+
+void ScriptRunner::expectTargets() {
+  const Trace* trace = app_.trace();
+  if (!trace) {
+    fail("no trace");
+    return;
+  }
+  const int n = static_cast<int>(trace->targets.size());
+  int accepted = 0;
+  for (const auto& t : trace->targets) accepted += t.accepted;
+  if (n != integer(1)) fail(std::to_string(n) + " targets");
+  if (argCount() >= 4 && arg(2) == "accepted" && accepted != integer(3)) fail(std::to_string(accepted) + " accepted");
+}
+
+void ScriptRunner::expectPixel() {
+  if (argCount() != 7) error("expect pixel X Y R G B TOLERANCE");
+  RgbImage image;
+  frames(1, &image);
+  const int x = integer(1), y = integer(2), tol = integer(6);
+  if (x < 0 || y < 0 || x >= image.width || y >= image.height) {
+    fail("outside the window");
+    return;
+  }
+  const auto px = image.at(x, y);
+  if (std::abs(px[0] - integer(3)) > tol || std::abs(px[1] - integer(4)) > tol || std::abs(px[2] - integer(5)) > tol)
+    fail("pixel is " + std::to_string(px[0]) + " " + std::to_string(px[1]) + " " + std::to_string(px[2]));
+}
+
+void ScriptRunner::expectLabels() {
+  const LabelSession& labels = app_.labels();
+  const int n = labels.document() ? labels.targetCount() : -1;
+  if (argCount() < 2 || n != integer(1)) fail(std::to_string(n) + " labelled targets");
+}
+
+void ScriptRunner::expectImageSelection() {
+  const auto px = app_.imageSelectionPixel();
+  if (argCount() != 4) error("expect image-selection X Y TOL");
+  if (!px)
+    fail("nothing selected on the image");
+  else if ((*px - Eigen::Vector2d(num(1), num(2))).norm() > num(3))
+    fail("selection is at " + std::to_string(px->x()) + ", " + std::to_string(px->y()));
+}
+
+void ScriptRunner::expectLabelWidth() {
+  if (argCount() != 4) error("expect label-width T MM TOL");
+  const int t = integer(1);
+  const AnnotationDocument* doc = app_.labels().document();
+  std::optional<double> w;
+  if (doc && t >= 0 && t < static_cast<int>(doc->labels().targets.size())) w = doc->labels().targets[t].meanWidth();
+  if (!w)
+    fail("no width on labelled target " + arg(1));
+  else if (std::abs(*w * 1e3 - num(2)) > num(3))
+    fail("width is " + std::to_string(*w * 1e3) + " mm");
+}
+
+void ScriptRunner::expectStatus() {
+  const std::string text = joined(1);
+  if (app_.status().find(text) == std::string::npos) fail("status is '" + app_.status() + "'");
+}
+
+void ScriptRunner::expectRefitStats() {
+  const RefitSession& session = app_.refit();
+  const int n = session.stats() ? session.stats()->stats.samples : -1;
+  if (argCount() != 2 || n != integer(1)) fail(std::to_string(n) + " peduncles");
+}
+
+void ScriptRunner::expectRefitTable() {
+  const auto& c = app_.refit().comparison();
+  const auto bin = std::find(EvalReport::kBins.begin(), EvalReport::kBins.end(), argCount() > 1 ? arg(1) : "");
+  if (!c || argCount() != 3 || bin == EvalReport::kBins.end()) {
+    fail(c ? "expect refit-table BIN N" : "no comparison");
+    return;
+  }
+  const std::size_t i = static_cast<std::size_t>(bin - EvalReport::kBins.begin());
+  if (c->before.bins[i].samples != integer(2) || c->after.bins[i].samples != integer(2))
+    fail(std::to_string(c->before.bins[i].samples) + " / " + std::to_string(c->after.bins[i].samples) + " samples");
 }
 
 }  // namespace cutpoint::studio

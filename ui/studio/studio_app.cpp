@@ -32,7 +32,12 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-StudioApp::StudioApp(StudioOptions options) : options_(std::move(options)) {}
+StudioApp::StudioApp(StudioOptions options) : options_(std::move(options)) {
+  labels_.setReporter([this](const std::string& text, bool is_error) {
+    status_ = text;
+    if (is_error) error_ = text;
+  });
+}
 
 StudioApp::~StudioApp() {
   closeLabels();
@@ -228,7 +233,7 @@ void StudioApp::applyResult(DetectionResult result) {
   trace_ = std::move(result.trace);
   view_.setTrace(trace_);
   image_view_.setTrace(trace_, capture_);
-  if ((!same_capture || !labels_doc_) && !shown_trace_only_) openLabelsForCapture();
+  if ((!same_capture || !labels_.document()) && !shown_trace_only_) openLabelsForCapture();
   // Point indices survive a re-run; everything else is renumbered.
   if (!(same_capture && selection_.kind == PickKind::Point)) selection_ = {};
   hovered_.reset();
@@ -385,7 +390,7 @@ void StudioApp::handleShortcuts() {
     if (ImGui::IsKeyPressed(GLFW_KEY_1 + i, false)) setStage(scene::kAllStages[i]);
   if (ImGui::IsKeyPressed(GLFW_KEY_F, false) && !io.KeyCtrl) cameraPreset("selection");
   if (ImGui::IsKeyPressed(GLFW_KEY_R, false) && !io.KeyCtrl) cameraPreset("reset");
-  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false) && !width_first_) select({});
+  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false) && !labels_.widthStart()) select({});
   if (ImGui::IsKeyPressed(GLFW_KEY_F5, false)) rerun();
   if (ImGui::IsKeyPressed(GLFW_KEY_I, false) && !io.KeyCtrl && !prefs_.image_side_by_side)
     showImageTab(!prefs_.image_tab);

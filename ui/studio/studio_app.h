@@ -22,6 +22,7 @@
 #include "cutpoint/studio/gl_window.h"
 #include "cutpoint/studio/image.h"
 #include "cutpoint/studio/image_view.h"
+#include "cutpoint/studio/label_session.h"
 #include "cutpoint/studio/label_tools.h"
 #include "cutpoint/studio/preferences.h"
 #include "cutpoint/studio/refit.h"
@@ -134,17 +135,13 @@ class StudioApp {
   // that shows it (ms; 0 until measured).
   double lastStageLatencyMs() const { return stage_latency_ms_; }
   double lastRerunLatencyMs() const { return rerun_latency_ms_; }
-  // --- Labels (issue 5): the capture's labels document and the tools.
-  const AnnotationDocument* labels() const { return labels_doc_ ? &*labels_doc_ : nullptr; }
-  const std::string& labelsError() const { return labels_error_; }
-  LabelTool labelTool() const { return tool_; }
-  void setLabelTool(LabelTool tool);
-  int activeLabelTarget() const { return label_target_; }
-  void setActiveLabelTarget(int target) { label_target_ = target; }
-  // Applies one edit to the labels (an undo step); false, with the reason in
-  // the status bar, if it does not fit.
-  bool applyLabelEdit(const Edit& edit);
-  void saveLabels();  // status bar says how it went
+  double lastDetectMs() const { return last_detect_ms_; }  // the shown trace's detection
+  bool windowClosing() const { return window_.shouldClose(); }
+  // --- Labels: the capture's labels document and the tools (label_session.h);
+  // its messages go to the status bar.
+  LabelSession& labels() { return labels_; }
+  const LabelSession& labels() const { return labels_; }
+  void saveLabels();  // and recounts the dataset's labelled targets
 
   // --- Targets list: which targets show and in which order (target_list.h).
   TargetFilter targetFilter() const { return target_filter_; }
@@ -168,11 +165,11 @@ class StudioApp {
   bool imageTabShown() const { return prefs_.image_tab; }  // tabbed: the image is in front
   void showImageTab(bool image);
   Rect imageRect() const { return image_rect_; }
+  bool imageShown() const { return image_shown_; }  // the image panel was drawn last frame
   // Window pixel of an image pixel as laid out last frame (nullopt: no image shown).
   std::optional<Eigen::Vector2f> windowPixelOfImage(const Eigen::Vector2d& pixel) const;
   // The image pixel where the current selection is marked on the image.
   std::optional<Eigen::Vector2d> imageSelectionPixel() const;
-  bool setPeduncleVisible(int target, bool visible);  // a labels edit
 
   // --- Refit (issue 5 items 3-5): the Refit window over the open dataset.
   RefitSession& refit() { return refit_; }
@@ -211,15 +208,7 @@ class StudioApp {
   void drawDagPanel();     // panel_dag.cpp
   void drawViewModeBar();  // panels_image.cpp
   void drawImagePanel();
-  bool handleImageLabelMouse(const scene::CaptureImage& image, bool hovered);
   void drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImage& image);
-  template <typename Path, typename Fail, typename Frame>
-  void runRefitAction(const ScriptAction& a, Path path, Fail fail, Frame frame);  // script_runner.cpp
-  template <typename Integer, typename Fail>
-  void expectRefit(const ScriptAction& a, Integer integer, Fail fail);
-  template <typename Num, typename Integer, typename DriverT>
-  void runImageAction(const ScriptAction& a, const std::string& where, Num num, Integer integer, DriverT& driver);
-
   StudioOptions options_;
   Preferences prefs_;
   GlWindow window_;
@@ -251,25 +240,7 @@ class StudioApp {
   bool handleLabelMouse();  // true when the left button belongs to a label tool
   void handleLabelShortcuts();
   void refreshDatasetLabels();
-  int ensureLabelTarget();  // the active labelled target, or a new one (-1 if none can be made)
-  ViewGeometry viewGeometry() const;
-  std::optional<LabelPoint> snapUnderCursor() const;
-  std::optional<PointRef> handleUnderCursor() const;
-  std::optional<AnnotationDocument> labels_doc_;
-  std::string labels_error_;
-  LabelTool tool_ = LabelTool::None;
-  int label_target_ = -1;
-  SampleClass brush_class_ = SampleClass::Tomato;
-  float brush_radius_px_ = 12.f;
-  bool show_labels_ = true;
-  bool labels_tab_open_ = false;
-  bool select_labels_tab_ = false;  // a tool was chosen outside the tab (menu, tests)
-  std::optional<PointRef> label_selected_, handle_drag_;
-  std::optional<LabelPoint> handle_preview_, width_first_;
-  std::vector<std::uint32_t> brushed_;
-  bool brushing_ = false, rect_selecting_ = false;
-  float rect_x0_ = 0, rect_y0_ = 0;
-  char note_buffer_[256] = {};
+  LabelSession labels_;
 
   RefitSession refit_;
   RefitViewState refit_view_;
@@ -295,8 +266,6 @@ class StudioApp {
   int image_drag_button_ = -1;
   bool image_drag_moved_ = false;
   float image_press_x_ = 0, image_press_y_ = 0;
-  std::optional<Eigen::Vector2d> image_width_first_, image_rect_first_;
-  bool image_brushing_ = false;
 
   // Layout (window pixels), recomputed when the window size changes.
   Rect menu_rect_, left_rect_, right_rect_, view_area_, curves_rect_, status_rect_;
