@@ -18,12 +18,16 @@ foreach(src ${CUTPOINT_UI_TEST_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_link_libraries(${name} PRIVATE cutpoint_scene cutpoint_core GTest::gtest GTest::gtest_main
                                         nlohmann_json::nlohmann_json)
-  # The scene model's tests need neither VTK nor a display.
+  # The scene model's tests need neither VTK nor a display; the studio's
+  # GUI-free sessions link the studio library but open no window.
   set(needs_display ON)
   if(name STREQUAL "test_scene" OR name STREQUAL "test_scene_pictures")
     set(needs_display OFF)
   else()
     target_link_libraries(${name} PRIVATE cutpoint_render)
+  endif()
+  if(name STREQUAL "test_studio_label_session")
+    set(needs_display OFF)
   endif()
   if(name MATCHES "^test_studio_")
     target_link_libraries(${name} PRIVATE cutpoint_studio_lib)
