@@ -152,7 +152,7 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
 }
 
 void StudioApp::drawCurvesPanel() {
-  placeNextWindow(curves_rect_, relayout_);
+  placeNextWindow(layout_.curves, layout_.relayout);
   ImGui::Begin("Mahalanobis curves", nullptr, ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
   if (!trace_ || trace_->targets.empty()) {
     ImGui::TextDisabled("no target");

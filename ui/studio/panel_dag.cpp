@@ -43,7 +43,7 @@ int StudioApp::dagSelectedNode() const {
 }
 
 void StudioApp::drawDagPanel() {
-  placeNextWindow(dag_rect_, relayout_);
+  placeNextWindow(layout_.dag, layout_.relayout);
   ImGui::Begin("DAG", nullptr, ImGuiWindowFlags_NoScrollbar);
   dag_.drawn = false;
   if (!trace_) {

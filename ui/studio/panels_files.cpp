@@ -39,19 +39,19 @@ ImVec4 statusColour(const DatasetEntry& e) {
 }  // namespace
 
 void StudioApp::drawFilesPanel() {
-  Rect r = left_rect_;
-  r.h = left_rect_.h * 0.36f;
-  placeNextWindow(r, relayout_);
+  Rect r = layout_.left;
+  r.h = layout_.left.h * 0.36f;
+  placeNextWindow(r, layout_.relayout);
   ImGui::Begin("Files");
 
   ImGui::SetNextItemWidth(-60);
-  const bool enter = ImGui::InputTextWithHint("##path", "capture file or folder", path_input_, sizeof path_input_,
-                                              ImGuiInputTextFlags_EnterReturnsTrue);
+  const bool enter = ImGui::InputTextWithHint("##path", "capture file or folder", browser_.path_input,
+                                              sizeof browser_.path_input, ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
-  if ((ImGui::Button("Open") || enter) && path_input_[0]) open(path_input_);
+  if ((ImGui::Button("Open") || enter) && browser_.path_input[0]) open(browser_.path_input);
 
-  if (!dataset_.empty() && ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) {
-    ImGui::TextDisabled("%s (%zu)", fs::path(dataset_folder_).filename().c_str(), dataset_.size());
+  if (!dataset_.entries.empty() && ImGui::CollapsingHeader("Dataset", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::TextDisabled("%s (%zu)", fs::path(dataset_.folder).filename().c_str(), dataset_.entries.size());
     ImGui::SameLine();
     if (ImGui::ArrowButton("##prev", ImGuiDir_Up)) nextCapture(-1);
     ImGui::SameLine();
@@ -61,28 +61,28 @@ void StudioApp::drawFilesPanel() {
         "and labelled targets (L n; '-' = no labels file).");
     ImGui::SameLine();
     if (ImGui::SmallButton("next unlabelled")) {
-      const int n = static_cast<int>(dataset_.size());
+      const int n = static_cast<int>(dataset_.entries.size());
       for (int k = 1; k <= n; ++k) {
-        const int i = (dataset_index_ + k) % n;
-        if (dataset_[i].labelled_targets <= 0) {
-          dataset_index_ = i;
-          openCapture(dataset_[i].file);
+        const int i = (dataset_.index + k) % n;
+        if (dataset_.entries[i].labelled_targets <= 0) {
+          dataset_.index = i;
+          openCapture(dataset_.entries[i].file);
           break;
         }
       }
     }
-    ImGui::BeginChild("##dataset", ImVec2(0, std::min(160.f, 22.f * dataset_.size() + 8.f)), true);
-    for (int i = 0; i < static_cast<int>(dataset_.size()); ++i) {
-      const DatasetEntry& e = dataset_[i];
+    ImGui::BeginChild("##dataset", ImVec2(0, std::min(160.f, 22.f * dataset_.entries.size() + 8.f)), true);
+    for (int i = 0; i < static_cast<int>(dataset_.entries.size()); ++i) {
+      const DatasetEntry& e = dataset_.entries[i];
       char buf[32];
       ImGui::PushID(i);
-      if (ImGui::Selectable(fs::path(e.file).filename().c_str(), i == dataset_index_, 0,
+      if (ImGui::Selectable(fs::path(e.file).filename().c_str(), i == dataset_.index, 0,
                             ImVec2(ImGui::GetContentRegionAvail().x - 112, 0)))
-        if (i != dataset_index_) {
-          dataset_index_ = i;
+        if (i != dataset_.index) {
+          dataset_.index = i;
           openCapture(e.file);
         }
-      if (i == dataset_index_ && relayout_) ImGui::SetScrollHereY();
+      if (i == dataset_.index && layout_.relayout) ImGui::SetScrollHereY();
       if (!e.error.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", e.error.c_str());
       ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 108);
       ImGui::TextColored(statusColour(e), "%s", statusText(e, buf, sizeof buf));
@@ -98,7 +98,7 @@ void StudioApp::drawFilesPanel() {
 
   if (ImGui::CollapsingHeader("Recent", prefs_.recent_files.empty() ? 0 : ImGuiTreeNodeFlags_DefaultOpen)) {
     for (const auto& f : prefs_.recent_files) {
-      if (ImGui::Selectable(fs::path(f).filename().c_str(), f == capture_ || f == dataset_folder_)) {
+      if (ImGui::Selectable(fs::path(f).filename().c_str(), f == capture_ || f == dataset_.folder)) {
         open(f);
         break;  // open() may reorder the list
       }
@@ -108,16 +108,16 @@ void StudioApp::drawFilesPanel() {
 
   if (ImGui::CollapsingHeader("Browse")) {
     if (ImGui::Button("Up")) {
-      const fs::path parent = fs::path(browse_folder_).parent_path();
-      if (!parent.empty()) browse_folder_ = parent.string();
+      const fs::path parent = fs::path(browser_.folder).parent_path();
+      if (!parent.empty()) browser_.folder = parent.string();
     }
     ImGui::SameLine();
-    if (ImGui::Button("Open folder as dataset")) open(browse_folder_);
-    ImGui::TextWrapped("%s", browse_folder_.c_str());
+    if (ImGui::Button("Open folder as dataset")) open(browser_.folder);
+    ImGui::TextWrapped("%s", browser_.folder.c_str());
     ImGui::BeginChild("##browse", ImVec2(0, 0), true);
     std::vector<fs::directory_entry> entries;
     std::error_code ec;
-    for (fs::directory_iterator it(browse_folder_, fs::directory_options::skip_permission_denied, ec), end;
+    for (fs::directory_iterator it(browser_.folder, fs::directory_options::skip_permission_denied, ec), end;
          !ec && it != end; it.increment(ec)) {
       const auto name = it->path().filename().string();
       if (name.empty() || name[0] == '.') continue;
@@ -135,7 +135,7 @@ void StudioApp::drawFilesPanel() {
       const std::string label = (dir ? "[dir] " : "") + entry.path().filename().string();
       if (ImGui::Selectable(label.c_str(), entry.path().string() == capture_, ImGuiSelectableFlags_AllowDoubleClick)) {
         if (dir) {
-          browse_folder_ = entry.path().string();
+          browser_.folder = entry.path().string();
           break;
         }
         open(entry.path().string());

@@ -1,7 +1,8 @@
 // The Image panel: the capture's colour image (RGB-D pairs, organized
 // clouds) with its layers, zoom and pan, the pixel read-out, selection
-// linked with the 3D view, and the label tools on the image. What is drawn
-// comes from ui/scene's image overlay model; this file only draws it.
+// linked with the 3D view, and the label tools on the image (their state is
+// the LabelSession's). What is drawn comes from ui/scene's image overlay
+// model; this file only draws it.
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
@@ -36,7 +37,7 @@ ImVec2 vec(const Eigen::Vector2d& p) { return ImVec2(static_cast<float>(p.x()), 
 void StudioApp::setImageSideBySide(bool side) {
   if (side == prefs_.image_side_by_side) return;
   prefs_.image_side_by_side = side;
-  relayout_ = true;  // the View and Image windows change places
+  layout_.relayout = true;  // the View and Image windows change places
 }
 
 void StudioApp::showImageTab(bool image) {
@@ -45,13 +46,13 @@ void StudioApp::showImageTab(bool image) {
 }
 
 std::optional<Eigen::Vector2f> StudioApp::windowPixelOfImage(const Eigen::Vector2d& pixel) const {
-  if (!image_view_.available()) return std::nullopt;
-  const Eigen::Vector2d w = image_view_.viewport().toWindow(pixel.x(), pixel.y());
+  if (!image_.view.available()) return std::nullopt;
+  const Eigen::Vector2d w = image_.view.viewport().toWindow(pixel.x(), pixel.y());
   return w.cast<float>();
 }
 
 std::optional<Eigen::Vector2d> StudioApp::imageSelectionPixel() const {
-  const scene::CaptureImage* image = image_view_.image();
+  const scene::CaptureImage* image = image_.view.image();
   if (!image || !trace_ || !selection_.valid()) return std::nullopt;
   if (selection_.kind == PickKind::Point && selection_.index >= 0 &&
       static_cast<std::size_t>(selection_.index) < image->cloud->size())
@@ -62,8 +63,8 @@ std::optional<Eigen::Vector2d> StudioApp::imageSelectionPixel() const {
 }
 
 void StudioApp::drawViewModeBar() {
-  ImGui::SetNextWindowPos(ImVec2(mode_rect_.x, mode_rect_.y));
-  ImGui::SetNextWindowSize(ImVec2(mode_rect_.w, mode_rect_.h));
+  ImGui::SetNextWindowPos(ImVec2(layout_.mode.x, layout_.mode.y));
+  ImGui::SetNextWindowSize(ImVec2(layout_.mode.w, layout_.mode.h));
   ImGui::Begin("##view_mode", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoBringToFrontOnFocus);
@@ -76,20 +77,20 @@ void StudioApp::drawViewModeBar() {
   }
   bool side = prefs_.image_side_by_side;
   if (ImGui::Checkbox("side by side", &side)) setImageSideBySide(side);
-  if (!image_view_.error().empty() && trace_) {
+  if (!image_.view.error().empty() && trace_) {
     ImGui::SameLine(0, 20);
-    ImGui::TextDisabled("%s", image_view_.error().c_str());
+    ImGui::TextDisabled("%s", image_.view.error().c_str());
   }
   ImGui::End();
 }
 
 void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImage& image) {
   const ImGuiIO& io = ImGui::GetIO();
-  const ImageViewport& vp = image_view_.viewport();
+  const ImageViewport& vp = image_.view.viewport();
   if (const auto& first = labels_.imageWidthStart()) {
     const Eigen::Vector2d a = vp.toWindow(first->x(), first->y());
     draw->AddCircle(vec(a), 4.f, kWidthPreview, 12, 2.f);
-    if (image_rect_.contains(io.MousePos.x, io.MousePos.y)) {
+    if (layout_.image.contains(io.MousePos.x, io.MousePos.y)) {
       draw->AddLine(vec(a), io.MousePos, kWidthPreview, 1.f);
       // Live width at the line's foreground depth, as the second click will place it.
       const Eigen::Vector2d b = vp.toImage(io.MousePos.x, io.MousePos.y);
@@ -103,13 +104,13 @@ void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImag
   const bool labelling = labels_.panel().tab_open;
   if (doc && labelling && labels_.tool() == LabelTool::Centerline && t >= 0 &&
       t < static_cast<int>(doc->labels().targets.size()) && !doc->labels().targets[t].centerline.empty() &&
-      image_rect_.contains(io.MousePos.x, io.MousePos.y)) {
+      layout_.image.contains(io.MousePos.x, io.MousePos.y)) {
     if (const auto from = image.project(doc->labels().targets[t].centerline.back().position)) {
       const Eigen::Vector2d a = vp.toWindow(from->x(), from->y());
       draw->AddLine(vec(a), io.MousePos, IM_COL32(255, 235, 60, 160), 1.f);
     }
   }
-  if (labelling && labels_.tool() == LabelTool::Brush && image_rect_.contains(io.MousePos.x, io.MousePos.y))
+  if (labelling && labels_.tool() == LabelTool::Brush && layout_.image.contains(io.MousePos.x, io.MousePos.y))
     draw->AddCircle(io.MousePos, labels_.brushRadiusPx(), IM_COL32(255, 255, 255, 200), 32, 1.5f);
   if (const auto& corner = labels_.imageRectangleStart()) {
     const Eigen::Vector2d a = vp.toWindow(corner->x(), corner->y());
@@ -120,16 +121,16 @@ void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImag
 }
 
 void StudioApp::drawImagePanel() {
-  placeNextWindow(image_area_, relayout_);
+  placeNextWindow(layout_.image_area, layout_.relayout);
   ImGui::Begin("Image", nullptr,
                ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse);
-  scene::ImageLayerSettings& layers = image_view_.layers();
+  scene::ImageLayerSettings& layers = image_.view.layers();
   // Tool row: fit, 1:1, zoom, layers.
-  if (ImGui::Button("fit")) image_view_.fit();
+  if (ImGui::Button("fit")) image_.view.fit();
   ImGui::SameLine(0, 3);
-  if (ImGui::Button("1:1") && image_view_.available()) image_view_.setZoom(1.0, image_view_.viewport().centre);
+  if (ImGui::Button("1:1") && image_.view.available()) image_.view.setZoom(1.0, image_.view.viewport().centre);
   ImGui::SameLine();
-  ImGui::Text("%.0f%%", image_view_.viewport().zoom * 100.0);
+  ImGui::Text("%.0f%%", image_.view.viewport().zoom * 100.0);
   ImGui::SameLine();
   if (ImGui::Button("layers")) ImGui::OpenPopup("##image_layers");
   if (ImGui::BeginPopup("##image_layers")) {
@@ -140,7 +141,7 @@ void StudioApp::drawImagePanel() {
       ImGui::SameLine(130);
       ImGui::SetNextItemWidth(120);
       changed |= ImGui::SliderFloat("##opacity", &layers.alpha(l), 0.f, 1.f, "%.2f");
-      if (changed) image_view_.layersChanged();
+      if (changed) image_.view.layersChanged();
       ImGui::PopID();
     }
     ImGui::EndPopup();
@@ -151,26 +152,27 @@ void StudioApp::drawImagePanel() {
 
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
-  image_rect_ = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
-  image_view_.layout(image_rect_.x, image_rect_.y, image_rect_.w, image_rect_.h);
-  ImGui::Dummy(ImVec2(image_rect_.w, image_rect_.h));
+  layout_.image = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
+  image_.view.layout(layout_.image.x, layout_.image.y, layout_.image.w, layout_.image.h);
+  ImGui::Dummy(ImVec2(layout_.image.w, layout_.image.h));
   ImDrawList* draw = ImGui::GetWindowDrawList();
-  const scene::CaptureImage* image = image_view_.image();
+  const scene::CaptureImage* image = image_.view.image();
   if (!image) {
     const char* text =
-        !trace_ ? "Open a capture with an image (an RGB-D pair or an organized cloud)" : image_view_.error().c_str();
+        !trace_ ? "Open a capture with an image (an RGB-D pair or an organized cloud)" : image_.view.error().c_str();
     const ImVec2 size = ImGui::CalcTextSize(text);
-    draw->AddText(ImVec2(origin.x + (image_rect_.w - size.x) * 0.5f, origin.y + image_rect_.h * 0.5f),
+    draw->AddText(ImVec2(origin.x + (layout_.image.w - size.x) * 0.5f, origin.y + layout_.image.h * 0.5f),
                   IM_COL32(230, 230, 230, 255), text);
     ImGui::End();
     return;
   }
-  ImageViewport& vp = image_view_.viewport();
-  draw->PushClipRect(ImVec2(image_rect_.x, image_rect_.y),
-                     ImVec2(image_rect_.x + image_rect_.w, image_rect_.y + image_rect_.h), true);
-  draw->AddRectFilled(ImVec2(image_rect_.x, image_rect_.y),
-                      ImVec2(image_rect_.x + image_rect_.w, image_rect_.y + image_rect_.h), IM_COL32(20, 20, 22, 255));
-  const unsigned texture = image_view_.texture();
+  ImageViewport& vp = image_.view.viewport();
+  draw->PushClipRect(ImVec2(layout_.image.x, layout_.image.y),
+                     ImVec2(layout_.image.x + layout_.image.w, layout_.image.y + layout_.image.h), true);
+  draw->AddRectFilled(ImVec2(layout_.image.x, layout_.image.y),
+                      ImVec2(layout_.image.x + layout_.image.w, layout_.image.y + layout_.image.h),
+                      IM_COL32(20, 20, 22, 255));
+  const unsigned texture = image_.view.texture();
   draw->AddImage(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), vec(vp.toWindow(-0.5, -0.5)),
                  vec(vp.toWindow(image->width - 0.5, image->height - 0.5)));
 
@@ -180,11 +182,11 @@ void StudioApp::drawImagePanel() {
   // Mouse: wheel zooms about the cursor; a label tool takes the left button;
   // otherwise a left click selects and a drag pans (right and middle always pan).
   ImGuiIO& io = ImGui::GetIO();
-  const bool hovered = ImGui::IsWindowHovered() && image_rect_.contains(io.MousePos.x, io.MousePos.y);
+  const bool hovered = ImGui::IsWindowHovered() && layout_.image.contains(io.MousePos.x, io.MousePos.y);
   if (hovered && io.MouseWheel != 0.f)
-    image_view_.zoomAbout(std::pow(image_view_.settings().zoom_per_notch, io.MouseWheel), io.MousePos.x, io.MousePos.y);
+    image_.view.zoomAbout(std::pow(image_.view.settings().zoom_per_notch, io.MouseWheel), io.MousePos.x, io.MousePos.y);
   bool left_taken = false;
-  if (image_drag_button_ < 0 && trace_) {
+  if (image_.drag.button < 0 && trace_) {
     const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
     LabelPointer pointer;
     pointer.x = at.x();
@@ -194,26 +196,26 @@ void StudioApp::drawImagePanel() {
     pointer.down = ImGui::IsMouseDown(0);
     left_taken = labels_.imagePointer(pointer, *image, vp.zoom);
   }
-  if (hovered && image_drag_button_ < 0)
+  if (hovered && image_.drag.button < 0)
     for (int b = 0; b < 3; ++b)
       if (ImGui::IsMouseClicked(b) && !(b == 0 && left_taken)) {
-        image_drag_button_ = b;
-        image_drag_moved_ = false;
-        image_press_x_ = io.MousePos.x;
-        image_press_y_ = io.MousePos.y;
+        image_.drag.button = b;
+        image_.drag.moved = false;
+        image_.drag.press_x = io.MousePos.x;
+        image_.drag.press_y = io.MousePos.y;
       }
-  if (image_drag_button_ >= 0) {
-    if (ImGui::IsMouseDown(image_drag_button_)) {
-      if (std::hypot(io.MousePos.x - image_press_x_, io.MousePos.y - image_press_y_) > kImageClickSlopPx)
-        image_drag_moved_ = true;
-      if (image_drag_moved_) image_view_.pan(io.MouseDelta.x, io.MouseDelta.y);
+  if (image_.drag.button >= 0) {
+    if (ImGui::IsMouseDown(image_.drag.button)) {
+      if (std::hypot(io.MousePos.x - image_.drag.press_x, io.MousePos.y - image_.drag.press_y) > kImageClickSlopPx)
+        image_.drag.moved = true;
+      if (image_.drag.moved) image_.view.pan(io.MouseDelta.x, io.MouseDelta.y);
     } else {
-      if (!image_drag_moved_ && image_drag_button_ == 0 && trace_) {
-        const Eigen::Vector2d at = vp.toImage(image_press_x_, image_press_y_);
-        select(scene::pickOnImage(*image, overlay, at.x(), at.y(), image_view_.settings().pick_tolerance_px / vp.zoom));
+      if (!image_.drag.moved && image_.drag.button == 0 && trace_) {
+        const Eigen::Vector2d at = vp.toImage(image_.drag.press_x, image_.drag.press_y);
+        select(scene::pickOnImage(*image, overlay, at.x(), at.y(), image_.view.settings().pick_tolerance_px / vp.zoom));
         labels_.clearSelectedPoint();
       }
-      image_drag_button_ = -1;
+      image_.drag.button = -1;
     }
   }
   if (hovered && ImGui::IsMouseDoubleClicked(0) && selection_.valid() && prefs_.image_side_by_side)
@@ -258,8 +260,8 @@ void StudioApp::drawImagePanel() {
   drawImageLabelPreview(draw, *image);
 
   // Legend and scale bar.
-  float ly = image_rect_.y + 8.f;
-  const float lx = image_rect_.x + 8.f;
+  float ly = layout_.image.y + 8.f;
+  const float lx = layout_.image.x + 8.f;
   if (layers.enabled(ImageLayer::Organs) && !image->organ_labels.empty())
     for (int k = 1; k < scene::kOrganClasses; ++k) {
       draw->AddRectFilled(ImVec2(lx, ly), ImVec2(lx + kLegendSwatch, ly + kLegendSwatch), toU32(scene::organColor(k)));
@@ -267,7 +269,7 @@ void StudioApp::drawImagePanel() {
       ly += kLegendSwatch + 4;
     }
   if (layers.enabled(ImageLayer::Depth)) {
-    const scene::DepthRange& range = image_view_.depthRange();
+    const scene::DepthRange& range = image_.view.depthRange();
     const float step = kScaleBarW / kScaleBarSteps;
     for (int i = 0; i < kScaleBarSteps; ++i) {
       const double z = range.near_m + (range.far_m - range.near_m) * (i + 0.5) / kScaleBarSteps;
@@ -285,9 +287,9 @@ void StudioApp::drawImagePanel() {
 
   // Hover: the marker's story, else the pixel's colour, depth, label and point;
   // the 3D view highlights the same element.
-  if (hovered && image_drag_button_ < 0) {
+  if (hovered && image_.drag.button < 0) {
     const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
-    const int m = scene::markerAt(overlay, at.x(), at.y(), image_view_.settings().pick_tolerance_px / vp.zoom);
+    const int m = scene::markerAt(overlay, at.x(), at.y(), image_.view.settings().pick_tolerance_px / vp.zoom);
     if (m >= 0) {
       if (overlay.markers[m].pick.valid()) hovered_ = overlay.markers[m].pick;
       if (!overlay.markers[m].tooltip.empty()) ImGui::SetTooltip("%s", overlay.markers[m].tooltip.c_str());

@@ -12,13 +12,13 @@ using scene::PickId;
 using scene::PickKind;
 
 std::vector<int> StudioApp::listedTargets() const {
-  return trace_ ? orderTargets(*trace_, target_filter_, target_sort_) : std::vector<int>{};
+  return trace_ ? orderTargets(*trace_, target_order_.filter, target_order_.sort) : std::vector<int>{};
 }
 
 void StudioApp::drawTargetsPanel() {
-  Rect r = right_rect_;
-  r.h = right_rect_.h * 0.32f;
-  placeNextWindow(r, relayout_);
+  Rect r = layout_.right;
+  r.h = layout_.right.h * 0.32f;
+  placeNextWindow(r, layout_.relayout);
   ImGui::Begin("Targets");
   if (!trace_) {
     ImGui::TextDisabled("no detection yet");
@@ -35,21 +35,21 @@ void StudioApp::drawTargetsPanel() {
       if (i > 0) ImGui::SameLine();
       char label[48];
       std::snprintf(label, sizeof label, "%s %d", targetFilterName(filters[i]), counts[i]);
-      if (ImGui::RadioButton(label, target_filter_ == filters[i])) target_filter_ = filters[i];
+      if (ImGui::RadioButton(label, target_order_.filter == filters[i])) target_order_.filter = filters[i];
     }
     const TargetSort sorts[3] = {TargetSort::ByD, TargetSort::ById, TargetSort::ByDistance};
     ImGui::SameLine();
     ImGui::SetNextItemWidth(std::max(60.f, ImGui::GetContentRegionAvail().x));
-    if (ImGui::BeginCombo("##sort", targetSortName(target_sort_))) {
+    if (ImGui::BeginCombo("##sort", targetSortName(target_order_.sort))) {
       for (TargetSort sort : sorts)
-        if (ImGui::Selectable(targetSortName(sort), sort == target_sort_)) target_sort_ = sort;
+        if (ImGui::Selectable(targetSortName(sort), sort == target_order_.sort)) target_order_.sort = sort;
       ImGui::EndCombo();
     }
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("by D: lowest Mahalanobis distance first; by distance: nearest the sensor first");
     ImGui::BeginChild("##target_rows");
     const std::vector<int> listed = listedTargets();
-    if (listed.empty()) ImGui::TextDisabled("none %s", targetFilterName(target_filter_));
+    if (listed.empty()) ImGui::TextDisabled("none %s", targetFilterName(target_order_.filter));
     for (int t : listed) {
       const TargetTrace& target = trace_->targets[t];
       const bool selected = selection_.target == t;
@@ -76,10 +76,10 @@ void StudioApp::drawTargetsPanel() {
 }
 
 void StudioApp::drawInspectorPanel() {
-  Rect r = right_rect_;
-  r.y += right_rect_.h * 0.32f;
-  r.h = right_rect_.h * 0.68f;
-  placeNextWindow(r, relayout_);
+  Rect r = layout_.right;
+  r.y += layout_.right.h * 0.32f;
+  r.h = layout_.right.h * 0.68f;
+  placeNextWindow(r, layout_.relayout);
   ImGui::Begin("Inspector");
   labels_.panel().tab_open = false;
   if (!ImGui::BeginTabBar("##inspector_tabs")) {

@@ -1,7 +1,6 @@
-// Labelling (issue 5, item 2): the Labels tab, the tools' mouse handling in
-// the 3D view, and the labels drawn over it. Every change is one edit of the
-// core's AnnotationDocument, so undo/redo, autosave and the recovery journal
-// come from there.
+// The Labels tab, the label tools' mouse and keys in the 3D view, and the
+// labels drawn over it. The state and the edits are the LabelSession's
+// (label_session.h); this file turns ImGui input into its calls and draws it.
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
@@ -47,7 +46,7 @@ void StudioApp::saveLabels() {
 }
 
 void StudioApp::refreshDatasetLabels() {
-  for (DatasetEntry& e : dataset_) {
+  for (DatasetEntry& e : dataset_.entries) {
     const std::string file = labelsPathForCapture(e.file);
     std::error_code ec;
     e.labelled_targets = -1;
@@ -66,11 +65,11 @@ bool StudioApp::handleLabelMouse() {
   LabelPointer pointer;
   pointer.x = io.MousePos.x;
   pointer.y = io.MousePos.y;
-  pointer.hovered = ImGui::IsWindowHovered() && view_rect_.contains(io.MousePos.x, io.MousePos.y);
+  pointer.hovered = ImGui::IsWindowHovered() && layout_.view.contains(io.MousePos.x, io.MousePos.y);
   pointer.pressed = ImGui::IsMouseClicked(0);
   pointer.down = ImGui::IsMouseDown(0);
   return labels_.viewPointer(pointer, *trace_, {view_.camera(), view_.width(), view_.height()},
-                             Eigen::Vector2f(view_rect_.x, view_rect_.y),
+                             Eigen::Vector2f(layout_.view.x, layout_.view.y),
                              [this](const Eigen::Vector3f& world) { return windowPixelOf(world); });
 }
 
@@ -80,10 +79,10 @@ void StudioApp::handleLabelShortcuts() {
   if (io.WantTextInput) return;
   const bool ctrl = io.KeyCtrl;
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
-    if (io.KeyShift ? labels_.redo() : labels_.undo()) status_ = io.KeyShift ? "redo" : "undo";
+    if (io.KeyShift ? labels_.redo() : labels_.undo()) status_.text = io.KeyShift ? "redo" : "undo";
     labels_.clearSelectedPoint();
   }
-  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false) && labels_.redo()) status_ = "redo";
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false) && labels_.redo()) status_.text = "redo";
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) saveLabels();
   if (labels_.selectedPoint() &&
       (ImGui::IsKeyPressed(GLFW_KEY_DELETE, false) || ImGui::IsKeyPressed(GLFW_KEY_BACKSPACE, false)))
@@ -96,8 +95,8 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
   const CaptureLabels* shown = labels_.shownLabels();
   if (!shown) return;
   const CaptureLabels& labels = *shown;
-  draw->PushClipRect(ImVec2(view_rect_.x, view_rect_.y),
-                     ImVec2(view_rect_.x + view_rect_.w, view_rect_.y + view_rect_.h), true);
+  draw->PushClipRect(ImVec2(layout_.view.x, layout_.view.y),
+                     ImVec2(layout_.view.x + layout_.view.w, layout_.view.y + layout_.view.h), true);
   auto at = [&](const LabelPoint& p) -> std::optional<ImVec2> {
     // While a handle is dragged its preview stands in for it.
     const auto px = windowPixelOf(p.position.cast<float>());
@@ -165,11 +164,11 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
     if (const auto p = at(*labels_.widthStart())) {
       draw->AddCircle(*p, 4.f, kWidthColour, 12, 2.f);
       const ImVec2 m = ImGui::GetIO().MousePos;
-      if (view_rect_.contains(m.x, m.y)) draw->AddLine(*p, m, kWidthColour, 1.f);
+      if (layout_.view.contains(m.x, m.y)) draw->AddLine(*p, m, kWidthColour, 1.f);
     }
   const ImVec2 m = ImGui::GetIO().MousePos;
   const ImU32 brush_colour = labels_.brushClass() == SampleClass::Tomato ? kTomatoSample : kBackgroundSample;
-  if (labels_.panel().tab_open && labels_.tool() == LabelTool::Brush && view_rect_.contains(m.x, m.y))
+  if (labels_.panel().tab_open && labels_.tool() == LabelTool::Brush && layout_.view.contains(m.x, m.y))
     draw->AddCircle(m, labels_.brushRadiusPx(), brush_colour, 32, 1.5f);
   if (const auto r0 = labels_.rectangleStart())
     draw->AddRect(ImVec2(std::min(r0->x(), m.x), std::min(r0->y(), m.y)),

@@ -11,10 +11,10 @@ namespace fs = std::filesystem;
 using scene::Stage;
 
 void StudioApp::drawLayersPanel() {
-  Rect r = left_rect_;
-  r.y += left_rect_.h * 0.36f;
-  r.h = left_rect_.h * 0.24f;
-  placeNextWindow(r, relayout_);
+  Rect r = layout_.left;
+  r.y += layout_.left.h * 0.36f;
+  r.h = layout_.left.h * 0.24f;
+  placeNextWindow(r, layout_.relayout);
   ImGui::Begin("Layers");
   const int s = scene::stageIndex(stage_);
   bool changed = false;
@@ -248,12 +248,12 @@ std::vector<std::string> parameterKeys() {
 }
 
 void StudioApp::drawParametersPanel() {
-  Rect r = left_rect_;
-  r.y += left_rect_.h * 0.60f;
-  r.h = left_rect_.h * 0.40f;
-  placeNextWindow(r, relayout_);
+  Rect r = layout_.left;
+  r.y += layout_.left.h * 0.60f;
+  r.h = layout_.left.h * 0.40f;
+  placeNextWindow(r, layout_.relayout);
   ImGui::Begin("Parameters");
-  ImGui::Checkbox("re-run on change", &auto_rerun_);
+  ImGui::Checkbox("re-run on change", &browser_.auto_rerun);
   ImGui::SameLine();
   ImGui::BeginDisabled(capture_.empty());
   if (ImGui::Button("Re-run (F5)")) rerun();
@@ -262,24 +262,24 @@ void StudioApp::drawParametersPanel() {
   if (ImGui::Button("Defaults")) setConfig(DetectorConfig{});
 
   ImGui::SetNextItemWidth(-110);
-  ImGui::InputTextWithHint("##config_path", "config.json", config_path_, sizeof config_path_);
+  ImGui::InputTextWithHint("##config_path", "config.json", browser_.config_path, sizeof browser_.config_path);
   ImGui::SameLine();
   if (ImGui::Button("Load")) {
     try {
-      loadConfigFile(config_path_);
-      status_ = std::string("loaded ") + config_path_;
+      loadConfigFile(browser_.config_path);
+      status_.text = std::string("loaded ") + browser_.config_path;
     } catch (const std::exception& e) {
-      error_ = status_ = e.what();
+      status_.error = status_.text = e.what();
     }
   }
   ImGui::SameLine();
   if (ImGui::Button("Save")) {
     try {
-      saveConfigFile(config_path_);
-      config_dirty_ = false;
-      status_ = std::string("saved ") + config_path_;
+      saveConfigFile(browser_.config_path);
+      browser_.config_dirty = false;
+      status_.text = std::string("saved ") + browser_.config_path;
     } catch (const std::exception& e) {
-      error_ = status_ = e.what();
+      status_.error = status_.text = e.what();
     }
   }
   ImGui::Separator();
@@ -301,10 +301,10 @@ void StudioApp::drawParametersPanel() {
     try {
       validateConfig(c, "parameters");
       config_ = c;
-      config_dirty_ = true;
-      if (auto_rerun_) rerun();
+      browser_.config_dirty = true;
+      if (browser_.auto_rerun) rerun();
     } catch (const std::exception& e) {
-      error_ = status_ = e.what();
+      status_.error = status_.text = e.what();
     }
   }
   ImGui::End();

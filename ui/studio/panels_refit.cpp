@@ -108,31 +108,31 @@ void StudioApp::drawRefitWindow() {
   // Appends to the main menu bar drawMenuBar() began this frame.
   if (ImGui::BeginMainMenuBar()) {
     if (ImGui::BeginMenu("Refit")) {
-      ImGui::MenuItem("Refit window", nullptr, &refit_view_.open, !dataset_folder_.empty());
+      ImGui::MenuItem("Refit window", nullptr, &refit_view_.open, !dataset_.folder.empty());
       ImGui::EndMenu();
     }
     ImGui::EndMainMenuBar();
   }
   if (!refit_view_.open) return;
-  if (refit_.dataset() != dataset_folder_) {
-    refit_.setDataset(dataset_folder_);
+  if (refit_.dataset() != dataset_.folder) {
+    refit_.setDataset(dataset_.folder);
     copyPath(refit_view_.stats_path, sizeof refit_view_.stats_path,
-             dataset_folder_.empty() ? "" : (fs::path(dataset_folder_) / "refit_stats.json").string());
+             dataset_.folder.empty() ? "" : (fs::path(dataset_.folder) / "refit_stats.json").string());
     copyPath(refit_view_.svm_path, sizeof refit_view_.svm_path,
-             dataset_folder_.empty() ? "" : (fs::path(dataset_folder_) / "refit_svm.yml").string());
+             dataset_.folder.empty() ? "" : (fs::path(dataset_.folder) / "refit_svm.yml").string());
   }
-  ImGui::SetNextWindowPos(ImVec2(view_area_.x + 10, view_area_.y + 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(layout_.view_area.x + 10, layout_.view_area.y + 10), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(640, 760), ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Refit", &refit_view_.open)) {
     ImGui::End();
     return;
   }
-  if (dataset_folder_.empty()) {
+  if (dataset_.folder.empty()) {
     ImGui::TextWrapped("Open a dataset folder to refit its statistics and colour model.");
     ImGui::End();
     return;
   }
-  ImGui::TextWrapped("Dataset: %s", dataset_folder_.c_str());
+  ImGui::TextWrapped("Dataset: %s", dataset_.folder.c_str());
   if (!refit_.error().empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", refit_.error().c_str());
 
   if (ImGui::CollapsingHeader("Statistics", ImGuiTreeNodeFlags_DefaultOpen)) {

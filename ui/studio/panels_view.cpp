@@ -31,12 +31,12 @@ void StudioApp::drawMenuBar() {
     if (ImGui::MenuItem("Save labels", "Ctrl+S", false, labels_.document() != nullptr)) saveLabels();
     if (ImGui::MenuItem("Save view screenshot", "F12", false, trace_ != nullptr)) {
       const std::string file =
-          (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+          (fs::path(browser_.folder) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
       try {
         saveViewScreenshot(file);
-        status_ = "saved " + file;
+        status_.text = "saved " + file;
       } catch (const std::exception& e) {
-        error_ = status_ = e.what();
+        status_.error = status_.text = e.what();
       }
     }
     if (ImGui::MenuItem("Quit")) requestQuit();
@@ -49,7 +49,7 @@ void StudioApp::drawMenuBar() {
     if (ImGui::MenuItem("Reset camera", "R")) cameraPreset("reset");
     if (ImGui::MenuItem("Frame selection", "F", false, selection_.valid())) cameraPreset("selection");
     ImGui::Separator();
-    if (ImGui::MenuItem("Reset layout")) relayout_ = true;
+    if (ImGui::MenuItem("Reset layout")) layout_.relayout = true;
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -68,7 +68,7 @@ void StudioApp::drawMenuBar() {
 }
 
 void StudioApp::drawViewPanel() {
-  placeNextWindow(view_area_, relayout_);
+  placeNextWindow(layout_.view_area, layout_.relayout);
   // No background: the 3D image covers it, and every pixel not shaded twice
   // counts on a software rasteriser.
   ImGui::Begin("View", nullptr,
@@ -110,53 +110,54 @@ void StudioApp::drawViewPanel() {
   ImGui::SameLine();
   if (ImGui::Button("screenshot")) {
     const std::string file =
-        (fs::path(browse_folder_) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
+        (fs::path(browser_.folder) / ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png")).string();
     try {
       saveViewScreenshot(file);
-      status_ = "saved " + file;
+      status_.text = "saved " + file;
     } catch (const std::exception& e) {
-      error_ = status_ = e.what();
+      status_.error = status_.text = e.what();
     }
   }
 
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
-  view_rect_ = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
+  layout_.view = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
 
   // Mouse: orbit, pan, zoom, click to select. With a label tool the left
   // button is the tool's and the right button orbits.
   ImGuiIO& io = ImGui::GetIO();
-  const bool hovered = ImGui::IsWindowHovered() && view_rect_.contains(io.MousePos.x, io.MousePos.y);
+  const bool hovered = ImGui::IsWindowHovered() && layout_.view.contains(io.MousePos.x, io.MousePos.y);
   const bool labelling = labels_.panel().tab_open && labels_.tool() != LabelTool::None;
-  const bool left_taken = !dragging_ && handleLabelMouse();
-  if (hovered && !dragging_) {
+  const bool left_taken = !view_drag_.active() && handleLabelMouse();
+  if (hovered && !view_drag_.active()) {
     for (int b = 0; b < 3; ++b)
       if (ImGui::IsMouseClicked(b) && !(b == 0 && left_taken)) {
-        dragging_ = true;
-        drag_button_ = b;
-        drag_moved_ = false;
-        press_x_ = io.MousePos.x;
-        press_y_ = io.MousePos.y;
+        view_drag_.button = b;
+        view_drag_.moved = false;
+        view_drag_.press_x = io.MousePos.x;
+        view_drag_.press_y = io.MousePos.y;
       }
   }
-  if (dragging_) {
-    if (ImGui::IsMouseDown(drag_button_)) {
-      if (std::hypot(io.MousePos.x - press_x_, io.MousePos.y - press_y_) > kClickSlopPx) drag_moved_ = true;
-      if (drag_moved_ && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
+  if (view_drag_.active()) {
+    if (ImGui::IsMouseDown(view_drag_.button)) {
+      if (std::hypot(io.MousePos.x - view_drag_.press_x, io.MousePos.y - view_drag_.press_y) > kClickSlopPx)
+        view_drag_.moved = true;
+      if (view_drag_.moved && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
         scene::Camera camera = view_.camera();
         const int orbit_button = labelling ? 1 : 0;
-        if (drag_button_ == orbit_button && !io.KeyShift)
+        if (view_drag_.button == orbit_button && !io.KeyShift)
           orbitCamera(camera, view_.up(), io.MouseDelta.x * kOrbitDegPerPx, -io.MouseDelta.y * kOrbitDegPerPx);
         else
           panCamera(camera, io.MouseDelta.x, io.MouseDelta.y, view_.height());
         view_.setCamera(camera, true);
       }
     } else {
-      if (!drag_moved_ && drag_button_ == 0 && trace_) {
-        const scene::PickResult r = view_.pick(press_x_ - view_rect_.x, press_y_ - view_rect_.y);
+      if (!view_drag_.moved && view_drag_.button == 0 && trace_) {
+        const scene::PickResult r =
+            view_.pick(view_drag_.press_x - layout_.view.x, view_drag_.press_y - layout_.view.y);
         select(r.hit() ? r.id : PickId{});
       }
-      dragging_ = false;
+      view_drag_.button = -1;
     }
   }
   if (hovered && io.MouseWheel != 0.f) {
@@ -167,8 +168,8 @@ void StudioApp::drawViewPanel() {
   if (hovered && ImGui::IsMouseDoubleClicked(0) && selection_.valid()) cameraPreset("selection");
 
   updateHighlight();
-  const unsigned texture = view_.render(static_cast<int>(view_rect_.w), static_cast<int>(view_rect_.h));
-  ImGui::Image(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), ImVec2(view_rect_.w, view_rect_.h),
+  const unsigned texture = view_.render(static_cast<int>(layout_.view.w), static_cast<int>(layout_.view.h));
+  ImGui::Image(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), ImVec2(layout_.view.w, layout_.view.h),
                ImVec2(0, 1), ImVec2(1, 0));
 
   ImDrawList* draw = ImGui::GetWindowDrawList();
@@ -186,19 +187,19 @@ void StudioApp::drawViewPanel() {
     centre_text = "Open a capture: drop a file or folder here, or use the Files panel";
   else if (!trace_ && runner_.busy())
     centre_text = "loading and detecting ...";
-  else if (!trace_ && !error_.empty())
-    centre_text = error_.c_str();
+  else if (!trace_ && !status_.error.empty())
+    centre_text = status_.error.c_str();
   if (centre_text) {
     const ImVec2 size = ImGui::CalcTextSize(centre_text);
-    draw->AddText(ImVec2(origin.x + (view_rect_.w - size.x) * 0.5f, origin.y + view_rect_.h * 0.5f),
+    draw->AddText(ImVec2(origin.x + (layout_.view.w - size.x) * 0.5f, origin.y + layout_.view.h * 0.5f),
                   IM_COL32(230, 230, 230, 255), centre_text);
   }
   ImGui::End();
 }
 
 void StudioApp::drawStatusBar() {
-  ImGui::SetNextWindowPos(ImVec2(status_rect_.x, status_rect_.y));
-  ImGui::SetNextWindowSize(ImVec2(status_rect_.w, status_rect_.h));
+  ImGui::SetNextWindowPos(ImVec2(layout_.status.x, layout_.status.y));
+  ImGui::SetNextWindowSize(ImVec2(layout_.status.w, layout_.status.h));
   ImGui::Begin("##status", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoBringToFrontOnFocus);
@@ -207,14 +208,14 @@ void StudioApp::drawStatusBar() {
     ImGui::TextColored(ImVec4(1.f, 0.8f, 0.3f, 1.f), "running");
     ImGui::SameLine();
   }
-  if (!error_.empty())
-    ImGui::TextColored(ImVec4(1.f, 0.45f, 0.4f, 1.f), "%s", status_.c_str());
+  if (!status_.error.empty())
+    ImGui::TextColored(ImVec4(1.f, 0.45f, 0.4f, 1.f), "%s", status_.text.c_str());
   else
-    ImGui::TextUnformatted(status_.c_str());
+    ImGui::TextUnformatted(status_.text.c_str());
   char right[160];
   std::snprintf(right, sizeof right, "frame %.1f ms (%.0f fps)  scene %.0f ms  render %.1f ms", stats.median_ms,
                 stats.median_ms > 0 ? 1000.0 / stats.median_ms : 0.0, view_.lastBuildMs(), view_.lastRenderMs());
-  ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20.f, status_rect_.w - ImGui::CalcTextSize(right).x - 16.f));
+  ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20.f, layout_.status.w - ImGui::CalcTextSize(right).x - 16.f));
   ImGui::TextDisabled("%s", right);
   ImGui::End();
 }

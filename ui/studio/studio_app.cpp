@@ -34,8 +34,8 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 StudioApp::StudioApp(StudioOptions options) : options_(std::move(options)) {
   labels_.setReporter([this](const std::string& text, bool is_error) {
-    status_ = text;
-    if (is_error) error_ = text;
+    status_.text = text;
+    if (is_error) status_.error = text;
   });
 }
 
@@ -55,7 +55,7 @@ void StudioApp::savePreferencesNow() {
   prefs_.background = {layers_.background.r, layers_.background.g, layers_.background.b};
   prefs_.show_raw_under_layers = layers_.raw_under;
   prefs_.stage = scene::stageName(stage_);
-  prefs_.browse_folder = browse_folder_;
+  prefs_.browse_folder = browser_.folder;
   if (window_.handle()) {
     int w = 0, h = 0;
     glfwGetWindowSize(window_.handle(), &w, &h);
@@ -92,19 +92,19 @@ void StudioApp::init() {
   view_.setLayers(layers_);
   const std::string stage_name = options_.stage.empty() ? prefs_.stage : options_.stage;
   if (auto s = scene::stageFromName(stage_name)) setStage(*s);
-  stage_request_.reset();
+  timings_.stage_request.reset();
 
-  browse_folder_ = prefs_.browse_folder;
+  browser_.folder = prefs_.browse_folder;
   std::error_code ec;
-  if (browse_folder_.empty() || !fs::is_directory(browse_folder_, ec)) browse_folder_ = fs::current_path(ec).string();
+  if (browser_.folder.empty() || !fs::is_directory(browser_.folder, ec))
+    browser_.folder = fs::current_path(ec).string();
   // An ImGui layout saved by an earlier run wins over the default one, so
   // the first frame places panels only where the ini has none.
-  layout_w_ = window_.width();
-  layout_h_ = window_.height();
-  relayout_ = false;
+  layout_.width = window_.width();
+  layout_.height = window_.height();
+  layout_.relayout = false;
 
-  pending_camera_ = options_.camera;
-  if (!pending_camera_.empty()) scene::parseCameraSpec(pending_camera_);  // a typo fails now, not later
+  if (!options_.camera.empty()) scene::parseCameraSpec(options_.camera);  // a typo fails now, not later
   if (!options_.config_file.empty()) loadConfigFile(options_.config_file);
   if (!options_.input.empty()) open(options_.input);
 }
@@ -113,14 +113,14 @@ void StudioApp::init() {
 
 void StudioApp::open(const std::string& path) {
   std::error_code ec;
-  error_.clear();
+  status_.error.clear();
   if (fs::is_directory(path, ec)) {
     openDataset(path);
   } else if (fs::exists(path, ec)) {
     openCapture(path);
   } else {
-    error_ = path + ": no such file or folder";
-    status_ = error_;
+    status_.error = path + ": no such file or folder";
+    status_.text = status_.error;
   }
 }
 
@@ -129,25 +129,25 @@ void StudioApp::openDataset(const std::string& folder) {
   try {
     files = listCaptures(folder);
   } catch (const std::exception& e) {
-    error_ = status_ = e.what();
+    status_.error = status_.text = e.what();
     return;
   }
-  dataset_folder_ = folder;
-  dataset_.clear();
+  dataset_.folder = folder;
+  dataset_.entries.clear();
   for (auto& f : files) {
     DatasetEntry entry;
     entry.file = f;
-    dataset_.push_back(entry);
+    dataset_.entries.push_back(entry);
   }
-  dataset_index_ = -1;
+  dataset_.index = -1;
   refreshDatasetLabels();
   if (options_.persist) rememberRecent(prefs_, folder);
-  if (dataset_.empty()) {
-    error_ = status_ = folder + ": no captures (.pcd, .ply, .rgbd.json) in this folder";
+  if (dataset_.entries.empty()) {
+    status_.error = status_.text = folder + ": no captures (.pcd, .ply, .rgbd.json) in this folder";
     return;
   }
-  dataset_index_ = 0;
-  openCapture(dataset_[0].file);
+  dataset_.index = 0;
+  openCapture(dataset_.entries[0].file);
 }
 
 void StudioApp::openCapture(const std::string& file) {
@@ -155,43 +155,43 @@ void StudioApp::openCapture(const std::string& file) {
     closeLabels();  // saves the previous capture's labels
     trace_.reset();
     view_.setTrace(nullptr);
-    image_view_.setTrace(nullptr, "");
+    image_.view.setTrace(nullptr, "");
     selection_ = {};
     hovered_.reset();
     curve_target_ = -1;
   }
   capture_ = file;
   shown_trace_only_ = false;
-  for (int i = 0; i < static_cast<int>(dataset_.size()); ++i)
-    if (dataset_[i].file == file) dataset_index_ = i;
+  for (int i = 0; i < static_cast<int>(dataset_.entries.size()); ++i)
+    if (dataset_.entries[i].file == file) dataset_.index = i;
   if (options_.persist) rememberRecent(prefs_, file);
   submitDetection();
 }
 
 void StudioApp::nextCapture(int delta) {
-  if (dataset_.empty()) return;
-  const int n = static_cast<int>(dataset_.size());
-  const int next = std::clamp(dataset_index_ + delta, 0, n - 1);
-  if (next == dataset_index_ && !capture_.empty()) return;
-  dataset_index_ = next;
-  openCapture(dataset_[next].file);
+  if (dataset_.entries.empty()) return;
+  const int n = static_cast<int>(dataset_.entries.size());
+  const int next = std::clamp(dataset_.index + delta, 0, n - 1);
+  if (next == dataset_.index && !capture_.empty()) return;
+  dataset_.index = next;
+  openCapture(dataset_.entries[next].file);
 }
 
 void StudioApp::submitDetection() {
   if (capture_.empty()) return;
   if (shown_trace_only_) {
-    status_ = capture_ + ": shown from a trace, not loaded from a file: nothing to re-run";
+    status_.text = capture_ + ": shown from a trace, not loaded from a file: nothing to re-run";
     return;
   }
   DetectionRequest request{capture_, config_, options_.up};
   runner_.submit(std::move(request));
-  status_ = "detecting " + fs::path(capture_).filename().string() + " ...";
-  for (auto& entry : dataset_)
+  status_.text = "detecting " + fs::path(capture_).filename().string() + " ...";
+  for (auto& entry : dataset_.entries)
     if (entry.file == capture_) entry.status = CaptureStatus::Running;
 }
 
 void StudioApp::rerun() {
-  rerun_request_ = Clock::now();
+  timings_.rerun_request = Clock::now();
   submitDetection();
 }
 
@@ -206,7 +206,7 @@ void StudioApp::showTrace(std::shared_ptr<const Trace> trace, const std::string&
 }
 
 void StudioApp::applyResult(DetectionResult result) {
-  for (auto& entry : dataset_) {
+  for (auto& entry : dataset_.entries) {
     if (entry.file != result.capture) continue;
     if (result.trace) {
       entry.status = CaptureStatus::Done;
@@ -221,18 +221,18 @@ void StudioApp::applyResult(DetectionResult result) {
   }
   // A newer request is on its way: this result only updates the dataset list.
   if (result.generation != runner_.latestGeneration() || result.capture != capture_) return;
-  last_load_ms_ = result.load_ms;
-  last_detect_ms_ = result.detect_ms;
+  timings_.load_ms = result.load_ms;
+  timings_.detect_ms = result.detect_ms;
   if (!result.trace) {
-    error_ = result.error;
-    status_ = "error: " + result.error;
+    status_.error = result.error;
+    status_.text = "error: " + result.error;
     return;
   }
-  error_.clear();
+  status_.error.clear();
   const bool same_capture = trace_ && trace_->cloud == result.trace->cloud;
   trace_ = std::move(result.trace);
   view_.setTrace(trace_);
-  image_view_.setTrace(trace_, capture_);
+  image_.view.setTrace(trace_, capture_);
   if ((!same_capture || !labels_.document()) && !shown_trace_only_) openLabelsForCapture();
   // Point indices survive a re-run; everything else is renumbered.
   if (!(same_capture && selection_.kind == PickKind::Point)) selection_ = {};
@@ -243,17 +243,17 @@ void StudioApp::applyResult(DetectionResult result) {
   for (const auto& t : trace_->targets) accepted += t.accepted ? 1 : 0;
   char buf[256];
   std::snprintf(buf, sizeof buf, "%s: %d of %zu targets accepted (load %.0f ms, detect %.0f ms)",
-                fs::path(capture_).filename().c_str(), accepted, trace_->targets.size(), last_load_ms_,
-                last_detect_ms_);
-  status_ = buf;
-  if (rerun_request_) rerun_shown_this_frame_ = true;
+                fs::path(capture_).filename().c_str(), accepted, trace_->targets.size(), timings_.load_ms,
+                timings_.detect_ms);
+  status_.text = buf;
+  if (timings_.rerun_request) timings_.rerun_shown = true;
 }
 
 bool StudioApp::waitForDetection() {
-  if (!runner_.busy()) return trace_ != nullptr && error_.empty();
+  if (!runner_.busy()) return trace_ != nullptr && status_.error.empty();
   while (runner_.busy() && !window_.shouldClose()) frame();
   frame();  // one more so the result is on screen
-  return trace_ != nullptr && error_.empty();
+  return trace_ != nullptr && status_.error.empty();
 }
 
 // ---------------------------------------------------------------- stage, selection
@@ -262,7 +262,7 @@ void StudioApp::setStage(Stage stage) {
   if (stage == stage_) return;
   stage_ = stage;
   view_.setStage(stage);
-  stage_request_ = Clock::now();
+  timings_.stage_request = Clock::now();
 }
 
 void StudioApp::stepStage(int delta) {
@@ -313,7 +313,7 @@ void StudioApp::setParameter(const std::string& key, const std::string& value) {
 void StudioApp::loadConfigFile(const std::string& file) {
   DetectorConfig loaded = loadConfig(file);
   validateConfig(loaded, file);
-  std::snprintf(config_path_, sizeof config_path_, "%s", file.c_str());
+  std::snprintf(browser_.config_path, sizeof browser_.config_path, "%s", file.c_str());
   setConfig(loaded);
 }
 
@@ -329,7 +329,7 @@ void StudioApp::cameraPreset(const std::string& name) {
   try {
     view_.applyPreset(name);
   } catch (const std::exception& e) {
-    error_ = status_ = e.what();
+    status_.error = status_.text = e.what();
   }
 }
 
@@ -344,7 +344,7 @@ void StudioApp::layersChanged() { view_.setLayers(layers_); }
 std::optional<Eigen::Vector2f> StudioApp::windowPixelOf(const Eigen::Vector3f& world) const {
   const auto p = view_.project(world);
   if (!p) return std::nullopt;
-  return Eigen::Vector2f(view_rect_.x + static_cast<float>(p->x()), view_rect_.y + static_cast<float>(p->y()));
+  return Eigen::Vector2f(layout_.view.x + static_cast<float>(p->x()), layout_.view.y + static_cast<float>(p->y()));
 }
 
 // ---------------------------------------------------------------- frames
@@ -363,17 +363,17 @@ void StudioApp::dropFiles(const std::vector<std::string>& files) {
     if (isCaptureFile(f)) captures.push_back(f);
   std::sort(captures.begin(), captures.end());
   if (captures.empty()) {
-    error_ = status_ = files.front() + ": none of the dropped files is a capture (.pcd, .ply, .rgbd.json)";
+    status_.error = status_.text = files.front() + ": none of the dropped files is a capture (.pcd, .ply, .rgbd.json)";
     return;
   }
-  dataset_folder_ = fs::path(captures.front()).parent_path().string();
-  dataset_.clear();
+  dataset_.folder = fs::path(captures.front()).parent_path().string();
+  dataset_.entries.clear();
   for (const auto& f : captures) {
     DatasetEntry entry;
     entry.file = f;
-    dataset_.push_back(entry);
+    dataset_.entries.push_back(entry);
   }
-  dataset_index_ = 0;
+  dataset_.index = 0;
   openCapture(captures.front());
 }
 
@@ -395,24 +395,25 @@ void StudioApp::handleShortcuts() {
   if (ImGui::IsKeyPressed(GLFW_KEY_I, false) && !io.KeyCtrl && !prefs_.image_side_by_side)
     showImageTab(!prefs_.image_tab);
   if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) {
-    const std::string file = (fs::path(screenshot_folder_.empty() ? browse_folder_ : screenshot_folder_) /
-                              ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png"))
-                                 .string();
+    const std::string file =
+        (fs::path(browser_.screenshot_folder.empty() ? browser_.folder : browser_.screenshot_folder) /
+         ("cutpoint_view_" + std::string(scene::stageName(stage_)) + ".png"))
+            .string();
     try {
       saveViewScreenshot(file);
-      status_ = "saved " + file;
+      status_.text = "saved " + file;
     } catch (const std::exception& e) {
-      error_ = status_ = e.what();
+      status_.error = status_.text = e.what();
     }
   }
 }
 
 void StudioApp::computeLayout() {
   const float W = static_cast<float>(window_.width()), H = static_cast<float>(window_.height());
-  if (W != layout_w_ || H != layout_h_) {
-    relayout_ = true;
-    layout_w_ = static_cast<int>(W);
-    layout_h_ = static_cast<int>(H);
+  if (W != layout_.width || H != layout_.height) {
+    layout_.relayout = true;
+    layout_.width = static_cast<int>(W);
+    layout_.height = static_cast<int>(H);
   }
   const float menu_h = ImGui::GetFrameHeight();
   const float status_h = ImGui::GetFrameHeight() + 6.f;
@@ -422,22 +423,22 @@ void StudioApp::computeLayout() {
   const float content_h = std::max(200.f, H - menu_h - status_h);
   const float curves_h = std::clamp(content_h * 0.30f, 140.f, 330.f);
   const float dag_w = std::round(center_w * 0.36f);  // the DAG panel beside the curves
-  menu_rect_ = {0, 0, W, menu_h};
-  left_rect_ = {0, menu_h, left_w, content_h};
-  right_rect_ = {left_w + center_w, menu_h, right_w, content_h};
+  layout_.menu = {0, 0, W, menu_h};
+  layout_.left = {0, menu_h, left_w, content_h};
+  layout_.right = {left_w + center_w, menu_h, right_w, content_h};
   // A strip above the centre picks the 3D view, the image, or both side by side.
   const float mode_h = ImGui::GetFrameHeight() + 8.f;
-  mode_rect_ = {left_w, menu_h, center_w, mode_h};
-  view_area_ = {left_w, menu_h + mode_h, center_w, content_h - curves_h - mode_h};
-  image_area_ = view_area_;
+  layout_.mode = {left_w, menu_h, center_w, mode_h};
+  layout_.view_area = {left_w, menu_h + mode_h, center_w, content_h - curves_h - mode_h};
+  layout_.image_area = layout_.view_area;
   if (prefs_.image_side_by_side) {
-    view_area_.w = std::floor(center_w * 0.5f);
-    image_area_.x = view_area_.x + view_area_.w;
-    image_area_.w = center_w - view_area_.w;
+    layout_.view_area.w = std::floor(center_w * 0.5f);
+    layout_.image_area.x = layout_.view_area.x + layout_.view_area.w;
+    layout_.image_area.w = center_w - layout_.view_area.w;
   }
-  curves_rect_ = {left_w, menu_h + content_h - curves_h, center_w - dag_w, curves_h};
-  dag_rect_ = {left_w + center_w - dag_w, menu_h + content_h - curves_h, dag_w, curves_h};
-  status_rect_ = {0, H - status_h, W, status_h};
+  layout_.curves = {left_w, menu_h + content_h - curves_h, center_w - dag_w, curves_h};
+  layout_.dag = {left_w + center_w - dag_w, menu_h + content_h - curves_h, dag_w, curves_h};
+  layout_.status = {0, H - status_h, W, status_h};
 }
 
 void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
@@ -459,30 +460,30 @@ void StudioApp::frame(const SyntheticInput* input, RgbImage* capture) {
   drawCurvesPanel();
   drawDagPanel();
   drawViewModeBar();
-  image_shown_ = prefs_.image_side_by_side || prefs_.image_tab;
-  if (image_shown_) drawImagePanel();
+  layout_.image_shown = prefs_.image_side_by_side || prefs_.image_tab;
+  if (layout_.image_shown) drawImagePanel();
   if (prefs_.image_side_by_side || !prefs_.image_tab)
     drawViewPanel();  // last: hover and selection changes of this frame show at once
   drawRefitWindow();  // floats over the view
-  if (!pending_camera_.empty() && trace_ && view_.width() > 1) {
-    cameraPreset(pending_camera_);
-    pending_camera_.clear();
+  if (!options_.camera.empty() && trace_ && view_.width() > 1) {
+    cameraPreset(options_.camera);
+    options_.camera.clear();
   }
   drawStatusBar();
-  relayout_ = false;
+  layout_.relayout = false;
   // Idle frame: build one more stage layer ahead, so later steps are instant.
-  if (!dragging_ && !view_.lastRenderThinned() && !runner_.busy()) view_.prefetch();
+  if (!view_drag_.active() && !view_.lastRenderThinned() && !runner_.busy()) view_.prefetch();
 
   window_.endFrame({0.08f, 0.08f, 0.09f}, capture);
-  if (stage_request_) {
-    stage_latency_ms_ = msSince(*stage_request_);
-    stage_request_.reset();
+  if (timings_.stage_request) {
+    timings_.stage_latency_ms = msSince(*timings_.stage_request);
+    timings_.stage_request.reset();
   }
-  if (rerun_shown_this_frame_ && rerun_request_) {
-    rerun_latency_ms_ = msSince(*rerun_request_);
-    rerun_request_.reset();
+  if (timings_.rerun_shown && timings_.rerun_request) {
+    timings_.rerun_latency_ms = msSince(*timings_.rerun_request);
+    timings_.rerun_request.reset();
   }
-  rerun_shown_this_frame_ = false;
+  timings_.rerun_shown = false;
   if (quit_) window_.requestClose();
 }
 
@@ -491,7 +492,7 @@ int StudioApp::run() {
   // after each event to settle hover states, so a short streak is drawn.
   int busy_frames = 0;
   while (!window_.shouldClose()) {
-    const bool idle = !runner_.busy() && !dragging_ && view_.settled() && pending_camera_.empty();
+    const bool idle = !runner_.busy() && !view_drag_.active() && view_.settled() && options_.camera.empty();
     busy_frames = idle ? busy_frames - 1 : kFramesAfterActivity;
     if (busy_frames <= 0) window_.waitEvents(kIdleWaitSeconds);
     frame();

@@ -85,9 +85,9 @@ class StudioApp {
   void nextCapture(int delta);  // within the dataset
   const Trace* trace() const { return trace_.get(); }
   const std::string& currentCapture() const { return capture_; }
-  const std::vector<DatasetEntry>& dataset() const { return dataset_; }
-  const std::string& status() const { return status_; }
-  const std::string& lastError() const { return error_; }
+  const std::vector<DatasetEntry>& dataset() const { return dataset_.entries; }
+  const std::string& status() const { return status_.text; }
+  const std::string& lastError() const { return status_.error; }
   bool detectionBusy() const { return runner_.busy(); }
 
   // --- Stage and selection
@@ -114,8 +114,8 @@ class StudioApp {
   SceneView& view() { return view_; }
   LayerSettings& layers() { return layers_; }
   void layersChanged();
-  Rect viewRect() const { return view_rect_; }
-  Rect curvesRect() const { return curves_rect_; }
+  Rect viewRect() const { return layout_.view; }
+  Rect curvesRect() const { return layout_.curves; }
   // Files dropped on the window (the GLFW drop callback lands here too).
   void dropFiles(const std::vector<std::string>& files);
   // Window pixel of a world point in the 3D view (as drawn last frame).
@@ -133,9 +133,9 @@ class StudioApp {
   FrameTimer& frameTimer() { return timer_; }
   // Wall time from a stage step / parameter change to the end of the frame
   // that shows it (ms; 0 until measured).
-  double lastStageLatencyMs() const { return stage_latency_ms_; }
-  double lastRerunLatencyMs() const { return rerun_latency_ms_; }
-  double lastDetectMs() const { return last_detect_ms_; }  // the shown trace's detection
+  double lastStageLatencyMs() const { return timings_.stage_latency_ms; }
+  double lastRerunLatencyMs() const { return timings_.rerun_latency_ms; }
+  double lastDetectMs() const { return timings_.detect_ms; }  // the shown trace's detection
   bool windowClosing() const { return window_.shouldClose(); }
   // --- Labels: the capture's labels document and the tools (label_session.h);
   // its messages go to the status bar.
@@ -144,9 +144,11 @@ class StudioApp {
   void saveLabels();  // and recounts the dataset's labelled targets
 
   // --- Targets list: which targets show and in which order (target_list.h).
-  TargetFilter targetFilter() const { return target_filter_; }
-  TargetSort targetSort() const { return target_sort_; }
-  void setTargetOrder(TargetFilter filter, TargetSort sort) { target_filter_ = filter, target_sort_ = sort; }
+  TargetFilter targetFilter() const { return target_order_.filter; }
+  TargetSort targetSort() const { return target_order_.sort; }
+  void setTargetOrder(TargetFilter filter, TargetSort sort) {
+    target_order_.filter = filter, target_order_.sort = sort;
+  }
   std::vector<int> listedTargets() const;  // as the Targets panel lists them
 
   // --- DAG panel (panel_dag.cpp): the slice graph of the selected target
@@ -156,25 +158,25 @@ class StudioApp {
   std::optional<Eigen::Vector2f> dagPixelOf(int node) const;
   // The node the panel shows selected (the selection, if it is one of its nodes), else -1.
   int dagSelectedNode() const;
-  Rect dagRect() const { return dag_rect_; }
+  Rect dagRect() const { return layout_.dag; }
   // --- Image panel: the capture's colour image with the pipeline's layers,
   // linked to the 3D view (panels_image.cpp).
-  ImageView& imageView() { return image_view_; }
+  ImageView& imageView() { return image_.view; }
   bool imageSideBySide() const { return prefs_.image_side_by_side; }
   void setImageSideBySide(bool side);
   bool imageTabShown() const { return prefs_.image_tab; }  // tabbed: the image is in front
   void showImageTab(bool image);
-  Rect imageRect() const { return image_rect_; }
-  bool imageShown() const { return image_shown_; }  // the image panel was drawn last frame
+  Rect imageRect() const { return layout_.image; }
+  bool imageShown() const { return layout_.image_shown; }  // the image panel was drawn last frame
   // Window pixel of an image pixel as laid out last frame (nullopt: no image shown).
   std::optional<Eigen::Vector2f> windowPixelOfImage(const Eigen::Vector2d& pixel) const;
   // The image pixel where the current selection is marked on the image.
   std::optional<Eigen::Vector2d> imageSelectionPixel() const;
 
-  // --- Refit (issue 5 items 3-5): the Refit window over the open dataset.
+  // --- Refit: the Refit window over the open dataset (refit.h).
   RefitSession& refit() { return refit_; }
   RefitViewState& refitView() { return refit_view_; }
-  const std::string& datasetFolder() const { return dataset_folder_; }
+  const std::string& datasetFolder() const { return dataset_.folder; }
 
   void requestQuit() { quit_ = true; }
   bool quitRequested() const { return quit_; }
@@ -209,29 +211,6 @@ class StudioApp {
   void drawViewModeBar();  // panels_image.cpp
   void drawImagePanel();
   void drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImage& image);
-  StudioOptions options_;
-  Preferences prefs_;
-  GlWindow window_;
-  SceneView view_;
-  LayerSettings layers_;
-  DetectionRunner runner_;
-  FrameTimer timer_;
-
-  DetectorConfig config_;
-  std::string capture_;  // file shown (or being loaded)
-  std::string dataset_folder_;
-  std::vector<DatasetEntry> dataset_;
-  int dataset_index_ = -1;
-  std::shared_ptr<const Trace> trace_;
-  std::string status_, error_;
-  double last_load_ms_ = 0, last_detect_ms_ = 0;
-
-  scene::Stage stage_ = scene::Stage::Raw;
-  scene::PickId selection_;
-  std::optional<scene::PickId> hovered_;       // from the curve panel
-  std::optional<scene::PickId> view_hovered_;  // under the cursor in the view
-  int curve_target_ = -1;
-
   // Labelling (panels_labels.cpp).
   void openLabelsForCapture();
   void closeLabels();
@@ -240,13 +219,35 @@ class StudioApp {
   bool handleLabelMouse();  // true when the left button belongs to a label tool
   void handleLabelShortcuts();
   void refreshDatasetLabels();
-  LabelSession labels_;
 
-  RefitSession refit_;
-  RefitViewState refit_view_;
-
-  TargetFilter target_filter_ = TargetFilter::All;
-  TargetSort target_sort_ = TargetSort::ByD;
+  // The status bar's line; `error` is also lastError() ("" when the last step went well).
+  struct StatusLine {
+    std::string text, error;
+  };
+  struct Dataset {
+    std::string folder;
+    std::vector<DatasetEntry> entries;
+    int index = -1;  // of the capture shown
+  };
+  // Load and detection times of the shown trace, and the wall time from a
+  // stage step / parameter change to the end of the frame that shows it.
+  struct Timings {
+    double load_ms = 0, detect_ms = 0;
+    std::optional<Clock::time_point> stage_request, rerun_request;
+    bool rerun_shown = false;  // this frame shows the re-run's result
+    double stage_latency_ms = 0, rerun_latency_ms = 0;
+  };
+  struct TargetOrder {
+    TargetFilter filter = TargetFilter::All;
+    TargetSort sort = TargetSort::ByD;
+  };
+  // A mouse button held over a panel: a click if it moves less than the slop, else a drag.
+  struct PointerDrag {
+    int button = -1;  // -1: none held
+    bool moved = false;
+    float press_x = 0, press_y = 0;
+    bool active() const { return button >= 0; }
+  };
   struct DagPanel {
     const Trace* trace = nullptr;  // the layout is of this trace's target / direction
     int target = -1, direction = -1;
@@ -257,43 +258,61 @@ class StudioApp {
     Rect canvas;                   // the visible part of the graph, window pixels
     int scrolled_to = -1;          // the selected node last scrolled into view
   };
-  DagPanel dag_;
-  Rect dag_rect_;
-  // Image panel.
-  ImageView image_view_;
-  Rect mode_rect_, image_area_, image_rect_;
-  bool image_shown_ = false;  // drawn this frame
-  int image_drag_button_ = -1;
-  bool image_drag_moved_ = false;
-  float image_press_x_ = 0, image_press_y_ = 0;
+  struct ImagePanel {
+    ImageView view;
+    PointerDrag drag;  // pans; a left click selects
+  };
+  // Where the panels go (window pixels), recomputed when the window size changes.
+  struct Layout {
+    Rect menu, left, right, view_area, curves, status, mode, image_area, dag;
+    Rect view;                 // where the 3D image is drawn
+    Rect image;                // where the image panel draws the image
+    bool image_shown = false;  // the image panel is drawn this frame
+    int width = 0, height = 0;
+    bool relayout = true;
+  };
+  // The Files and Parameters panels' inputs.
+  struct BrowserState {
+    std::string folder;
+    char path_input[1024] = {};
+    char config_path[1024] = {};
+    bool auto_rerun = true;
+    bool config_dirty = false;
+    std::string screenshot_folder;
+  };
 
-  // Layout (window pixels), recomputed when the window size changes.
-  Rect menu_rect_, left_rect_, right_rect_, view_area_, curves_rect_, status_rect_;
-  Rect view_rect_;  // where the 3D image is drawn
-  int layout_w_ = 0, layout_h_ = 0;
-  bool relayout_ = true;
+  StudioOptions options_;  // `camera` is cleared once applied
+  Preferences prefs_;
+  GlWindow window_;
+  SceneView view_;
+  LayerSettings layers_;
+  DetectionRunner runner_;
+  FrameTimer timer_;
 
-  // Browser state.
-  std::string browse_folder_;
-  char path_input_[1024] = {};
-  char config_path_[1024] = {};
-  bool auto_rerun_ = true;
-  bool config_dirty_ = false;
-
-  // View interaction.
-  bool dragging_ = false;
-  int drag_button_ = -1;
-  bool drag_moved_ = false;
-  float press_x_ = 0, press_y_ = 0;
-  std::string screenshot_folder_;
-
-  // Latency bookkeeping.
-  std::optional<Clock::time_point> stage_request_, rerun_request_;
-  bool rerun_shown_this_frame_ = false;
-  double stage_latency_ms_ = 0, rerun_latency_ms_ = 0;
-
+  DetectorConfig config_;
+  std::string capture_;  // file shown (or being loaded)
+  std::shared_ptr<const Trace> trace_;
   bool shown_trace_only_ = false;  // showTrace(): no file behind it to re-run
-  std::string pending_camera_;     // StudioOptions::camera until it could be applied
+  Dataset dataset_;
+  StatusLine status_;
+  Timings timings_;
+
+  scene::Stage stage_ = scene::Stage::Raw;
+  scene::PickId selection_;
+  std::optional<scene::PickId> hovered_;  // from the curve panel, the image or a list row
+  int curve_target_ = -1;
+
+  LabelSession labels_;
+  RefitSession refit_;
+  RefitViewState refit_view_;
+
+  TargetOrder target_order_;
+  DagPanel dag_;
+  ImagePanel image_;
+  Layout layout_;
+  BrowserState browser_;
+  PointerDrag view_drag_;  // left orbits (right with a label tool), middle pans, a left click selects
+
   bool initialised_ = false;
   bool quit_ = false;
 };
