@@ -22,6 +22,18 @@ inline ImU32 toU32(const scene::Color& c, float alpha = 1.f) {
 }
 inline ImVec4 toVec4(const scene::Color& c, float alpha = 1.f) { return ImVec4(c.r, c.g, c.b, alpha); }
 
+// The left button this frame at (x, y), in the pixels the label tools take
+// (window pixels over the 3D view, image pixels over the image panel).
+inline LabelPointer leftButtonAt(double x, double y, bool hovered) {
+  LabelPointer p;
+  p.x = x;
+  p.y = y;
+  p.hovered = hovered;
+  p.pressed = ImGui::IsMouseClicked(0);
+  p.down = ImGui::IsMouseDown(0);
+  return p;
+}
+
 inline void helpMarker(const char* text) {
   ImGui::SameLine();
   ImGui::TextDisabled("(?)");

@@ -188,13 +188,7 @@ void StudioApp::drawImagePanel() {
   bool left_taken = false;
   if (image_.drag.button < 0 && trace_) {
     const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
-    LabelPointer pointer;
-    pointer.x = at.x();
-    pointer.y = at.y();
-    pointer.hovered = hovered;
-    pointer.pressed = ImGui::IsMouseClicked(0);
-    pointer.down = ImGui::IsMouseDown(0);
-    left_taken = labels_.imagePointer(pointer, *image, vp.zoom);
+    left_taken = labels_.imagePointer(leftButtonAt(at.x(), at.y(), hovered), *image, vp.zoom);
   }
   if (hovered && image_.drag.button < 0)
     for (int b = 0; b < 3; ++b)

@@ -62,13 +62,9 @@ void StudioApp::refreshDatasetLabels() {
 bool StudioApp::handleLabelMouse() {
   if (!trace_) return false;
   const ImGuiIO& io = ImGui::GetIO();
-  LabelPointer pointer;
-  pointer.x = io.MousePos.x;
-  pointer.y = io.MousePos.y;
-  pointer.hovered = ImGui::IsWindowHovered() && layout_.view.contains(io.MousePos.x, io.MousePos.y);
-  pointer.pressed = ImGui::IsMouseClicked(0);
-  pointer.down = ImGui::IsMouseDown(0);
-  return labels_.viewPointer(pointer, *trace_, {view_.camera(), view_.width(), view_.height()},
+  const bool hovered = ImGui::IsWindowHovered() && layout_.view.contains(io.MousePos.x, io.MousePos.y);
+  return labels_.viewPointer(leftButtonAt(io.MousePos.x, io.MousePos.y, hovered), *trace_,
+                             {view_.camera(), view_.width(), view_.height()},
                              Eigen::Vector2f(layout_.view.x, layout_.view.y),
                              [this](const Eigen::Vector3f& world) { return windowPixelOf(world); });
 }
