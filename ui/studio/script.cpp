@@ -66,6 +66,12 @@ std::string where(const Script& script, const ScriptAction& action) {
 
 }  // namespace
 
+std::vector<std::string> scriptVerbs() {
+  std::vector<std::string> names;
+  for (const auto& entry : verbs()) names.push_back(entry.first);
+  return names;
+}
+
 std::string ScriptAction::text() const {
   std::string s = verb;
   for (const auto& a : args) s += " " + a;

@@ -75,6 +75,7 @@ struct Script {
 // Throws InputError naming `file` (and the line) on unknown verbs or wrong
 // argument counts, so a typo fails before any window opens.
 Script parseScript(const std::string& text, const std::string& file);
+std::vector<std::string> scriptVerbs();  // every verb the parser accepts, sorted
 Script loadScript(const std::string& file);
 
 // Argument helpers: throw InputError("file:line", ...) on bad numbers.

@@ -22,6 +22,7 @@ class ScriptRunner {
   // 0 when every expectation held, 1 when one failed, 2 when an action could
   // not be carried out (the error is printed to stderr).
   int run();
+  static bool runs(const std::string& verb) { return verbTable().count(verb) != 0; }
 
  private:
   using Handler = void (ScriptRunner::*)();
