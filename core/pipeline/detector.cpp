@@ -5,6 +5,7 @@
 
 #include "cutpoint/io/assets.h"
 #include "cutpoint/pipeline/expansion.h"
+#include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/peduncle_trace.h"
 #include "cutpoint/pipeline/stem_model.h"
 
@@ -24,8 +25,6 @@ class StageClock {
  private:
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
-
-const Eigen::Vector3f kViewAxis(0.f, 0.f, 1.f);
 
 // Points the dense grid needs: those of sparse voxels that are in a cluster
 // or close enough to a cluster's growth cylinder to hold a voxel of it.

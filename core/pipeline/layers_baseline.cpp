@@ -4,14 +4,12 @@
 #include <nlohmann/json.hpp>
 
 #include "cutpoint/io/json_file.h"
+#include "cutpoint/pipeline/geometry.h"
 
 namespace cutpoint {
 using nlohmann::json;
 
 namespace {
-
-// The camera looks along +z in its optical frame (SPEC "Frames and units").
-const Eigen::Vector3f kViewAxis = Eigen::Vector3f::UnitZ();
 
 json toJson(const Eigen::Vector3f& v) { return jsonArray(v); }
 

@@ -5,13 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "cutpoint/io/json_file.h"
+#include "cutpoint/pipeline/geometry.h"
 
 namespace cutpoint {
 using nlohmann::json;
 
 namespace {
-
-const Eigen::Vector3f kViewAxis(0.f, 0.f, 1.f);  // the camera looks along +z
 
 Eigen::Vector3f rotateAboutView(const Eigen::Vector3f& v, float degrees) {
   const float a = degrees * static_cast<float>(M_PI) / 180.f;
