@@ -7,6 +7,7 @@
 
 #include "cutpoint/pipeline/colour_model.h"
 #include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/trace.h"
 

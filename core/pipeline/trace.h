@@ -63,14 +63,6 @@ struct Trace {
   StageTimings timings;
 };
 
-// Search directions for `up` and the end-effector angle (degrees, about the
-// viewing axis): vertical = up, horizontal = +/- the in-image perpendicular.
-struct SearchDirection {
-  std::string name;
-  Eigen::Vector3f axis;
-};
-std::vector<SearchDirection> searchDirections(const DetectorConfig& config, const Eigen::Vector3f& up);
-
 // The `cutpoint detect` JSON of SPEC, plus extra keys; `input` names the file.
 std::string detectionJson(const Trace& trace, const std::string& input);
 // Everything in the trace, for --trace FILE.
