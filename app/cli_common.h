@@ -63,7 +63,7 @@ struct ResolvedDetectorFlags {
 
 // Flags every command that runs the detector shares: --method, --config,
 // --stats, --svm, --up. The command line wins over the config file, and an
-// explicit --up wins over a manifest's own up (SPEC).
+// explicit --up wins over a manifest's own up (docs/format.md "Frames and units").
 struct DetectorFlags {
   std::string method = "proposed", config_file, stats, svm, up;
   void add(CLI::App& cmd, bool with_method = true);

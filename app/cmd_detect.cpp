@@ -1,4 +1,4 @@
-// `cutpoint detect` (SPEC): one capture to stdout or a file, or many into
+// `cutpoint detect` (docs/format.md "`cutpoint detect`"): one capture to stdout or a file, or many into
 // --out DIR, each result named by its input's path relative to the inputs'
 // common folder, so no two inputs ever share an output. Every output path is
 // settled and checked before the first capture runs.
@@ -132,7 +132,7 @@ std::string csvRows(const Trace& trace, const std::string& input) {
   return o.str();
 }
 
-// Cutting points and fruit tops as a coloured PLY (SPEC reader conventions).
+// Cutting points and fruit tops as a coloured PLY (docs/format.md "Clouds").
 void writePointsPly(const Trace& trace, const std::string& file) {
   Cloud marks;
   marks.source = file;

@@ -1,6 +1,7 @@
 // `cutpoint fit-stats DATASET... --out FILE [--hist] [--bins N]`: refits mu_w,
 // sigma_w, mu_d, sigma_d of eq. (1) from every *.labels.json and *.gt.json
-// under DATASET (core/eval/stats_fit.h) and writes the SPEC statistics file.
+// under DATASET (core/eval/stats_fit.h) and writes the statistics file
+// (docs/format.md "Statistics and colour model").
 #include <iostream>
 #include <memory>
 

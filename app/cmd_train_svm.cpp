@@ -1,7 +1,7 @@
 // `cutpoint train-svm DATASET... --out FILE [--folds K] [--max-samples N]
 // [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/labels/colour_samples.h),
 // reports k-fold accuracy and the confusion matrix, trains the RGB SVM on all
-// of them and writes the OpenCV model the detector reads (SPEC "Colour model").
+// of them and writes the OpenCV model the detector reads (docs/format.md "Statistics and colour model").
 #include <array>
 #include <iomanip>
 #include <iostream>

@@ -1,7 +1,7 @@
 // The annotation model (core/labels/annotation.h): a scene labelled through the API
 // survives save/reload, undo/redo restore exact states, the recovery journal
 // brings back unsaved edits after a crash, bad files are refused with the
-// file named, labels derive SPEC ground truth, and SIGKILL at random moments
+// file named, labels derive ground truth (docs/format.md), and SIGKILL at random moments
 // during saves never leaves a broken or half-old labels file.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -478,7 +478,7 @@ TEST(Annotation, LabelsDeriveSpecGroundTruth) {
   EXPECT_EQ(g.stem_radius_m, 0.0);
   EXPECT_EQ(g.stem_axis.first, g.stem_axis.second);
 
-  // eval reads either kind; a SPEC file written from the derivation reads back the same.
+  // eval reads either kind; a gt file written from the derivation reads back the same.
   const std::string lf = (dir / "scene_009.labels.json").string(), gf = (dir / "scene_009.gt.json").string();
   saveLabels(labels, lf);
   saveGroundTruth(gt, gf);

@@ -82,7 +82,7 @@ TEST_P(DetectorScenes, FindsTheCutOnThePeduncleThroughTheRightDirection) {
   } else {
     EXPECT_EQ(direction, "vertical");
   }
-  // On the peduncle (within radius + 4 mm, SPEC's rule), not on the stem.
+  // On the peduncle (within radius + 4 mm, docs/format.md "Scoring"), not on the stem.
   EXPECT_LT(distanceToPolyline(target.cutting_point, s.peduncle), 0.0022f + 0.004f);
   const Eigen::Vector3f off_axis = target.cutting_point - s.stem_x;
   EXPECT_GT(std::hypot(off_axis.x(), off_axis.z()), 0.006f + 0.003f) << "cut on the stem";

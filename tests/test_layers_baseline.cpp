@@ -254,6 +254,6 @@ TEST(LayersBaseline, RunsOnATraceAndWritesDetectJson) {
   ASSERT_EQ(j["rejected"].size(), 1u);
   EXPECT_EQ(j["rejected"][0]["reason"], "no expanded voxels above the fruit top");
   EXPECT_TRUE(j["timings_ms"].contains("layers"));
-  // The SPEC shape is what `eval` reads back.
+  // The detect output shape (docs/format.md "Detect output") is what `eval` reads back.
   EXPECT_EQ(j["targets"][0]["cutting_point"].size(), 3u);
 }

@@ -1,4 +1,4 @@
-// Loaders: every SPEC format, and every bad input SPEC names gives a clear
+// Loaders: every format of docs/format.md "Inputs", and every bad input it names gives a clear
 // InputError naming the file, never a crash.
 #include <gtest/gtest.h>
 

@@ -103,7 +103,7 @@ TEST(StatsFit, ExactValuesOnAHandMadeSet) {
 }
 
 // The "generator" here draws peduncle widths and half-lengths from normal
-// distributions with a known mean and spread, exactly as the SPEC gt files of
+// distributions with a known mean and spread, exactly as the gt files (docs/format.md "Ground truth") of
 // generated scenes record them (cutting point at mid-length).
 TEST(StatsFit, RecoversTheTrueMeanAndSpreadOfKnownGroundTruth) {
   const fs::path dir = freshDir("known");

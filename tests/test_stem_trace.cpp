@@ -130,7 +130,7 @@ void expectCutOnThePeduncle(const BuiltScene& s, const char* direction) {
   const TargetTrace& target = t.targets[0];
   ASSERT_TRUE(target.accepted) << target.reason;
   ASSERT_TRUE(target.stem.found) << target.stem.reason;
-  // SPEC's rules: within radius + 4 mm of the centreline, between 15 and
+  // The scoring rules (docs/format.md "Scoring"): within radius + 4 mm of the centreline, between 15 and
   // 85 % of its length, and more than stem radius + 3 mm from the stem axis.
   float best = 1e9f, at = 0.f, length = 0.f;
   for (std::size_t i = 0; i + 1 < s.peduncle.size(); ++i) {

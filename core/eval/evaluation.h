@@ -1,5 +1,5 @@
 // Scoring detections against ground truth the way the paper's Table 1 does
-// (SPEC "When a detection counts"). Pure: no detector, no threads; `cutpoint
+// (docs/format.md "Scoring"). Pure: no detector, no threads; `cutpoint
 // eval` feeds it ground truth and reported cutting points.
 //
 // How every reported cutting point is counted — each point gets exactly one

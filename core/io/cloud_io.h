@@ -1,4 +1,4 @@
-// Loading captures (SPEC "Inputs every loader accepts"): PCD (ascii, binary,
+// Loading captures (docs/format.md "Inputs"): PCD (ascii, binary,
 // binary_compressed), PLY (ascii, binary_little_endian), RGB-D pairs and
 // `NAME.rgbd.json` manifests. Every failure is an InputError naming the file
 // (and, in text bodies, the line). docs/formats.md has the reading rules

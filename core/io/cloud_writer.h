@@ -1,4 +1,4 @@
-// Writing captures in every format the loaders accept (SPEC "Inputs"): PCD
+// Writing captures in every format the loaders accept (docs/format.md "Inputs"): PCD
 // (ascii, binary, binary_compressed), PLY (ascii, binary_little_endian) and
 // RGB-D pairs with their `NAME.rgbd.json` manifest. Every file is written
 // atomically (temp file + rename), so a failed write never leaves a

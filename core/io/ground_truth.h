@@ -1,4 +1,4 @@
-// `<scene>.gt.json` (SPEC "Ground truth"): what the generator writes, what
+// `<scene>.gt.json` (docs/format.md "Ground truth"): what the generator writes, what
 // annotation derives, and what `eval` scores against.
 #pragma once
 #include <Eigen/Core>

@@ -2,7 +2,7 @@
 // decoded straight into the cloud's arrays (ascii, binary, and
 // binary_compressed through liblzf). Every count in the header is checked
 // against the bytes present before anything is allocated, and then the
-// fields SPEC allows are converted: x y z; rgb | rgba packed as float or
+// fields docs/format.md "Clouds" allows are converted: x y z; rgb | rgba packed as float or
 // uint32 bits | separate r g b; optional label; other fields are ignored.
 #include <lzf.h>
 

@@ -1,4 +1,5 @@
-// Labels: the data model, its file and its derivation to SPEC ground truth.
+// Labels: the data model, its file and its derivation to ground truth
+// (docs/format.md "Ground truth").
 // The edit model lives in annotation_document.cpp.
 #include "cutpoint/labels/annotation.h"
 

@@ -17,7 +17,7 @@
 //   placed on the image where its pixel had no depth (its depth came from
 //   valid neighbours). A target whose peduncle cannot be seen carries
 //   "peduncle_visible": false (it is not ground truth for a cut).
-//   Metres, camera frame, as every SPEC file.
+//   Metres, camera frame, as every file (docs/format.md "Frames and units").
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -104,7 +104,7 @@ void validateLabels(const CaptureLabels& labels, const std::string& origin);
 // Every point index below cloud.size() (and point_count, if set, equal to it).
 void checkLabelsAgainstCloud(const CaptureLabels& labels, const Cloud& cloud, const std::string& origin);
 
-// --- Ground truth (SPEC) from labels ----------------------------------------
+// --- Ground truth (docs/format.md "Ground truth") from labels ---------------
 struct DerivationParams {
   double centerline_spacing_m = 0.0005;  // resampled centreline: a point at least every 0.5 mm
 };
@@ -123,7 +123,8 @@ GroundTruthTarget groundTruthTargetFromLabel(const LabelledTarget& target, int i
 bool isGroundTruthTarget(const LabelledTarget& target);
 GroundTruth groundTruthFromLabels(const CaptureLabels& labels, const std::string& origin,
                                   const DerivationParams& params = {});
-// A `*.labels.json` (derived) or a SPEC `*.gt.json`, by name; InputError otherwise.
+// A `*.labels.json` (derived) or a `*.gt.json` (docs/format.md "Ground truth"),
+// by name; InputError otherwise.
 GroundTruth loadGroundTruthOrLabels(const std::string& file, const DerivationParams& params = {});
 
 double polylineLength(const std::vector<Eigen::Vector3d>& polyline);

@@ -1,5 +1,6 @@
 // Step 2's colour classifier (paper 3.2): an RGB SVM (cv::ml::SVM, RGB in
-// 0..255, class 1 = tomato; SPEC "Colour model"). Decisions are cached on a
+// 0..255, class 1 = tomato; docs/format.md "Statistics and colour model").
+// Decisions are cached on a
 // coarse RGB grid so classifying a frame costs a table look-up per voxel.
 // A cell is decided the first time a colour in it is asked for (a frame
 // asks for a few hundred of the 2^15 cells), with the SVM at the cell's

@@ -55,7 +55,8 @@ LayersTarget layersForTarget(const VoxelGrid& dense, const Cloud& cloud,
 // Every target of a proposed-method trace.
 LayersResult runLayersBaseline(const Trace& trace);
 
-// The SPEC `cutpoint detect` JSON shape for the baseline's result (plus
+// The `cutpoint detect` JSON shape (docs/format.md "Detect output") for the
+// baseline's result (plus
 // "method": "layers" and per-target layer details); `input` names the file.
 std::string layersDetectionJson(const Trace& trace, const LayersResult& result, const std::string& input);
 

@@ -1,5 +1,6 @@
 // The statistics eq. (1) needs: mean and spread of peduncle width and of the
-// distance from the fruit top to the cutting point, in metres (SPEC format).
+// distance from the fruit top to the cutting point, in metres (file format:
+// docs/format.md "Statistics and colour model").
 #pragma once
 #include <string>
 

@@ -24,7 +24,8 @@ json timingsJson(const StageTimings& t) {
           {"select", timing(t.select)},     {"total", timing(t.total)}};
 }
 
-// "vertical" or "horizontal", as SPEC's output names the search direction:
+// "vertical" or "horizontal", as the detect output names the search
+// direction (docs/format.md "Detect output"):
 // a traced peduncle's is its own direction at the cut.
 std::string directionName(const DirectionTrace& d, const Eigen::Vector3f& up) {
   if (d.name == "traced")

@@ -63,7 +63,8 @@ struct Trace {
   StageTimings timings;
 };
 
-// The `cutpoint detect` JSON of SPEC, plus extra keys; `input` names the file.
+// The `cutpoint detect` JSON (docs/format.md "Detect output"), with our extra
+// keys; `input` names the file.
 std::string detectionJson(const Trace& trace, const std::string& input);
 // Everything in the trace, for --trace FILE.
 std::string traceJson(const Trace& trace, const std::string& input);

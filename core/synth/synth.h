@@ -14,7 +14,7 @@
 // blur. Short peduncles pull their fruit's calyx towards the stem (the fruit
 // leans up to 40 degrees), so the fruit's highest point is not always the
 // peduncle's fruit end; the cutting point (mid-length) always stays outside
-// SPEC's stem-cut zone (stem radius + 3 mm) by 1.5 mm.
+// the stem-cut zone of docs/format.md "Scoring" (stem radius + 3 mm) by 1.5 mm.
 //
 // Per-point organ labels (Cloud::labels, and NAME.label.png for RGB-D):
 //   0 background / other (greenhouse, support twine, pedicels between fruits,

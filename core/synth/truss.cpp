@@ -21,7 +21,7 @@ constexpr double kMaxVerticalChordDeg = 40;    // "near-vertical": fruit top -> 
 constexpr double kMinHorizontalChordDeg = 55;  // "landscape": at least this far from up
 constexpr double kAdjacentGap = 0.002;         // peduncle surface within this of the stem surface (under one
 constexpr double kAdjacentShare = 0.2;         // 3 mm voxel) along at least this share of its length
-// SPEC scores a cut within stem radius + 3 mm of the stem axis as a stem cut,
+// Scoring (docs/format.md "Scoring") counts a cut within stem radius + 3 mm of the stem axis as a stem cut,
 // so the cutting point (mid-length) keeps that much plus a margin: a harvester
 // could not cut closer without hurting the plant either.
 constexpr double kCutClearance = 0.003 + 0.0015;

@@ -1,7 +1,7 @@
 // Writes the seed corpus of every fuzz target from valid files made by the
 // project's own writers: make_fuzz_corpus OUT  ->  OUT/pcd, OUT/ply,
 // OUT/intrinsics, OUT/labels, OUT/config, OUT/detect. A few hand-written
-// files add the field layouts SPEC allows that our writer never produces.
+// files add the field layouts docs/format.md "Clouds" allows that our writer never produces.
 #include <cmath>
 #include <cstdio>
 #include <cstring>

@@ -35,7 +35,7 @@ struct Pinhole {
 // has too few points to fit.
 std::optional<Pinhole> fitPinhole(const Cloud& cloud);
 
-// Organ label classes of a `label.png` (SPEC of shared/real): 0 none, 1 stem,
+// Organ label classes of a `label.png` (docs/format.md "RGB-D pairs"): 0 none, 1 stem,
 // 2 fruit, 3 leaf, 4 flower.
 inline constexpr int kOrganClasses = 5;
 const char* organName(int label);
@@ -124,7 +124,7 @@ enum class ImageLayer : std::uint8_t {
   KeptPath,   // the kept path's node centres as a polyline
   CuttingPoints,
   Labels,       // the capture's labels
-  GroundTruth,  // a SPEC ground truth, if any
+  GroundTruth,  // a ground truth (docs/format.md), if any
 };
 inline constexpr int kImageLayerCount = 12;
 const char* imageLayerName(ImageLayer layer);  // "colour", "depth", ... (script and --with names)
