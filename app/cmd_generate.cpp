@@ -1,5 +1,5 @@
-// `cutpoint generate`: synthetic greenhouse captures with ground truth
-// (issue 3). Scenes are independent, so they are made in parallel; each is
+// `cutpoint generate`: synthetic greenhouse captures with ground truth.
+// Scenes are independent, so they are made in parallel; each is
 // seeded from (--seed, index), so the output does not depend on --jobs.
 #include <algorithm>
 #include <atomic>

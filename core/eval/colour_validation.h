@@ -1,6 +1,6 @@
 // Scoring a colour model on labelled samples, and k-fold cross-validation of
-// SVM training (issue 5 item 4: "report k-fold accuracy and the confusion
-// matrix").
+// SVM training (k-fold accuracy and the confusion matrix), so a model is
+// judged on samples it was not trained on.
 #pragma once
 #include <cstdint>
 #include <string>

@@ -1,5 +1,5 @@
-// Refitting the statistics of eq. (1) from labelled peduncles (issue 5 item
-// 3): w = peduncle width, d = distance from the fruit top to the cutting point
+// Refitting the statistics of eq. (1) from labelled peduncles:
+// w = peduncle width, d = distance from the fruit top to the cutting point
 // (as d(n) in the paper: straight-line distance, what the detector measures),
 // from `*.labels.json` and `*.gt.json` files alike (docs/format.md "Ground truth").
 #pragma once

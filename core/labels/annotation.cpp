@@ -312,8 +312,9 @@ std::vector<Eigen::Vector3d> resamplePolyline(const std::vector<Eigen::Vector3d>
   std::vector<Eigen::Vector3d> out{polyline.front()};
   for (std::size_t i = 1; i < polyline.size(); ++i) {
     const Eigen::Vector3d a = polyline[i - 1], b = polyline[i];
-    // Bounded before the cast: a segment of 1e308 m (fuzz_labels) made the
-    // int conversion undefined; callers reject such labels first.
+    // Bounded before the cast: the step count of a huge segment (1e308 m)
+    // does not fit an int; callers reject such labels first, but this
+    // function stays defined on any input.
     const double n = std::ceil((b - a).norm() / spacing);
     const int steps = n >= kMaxResampleSteps ? kMaxResampleSteps : std::max(1, static_cast<int>(n));
     for (int s = 1; s <= steps; ++s) out.push_back(a + (b - a) * (static_cast<double>(s) / steps));

@@ -1,4 +1,4 @@
-// Human labels of one capture (issue 5): labelled targets (fruit top,
+// Human labels of one capture: labelled targets (fruit top,
 // peduncle centreline, width measurements, true cutting point, note) and
 // colour samples (point indices labelled tomato or background), stored as
 // `<capture stem>.labels.json` beside the capture, plus the edit model the

@@ -1,4 +1,4 @@
-// "Start a label from a detection" (issue 5): a labelled target prefilled
+// "Start a label from a detection": a labelled target prefilled
 // from what the detector found, for a person to accept or correct.
 #pragma once
 #include <optional>

@@ -1,4 +1,4 @@
-// Colour samples for the SVM of step 2 (issue 5 item 4), gathered from:
+// Colour samples for the SVM of step 2, gathered from:
 //  - a `*.labels.json`'s colour samples (point indices) and its capture;
 //  - the per-point `label` field of generated clouds (core/synth):
 //    2 = ripe fruit -> tomato, everything else -> background unless skipped

@@ -59,7 +59,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
 }
 
 // Numbers must fit their field: a cast of 1e300 to float is undefined and
-// one of 2^40 to int wraps silently (found reviewing the fuzz finds).
+// one of 2^40 to int wraps silently.
 template <class T>
 void readValue(const json& j, T& out, const std::string& key, const std::string& origin) {
   const bool ok = std::is_same_v<T, bool>          ? j.is_boolean()

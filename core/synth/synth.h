@@ -1,5 +1,5 @@
 // `cutpoint generate`: procedural single-view RGB-D captures of greenhouse
-// tomato trusses with ground truth (issue 3).
+// tomato trusses with ground truth.
 //
 // Each scene is a small greenhouse built from analytic primitives: the
 // target plant's stem with a ripe truss whose peduncle (3-6 mm thick, length

@@ -1,4 +1,4 @@
-# Fuzz targets (issue 7): one LLVMFuzzerTestOneInput per loader and one for
+# Fuzz targets: one LLVMFuzzerTestOneInput per loader and one for
 # the detector. Each is built as fuzz_replay_<name> (a plain main, any
 # compiler) that CTest runs over the seed corpus and every saved crash in
 # regressions/<name>/, and with CUTPOINT_FUZZ=ON as fuzz_<name>, linked to

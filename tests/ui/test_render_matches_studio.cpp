@@ -1,4 +1,4 @@
-// Issue 6: the studio's view screenshot and `cutpoint render` give the same
+// The studio's view screenshot and `cutpoint render` give the same
 // image for the same capture, stage and camera (one scene builder, one VTK
 // backend). Both real programs run; the images are compared pixel by pixel.
 #include <gtest/gtest.h>

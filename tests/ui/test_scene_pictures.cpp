@@ -221,7 +221,7 @@ TEST_F(PicturesTest, CutLabelsArePlacedClearOfTheLegendAndCaption) {
     EXPECT_FALSE(l.box.intersects(legend.box));
   }
   EXPECT_FALSE(groups[0].labels[0].box.intersects(groups[0].labels[1].box));
-  // The labels no longer pad themselves with spaces to clear the marker.
+  // A label clears the marker by where it is placed, not by leading spaces.
   EXPECT_EQ(get(s, "target_labels").texts[0].rfind("T0", 0), 0u);
 }
 

@@ -1,4 +1,4 @@
-// The studio's image panel (issue 11) driven headless on a generated RGB-D
+// The studio's image panel driven headless on a generated RGB-D
 // capture: a click on a pixel of the image selects that pixel's cloud point,
 // which the 3D view then shows selected; a click in the 3D view marks the
 // same point on the image; a width pair placed on the image by two clicks

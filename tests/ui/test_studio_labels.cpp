@@ -1,4 +1,4 @@
-// The studio's labelling tools (issue 5, item 2) driven headless: a width
+// The studio's labelling tools driven headless: a width
 // measurement placed by two synthetic clicks across a generated peduncle is
 // read back from the labels document and seen in the captured frame; Ctrl+Z
 // and Ctrl+Shift+Z undo and redo it; a handle is dragged; the brush adds

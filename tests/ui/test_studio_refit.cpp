@@ -1,4 +1,4 @@
-// The studio's Refit window (issue 5 items 3-5) driven headless over a
+// The studio's Refit window driven headless over a
 // generated dataset of 4 scenes: its statistics equal core's fit of the same
 // folder, its k-fold accuracy and confusion matrix equal colour_validation's
 // for the same seed, the files it writes load back, the before/after Table 1
