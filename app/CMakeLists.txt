@@ -1,11 +1,16 @@
-# Executables. `cutpoint` is main.cpp plus every cmd_*.cpp (each registers a
-# subcommand) but cmd_render.cpp: `cutpoint render` executes `cutpoint-render`
-# beside it (render_exec.cpp), the only command-line executable that links
-# VTK, so the other commands start without loading it. Without the studio
-# build there is no cutpoint-render and `cutpoint render` says so.
-file(GLOB CUTPOINT_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-list(FILTER CUTPOINT_COMMANDS EXCLUDE REGEX "cmd_render\\.cpp$")
-add_executable(cutpoint main.cpp cli_common.cpp render_exec.cpp ${CUTPOINT_COMMANDS})
+# Executables. `cutpoint` is main.cpp plus one cmd_<name>.cpp per subcommand
+# (each registers itself), but not cmd_render.cpp: `cutpoint render` executes
+# `cutpoint-render` beside it (render_exec.cpp), the only command-line
+# executable that links VTK, so the other commands start without loading it.
+# Without the studio build there is no cutpoint-render and `cutpoint render`
+# says so.
+add_executable(cutpoint main.cpp cli_common.cpp render_exec.cpp
+  cmd_convert.cpp
+  cmd_detect.cpp
+  cmd_eval.cpp
+  cmd_fit_stats.cpp
+  cmd_generate.cpp
+  cmd_train_svm.cpp)
 target_compile_definitions(cutpoint PRIVATE CUTPOINT_VERSION="${PROJECT_VERSION}")
 cutpoint_target_defaults(cutpoint)
 target_include_directories(cutpoint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

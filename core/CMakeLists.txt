@@ -4,10 +4,36 @@
 # PCD) comes from Debian's liblzf.
 find_package(liblzf REQUIRED)
 
-file(GLOB CUTPOINT_CORE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/labels/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
-add_library(cutpoint_core ${CUTPOINT_CORE_SOURCES})
+add_library(cutpoint_core
+  io/assets.cpp
+  io/atomic_file.cpp
+  io/cloud_io.cpp
+  io/cloud_writer.cpp
+  io/ground_truth.cpp
+  io/json_file.cpp
+  io/pcd_io.cpp
+  io/ply_io.cpp
+  pipeline/colour_model.cpp
+  pipeline/config.cpp
+  pipeline/cut_selection.cpp
+  pipeline/detector.cpp
+  pipeline/expansion.cpp
+  pipeline/geometry.cpp
+  pipeline/layers_baseline.cpp
+  pipeline/peduncle_stats.cpp
+  pipeline/peduncle_trace.cpp
+  pipeline/slice_graph.cpp
+  pipeline/stem_model.cpp
+  pipeline/tomato_clusters.cpp
+  pipeline/trace.cpp
+  pipeline/voxel_grid.cpp
+  labels/annotation.cpp
+  labels/annotation_detection.cpp
+  labels/annotation_document.cpp
+  labels/colour_samples.cpp
+  eval/colour_validation.cpp
+  eval/evaluation.cpp
+  eval/stats_fit.cpp)
 cutpoint_target_defaults(cutpoint_core)
 target_include_directories(cutpoint_core PUBLIC ${CUTPOINT_INCLUDE_ROOT})
 target_compile_definitions(cutpoint_core PRIVATE CUTPOINT_ASSETS_DIR="${CUTPOINT_ASSETS_DIR}")

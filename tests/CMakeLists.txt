@@ -1,12 +1,30 @@
-# Every tests/test_*.cpp is one GoogleTest executable linked to the core
+# Every test_<name>.cpp listed here is one GoogleTest executable linked to the core
 # (and the generator, when it is built). GUI and render tests live in
 # tests/ui/ with their own CMakeLists (they run under xvfb-run).
 find_package(GTest REQUIRED)
 include(GoogleTest)
-file(GLOB CUTPOINT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-foreach(src ${CUTPOINT_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+set(CUTPOINT_TESTS
+  test_adversarial
+  test_annotation
+  test_cli_conventions
+  test_cli_detect
+  test_cli_eval
+  test_cloud_writer
+  test_config
+  test_detector
+  test_evaluation
+  test_interop
+  test_layers_baseline
+  test_loaders
+  test_pipeline_steps
+  test_real_frames
+  test_render_dispatch
+  test_stats_fit
+  test_stem_trace
+  test_synth
+  test_train_svm)
+foreach(name ${CUTPOINT_TESTS})
+  add_executable(${name} ${name}.cpp)
   cutpoint_target_defaults(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE cutpoint_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)

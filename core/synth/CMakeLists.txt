@@ -1,7 +1,18 @@
 # The synthetic greenhouse generator (`cutpoint generate`): procedural
 # single-view RGB-D captures of tomato trusses with ground truth.
-file(GLOB CUTPOINT_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(cutpoint_synth STATIC ${CUTPOINT_SYNTH_SOURCES})
+add_library(cutpoint_synth STATIC
+  camera.cpp
+  foliage.cpp
+  fruit.cpp
+  generator.cpp
+  greenhouse.cpp
+  palette.cpp
+  presets.cpp
+  primitives.cpp
+  render.cpp
+  scene.cpp
+  scene_builder.cpp
+  truss.cpp)
 cutpoint_target_defaults(cutpoint_synth)
 target_link_libraries(cutpoint_synth
   PUBLIC cutpoint_core

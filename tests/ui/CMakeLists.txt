@@ -1,4 +1,4 @@
-# GUI and render tests: every tests/ui/test_*.cpp is one GoogleTest
+# GUI and render tests: every test_<name>.cpp listed here is one GoogleTest
 # executable linked to the scene library (and, but for test_scene, the VTK
 # render library); test_studio_*.cpp also link the
 # studio library (and are skipped when it is not built). They need an X
@@ -7,13 +7,25 @@
 if(NOT TARGET cutpoint_scene)
   return()
 endif()
-file(GLOB CUTPOINT_UI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-foreach(src ${CUTPOINT_UI_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
+set(CUTPOINT_UI_TESTS
+  test_render
+  test_render_cli
+  test_render_matches_studio
+  test_render_pictures
+  test_scene
+  test_scene_pictures
+  test_studio_app
+  test_studio_capture
+  test_studio_image
+  test_studio_image_render
+  test_studio_labels
+  test_studio_pictures
+  test_studio_refit)
+foreach(name ${CUTPOINT_UI_TESTS})
   if(name MATCHES "^test_studio_" AND NOT TARGET cutpoint_studio_lib)
     continue()
   endif()
-  add_executable(${name} ${src})
+  add_executable(${name} ${name}.cpp)
   cutpoint_target_defaults(${name})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_link_libraries(${name} PRIVATE cutpoint_scene cutpoint_core GTest::gtest GTest::gtest_main

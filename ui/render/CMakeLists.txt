@@ -9,8 +9,14 @@ find_package(VTK REQUIRED COMPONENTS
   ChartsCore ViewsContext2D)
 find_package(X11 REQUIRED)
 
-file(GLOB CUTPOINT_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(cutpoint_render STATIC ${CUTPOINT_RENDER_SOURCES})
+add_library(cutpoint_render STATIC
+  curve_chart.cpp
+  display.cpp
+  figure.cpp
+  image_io.cpp
+  offscreen.cpp
+  vtk_geometry.cpp
+  vtk_scene.cpp)
 cutpoint_target_defaults(cutpoint_render)
 target_link_libraries(cutpoint_render
   PUBLIC cutpoint_scene cutpoint_core ${VTK_LIBRARIES}

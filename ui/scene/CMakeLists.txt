@@ -2,8 +2,23 @@
 # the studio and `cutpoint render`, cameras, picking, SVG export and the 2D
 # image overlay model. No VTK,
 # so its tests need neither VTK nor a display.
-file(GLOB CUTPOINT_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(cutpoint_scene STATIC ${CUTPOINT_SCENE_SOURCES})
+add_library(cutpoint_scene STATIC
+  camera.cpp
+  curve.cpp
+  dag_layout.cpp
+  image_figure.cpp
+  image_overlay.cpp
+  label_placement.cpp
+  palette.cpp
+  picking.cpp
+  scene.cpp
+  scene_builder.cpp
+  scene_graph_layers.cpp
+  scene_layers.cpp
+  scene_overlays.cpp
+  shapes.cpp
+  stage.cpp
+  svg_export.cpp)
 cutpoint_target_defaults(cutpoint_scene)
 target_link_libraries(cutpoint_scene
   PUBLIC cutpoint_core
