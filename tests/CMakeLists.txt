@@ -39,7 +39,7 @@ foreach(name ${CUTPOINT_TESTS})
     target_link_libraries(${name} PRIVATE opencv_imgcodecs)
   endif()
   # Tests that run the `cutpoint` binary fail without it: build it first.
-  if(name MATCHES "^test_(cli_.*|evaluation)$" AND TARGET cutpoint)
+  if(name MATCHES "^test_(adversarial|cli_.*|evaluation|interop|real_frames|render_dispatch)$")
     add_dependencies(${name} cutpoint)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -553,8 +553,6 @@ TEST(EvalCommand, ScoresHandPlacedPredictionsOnGeneratedScenes) {
   const fs::path root = freshDir("generated"), gt_dir = root / "gt", pred = root / "pred";
   fs::create_directories(pred);
   const RunResult gen = runCutpoint("generate --out " + gt_dir.string() + " --count 4 --seed 7 --quiet", root);
-  if (gen.status != 0 && gen.err.find("generate") != std::string::npos && !fs::exists(gt_dir / "scene_000.gt.json"))
-    GTEST_SKIP() << "this build has no `cutpoint generate`: " << gen.err;
   ASSERT_EQ(gen.status, 0) << gen.err;
   const auto scenes = loadEvalScenes(gt_dir.string());
   ASSERT_EQ(scenes.size(), 4u);
@@ -611,8 +609,6 @@ TEST(EvalCommand, RunWritesPredictionsThatScoreTheSameWithPred) {
   const fs::path root = freshDir("run"), gt_dir = root / "gt";
   const RunResult gen =
       runCutpoint("generate --out " + gt_dir.string() + " --count 3 --seed 11 --format pcd-compressed --quiet", root);
-  if (gen.status != 0 && !fs::exists(gt_dir / "scene_000.gt.json"))
-    GTEST_SKIP() << "this build has no `cutpoint generate`: " << gen.err;
   ASSERT_EQ(gen.status, 0) << gen.err;
   // A colour model from the scenes' own labels, so the test does not depend on the shipped one.
   const fs::path svm = root / "svm.yml";

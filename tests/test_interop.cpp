@@ -218,7 +218,7 @@ TEST_F(InteropTest, PclToolsReadWhatWeWriteAndWeReadWhatTheyWrite) {
 // detector gets from the capture, and bad input leaves nothing behind.
 TEST_F(InteropTest, ConvertWritesTheCloudTheDetectorSees) {
   const std::string cutpoint = std::string(CUTPOINT_BIN_DIR) + "/cutpoint";
-  if (!fs::exists(cutpoint)) GTEST_SKIP() << cutpoint << " is not built";
+  ASSERT_TRUE(fs::exists(cutpoint)) << cutpoint << " is not built (a build dependency of this test)";
   // A small RGB-D capture: the 20 x 15 sample as colour and depth images.
   RgbdWriteOptions rgbd;
   rgbd.intrinsics.width = 20, rgbd.intrinsics.height = 15;

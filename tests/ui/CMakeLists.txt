@@ -47,9 +47,7 @@ foreach(name ${CUTPOINT_UI_TESTS})
     CUTPOINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CUTPOINT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     CUTPOINT_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-  if(TARGET cutpoint)  # test_render_cli runs the command line
-    add_dependencies(${name} cutpoint)
-  endif()
+  add_dependencies(${name} cutpoint)  # the render and studio tests run the command line
   if(needs_display)
     set_target_properties(${name} PROPERTIES
       CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/run_headless.sh)

@@ -115,7 +115,9 @@ TEST_F(RenderCli, TheCutFigureIsTheSceneBuildersPicture) {
     EXPECT_GT(hits, 20) << file;
     return;
   }
-  GTEST_SKIP() << "the detector accepted no target in the generated sample scenes";
+  // The sample preset is the bundled data/ set, where scene_001 and
+  // scene_003 have a cut: finding none is a detector failure, not a skip.
+  FAIL() << "the detector accepted no target in the generated sample scenes";
 }
 
 TEST_F(RenderCli, DatasetBatchWritesEveryStageOfEveryCapture) {
