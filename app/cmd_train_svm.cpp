@@ -1,7 +1,7 @@
 // `cutpoint train-svm DATASET... --out FILE [--folds K] [--max-samples N]
 // [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/labels/colour_samples.h),
 // reports k-fold accuracy and the confusion matrix, trains the RGB SVM on all
-// of them and writes the OpenCV model the detector reads (SPEC "Colour model").
+// of them and writes the OpenCV model the detector reads (docs/format.md "Statistics and colour model").
 // `cutpoint score-svm DATASET... [--svm FILE]`: how a model (the shipped one
 // by default) separates ripe fruit from unripe fruit and everything else.
 #include <array>
@@ -137,8 +137,8 @@ int runScoreSvm(ScoreSvmOptions o) {
   struct Row {
     const char* name;
     std::size_t samples = 0, called_tomato = 0;
-  } rows[3] = {{o.gather.ripe.enabled() ? "tomato (ripe fruit)" : "tomato (all fruit)"}, {"unripe fruit"},
-               {"everything else"}};
+  } rows[3] = {
+      {o.gather.ripe.enabled() ? "tomato (ripe fruit)" : "tomato (all fruit)"}, {"unripe fruit"}, {"everything else"}};
   for (const ColourSample& c : gathered.samples) {
     Row& r = rows[c.tomato ? 0 : c.unripe_fruit ? 1 : 2];
     ++r.samples;

@@ -1,6 +1,5 @@
 #include "cutpoint/pipeline/trace.h"
 
-#include <Eigen/Geometry>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -10,13 +9,6 @@ namespace cutpoint {
 using nlohmann::json;
 
 namespace {
-
-const Eigen::Vector3f kViewAxis(0.f, 0.f, 1.f);  // the camera looks along +z
-
-Eigen::Vector3f rotateAboutView(const Eigen::Vector3f& v, float degrees) {
-  const float a = degrees * static_cast<float>(M_PI) / 180.f;
-  return Eigen::AngleAxisf(a, kViewAxis) * v;
-}
 
 json vec(const Eigen::Vector3f& v) { return jsonArray(v); }
 json ivec(const Eigen::Vector3i& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -32,7 +24,8 @@ json timingsJson(const StageTimings& t) {
           {"select", timing(t.select)},     {"total", timing(t.total)}};
 }
 
-// "vertical" or "horizontal", as SPEC's output names the search direction:
+// "vertical" or "horizontal", as the detect output names the search
+// direction (docs/format.md "Detect output"):
 // a traced peduncle's is its own direction at the cut.
 std::string directionName(const DirectionTrace& d, const Eigen::Vector3f& up) {
   if (d.name == "traced")
@@ -41,21 +34,6 @@ std::string directionName(const DirectionTrace& d, const Eigen::Vector3f& up) {
 }
 
 }  // namespace
-
-std::vector<SearchDirection> searchDirections(const DetectorConfig& config, const Eigen::Vector3f& up_in) {
-  const Eigen::Vector3f up = up_in.normalized();
-  Eigen::Vector3f horizontal = kViewAxis.cross(up);  // camera x when up is -y
-  horizontal = horizontal.norm() < 1e-6f ? up.unitOrthogonal() : horizontal.normalized();
-  std::vector<SearchDirection> out;
-  if (config.search_vertical)
-    out.push_back({"vertical", rotateAboutView(up, config.end_effector_angle_deg).normalized()});
-  if (config.search_horizontal) {
-    const Eigen::Vector3f h = rotateAboutView(horizontal, config.end_effector_angle_deg).normalized();
-    out.push_back({"horizontal+", h});
-    out.push_back({"horizontal-", -h});
-  }
-  return out;
-}
 
 std::string detectionJson(const Trace& trace, const std::string& input) {
   json targets = json::array(), rejected = json::array();
