@@ -19,7 +19,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(CUTPOINT_BUILD_STUDIO "Build the GLFW/ImGui/VTK studio and renderer" ON)
 option(CUTPOINT_BUILD_TESTS "Build the tests" ON)
 option(CUTPOINT_BUILD_BENCH "Build the benchmarks" ON)
-# Hardening (issue 7, `.ci/sanitize`): the whole build under AddressSanitizer
+# Hardening (`.ci/sanitize`): the whole build under AddressSanitizer
 # and UndefinedBehaviorSanitizer, and libFuzzer targets (clang only).
 option(CUTPOINT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CUTPOINT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; use with CUTPOINT_SANITIZE)" OFF)

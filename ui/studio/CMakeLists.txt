@@ -8,8 +8,31 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_package(VTK REQUIRED COMPONENTS RenderingOpenGL2 RenderingCore)
 
-file(GLOB CUTPOINT_STUDIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(cutpoint_studio_lib STATIC ${CUTPOINT_STUDIO_SOURCES})
+add_library(cutpoint_studio_lib STATIC
+  camera_controls.cpp
+  detection_runner.cpp
+  gl_window.cpp
+  image.cpp
+  image_view.cpp
+  inspect.cpp
+  label_session.cpp
+  label_tools.cpp
+  panel_curves.cpp
+  panel_dag.cpp
+  panels_files.cpp
+  panels_image.cpp
+  panels_inspect.cpp
+  panels_labels.cpp
+  panels_params.cpp
+  panels_refit.cpp
+  panels_view.cpp
+  preferences.cpp
+  refit.cpp
+  scene_view.cpp
+  script.cpp
+  script_runner.cpp
+  studio_app.cpp
+  target_list.cpp)
 cutpoint_target_defaults(cutpoint_studio_lib)
 target_link_libraries(cutpoint_studio_lib
   PUBLIC cutpoint_render cutpoint_scene cutpoint_core PkgConfig::IMGUI glfw OpenGL::GL ${VTK_LIBRARIES}

@@ -114,7 +114,7 @@ DetectionResult DetectionRunner::work(DetectionRequest request, std::uint64_t ge
     }
     result.load_ms = msSince(t_load);
 
-    // --up (or the UI) beats the manifest, which beats the config file (SPEC).
+    // --up (or the UI) beats the manifest, which beats the config file (docs/format.md "Frames and units").
     Eigen::Vector3f up = request.config.up;
     if (manifest_up) up = *manifest_up;
     if (request.up_override) up = *request.up_override;

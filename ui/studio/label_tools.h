@@ -1,4 +1,4 @@
-// The labelling tools' geometry (issue 5, item 2), free of ImGui so tests can
+// The labelling tools' geometry, free of ImGui so tests can
 // call it: snapping a cursor to the cloud point under it, the points a brush
 // or a rectangle covers, and a label started from a detection.
 #pragma once

@@ -84,7 +84,7 @@ void StudioApp::drawLayersPanel() {
 
 namespace {
 constexpr float kKnobWidth = 0.42f;  // of the panel; the rest is the knob's name
-constexpr float kMm = 1000.f;        // lengths are edited in millimetres (SPEC: the GUI shows mm)
+constexpr float kMm = 1000.f;        // lengths are edited in millimetres (the GUI shows mm; files hold metres)
 
 // One row of the Parameters panel per DetectorConfig field (parameterKeys()
 // lists them, and a test checks the list against the config's JSON keys).

@@ -1,4 +1,4 @@
-// The Refit window (issue 5 items 3-5): statistics fit with histograms, the
+// The Refit window: statistics fit with histograms, the
 // colour SVM with k-fold accuracy, confusion matrix and an R-G scatter at a
 // blue slice with the decision boundary shaded (paper Fig. 5), and the
 // before/after Table 1 of re-running detection with the refit files.

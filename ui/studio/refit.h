@@ -1,4 +1,4 @@
-// The studio's Refit window state (issue 5 items 3-5), without GUI types:
+// The studio's Refit window state, without GUI types:
 // refit mu/sigma from a dataset's labels and ground truth, cross-validate and
 // train the colour SVM on a background thread, and re-run detection on every
 // capture of the dataset with the current and with the refit files, scored
@@ -108,7 +108,7 @@ struct RefitViewState {
   std::vector<std::uint8_t> boundary;  // cells row-major, G rows, R columns; 1 = tomato
 };
 
-// One capture to score: its ground truth from a SPEC `*.gt.json` or derived
+// One capture to score: its ground truth from a `*.gt.json` (docs/format.md "Ground truth") or derived
 // from a `*.labels.json` (the files the statistics fit reads, labels winning).
 struct RefitScene {
   EvalScene scene;
