@@ -49,11 +49,13 @@ TEST(RealFrames, LoadsAsRgbdPairAndDetectRunsWithoutError) {
   EXPECT_TRUE(j["rejected"].is_array());
   // This frame shows many ripe red trusses: the SVM must find fruit clusters.
   EXPECT_GT(j["targets"].size() + j["rejected"].size(), 0u);
-  for (const auto& t : j["targets"]) {
-    const auto& p = t["cutting_point"];
-    EXPECT_GT(p[2].get<double>(), 0.3);  // in front of the camera, at plant depth
-    EXPECT_LT(p[2].get<double>(), 2.0);
-  }
+  // Every fruit found, cut or rejected, is in front of the camera at plant depth.
+  for (const char* list : {"targets", "rejected"})
+    for (const auto& t : j[list]) {
+      const auto& p = t["fruit_top"];
+      EXPECT_GT(p[2].get<double>(), 0.3) << list;
+      EXPECT_LT(p[2].get<double>(), 2.0) << list;
+    }
 }
 
 TEST(RealFrames, EveryFrameLoadsAndRuns) {
@@ -73,36 +75,71 @@ TEST(RealFrames, EveryFrameLoadsAndRuns) {
   EXPECT_EQ(frames, 5);
 }
 
-// A detector must say "not visible" rather than cut a leaf: every accepted
-// cutting point, projected into the frame's organ labels, must not fall on
-// a leaf (3) or fruit (2) pixel. The labels have no peduncle class:
-// peduncles are stem (1) or unlabelled (0).
-TEST(RealFrames, NoCuttingPointFallsOnALeafOrAFruit) {
-  if (!fs::exists(kReal)) GTEST_SKIP() << kReal << " is absent: real-frame test skipped";
-  const Detector detector = Detector::fromConfig(DetectorConfig{});
+namespace {
+
+struct CutsOnLabels {
+  int frames = 0, fruit = 0, cuts = 0, on_leaf_or_fruit = 0, rejected_without_reason = 0;
+};
+
+// Runs `config` on every real frame and projects each accepted cutting point
+// into the frame's organ labels. The labels have no peduncle class:
+// peduncles are stem (1) or unlabelled (0); 2 is fruit, 3 leaf.
+CutsOnLabels cutsOnLabels(const DetectorConfig& config) {
+  const Detector detector = Detector::fromConfig(config);
   const Intrinsics k = loadIntrinsics((kReal / "intrinsics.json").string());
-  int frames = 0, cuts = 0;
+  CutsOnLabels r;
   for (const auto& entry : fs::directory_iterator(kReal)) {
     const fs::path manifest = entry.path() / "capture.rgbd.json";
     if (!fs::exists(manifest)) continue;
     const cv::Mat labels = cv::imread((entry.path() / "label.png").string(), cv::IMREAD_UNCHANGED);
-    ASSERT_FALSE(labels.empty()) << entry.path() / "label.png";
-    ASSERT_EQ(labels.type(), CV_8UC1);
+    EXPECT_FALSE(labels.empty()) << entry.path() / "label.png";
+    EXPECT_EQ(labels.type(), CV_8UC1);
+    if (labels.empty() || labels.type() != CV_8UC1) continue;
     const Capture cap = loadCapture(manifest.string());
     const Trace t = detector.run(std::make_shared<const Cloud>(cap.cloud), *cap.up);
     for (const auto& target : t.targets) {
-      if (!target.accepted) continue;
+      ++r.fruit;
+      if (!target.accepted) {
+        r.rejected_without_reason += target.reason.empty() ? 1 : 0;
+        continue;
+      }
       const Eigen::Vector3f& p = target.cutting_point;
       const int u = static_cast<int>(std::lround(k.fx * p.x() / p.z() + k.cx));
       const int v = static_cast<int>(std::lround(k.fy * p.y() / p.z() + k.cy));
-      ASSERT_TRUE(u >= 0 && v >= 0 && u < labels.cols && v < labels.rows) << manifest << " cut off the image";
+      EXPECT_TRUE(u >= 0 && v >= 0 && u < labels.cols && v < labels.rows) << manifest << " cut off the image";
+      if (u < 0 || v < 0 || u >= labels.cols || v >= labels.rows) continue;
       const int label = labels.at<std::uint8_t>(v, u);
-      EXPECT_NE(label, 2) << manifest << ": cut at pixel (" << u << ", " << v << ") is on a fruit";
-      EXPECT_NE(label, 3) << manifest << ": cut at pixel (" << u << ", " << v << ") is on a leaf";
-      ++cuts;
+      if (label == 2 || label == 3) {
+        ++r.on_leaf_or_fruit;
+        std::printf("%s: cut at pixel (%d, %d) is on a %s\n", manifest.c_str(), u, v, label == 2 ? "fruit" : "leaf");
+      }
+      ++r.cuts;
     }
-    ++frames;
+    ++r.frames;
   }
-  EXPECT_EQ(frames, 5);
-  std::printf("real frames: %d accepted cutting points checked against the organ labels\n", cuts);
+  return r;
+}
+
+}  // namespace
+
+// A detector must say "not visible" rather than cut a leaf: no accepted
+// cutting point may fall on a leaf or fruit pixel, and every fruit it does
+// not cut is rejected with a reason.
+TEST(RealFrames, NoCuttingPointFallsOnALeafOrAFruit) {
+  if (!fs::exists(kReal)) GTEST_SKIP() << kReal << " is absent: real-frame test skipped";
+  const CutsOnLabels r = cutsOnLabels(DetectorConfig{});
+  EXPECT_EQ(r.frames, 5);
+  EXPECT_GT(r.fruit, 0) << "the frames show ripe trusses: the detector must find fruit to judge";
+  EXPECT_EQ(r.on_leaf_or_fruit, 0);
+  EXPECT_EQ(r.rejected_without_reason, 0);
+  std::printf("real frames: %d fruit, %d accepted cutting points checked against the organ labels\n", r.fruit, r.cuts);
+}
+
+// The check above is live: the paper's method, which cuts at every range,
+// puts cuts on leaves and fruit of these frames, and the projection sees it.
+TEST(RealFrames, TheLeafCheckCatchesThePaperMethodsCuts) {
+  if (!fs::exists(kReal)) GTEST_SKIP() << kReal << " is absent: real-frame test skipped";
+  const CutsOnLabels r = cutsOnLabels(paperMethodConfig());
+  EXPECT_GT(r.cuts, 0);
+  EXPECT_GT(r.on_leaf_or_fruit, 0);
 }
