@@ -59,8 +59,9 @@ render "$S1" --stage dag-graph --target accepted --out "$IMG/fig10_dag_graph.svg
 # ground truth. As in the paper, each shows a detection that counts: the
 # first scene of a fixed table1 draw whose every reported point is a hit on a
 # target of that bin (`eval`'s own scoring picks it, not us).
-TABLE1=$(mktemp -d)
-trap 'rm -rf "$TABLE1"; case "$DATA" in "$ROOT/data") ;; *) rm -rf "$DATA" ;; esac' EXIT
+TABLE1_TMP=$(mktemp -d)
+trap 'rm -rf "$TABLE1_TMP"; case "$DATA" in "$ROOT/data") ;; *) rm -rf "$DATA" ;; esac' EXIT
+TABLE1="$TABLE1_TMP/table1_seed1"  # the figure titles name this folder
 "$CUTPOINT" generate --preset table1 --seed 1 --count 40 --out "$TABLE1" --quiet
 "$CUTPOINT" eval "$TABLE1" --run --method proposed --csv "$TABLE1/eval.csv" >/dev/null
 hit_scene() {  # the first scene whose reported points are all hits, one at least on a $1 target

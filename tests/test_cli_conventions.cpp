@@ -154,12 +154,14 @@ TEST(JsonNumbers, DetectionConfigAndTraceUseThem) {
   EXPECT_EQ(configToJsonText(configFromJsonText(config_text, "round trip")), config_text);
 
   const Detector detector = Detector::fromConfig(config);
-  auto cloud = std::make_shared<const Cloud>(loadCapture((kData / "scene_003.pcd").string()).cloud);  // has a cut
-  const Trace trace = detector.run(cloud, Eigen::Vector3f(0, -1, 0));
+  Capture capture = loadCapture((kData / "scene_001.rgbd.json").string());  // has a cut
+  const Eigen::Vector3f up = capture.up.value_or(Eigen::Vector3f(0, -1, 0));
+  auto cloud = std::make_shared<const Cloud>(std::move(capture.cloud));
+  const Trace trace = detector.run(cloud, up);
   ASSERT_FALSE(trace.targets.empty());
-  nlohmann::json j = nlohmann::json::parse(detectionJson(trace, "scene_003.pcd"));
+  nlohmann::json j = nlohmann::json::parse(detectionJson(trace, "scene_001.rgbd.json"));
   expectFloatShortest(j, "detection");
-  expectFloatShortest(nlohmann::json::parse(traceJson(trace, "scene_003.pcd")), "trace");
+  expectFloatShortest(nlohmann::json::parse(traceJson(trace, "scene_001.rgbd.json")), "trace");
   // The values are the detector's floats exactly.
   int checked = 0;
   for (const TargetTrace& t : trace.targets) {

@@ -176,7 +176,7 @@ TEST(CliDetect, JobsGiveTheSameFilesInTheSameOrderAsOneJob) {
 
 TEST(CliDetect, CsvAndPlyExports) {
   const fs::path root = freshDir("exports"), ply = root / "marks.ply";
-  const std::string input = (kData / "scene_003.pcd").string();  // the sample with a cut
+  const std::string input = (kData / "scene_001.rgbd.json").string();  // the sample with a cut
   const auto json_run = runCli("detect " + quoted(input), root);
   ASSERT_EQ(json_run.status, 0) << json_run.err;
   const auto detection = nlohmann::json::parse(json_run.out);

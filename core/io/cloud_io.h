@@ -1,7 +1,7 @@
 // Loading captures (docs/format.md "Inputs"): PCD (ascii, binary,
 // binary_compressed), PLY (ascii, binary_little_endian), RGB-D pairs and
 // `NAME.rgbd.json` manifests. Every failure is an InputError naming the file
-// (and, in text bodies, the line). docs/formats.md has the reading rules
+// (and, in text bodies, the line). docs/loaders.md has the reading rules
 // where files from other tools are ambiguous:
 // - float colour channels (PLY `float red`, PCD `r g b` of TYPE F) are on a
 //   0..1 scale when no value in the file exceeds 1.0, else on 0..255: one

@@ -185,6 +185,7 @@ DetectorConfig configFromJsonText(const std::string& text, const std::string& or
 DetectorConfig paperMethodConfig() {
   DetectorConfig c;
   c.cut_search = "dag";
+  c.dense_voxel_size = 0.003f;
   c.max_target_range = 0.f;
   c.growth_floor_below_top = 0.003f;
   c.occlusion_bridge_depth = 0.0f;

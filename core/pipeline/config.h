@@ -11,9 +11,12 @@ namespace cutpoint {
 struct DetectorConfig {
   // --- Step 1: voxelization (metres). Sparse is a fraction of a fruit so a
   // cherry tomato (r >= 10 mm) still covers several voxels; dense is below the
-  // thinnest peduncle (3 mm) so it survives as its own voxel chain.
+  // thinnest peduncle (3 mm) so it survives as its own voxel chain. 2.5 mm
+  // rather than the paper's 3: a peduncle beside the stem or its fruit keeps
+  // a voxel of its own more often (table1, three seeds: 14 fewer false
+  // positives of 34, 3 fewer detections of 439; docs/method.md).
   float sparse_voxel_size = 0.012f;
-  float dense_voxel_size = 0.003f;
+  float dense_voxel_size = 0.0025f;
   // Points farther from the camera than this are ignored: beyond any arm's
   // reach, and at that range depth noise scatters single points into voxels.
   float max_range = 2.0f;

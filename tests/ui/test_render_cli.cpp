@@ -115,8 +115,8 @@ TEST_F(RenderCli, TheCutFigureIsTheSceneBuildersPicture) {
     EXPECT_GT(hits, 20) << file;
     return;
   }
-  // The sample preset is the bundled data/ set, where scene_001 and
-  // scene_003 have a cut: finding none is a detector failure, not a skip.
+  // The sample preset is the bundled data/ set, where scene_001 has a cut:
+  // finding none is a detector failure, not a skip.
   FAIL() << "the detector accepted no target in the generated sample scenes";
 }
 
