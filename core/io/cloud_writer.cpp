@@ -141,9 +141,7 @@ std::string pcdAsciiBody(const Cloud& cloud, const std::vector<std::size_t>& ind
   return out;
 }
 
-std::string pngBytes(const cv::Mat& image, const std::string& file) {
-  return encodePng(image, file);
-}
+std::string pngBytes(const cv::Mat& image, const std::string& file) { return encodePng(image, file); }
 
 }  // namespace
 

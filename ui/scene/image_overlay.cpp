@@ -9,8 +9,8 @@
 
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
-#include "cutpoint/io/image_file.h"
 #include "cutpoint/io/ground_truth.h"
+#include "cutpoint/io/image_file.h"
 #include "cutpoint/io/json_file.h"
 #include "cutpoint/pipeline/trace.h"
 #include "cutpoint/scene/scene_builder.h"
