@@ -364,10 +364,10 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
       runs["PCL VoxelGrid, 12 mm, whole cloud"].push_back(cpuMs() - t0);
       t0 = cpuMs();
       const VoxelGrid whole_dense = VoxelGrid::build(*cloud, c.dense_voxel_size, c.min_points_per_dense_voxel);
-      runs["ours dense grid, 3 mm, whole cloud"].push_back(cpuMs() - t0);
+      runs["ours dense grid, dense voxel, whole cloud"].push_back(cpuMs() - t0);
       t0 = cpuMs();
       pclVoxelGrid(pcl_cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, inf, out);
-      runs["PCL VoxelGrid, 3 mm, whole cloud"].push_back(cpuMs() - t0);
+      runs["PCL VoxelGrid, dense voxel, whole cloud"].push_back(cpuMs() - t0);
       benchmark::DoNotOptimize(sparse.size() + dense.size() + clusters.size() + whole_sparse.size() +
                                whole_dense.size());
     }
@@ -377,7 +377,7 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
     for (const char* k :
          {"ours first steps (2 grids in range + colour clusters)", "PCL first steps (2 VoxelGrid in range + Euclidean)",
           "ours sparse grid, 12 mm, whole cloud", "PCL VoxelGrid, 12 mm, whole cloud",
-          "ours dense grid, 3 mm, whole cloud", "PCL VoxelGrid, 3 mm, whole cloud"})
+          "ours dense grid, dense voxel, whole cloud", "PCL VoxelGrid, dense voxel, whole cloud"})
       grids.add(k, median(runs[k]));
 
     if (processes) {
