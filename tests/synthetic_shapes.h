@@ -8,8 +8,19 @@
 
 #include "cutpoint/io/cloud.h"
 #include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
 
 namespace cutpoint::testing {
+
+// The statistics shipped in assets/stats.json, without reading the file.
+inline PeduncleStats shippedStats() {
+  PeduncleStats s;
+  s.mu_w = 0.0045;
+  s.sigma_w = 0.0010;
+  s.mu_d = 0.013;
+  s.sigma_d = 0.0039;
+  return s;
+}
 
 inline const Rgb kRed{200, 30, 25};
 inline const Rgb kGreen{60, 140, 50};

@@ -17,17 +17,8 @@ using namespace cutpoint::testing;
 
 namespace {
 
-PeduncleStats stats() {
-  PeduncleStats s;
-  s.mu_w = 0.0045;
-  s.sigma_w = 0.001;
-  s.mu_d = 0.013;
-  s.sigma_d = 0.0039;
-  return s;
-}
-
 Trace detect(const Cloud& c, DetectorConfig config = {}) {
-  const Detector d(config, stats(), trainedRedModel());
+  const Detector d(config, shippedStats(), trainedRedModel());
   return d.run(std::make_shared<const Cloud>(c), {0, -1, 0});
 }
 

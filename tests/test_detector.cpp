@@ -13,15 +13,6 @@ using namespace cutpoint::testing;
 
 namespace {
 
-PeduncleStats defaultStats() {
-  PeduncleStats s;  // same values as assets/stats.json
-  s.mu_w = 0.0045;
-  s.sigma_w = 0.0010;
-  s.mu_d = 0.013;
-  s.sigma_d = 0.0039;
-  return s;
-}
-
 // Distance from p to the polyline through `pts`.
 float distanceToPolyline(const Eigen::Vector3f& p, const std::vector<Eigen::Vector3f>& pts) {
   float best = std::numeric_limits<float>::infinity();
@@ -70,7 +61,7 @@ class DetectorScenes : public ::testing::TestWithParam<bool> {};
 TEST_P(DetectorScenes, FindsTheCutOnThePeduncleThroughTheRightDirection) {
   const bool horizontal = GetParam();
   Scene s = scene(horizontal);
-  const Detector detector(paperMethodConfig(), defaultStats(), trainedRedModel());
+  const Detector detector(paperMethodConfig(), shippedStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), {0, -1, 0});
   ASSERT_EQ(t.clusters.size(), 1u);
   ASSERT_EQ(t.targets.size(), 1u);
@@ -101,7 +92,7 @@ TEST(Detector, RejectsAFruitWhosePeduncleReachesNoStem) {
   addSphere(c, {0.f, 0.f, 0.45f}, 0.02f, kRed);
   addTube(c, {0.f, -0.02f, 0.45f}, {0.f, -0.045f, 0.45f}, 0.0022f, kGreen);  // ends in the air
   finish(c);
-  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Detector detector(DetectorConfig{}, shippedStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(c), {0, -1, 0});
   ASSERT_EQ(t.targets.size(), 1u);
   EXPECT_FALSE(t.targets[0].accepted);
@@ -114,7 +105,7 @@ TEST(Detector, RejectsAFruitWhosePeduncleReachesNoStem) {
 
 TEST(Detector, DeterministicAndSpecJson) {
   Scene s = scene(false);
-  const Detector detector(paperMethodConfig(), defaultStats(), trainedRedModel());
+  const Detector detector(paperMethodConfig(), shippedStats(), trainedRedModel());
   auto cloud = std::make_shared<const Cloud>(s.cloud);
   const Trace a = detector.run(cloud, {0, -1, 0});
   const Trace b = detector.run(cloud, {0, -1, 0});
@@ -139,7 +130,7 @@ TEST(Detector, HorizontalSearchAlsoRunsOnRolledCamera) {
   Scene s = scene(false);
   for (auto& p : s.cloud.points) p = Eigen::Vector3f(p.y(), -p.x(), p.z());
   for (auto& p : s.peduncle) p = Eigen::Vector3f(p.y(), -p.x(), p.z());
-  const Detector detector(paperMethodConfig(), defaultStats(), trainedRedModel());
+  const Detector detector(paperMethodConfig(), shippedStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), {-1, 0, 0});
   ASSERT_EQ(t.targets.size(), 1u);
   ASSERT_TRUE(t.targets[0].accepted) << t.targets[0].reason;

@@ -17,15 +17,6 @@ namespace {
 
 const Eigen::Vector3f kUp(0.f, -1.f, 0.f), kView(0.f, 0.f, 1.f);
 
-PeduncleStats defaultStats() {
-  PeduncleStats s;  // same values as assets/stats.json
-  s.mu_w = 0.0045;
-  s.sigma_w = 0.0010;
-  s.mu_d = 0.013;
-  s.sigma_d = 0.0039;
-  return s;
-}
-
 // The front half of a cylinder, as one view sees it.
 void addVisibleTube(Cloud& c, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r, const Rgb& rgb) {
   Cloud all;
@@ -124,7 +115,7 @@ BuiltScene builtScene(const std::vector<Eigen::Vector3f>& peduncle, const Eigen:
 }
 
 void expectCutOnThePeduncle(const BuiltScene& s, const char* direction) {
-  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Detector detector(DetectorConfig{}, shippedStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
   ASSERT_EQ(t.targets.size(), 1u);
   const TargetTrace& target = t.targets[0];
@@ -194,7 +185,7 @@ TEST(TracedPeduncle, RejectsWithAReasonWhenNoPeduncleJoinsFruitAndStem) {
   addSphere(c, {0.f, 0.f, 0.45f}, 0.02f, kRed);
   addVisibleTube(c, {0.05f, 0.04f, 0.45f}, {0.05f, -0.12f, 0.45f}, 0.006f, kGreen);  // a stem, nothing joins it
   finish(c);
-  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Detector detector(DetectorConfig{}, shippedStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(c), kUp);
   ASSERT_EQ(t.targets.size(), 1u);
   EXPECT_FALSE(t.targets[0].accepted);
@@ -206,7 +197,7 @@ TEST(TracedPeduncle, AFruitBeyondTheTargetRangeIsRejectedAsNotVisible) {
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
   for (auto& p : s.cloud.points) p.z() += 0.5f;
-  const Detector detector(DetectorConfig{}, defaultStats(), trainedRedModel());
+  const Detector detector(DetectorConfig{}, shippedStats(), trainedRedModel());
   const Trace far = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
   ASSERT_EQ(far.targets.size(), 1u);
   EXPECT_FALSE(far.targets[0].accepted);
@@ -215,7 +206,7 @@ TEST(TracedPeduncle, AFruitBeyondTheTargetRangeIsRejectedAsNotVisible) {
   DetectorConfig unlimited;
   unlimited.max_target_range = 0.f;
   const Trace t =
-      Detector(unlimited, defaultStats(), trainedRedModel()).run(std::make_shared<const Cloud>(s.cloud), kUp);
+      Detector(unlimited, shippedStats(), trainedRedModel()).run(std::make_shared<const Cloud>(s.cloud), kUp);
   ASSERT_EQ(t.targets.size(), 1u);
   EXPECT_TRUE(t.targets[0].accepted) << t.targets[0].reason;
 }

@@ -24,17 +24,23 @@ Eigen::Vector3f widthAxisFor(const Eigen::Vector3f& tangent, const Eigen::Vector
   return w.normalized();
 }
 
+// A traced direction with nothing found yet: one cross-section per dense voxel.
+DirectionTrace emptyTracedDirection(const PeduncleTraceInput& in) {
+  DirectionTrace d;
+  d.name = "traced";
+  d.graph.view_axis = in.view_axis;
+  d.graph.thickness = in.dense->voxelSize();
+  return d;
+}
+
 // One chain of path voxels (local ids, from the attachment to the stem) as a
 // graph of cross-sections, its roles and the cut.
 DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
                              const DetectorConfig& config, std::uint32_t seed, const std::vector<Kind>& kind,
                              const VoxelScratch& local, const std::vector<int>& chain) {
-  DirectionTrace d;
-  d.name = "traced";
-  d.graph.view_axis = in.view_axis;
+  DirectionTrace d = emptyTracedDirection(in);
   const VoxelGrid& grid = *in.dense;
   const float voxel = grid.voxelSize();
-  d.graph.thickness = voxel;
   const float peduncle_max_width = static_cast<float>(stats.mu_w + config.stem_min_width_sigmas * stats.sigma_w);
   const int n = static_cast<int>(in.region.size());
   const int m = static_cast<int>(chain.size());
@@ -222,12 +228,9 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
 
 DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
                              const DetectorConfig& config, std::uint32_t seed) {
-  DirectionTrace d;
-  d.name = "traced";
-  d.graph.view_axis = in.view_axis;
+  DirectionTrace d = emptyTracedDirection(in);
   const VoxelGrid& grid = *in.dense;
   const float voxel = grid.voxelSize();
-  d.graph.thickness = voxel;
   if (!stem.found) {
     d.choice.reason = "peduncle not visible: " + stem.reason;
     return d;

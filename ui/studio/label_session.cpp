@@ -221,31 +221,35 @@ bool LabelSession::viewPointer(const LabelPointer& pointer, const Trace& trace, 
   }
   const int t = ensureTarget();
   if (t < 0) return true;
-  switch (tool_) {
-    case LabelTool::FruitTop:
-      apply(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, *p});
-      break;
-    case LabelTool::CuttingPoint:
-      apply(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, *p});
-      break;
-    case LabelTool::Centerline:
-      apply(edits::InsertCenterlinePoint{t, -1, *p});
-      break;
-    case LabelTool::Width:
-      if (!width_first_) {
-        width_first_ = p;
-      } else {
-        WidthMeasurement w;
-        w.a = *width_first_;
-        w.b = *p;
-        width_first_.reset();
-        if (apply(edits::AddWidth{t, -1, w})) report("width " + mmText(w.width()), false);
-      }
-      break;
-    default:
-      break;
+  if (placePoint(t, *p) || tool_ != LabelTool::Width) return true;
+  if (!width_first_) {
+    width_first_ = p;
+  } else {
+    WidthMeasurement w;
+    w.a = *width_first_;
+    w.b = *p;
+    width_first_.reset();
+    if (apply(edits::AddWidth{t, -1, w})) report("width " + mmText(w.width()), false);
   }
   return true;
+}
+
+// The point tools, the same from the 3D view and the image: false for the
+// other tools, which each view handles itself.
+bool LabelSession::placePoint(int target, const LabelPoint& p) {
+  switch (tool_) {
+    case LabelTool::FruitTop:
+      apply(edits::SetPoint{{target, PointRole::FruitTop, 0, 0}, p});
+      return true;
+    case LabelTool::CuttingPoint:
+      apply(edits::SetPoint{{target, PointRole::CuttingPoint, 0, 0}, p});
+      return true;
+    case LabelTool::Centerline:
+      apply(edits::InsertCenterlinePoint{target, -1, p});
+      return true;
+    default:
+      return false;
+  }
 }
 
 bool LabelSession::imagePointer(const LabelPointer& pointer, const scene::CaptureImage& image, double zoom) {
@@ -313,21 +317,8 @@ bool LabelSession::imagePointer(const LabelPointer& pointer, const scene::Captur
   }
   const int t = ensureTarget();
   if (t < 0) return true;
-  switch (tool_) {
-    case LabelTool::FruitTop:
-      apply(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, *p});
-      break;
-    case LabelTool::CuttingPoint:
-      apply(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, *p});
-      break;
-    case LabelTool::Centerline:
-      apply(edits::InsertCenterlinePoint{t, -1, *p});
-      if (doc_->labels().targets[t].centerline.size() >= 2)
-        report("centreline " + mmText(doc_->labels().targets[t].length()), false);
-      break;
-    default:
-      break;
-  }
+  if (placePoint(t, *p) && tool_ == LabelTool::Centerline && doc_->labels().targets[t].centerline.size() >= 2)
+    report("centreline " + mmText(doc_->labels().targets[t].length()), false);
   if (p->estimated && tool_ != LabelTool::Centerline)
     report("placed with estimated depth (no depth at that pixel)", false);
   return true;

@@ -70,8 +70,9 @@ class LabelSession {
   int targetCount() const { return doc_ ? static_cast<int>(doc_->labels().targets.size()) : 0; }
   bool addTarget(const LabelledTarget& target);  // appended; becomes the active one
   bool deleteActiveTarget();
-  int ensureTarget();        // the active target, or a new one (-1 if none can be made)
-  void clampActiveTarget();  // after edits that may have removed targets
+  bool placePoint(int target, const LabelPoint& p);  // fruit top, cutting point, centreline
+  int ensureTarget();                                // the active target, or a new one (-1 if none can be made)
+  void clampActiveTarget();                          // after edits that may have removed targets
   bool setPeduncleVisible(int target, bool visible) { return apply(edits::SetPeduncleVisible{target, visible}); }
   SampleClass brushClass() const { return brush_class_; }
   void setBrushClass(SampleClass c) { brush_class_ = c; }
