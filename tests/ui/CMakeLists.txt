@@ -18,9 +18,19 @@ set(CUTPOINT_UI_TESTS
   test_studio_capture
   test_studio_image
   test_studio_image_render
+  test_studio_label_session
   test_studio_labels
   test_studio_pictures
-  test_studio_refit)
+  test_studio_refit
+  test_studio_script_runner)
+# A test file missing from the list would never build or run: refuse it.
+file(GLOB CUTPOINT_UI_TEST_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(file ${CUTPOINT_UI_TEST_FILES})
+  string(REPLACE ".cpp" "" listed ${file})
+  if(NOT listed IN_LIST CUTPOINT_UI_TESTS)
+    message(FATAL_ERROR "tests/ui/${file} is not in CUTPOINT_UI_TESTS (tests/ui/CMakeLists.txt)")
+  endif()
+endforeach()
 foreach(name ${CUTPOINT_UI_TESTS})
   if(name MATCHES "^test_studio_" AND NOT TARGET cutpoint_studio_lib)
     continue()
