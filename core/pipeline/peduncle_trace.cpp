@@ -168,8 +168,10 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   g.axis = (at[m - 1] - at[0]).norm() > 1e-6f ? Eigen::Vector3f((at[m - 1] - at[0]).normalized()) : tangent[0];
   g.width_axis = widthAxisFor(g.axis, in.view_axis);
   d.choice.path = 0;
-  if (positions.empty() ||
-      g.nodes[positions.back()].distance - g.nodes[positions.front()].distance + voxel < config.trace_min_free_length) {
+  // The free part runs from the attachment (node 0, where the path leaves
+  // the fruit) to the last node clear of the stem: a short peduncle may hold
+  // a single clear node, and that node is a cut.
+  if (positions.empty() || g.nodes[positions.back()].distance + voxel < config.trace_min_free_length) {
     d.choice.reason = "the traced peduncle is too short to cut clear of the stem";
     return d;
   }
