@@ -114,8 +114,8 @@ BuiltScene builtScene(const std::vector<Eigen::Vector3f>& peduncle, const Eigen:
   return s;
 }
 
-void expectCutOnThePeduncle(const BuiltScene& s, const char* direction) {
-  const Detector detector(DetectorConfig{}, shippedStats(), trainedRedModel());
+void expectCutOnThePeduncle(const BuiltScene& s, const char* direction, const DetectorConfig& config = {}) {
+  const Detector detector(config, shippedStats(), trainedRedModel());
   const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
   ASSERT_EQ(t.targets.size(), 1u);
   const TargetTrace& target = t.targets[0];
@@ -178,6 +178,19 @@ TEST(TracedPeduncle, AFruitHangingAgainstTheStemIsCutOnItsPeduncleNotAtTheContac
   expectCutOnThePeduncle(builtScene({top, {0.004f, -0.036f, 0.45f}, {0.016f, -0.044f, 0.45f}, {0.022f, -0.046f, 0.45f}},
                                     {0.028f, 0.f, 0.45f}),
                          nullptr);
+}
+
+// The peduncle comes within 5.5 mm of the stem's surface 6 mm above the
+// fruit top and runs up beside it to join it 27 mm up: the cut must fall on
+// it, clear of the stem.
+BuiltScene peduncleAlongTheStem() {
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  return builtScene({top, {0.0085f, -0.026f, 0.45f}, {0.0085f, -0.042f, 0.45f}, {0.013f, -0.047f, 0.45f}},
+                    {0.020f, 0.f, 0.45f});
+}
+
+TEST(TracedPeduncle, APeduncleRunningBesideTheStemIsCutClearOfIt) {
+  expectCutOnThePeduncle(peduncleAlongTheStem(), nullptr);
 }
 
 TEST(TracedPeduncle, RejectsWithAReasonWhenNoPeduncleJoinsFruitAndStem) {

@@ -93,7 +93,12 @@ struct DetectorConfig {
   // last node clear of the stem, plus a voxel) must be this long, and thin:
   // median width at most mu_w + stem_min_width_sigmas sigma_w. Shorter free
   // parts are too short to cut clear of the stem.
-  float trace_min_free_length = 0.003f;
+  float trace_min_free_length = 0.004f;
+  // A traced path ends at a free voxel whose centre lies within this of the
+  // fitted stem's surface, so a peduncle running along the stem is followed
+  // until it meets it. 0 = where a free voxel is 26-adjacent to a stem voxel
+  // (one to two voxels off the surface; such a peduncle then ends at once).
+  float trace_stem_contact = 0.003f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
   // Where on the traced peduncle to cut: "middle" (D with mu_d at half the
   // traced length, lowest node) or "first_minimum" (the paper's: first local

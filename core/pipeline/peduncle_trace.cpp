@@ -238,8 +238,10 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     return d;
   }
   // A stem's visible voxels lie on its surface, about a radius from the
-  // axis. A path reaches the stem where it touches one of them (26-adjacent:
-  // a peduncle in front of the stem is beside it in the image, not joined).
+  // axis. A path reaches the stem where it comes within trace_stem_contact
+  // of that surface (or, with 0, touches a stem voxel; 26-adjacent either
+  // way: a peduncle in front of the stem is beside it in the image, not
+  // joined).
   const float stem_core = stem.radius + 0.5f * voxel;
 
   const int n = static_cast<int>(in.region.size());
@@ -255,45 +257,57 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   }
 
   // Shortest paths of free voxels from the fruit to the stem's surface. A
-  // voxel touching the stem ends a path (the search does not go on from it),
-  // so no path runs along the stem's surface to another junction.
-  std::vector<float> dist(n, std::numeric_limits<float>::infinity());
-  std::vector<int> prev(n, -1), touching;
-  using Entry = std::pair<float, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
-  for (int i = 0; i < n; ++i)
-    if (kind[i] == Kind::Fruit) {
-      dist[i] = 0.f;
-      queue.push({0.f, i});
-    }
-  while (!queue.empty()) {
-    // Plain names, not a structured binding: the lambda below captures them.
-    const float cost = queue.top().first;
-    const int i = queue.top().second;
-    queue.pop();
-    if (cost > dist[i]) continue;
-    const int v = in.region[i];
-    bool at_stem = false;
-    if (kind[i] == Kind::Free)
-      grid.forEachNeighbour(v, [&](int nb) {
-        const int j = local.get(nb);
-        if (j >= 0 && kind[j] == Kind::Stem) at_stem = true;
-      });
-    if (at_stem) {
-      touching.push_back(i);
-      continue;
-    }
-    grid.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int nb) {
-      const int j = local.get(nb);
-      if (j < 0 || kind[j] != Kind::Free) return;
-      const float c = cost + (grid.centroid(nb) - grid.centroid(v)).norm();
-      if (c < dist[j]) {
-        dist[j] = c;
-        prev[j] = i;
-        queue.push({c, j});
+  // voxel at the stem ends a path (the search does not go on from it), so no
+  // path runs along the stem's surface to another junction. A path that
+  // never comes within trace_stem_contact of the surface (a peduncle joining
+  // the stem's front, where the fitted surface lies behind its last free
+  // voxel) ends where it touches a stem voxel instead.
+  std::vector<float> dist(n);
+  std::vector<int> prev(n), touching;
+  auto searchJunctions = [&](bool by_contact) {
+    dist.assign(n, std::numeric_limits<float>::infinity());
+    prev.assign(n, -1);
+    touching.clear();
+    using Entry = std::pair<float, int>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+    for (int i = 0; i < n; ++i)
+      if (kind[i] == Kind::Fruit) {
+        dist[i] = 0.f;
+        queue.push({0.f, i});
       }
-    });
-  }
+    while (!queue.empty()) {
+      // Plain names, not a structured binding: the lambda below captures them.
+      const float cost = queue.top().first;
+      const int i = queue.top().second;
+      queue.pop();
+      if (cost > dist[i]) continue;
+      const int v = in.region[i];
+      bool at_stem = false;
+      if (kind[i] == Kind::Free && by_contact)
+        at_stem = stem.distance(grid.centroid(v)) - stem.radius < config.trace_stem_contact;
+      else if (kind[i] == Kind::Free)
+        grid.forEachNeighbour(v, [&](int nb) {
+          const int j = local.get(nb);
+          if (j >= 0 && kind[j] == Kind::Stem) at_stem = true;
+        });
+      if (at_stem) {
+        touching.push_back(i);
+        continue;
+      }
+      grid.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int nb) {
+        const int j = local.get(nb);
+        if (j < 0 || kind[j] != Kind::Free) return;
+        const float c = cost + (grid.centroid(nb) - grid.centroid(v)).norm();
+        if (c < dist[j]) {
+          dist[j] = c;
+          prev[j] = i;
+          queue.push({c, j});
+        }
+      });
+    }
+  };
+  searchJunctions(config.trace_stem_contact > 0.f);
+  if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
   if (touching.empty()) {
     d.choice.reason = "peduncle not visible: no path of non-fruit voxels leads from the fruit to the stem";
     return d;
