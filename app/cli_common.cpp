@@ -1,6 +1,8 @@
 #include "cli_common.h"
 
 #include <fcntl.h>
+#include <malloc.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,7 +10,9 @@
 #include <charconv>
 #include <cmath>
 #include <condition_variable>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -68,6 +72,31 @@ class FdStreambuf : public std::streambuf {
 };
 
 }  // namespace
+
+void useHugePageHeap() {
+  // glibc takes buffers below M_MMAP_THRESHOLD (at most 32 MiB) from the
+  // heap; the heap is grown here by a few such blocks, advised as huge pages
+  // and freed again: address space only, backed when first touched.
+  constexpr std::size_t kBlock = std::size_t(30) << 20;
+  constexpr int kBlocks = 4;
+  constexpr std::uintptr_t kHugePage = std::uintptr_t(2) << 20;
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);  // freed buffers stay mapped
+  void* blocks[kBlocks] = {};
+  for (void*& block : blocks) block = std::malloc(kBlock);
+  std::uintptr_t begin = UINTPTR_MAX, end = 0;
+  for (void* block : blocks)
+    if (block) {
+      begin = std::min(begin, reinterpret_cast<std::uintptr_t>(block));
+      end = std::max(end, reinterpret_cast<std::uintptr_t>(block) + kBlock);
+    }
+  begin = (begin + kHugePage - 1) & ~(kHugePage - 1);
+  end &= ~(kHugePage - 1);
+  // Advice only: a kernel without transparent huge pages refuses it, harmlessly.
+  if (end > begin && end - begin <= kBlocks * kBlock)
+    madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  for (void* block : blocks) std::free(block);
+}
 
 void quietForeignLibraries(bool verbose) {
   if (verbose) return;

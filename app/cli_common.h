@@ -36,6 +36,13 @@ inline constexpr int kExitBadInput = 2;
 // own messages reach the user. Builds with AddressSanitizer keep fd 2 (its
 // reports go there). Call once, before any thread starts.
 void quietForeignLibraries(bool verbose);
+
+// Big buffers (images, the cloud, the voxel grids' scratch) come from one
+// heap backed by transparent huge pages and are kept when freed. A fresh
+// `cutpoint detect` touches about 20 MB once; on the 4 KiB pages that
+// malloc maps and unmaps per buffer that was 5000 page faults, two thirds of
+// its voxelization time. Call first in main().
+void useHugePageHeap();
 // The original stderr as a file descriptor, for isatty().
 int userStderrFd();
 

@@ -37,6 +37,7 @@ std::string helpHint(const CLI::App& root) {
 
 int main(int argc, char** argv) {
   using namespace cutpoint::app;
+  useHugePageHeap();
   if (argc > 1 && std::string(argv[1]) == "render") return execRenderCommand(argc, argv);  // no VTK in this binary
   // Before parsing: --verbose decides whether foreign libraries may print,
   // and nothing they say should come before our own first line.
