@@ -326,14 +326,14 @@ int runDetect(const DetectOptions& o) {
 
 const CommandRegistrar registrar("detect", 10, [](CLI::App& root, int& exit_code) {
   auto o = std::make_shared<DetectOptions>();
-  CLI::App* cmd = root.add_subcommand("detect", "Find cutting points in captures (SPEC: cutpoint detect)");
+  CLI::App* cmd = root.add_subcommand("detect", "Find cutting points in captures (docs/format.md: cutpoint detect)");
   cmd->add_option("INPUT", o->inputs, "Cloud files (.pcd, .ply), RGB-D manifests (.rgbd.json) or folders")
       ->type_name("FILE|DIR");
   cmd->add_option("--out", o->out,
                   "One input: a file, a folder, or - for stdout (the default). Several: a folder that gets "
                   "<path relative to the inputs' common folder>.json per input")
       ->type_name(kPath);
-  cmd->add_option("--format", o->format, "json (SPEC, default) or csv (one row per fruit)")
+  cmd->add_option("--format", o->format, "json (docs/format.md, default) or csv (one row per fruit)")
       ->type_name("json|csv")
       ->check(CLI::IsMember({"json", "csv"}));
   cmd->add_option("--trace", o->trace, "Write the full trace as JSON (a file, or a folder for several inputs)")

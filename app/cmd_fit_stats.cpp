@@ -35,7 +35,7 @@ const CommandRegistrar kRegistrar("fit-stats", 60, [](CLI::App& root, int& exit_
   cmd->add_option("DATASET", o->datasets, "Folders (searched recursively) or *.labels.json / *.gt.json files")
       ->type_name("PATH...")
       ->required();
-  cmd->add_option("--out", o->out, "Statistics JSON to write (SPEC format, metres)")->type_name("FILE")->required();
+  cmd->add_option("--out", o->out, "Statistics JSON to write (docs/format.md, metres)")->type_name("FILE")->required();
   cmd->add_flag("--hist", o->histograms, "Also print histograms of width, distance and length");
   cmd->add_option("--bins", o->params.histogram_bins, "Histogram bins")
       ->type_name("N")
