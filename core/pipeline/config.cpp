@@ -55,6 +55,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("stem_fit_iterations", c.stem_fit_iterations);
   v("trace_min_free_length", c.trace_min_free_length);
   v("trace_stem_contact", c.trace_stem_contact);
+  v("trace_free_bridge_depth", c.trace_free_bridge_depth);
   v("trace_max_paths", c.trace_max_paths);
   v("trace_cut", c.trace_cut);
 }
@@ -157,6 +158,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'trace_max_paths' must be from 1 to 10000");
   if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))
     throw InputError(origin, "'trace_min_free_length' must be >= 0");
+  if (!(std::isfinite(c.trace_free_bridge_depth) && c.trace_free_bridge_depth >= 0.f))
+    throw InputError(origin, "'trace_free_bridge_depth' must be >= 0");
   if (!(std::isfinite(c.trace_stem_contact) && c.trace_stem_contact >= 0.f))
     throw InputError(origin, "'trace_stem_contact' must be >= 0 (0 = adjacent to a stem voxel)");
   if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");

@@ -3,6 +3,7 @@
 // typo in a config file never silently falls back to a default.
 #pragma once
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -99,15 +100,21 @@ struct DetectorConfig {
   // until it meets it. 0 = where a free voxel is 26-adjacent to a stem voxel
   // (one to two voxels off the surface; such a peduncle then ends at once).
   float trace_stem_contact = 0.003f;
+  // Steps of the trace between two free voxels bridge at most this along the
+  // line of sight; steps off the fruit bridge occlusion_bridge_depth (a
+  // peduncle often leaves the back of its fruit). A longer bridge between
+  // free voxels hops from a leaf or the peduncle's base across to the stem
+  // and skips the peduncle's middle.
+  float trace_free_bridge_depth = 0.005f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
   // Where on the traced peduncle to cut: "middle" (D with mu_d at half the
   // traced length, lowest node) or "first_minimum" (the paper's: first local
   // minimum of D with the statistics' mu_d, by hill climbing).
   std::string trace_cut = "middle";
 
-  int occlusionBridgeSteps() const {  // in dense voxels
-    return static_cast<int>(std::ceil(occlusion_bridge_depth / dense_voxel_size - 1e-4f));
-  }
+  int occlusionBridgeSteps() const { return bridgeSteps(occlusion_bridge_depth); }  // in dense voxels
+  int traceFreeBridgeSteps() const { return bridgeSteps(std::min(trace_free_bridge_depth, occlusion_bridge_depth)); }
+  int bridgeSteps(float depth) const { return static_cast<int>(std::ceil(depth / dense_voxel_size - 1e-4f)); }
   float effectiveSliceThickness() const { return slice_thickness > 0.f ? slice_thickness : dense_voxel_size; }
 };
 

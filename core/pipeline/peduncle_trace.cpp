@@ -294,7 +294,8 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         touching.push_back(i);
         continue;
       }
-      grid.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int nb) {
+      const int bridge = kind[i] == Kind::Fruit ? config.occlusionBridgeSteps() : config.traceFreeBridgeSteps();
+      grid.forEachBridgedNeighbour(v, bridge, [&](int nb) {
         const int j = local.get(nb);
         if (j < 0 || kind[j] != Kind::Free) return;
         const float c = cost + (grid.centroid(nb) - grid.centroid(v)).norm();
