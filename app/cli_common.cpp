@@ -173,7 +173,8 @@ void DetectorFlags::add(CLI::App& cmd, bool with_method) {
         ->type_name("NAME")
         ->check(CLI::IsMember({"proposed", "paper"}));
   cmd.add_option("--config", config_file, "Detector config JSON (keys as in DetectorConfig)")->type_name(kFile);
-  cmd.add_option("--stats", stats, "Peduncle statistics file (docs/format.md); default assets/stats.json")->type_name(kFile);
+  cmd.add_option("--stats", stats, "Peduncle statistics file (docs/format.md); default assets/stats.json")
+      ->type_name(kFile);
   cmd.add_option("--svm", svm, "OpenCV SVM colour model; default assets/svm.yml")->type_name(kFile);
   cmd.add_option("--up", up, "Up vector in the camera frame; default 0,-1,0 or the manifest's")->type_name(kXyz);
 }
