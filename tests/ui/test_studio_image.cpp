@@ -3,8 +3,10 @@
 // which the 3D view then shows selected; a click in the 3D view marks the
 // same point on the image; a width pair placed on the image by two clicks
 // reads back in mm as the peduncle's diameter; a click where the pixel has
-// no depth gives an estimated point; the image model's own arithmetic
-// (fitted intrinsics, foreground depth) on a hand-made organized cloud.
+// no depth gives an estimated point; a labelled point dragged on the image
+// (by a script, through the panel) moves and undo puts it back; the image
+// model's own arithmetic (fitted intrinsics, foreground depth) on a hand-made
+// organized cloud.
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -18,6 +20,8 @@
 #include "cutpoint/render/display.h"
 #include "cutpoint/scene/image_overlay.h"
 #include "cutpoint/studio/inspect.h"
+#include "cutpoint/studio/script.h"
+#include "cutpoint/studio/script_runner.h"
 #include "cutpoint/studio/studio_app.h"
 #include "cutpoint/synth/synth.h"
 
@@ -290,6 +294,43 @@ TEST_F(StudioImageTest, ACuttingPointClickedWhereThePixelHasNoDepthIsEstimated) 
   EXPECT_TRUE(loaded.targets[0].cutting_point->estimated);
   EXPECT_FALSE(loaded.targets[0].peduncle_visible);
   EXPECT_TRUE(groundTruthFromLabels(loaded, "test").targets.empty()) << "a not-visible peduncle is no ground truth";
+}
+
+TEST_F(StudioImageTest, AScriptDragsALabelledPointOnTheImageAndUndoPutsItBack) {
+  // Two pixels with depth a few pixels apart, at the fruit.
+  const auto centre = image().project(gt_.targets[0].fruit_center);
+  ASSERT_TRUE(centre);
+  const Eigen::Vector2i p0 = centre->array().round().cast<int>();
+  std::optional<Eigen::Vector2i> p1;
+  for (int dx = 6; dx >= 3 && !p1; --dx)
+    for (const int sign : {1, -1})
+      if (!p1 && image().hasDepth(p0.x() + sign * dx, p0.y())) p1 = Eigen::Vector2i(p0.x() + sign * dx, p0.y());
+  ASSERT_TRUE(image().hasDepth(p0.x(), p0.y()));
+  ASSERT_TRUE(p1) << "no fruit pixel with depth beside " << p0.transpose();
+  auto text = [&](const std::string& lines) {
+    std::string out = lines;
+    for (const auto& [key, v] :
+         {std::pair{std::string("X0"), p0.x()}, {"Y0", p0.y()}, {"X1", p1->x()}, {"Y1", p1->y()}})
+      for (std::size_t at; (at = out.find(key)) != std::string::npos;) out.replace(at, key.size(), std::to_string(v));
+    return out;
+  };
+  const std::string place =
+      "image-zoom 8 X0 Y0\ntool fruit-top\nimage-click X0 Y0\n"
+      "expect label-point 0 fruit-top X0 Y0 0.01 measured\n"
+      "image-drag X0 Y0 X1 Y1 6\n";
+  const Script moved = parseScript(text(place + "expect label-point 0 fruit-top X1 Y1 0.01 measured\n"
+                                                "expect status-contains moved fruit top\n"
+                                                "key z ctrl\nexpect label-point 0 fruit-top X0 Y0 0.01\n"
+                                                "key z ctrl shift\nexpect label-point 0 fruit-top X1 Y1 0.01\n"),
+                                   "drag.script");
+  EXPECT_EQ(ScriptRunner(*app_, moved).run(), 0) << app_->status();
+  ASSERT_EQ(app_->labels().document()->labels().targets.size(), 1u);
+  EXPECT_EQ(app_->labels().document()->labels().targets[0].fruit_top->index,
+            static_cast<std::int64_t>(image().index(p1->x(), p1->y())));
+  // The expectation can fail: after a second drag back the point is not at p1.
+  const Script back =
+      parseScript(text("image-drag X1 Y1 X0 Y0 6\nexpect label-point 0 fruit-top X1 Y1 0.01\n"), "back.script");
+  EXPECT_EQ(ScriptRunner(*app_, back).run(), 1);
 }
 
 }  // namespace

@@ -9,12 +9,118 @@
 namespace cutpoint::studio {
 
 namespace {
-constexpr float kHandleRadiusPx = 7.f;  // a press this near a labelled point grabs it
+constexpr float kHandleRadiusPx = 7.f;    // a press this near a labelled point grabs it (window pixels)
+constexpr float kImageClickSlopPx = 4.f;  // a press on the image that moves less is a click (window pixels)
+constexpr double kImageTiePx = 0.5;       // points this much farther than the nearest are as near (image pixels)
 
 std::string mmText(double metres) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f mm", metres * 1000.0);
   return buf;
+}
+
+// Calls f(point, handle) for every labelled point.
+template <class F>
+void forEachPoint(const CaptureLabels& labels, F&& f) {
+  for (int t = 0; t < static_cast<int>(labels.targets.size()); ++t) {
+    const LabelledTarget& l = labels.targets[t];
+    if (l.fruit_top) f(*l.fruit_top, PointRef{t, PointRole::FruitTop, 0, 0});
+    for (int i = 0; i < static_cast<int>(l.centerline.size()); ++i)
+      f(l.centerline[i], PointRef{t, PointRole::Centerline, i, 0});
+    for (int i = 0; i < static_cast<int>(l.widths.size()); ++i) {
+      f(l.widths[i].a, PointRef{t, PointRole::WidthEnd, i, 0});
+      f(l.widths[i].b, PointRef{t, PointRole::WidthEnd, i, 1});
+    }
+    if (l.cutting_point) f(*l.cutting_point, PointRef{t, PointRole::CuttingPoint, 0, 0});
+  }
+}
+
+bool toolPlaces(LabelTool tool, PointRole role) {
+  switch (role) {
+    case PointRole::FruitTop:
+      return tool == LabelTool::FruitTop;
+    case PointRole::Centerline:
+      return tool == LabelTool::Centerline;
+    case PointRole::WidthEnd:
+      return tool == LabelTool::Width;
+    case PointRole::CuttingPoint:
+      return tool == LabelTool::CuttingPoint;
+  }
+  return false;
+}
+
+// `target` with its point `ref` where a click at image pixel `at` places
+// it, so a dragged point ends up exactly as if it had been clicked there.
+std::optional<LabelledTarget> movedOnImage(const scene::CaptureImage& image, LabelledTarget target, const PointRef& ref,
+                                           const Eigen::Vector2d& at) {
+  std::optional<LabelPoint> p;
+  switch (ref.role) {
+    case PointRole::FruitTop:
+    case PointRole::CuttingPoint:
+      if (!(p = scene::pointAtPixel(image, at.x(), at.y()))) return std::nullopt;
+      (ref.role == PointRole::FruitTop ? target.fruit_top : target.cutting_point) = *p;
+      return target;
+    case PointRole::Centerline:
+      if (ref.item > 0)
+        if (const auto from = image.project(target.centerline[ref.item - 1].position))
+          p = scene::pointOnLine(image, *from, at);
+      if (!p && !(p = scene::pointAtPixel(image, at.x(), at.y()))) return std::nullopt;
+      target.centerline[ref.item] = *p;
+      return target;
+    case PointRole::WidthEnd: {
+      // Both ends again at the depth along the pair, as the second click of a width.
+      WidthMeasurement& w = target.widths[ref.item];
+      const auto other = image.project((ref.end == 0 ? w.b : w.a).position);
+      if (!other) return std::nullopt;
+      const auto ends = ref.end == 0 ? scene::widthOnImage(image, at, *other) : scene::widthOnImage(image, *other, at);
+      if (!ends) return std::nullopt;
+      w = {ends->first, ends->second};
+      return target;
+    }
+  }
+  return std::nullopt;
+}
+
+// The edit that moves point `ref` from `before` to `after`: the point alone,
+// or the whole target where a width's other end moved with it.
+Edit moveEdit(const CaptureLabels& before, const CaptureLabels& after, const PointRef& ref) {
+  if (ref.role == PointRole::WidthEnd) {
+    const PointRef other{ref.target, ref.role, ref.item, 1 - ref.end};
+    if (*findPoint(before, other) != *findPoint(after, other))
+      return edits::ReplaceTarget{ref.target, after.targets[ref.target]};
+  }
+  return edits::SetPoint{ref, *findPoint(after, ref)};
+}
+
+const char* roleText(PointRole role) {
+  switch (role) {
+    case PointRole::FruitTop:
+      return "fruit top";
+    case PointRole::Centerline:
+      return "centreline point";
+    case PointRole::WidthEnd:
+      return "width end";
+    case PointRole::CuttingPoint:
+      return "cutting point";
+  }
+  return "point";
+}
+
+// What point `ref` measures: its width or its centreline's length, and
+// whether its depth is estimated.
+std::string measuredText(const CaptureLabels& labels, const PointRef& ref) {
+  const LabelledTarget& t = labels.targets[ref.target];
+  std::string text;
+  bool estimated = findPoint(labels, ref)->estimated;
+  if (ref.role == PointRole::WidthEnd) {
+    const WidthMeasurement& w = t.widths[ref.item];
+    text = "width " + mmText(w.width());
+    estimated = w.a.estimated || w.b.estimated;
+  } else if (ref.role == PointRole::Centerline && t.centerline.size() >= 2) {
+    text = "L" + std::to_string(ref.target) + " " + mmText(t.length());
+  }
+  if (estimated) text += text.empty() ? "(depth estimated)" : " (depth estimated)";
+  return text;
 }
 }  // namespace
 
@@ -44,6 +150,14 @@ void LabelSession::close() {
   selected_.reset();
   handle_drag_.reset();
   width_first_.reset();
+  image_width_first_.reset();
+  image_drag_.reset();
+}
+
+const CaptureLabels* LabelSession::shownLabels() const {
+  if (!doc_ || !show_) return nullptr;
+  if (image_drag_ && image_drag_->preview) return &*image_drag_->preview;
+  return &doc_->labels();
 }
 
 bool LabelSession::apply(const Edit& edit) {
@@ -75,7 +189,9 @@ void LabelSession::setTool(LabelTool tool) {
   if (tool != LabelTool::None && tool != tool_) panel_.select_tab = true;
   tool_ = tool;
   width_first_.reset();
-  brushing_ = rect_selecting_ = false;
+  image_width_first_.reset();
+  image_rect_first_.reset();
+  brushing_ = rect_selecting_ = image_brushing_ = false;
   brushed_.clear();
 }
 
@@ -124,7 +240,7 @@ std::optional<PointRef> LabelSession::handleNear(float x, float y, const WindowP
   if (!doc_) return std::nullopt;
   std::optional<PointRef> best;
   float best_d = kHandleRadiusPx;
-  auto consider = [&](const LabelPoint& p, const PointRef& ref) {
+  forEachPoint(doc_->labels(), [&](const LabelPoint& p, const PointRef& ref) {
     const auto px = window_pixel_of(p.position.cast<float>());
     if (!px) return;
     const float d = std::hypot(px->x() - x, px->y() - y);
@@ -132,19 +248,7 @@ std::optional<PointRef> LabelSession::handleNear(float x, float y, const WindowP
       best_d = d;
       best = ref;
     }
-  };
-  const auto& targets = doc_->labels().targets;
-  for (int t = 0; t < static_cast<int>(targets.size()); ++t) {
-    const LabelledTarget& l = targets[t];
-    if (l.fruit_top) consider(*l.fruit_top, {t, PointRole::FruitTop, 0, 0});
-    for (int i = 0; i < static_cast<int>(l.centerline.size()); ++i)
-      consider(l.centerline[i], {t, PointRole::Centerline, i, 0});
-    for (int i = 0; i < static_cast<int>(l.widths.size()); ++i) {
-      consider(l.widths[i].a, {t, PointRole::WidthEnd, i, 0});
-      consider(l.widths[i].b, {t, PointRole::WidthEnd, i, 1});
-    }
-    if (l.cutting_point) consider(*l.cutting_point, {t, PointRole::CuttingPoint, 0, 0});
-  }
+  });
   return best;
 }
 
@@ -253,41 +357,72 @@ bool LabelSession::placePoint(int target, const LabelPoint& p) {
 }
 
 bool LabelSession::imagePointer(const LabelPointer& pointer, const scene::CaptureImage& image, double zoom) {
-  if (!doc_ || !panel_.tab_open || tool_ == LabelTool::None) return false;
+  if (!doc_ || !panel_.tab_open) return false;
+  if (image_drag_) return continueImageDrag(pointer, image, zoom);
+  if (image_brushing_ || image_rect_first_) return continueImageStroke(pointer, image, zoom);
+  if (!pointer.hovered || !pointer.pressed) return tool_ != LabelTool::None && pointer.hovered && pointer.down;
+  const Eigen::Vector2d at(pointer.x, pointer.y);
+  // A press on a labelled point may become a drag of it (any tool but the samples').
+  if (tool_ != LabelTool::Brush && tool_ != LabelTool::Rectangle)
+    if (const auto ref = imagePointNear(image, at, kHandleRadiusPx / zoom)) return beginImageDrag(*ref, at);
+  if (tool_ == LabelTool::None) return false;  // the panel selects and pans
+  if (tool_ == LabelTool::Brush) {
+    image_brushing_ = true;
+    brushed_.clear();
+  } else if (tool_ == LabelTool::Rectangle) {
+    image_rect_first_ = at;
+  } else {
+    imageClick(image, at);
+  }
+  return true;
+}
+
+bool LabelSession::continueImageStroke(const LabelPointer& pointer, const scene::CaptureImage& image, double zoom) {
   const Eigen::Vector2d at(pointer.x, pointer.y);
   if (image_brushing_) {
-    const double radius = brush_radius_px_ / zoom;
-    const auto add = scene::pixelsInCircle(image, at.x(), at.y(), radius);
+    const auto add = scene::pixelsInCircle(image, at.x(), at.y(), brush_radius_px_ / zoom);
     brushed_.insert(brushed_.end(), add.begin(), add.end());
     if (!pointer.down) {
       finishStroke();
       image_brushing_ = false;
     }
+  } else if (image_rect_first_ && !pointer.down) {
+    const auto inside = scene::pixelsInRectangle(image, image_rect_first_->x(), image_rect_first_->y(), at.x(), at.y());
+    if (!inside.empty()) apply(setSamplesEdit(inside, brush_class_));
+    image_rect_first_.reset();
+  }
+  return true;
+}
+
+bool LabelSession::continueImageDrag(const LabelPointer& pointer, const scene::CaptureImage& image, double zoom) {
+  ImageHandleDrag& d = *image_drag_;
+  const Eigen::Vector2d at(pointer.x, pointer.y);
+  if (!d.moving && (at - d.press).norm() * zoom >= kImageClickSlopPx) d.moving = true;
+  if (d.moving) {
+    imageDragTo(image, at);
+    if (!pointer.down) endImageDrag();
     return true;
   }
-  if (image_rect_first_) {
-    if (!pointer.down) {
-      const auto inside =
-          scene::pixelsInRectangle(image, image_rect_first_->x(), image_rect_first_->y(), at.x(), at.y());
-      if (!inside.empty()) apply(setSamplesEdit(inside, brush_class_));
-      image_rect_first_.reset();
-    }
-    return true;
+  if (pointer.down) return true;
+  // Released where it was pressed: a click, which the point tools place as
+  // anywhere else; without a tool it selects the point.
+  const PointRef ref = d.ref;
+  const Eigen::Vector2d press = d.press;
+  image_drag_.reset();
+  if (tool_ == LabelTool::None) {
+    selected_ = ref;
+    active_ = ref.target;
+  } else {
+    imageClick(image, press);
   }
-  if (!pointer.hovered || !pointer.pressed) return pointer.hovered && pointer.down;
-  if (tool_ == LabelTool::Brush) {
-    image_brushing_ = true;
-    brushed_.clear();
-    return true;
-  }
-  if (tool_ == LabelTool::Rectangle) {
-    image_rect_first_ = at;
-    return true;
-  }
-  if (tool_ == LabelTool::Width && !image_width_first_) {
-    image_width_first_ = at;
-    report("width: click the other side of the peduncle", false);
-    return true;
+  return true;
+}
+
+// The point tools and the width at one image pixel (a click).
+void LabelSession::imageClick(const scene::CaptureImage& image, const Eigen::Vector2d& at) {
+  if (tool_ == LabelTool::Width) {
+    imageWidthClick(image, at);
+    return;
   }
   std::optional<LabelPoint> p;
   const auto& targets = doc_->labels().targets;
@@ -296,32 +431,104 @@ bool LabelSession::imagePointer(const LabelPointer& pointer, const scene::Captur
     if (const auto from = image.project(targets[active_].centerline.back().position))
       p = scene::pointOnLine(image, *from, at);
   }
-  if (tool_ == LabelTool::Width) {
-    const auto ends = scene::widthOnImage(image, *image_width_first_, at);
-    image_width_first_.reset();
-    if (!ends) {
-      report("no depth along the drawn width: nothing placed", false);
-      return true;
-    }
-    const int t = ensureTarget();
-    if (t < 0) return true;
-    WidthMeasurement w{ends->first, ends->second};
-    if (apply(edits::AddWidth{t, -1, w}))
-      report("width " + mmText(w.width()) + ((w.a.estimated || w.b.estimated) ? " (depth estimated)" : ""), false);
-    return true;
-  }
   if (!p) p = scene::pointAtPixel(image, at.x(), at.y());
   if (!p) {
     report("no depth at or near this pixel: nothing placed", false);
-    return true;
+    return;
   }
   const int t = ensureTarget();
-  if (t < 0) return true;
+  if (t < 0) return;
   if (placePoint(t, *p) && tool_ == LabelTool::Centerline && doc_->labels().targets[t].centerline.size() >= 2)
     report("centreline " + mmText(doc_->labels().targets[t].length()), false);
   if (p->estimated && tool_ != LabelTool::Centerline)
     report("placed with estimated depth (no depth at that pixel)", false);
+}
+
+void LabelSession::imageWidthClick(const scene::CaptureImage& image, const Eigen::Vector2d& at) {
+  if (!image_width_first_) {
+    image_width_first_ = at;
+    report("width: click the other side of the peduncle", false);
+    return;
+  }
+  const auto ends = scene::widthOnImage(image, *image_width_first_, at);
+  image_width_first_.reset();
+  if (!ends) {
+    report("no depth along the drawn width: nothing placed", false);
+    return;
+  }
+  const int t = ensureTarget();
+  if (t < 0) return;
+  WidthMeasurement w{ends->first, ends->second};
+  if (apply(edits::AddWidth{t, -1, w}))
+    report("width " + mmText(w.width()) + ((w.a.estimated || w.b.estimated) ? " (depth estimated)" : ""), false);
+}
+
+std::optional<PointRef> LabelSession::imagePointNear(const scene::CaptureImage& image, const Eigen::Vector2d& at,
+                                                     double radius_px) const {
+  if (!doc_) return std::nullopt;
+  std::optional<PointRef> best;
+  double best_d = 0;
+  int best_rank = -1;
+  forEachPoint(doc_->labels(), [&](const LabelPoint& p, const PointRef& ref) {
+    const auto px = image.project(p.position);
+    if (!px) return;
+    const double d = (*px - at).norm();
+    if (d > radius_px) return;
+    const int rank = (toolPlaces(tool_, ref.role) ? 2 : 0) + (ref.target == active_ ? 1 : 0);
+    const bool as_near = best && std::abs(d - best_d) <= kImageTiePx;
+    if (!best || (as_near ? rank > best_rank || (rank == best_rank && d < best_d) : d < best_d)) {
+      best = ref;
+      best_d = d;
+      best_rank = rank;
+    }
+  });
+  return best;
+}
+
+bool LabelSession::beginImageDrag(const PointRef& ref, const Eigen::Vector2d& at) {
+  if (!doc_ || !findPoint(doc_->labels(), ref)) return false;
+  image_drag_ = ImageHandleDrag{ref, at, at, false, true, std::nullopt};
   return true;
+}
+
+bool LabelSession::imageDragTo(const scene::CaptureImage& image, const Eigen::Vector2d& at) {
+  if (!image_drag_ || !doc_) return false;
+  ImageHandleDrag& d = *image_drag_;
+  if (!findPoint(doc_->labels(), d.ref)) {  // an undo took it away meanwhile
+    image_drag_.reset();
+    return false;
+  }
+  d.moving = true;
+  d.at = at;
+  if (!d.preview) d.preview = doc_->labels();
+  auto moved = movedOnImage(image, doc_->labels().targets[d.ref.target], d.ref, at);
+  d.placeable = moved.has_value();
+  if (moved) d.preview->targets[d.ref.target] = std::move(*moved);
+  return d.placeable;
+}
+
+bool LabelSession::endImageDrag() {
+  if (!image_drag_) return false;
+  const ImageHandleDrag d = std::move(*image_drag_);
+  image_drag_.reset();
+  if (!doc_ || !d.preview || !findPoint(doc_->labels(), d.ref)) return false;
+  selected_ = d.ref;
+  active_ = d.ref.target;
+  if (!d.placeable) {
+    report("no depth at or near this pixel: the point stays where it was", false);
+    return false;
+  }
+  if (d.preview->targets[d.ref.target] == doc_->labels().targets[d.ref.target]) return false;
+  if (!apply(moveEdit(doc_->labels(), *d.preview, d.ref))) return false;
+  const std::string measured = measuredText(doc_->labels(), d.ref);
+  report(std::string("moved ") + roleText(d.ref.role) + (measured.empty() ? "" : ": " + measured), false);
+  return true;
+}
+
+std::string LabelSession::imageDragReadout() const {
+  if (!image_drag_ || !image_drag_->preview) return "";
+  if (!image_drag_->placeable) return "no depth here";
+  return measuredText(*image_drag_->preview, image_drag_->ref);
 }
 
 }  // namespace cutpoint::studio

@@ -33,6 +33,18 @@ struct LabelPointer {
 // Where the 3D view drew a world point last frame, in window pixels.
 using WindowPixelOf = std::function<std::optional<Eigen::Vector2f>(const Eigen::Vector3f&)>;
 
+// A labelled point grabbed on the image: where it was pressed and, once the
+// pointer has moved beyond the click slop, the labels with the point where a
+// click at the pointer would place it (drawn instead of the document's).
+struct ImageHandleDrag {
+  PointRef ref;
+  Eigen::Vector2d press = Eigen::Vector2d::Zero();  // image pixels
+  Eigen::Vector2d at = Eigen::Vector2d::Zero();     // the pointer now
+  bool moving = false;                              // beyond the slop: a drag, no longer a click
+  bool placeable = true;                            // the pixel at `at` gives a 3D point
+  std::optional<CaptureLabels> preview;             // set once moving
+};
+
 // What only the Labels tab keeps between frames.
 struct LabelPanelState {
   bool tab_open = false;    // drawn this frame: the tools take the left button only then
@@ -54,8 +66,9 @@ class LabelSession {
   void close();  // saves unsaved edits first; a failure is reported (the journal keeps them)
   const AnnotationDocument* document() const { return doc_ ? &*doc_ : nullptr; }
   const std::string& openError() const { return open_error_; }
-  // The labels to draw: none when closed or hidden.
-  const CaptureLabels* shownLabels() const { return doc_ && show_ ? &doc_->labels() : nullptr; }
+  // The labels to draw: none when closed or hidden; while a point is dragged
+  // on the image, the labels with the point moved.
+  const CaptureLabels* shownLabels() const;
   // One edit (an undo step); false, reported, if it does not fit.
   bool apply(const Edit& edit);
   bool save();  // atomic; reports how it went
@@ -106,12 +119,37 @@ class LabelSession {
   const std::optional<Eigen::Vector2d>& imageRectangleStart() const { return image_rect_first_; }
   void cancelImageWidth() { image_width_first_.reset(); }
 
+  // --- Moving a labelled point on the image: a press near it grabs it, a
+  // release where it was pressed is a click (the tool places or the point is
+  // selected), a drag moves it. The calls below are the gesture's parts.
+  // The labelled point drawn nearest image pixel `at`, within `radius_px`
+  // image pixels; of those about as near, the one the current tool places,
+  // then the active target's.
+  std::optional<PointRef> imagePointNear(const scene::CaptureImage& image, const Eigen::Vector2d& at,
+                                         double radius_px) const;
+  bool beginImageDrag(const PointRef& ref, const Eigen::Vector2d& at);  // false if there is no such point
+  // The grabbed point where a click at `at` would place it (a width end
+  // takes the pair's depth again, a centreline point continues the line from
+  // the previous one); false, the preview unchanged, where no depth is near.
+  bool imageDragTo(const scene::CaptureImage& image, const Eigen::Vector2d& at);
+  // The move as one edit (one undo step); false when nothing moved.
+  bool endImageDrag();
+  void cancelImageDrag() { image_drag_.reset(); }
+  const std::optional<ImageHandleDrag>& imageDrag() const { return image_drag_; }
+  // What the drag measures now: "width 3.2 mm", "L0 24.1 mm", with
+  // "(depth estimated)" or "no depth here"; "" when not dragging.
+  std::string imageDragReadout() const;
+
  private:
   void report(const std::string& text, bool is_error) const {
     if (report_) report_(text, is_error);
   }
   std::optional<PointRef> handleNear(float x, float y, const WindowPixelOf& window_pixel_of) const;
   void finishStroke();  // applies the brushed points as colour samples
+  bool continueImageStroke(const LabelPointer& pointer, const scene::CaptureImage& image, double zoom);
+  bool continueImageDrag(const LabelPointer& pointer, const scene::CaptureImage& image, double zoom);
+  void imageClick(const scene::CaptureImage& image, const Eigen::Vector2d& at);  // the tool at a pixel
+  void imageWidthClick(const scene::CaptureImage& image, const Eigen::Vector2d& at);
 
   Reporter report_;
   std::optional<AnnotationDocument> doc_;
@@ -128,6 +166,7 @@ class LabelSession {
   bool brushing_ = false, rect_selecting_ = false, image_brushing_ = false;
   float rect_x0_ = 0, rect_y0_ = 0;
   std::optional<Eigen::Vector2d> image_width_first_, image_rect_first_;
+  std::optional<ImageHandleDrag> image_drag_;
 };
 
 }  // namespace cutpoint::studio

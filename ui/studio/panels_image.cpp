@@ -110,6 +110,12 @@ void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImag
       draw->AddLine(vec(a), io.MousePos, IM_COL32(255, 235, 60, 160), 1.f);
     }
   }
+  // A labelled point being dragged: what it measures there, live (the overlay
+  // already draws it moved).
+  if (const auto& drag = labels_.imageDrag(); drag && drag->moving) {
+    const std::string text = labels_.imageDragReadout();
+    if (!text.empty()) draw->AddText(ImVec2(io.MousePos.x + 12, io.MousePos.y + 6), kWidthPreview, text.c_str());
+  }
   if (labelling && labels_.tool() == LabelTool::Brush && layout_.image.contains(io.MousePos.x, io.MousePos.y))
     draw->AddCircle(io.MousePos, labels_.brushRadiusPx(), IM_COL32(255, 255, 255, 200), 32, 1.5f);
   if (const auto& corner = labels_.imageRectangleStart()) {
@@ -147,8 +153,9 @@ void StudioApp::drawImagePanel() {
     ImGui::EndPopup();
   }
   ImGui::SameLine();
-  ImGui::TextDisabled("wheel: zoom  right/middle drag: pan%s",
-                      labels_.tool() == LabelTool::None ? ", left drag too" : "");
+  ImGui::TextDisabled("wheel: zoom  right/middle drag: pan%s%s",
+                      labels_.tool() == LabelTool::None ? ", left drag too" : "",
+                      labels_.panel().tab_open ? "  drag a label point to move it" : "");
 
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
@@ -281,7 +288,7 @@ void StudioApp::drawImagePanel() {
 
   // Hover: the marker's story, else the pixel's colour, depth, label and point;
   // the 3D view highlights the same element.
-  if (hovered && image_.drag.button < 0) {
+  if (hovered && image_.drag.button < 0 && !labels_.imageDrag()) {
     const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
     const int m = scene::markerAt(overlay, at.x(), at.y(), image_.view.settings().pick_tolerance_px / vp.zoom);
     if (m >= 0) {

@@ -38,7 +38,8 @@
 //   image-layout side|tabbed  the image panel beside the 3D view, or tabbed with it
 //   image-tab 3d|image        tabbed: which one is in front
 //   image-click X Y [right]   click at image pixel (X, Y) of the image panel (as laid out now)
-//   image-drag X0 Y0 X1 Y1 [FRAMES]  a left drag between image pixels (brush, rectangle, pan)
+//   image-drag X0 Y0 X1 Y1 [FRAMES]  a left drag between image pixels (brush, rectangle, pan,
+//                             or, with the Labels tab open, moving the labelled point at X0 Y0)
 //   image-zoom Z X Y          Z window pixels per image pixel, centred on image pixel (X, Y)
 //   image-fit                 the whole image in the panel
 //   image-layer NAME on|off [OPACITY]  colour depth organs svm clusters expanded fruit-tops dag
@@ -48,6 +49,9 @@
 //   peduncle-visible yes|no   the active labelled target's "peduncle not visible" field
 //   expect image-selection X Y TOL  the selection is marked within TOL pixels of image pixel (X, Y)
 //   expect label-width T MM TOL     labelled target T's mean width is MM +/- TOL millimetres
+//   expect label-point T WHAT X Y TOL [estimated|measured]  labelled target T's point WHAT
+//                             (fruit-top, cutting-point, centreline:I, width:I:a|b) is drawn
+//                             within TOL pixels of image pixel (X, Y)
 //   expect stage NAME
 //   expect selection none|node T D N|cut T|point|sparse|dense
 //   expect targets N [accepted M]

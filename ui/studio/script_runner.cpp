@@ -7,6 +7,7 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <thread>
 
@@ -47,6 +48,22 @@ double processCpuMs() {
 double loadAverage() {
   double load[1] = {0};
   return getloadavg(load, 1) == 1 ? load[0] : -1;
+}
+
+// "fruit-top", "cutting-point", "centreline:I", "width:I:a" (or ":b") of labelled target t.
+std::optional<PointRef> labelPointRef(int t, const std::string& what) {
+  if (what == "fruit-top") return PointRef{t, PointRole::FruitTop, 0, 0};
+  if (what == "cutting-point") return PointRef{t, PointRole::CuttingPoint, 0, 0};
+  int item = -1, used = 0;
+  char end = 0;
+  if ((std::sscanf(what.c_str(), "centreline:%d%n", &item, &used) == 1 ||
+       std::sscanf(what.c_str(), "centerline:%d%n", &item, &used) == 1) &&
+      used == static_cast<int>(what.size()))
+    return PointRef{t, PointRole::Centerline, item, 0};
+  if (std::sscanf(what.c_str(), "width:%d:%c%n", &item, &end, &used) == 2 && used == static_cast<int>(what.size()) &&
+      (end == 'a' || end == 'b'))
+    return PointRef{t, PointRole::WidthEnd, item, end == 'a' ? 0 : 1};
+  return std::nullopt;
 }
 
 std::string selectionText(const PickId& id) {
@@ -122,6 +139,7 @@ const std::map<std::string, ScriptRunner::Handler>& ScriptRunner::expectTable() 
       {"labels", &ScriptRunner::expectLabels},
       {"image-selection", &ScriptRunner::expectImageSelection},
       {"label-width", &ScriptRunner::expectLabelWidth},
+      {"label-point", &ScriptRunner::expectLabelPoint},
       {"status-contains", &ScriptRunner::expectStatus},
       {"refit-stats", &ScriptRunner::expectRefitStats},
       {"refit-table", &ScriptRunner::expectRefitTable},
@@ -580,6 +598,24 @@ void ScriptRunner::expectLabelWidth() {
     fail("no width on labelled target " + arg(1));
   else if (std::abs(*w * 1e3 - num(2)) > num(3))
     fail("width is " + std::to_string(*w * 1e3) + " mm");
+}
+
+void ScriptRunner::expectLabelPoint() {
+  if (argCount() != 6 && argCount() != 7) error("expect label-point T WHAT X Y TOL [estimated|measured]");
+  const auto ref = labelPointRef(integer(1), arg(2));
+  if (!ref) error("label point is fruit-top, cutting-point, centreline:I or width:I:a|b, not '" + arg(2) + "'");
+  const AnnotationDocument* doc = app_.labels().document();
+  const LabelPoint* p = doc ? findPoint(doc->labels(), *ref) : nullptr;
+  const scene::CaptureImage* image = app_.imageView().image();
+  const auto px = p && image ? image->project(p->position) : std::nullopt;
+  if (!px) {
+    fail("no " + arg(2) + " on labelled target " + arg(1) + " shown on the image");
+    return;
+  }
+  if ((*px - Eigen::Vector2d(num(3), num(4))).norm() > num(5))
+    fail(arg(2) + " is at " + std::to_string(px->x()) + ", " + std::to_string(px->y()));
+  if (argCount() == 7 && (arg(6) == "estimated") != p->estimated)
+    fail(arg(2) + (p->estimated ? " is estimated" : " is measured"));
 }
 
 void ScriptRunner::expectStatus() {

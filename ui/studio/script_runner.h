@@ -91,6 +91,7 @@ class ScriptRunner {
   void expectLabels();
   void expectImageSelection();
   void expectLabelWidth();
+  void expectLabelPoint();
   void expectStatus();
   void expectRefitStats();
   void expectRefitTable();
