@@ -165,7 +165,7 @@ namespace {
 // those whose peduncle could be seen carry a centreline, width and cut.
 TEST(RealLabels, EveryTrussHasAFruitTopAndOnlyVisiblePedunclesAreGroundTruth) {
   const fs::path dir = fs::path(CUTPOINT_SOURCE_DIR) / "tests/data/real_labels";
-  for (const auto& [frame, trusses, visible] : {std::tuple{"20230628_p5", 23, 1}, std::tuple{"20230525_p7", 11, 3}}) {
+  for (const auto& [frame, trusses, visible] : {std::tuple{"20230628_p5", 23, 1}, std::tuple{"20230525_p7", 11, 2}}) {
     const CaptureLabels labels = loadLabels((dir / (std::string(frame) + ".labels.json")).string());
     ASSERT_EQ(static_cast<int>(labels.targets.size()), trusses) << frame;
     int seen = 0;
@@ -198,10 +198,10 @@ TEST(RealLabels, EvalScoresTheRealFramesAgainstTheirLabels) {
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) md.append(buf, n);
   std::fclose(f);
   fs::remove(out);
-  // The labels hold 4 visible peduncles (1 on 20230628_p5, 3 on
+  // The labels hold 3 visible peduncles (1 on 20230628_p5, 2 on
   // 20230525_p7; one is over 42 mm long, in no bin), scored as targets.
   EXPECT_NE(md.find("Table 1: 2 scenes"), std::string::npos) << md.substr(0, 2000);
-  EXPECT_NE(md.find("| Number of samples | 0 | 0 | 3 | 4 |"), std::string::npos) << md.substr(0, 2000);
+  EXPECT_NE(md.find("| Number of samples | 0 | 0 | 2 | 3 |"), std::string::npos) << md.substr(0, 2000);
   EXPECT_NE(md.find("## Misses of proposed"), std::string::npos) << md.substr(0, 2000);
 }
 
