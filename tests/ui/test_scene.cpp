@@ -12,6 +12,7 @@
 #include "cutpoint/pipeline/colour_model.h"
 #include "cutpoint/scene/camera.h"
 #include "cutpoint/scene/curve.h"
+#include "cutpoint/scene/image_overlay.h"
 #include "cutpoint/scene/picking.h"
 #include "cutpoint/scene/scene_builder.h"
 #include "trace_fixture.h"
@@ -443,4 +444,40 @@ TEST_F(SceneTest, SvmScatterPlacesVoxelsInTheRgbCubeWithTheBoundary) {
   EXPECT_GE(straddles, boundary.elementCount() * 0.9);
   EXPECT_EQ(buildSvmScatterScene(trace(), nullptr).find("svm_boundary"), nullptr);
   ASSERT_TRUE(s.front_direction.has_value());
+}
+
+TEST(ImageOverlay, StretchMapsEachChannelsLevelsToTheFullRange) {
+  // A dull 20x10 image: red 100..139, green 60..79, blue a flat 50.
+  auto cloud = std::make_shared<Cloud>();
+  CaptureImage image;
+  image.width = 20;
+  image.height = 10;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      cloud->points.push_back(Eigen::Vector3f(0.01f * x, 0.01f * y, 0.5f));
+      cloud->colors.push_back(
+          Rgb{static_cast<std::uint8_t>(100 + 2 * x), static_cast<std::uint8_t>(60 + 2 * y), std::uint8_t{50}});
+    }
+  cloud->width = image.width;
+  cloud->height = image.height;
+  image.cloud = cloud;
+  ImageLayerSettings layers;
+  for (int i = 0; i < kImageLayerCount; ++i) layers.on[i] = static_cast<ImageLayer>(i) == ImageLayer::Colour;
+  const RgbBuffer plain = composeImage(image, nullptr, layers);
+  EXPECT_EQ(plain.at(0, 0), (std::array<std::uint8_t, 3>{100, 60, 50}));  // off: the capture's own colours
+  EXPECT_EQ(plain.at(19, 9), (std::array<std::uint8_t, 3>{138, 78, 50}));
+
+  const ColourLevels levels = colourLevelsOf(image);
+  EXPECT_EQ(levels.low[0], 100);
+  EXPECT_EQ(levels.high[0], 138);
+  EXPECT_EQ(levels.low[1], 60);
+  EXPECT_EQ(levels.high[1], 78);
+  EXPECT_EQ(levels.low[2], 50);
+  EXPECT_EQ(levels.high[2], 51);  // a flat channel keeps a range of one level
+  layers.stretch_colour = true;
+  const RgbBuffer stretched = composeImage(image, nullptr, layers);
+  EXPECT_EQ(stretched.at(0, 0)[0], 0);
+  EXPECT_EQ(stretched.at(19, 0)[0], 255);
+  EXPECT_EQ(stretched.at(0, 9)[1], 255);
+  EXPECT_NEAR(stretched.at(10, 0)[0], 255 * 20 / 38, 1);  // linear in between
 }

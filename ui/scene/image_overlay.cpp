@@ -21,6 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 constexpr int kMinFitPoints = 3;
 constexpr double kDepthLowQuantile = 0.02, kDepthHighQuantile = 0.98;
+constexpr double kColourLowQuantile = 0.01, kColourHighQuantile = 0.99;
 constexpr float kFruitTopRadiusPx = 5.f, kCutRadiusPx = 6.f, kNodeRadiusPx = 2.5f, kLabelRadiusPx = 4.f;
 constexpr float kDimFactor = 0.45f;  // rejected targets' markers
 
@@ -319,6 +320,26 @@ Color depthColor(double z, const DepthRange& range) {
           stops[i][2] + (stops[i + 1][2] - stops[i][2]) * f};
 }
 
+ColourLevels colourLevelsOf(const CaptureImage& image) {
+  ColourLevels levels;
+  const std::vector<Rgb>& colors = image.cloud->colors;
+  if (colors.empty()) return levels;
+  for (int c = 0; c < 3; ++c) {
+    std::array<std::size_t, 256> histogram{};
+    for (const Rgb& rgb : colors) ++histogram[rgb[c]];
+    const auto level = [&](double q) {
+      const double rank = q * static_cast<double>(colors.size());
+      double seen = 0;
+      for (int v = 0; v < 256; ++v)
+        if ((seen += static_cast<double>(histogram[v])) > rank) return static_cast<std::uint8_t>(v);
+      return std::uint8_t{255};
+    };
+    levels.low[c] = level(kColourLowQuantile);
+    levels.high[c] = std::max<std::uint8_t>(level(kColourHighQuantile), static_cast<std::uint8_t>(levels.low[c] + 1));
+  }
+  return levels;
+}
+
 RgbBuffer composeImage(const CaptureImage& image, const Trace* trace, const ImageLayerSettings& layers) {
   RgbBuffer out;
   out.width = image.width;
@@ -333,7 +354,15 @@ RgbBuffer composeImage(const CaptureImage& image, const Trace* trace, const Imag
   };
   if (layers.enabled(ImageLayer::Colour)) {
     const float a = layers.alpha(ImageLayer::Colour);
-    for (std::size_t i = 0; i < n; ++i) blend(i, rgb8(cloud.colors[i][0], cloud.colors[i][1], cloud.colors[i][2]), a);
+    const ColourLevels levels = layers.stretch_colour ? colourLevelsOf(image) : ColourLevels{};
+    auto stretched = [&](const Rgb& rgb, int c) {
+      const float t = static_cast<float>(rgb[c] - levels.low[c]) / static_cast<float>(levels.high[c] - levels.low[c]);
+      return std::clamp(t, 0.f, 1.f);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const Rgb& rgb = cloud.colors[i];
+      blend(i, Color{stretched(rgb, 0), stretched(rgb, 1), stretched(rgb, 2)}, a);
+    }
   }
   if (layers.enabled(ImageLayer::Depth)) {
     const float a = layers.alpha(ImageLayer::Depth);

@@ -134,6 +134,10 @@ bool isPixelLayer(ImageLayer layer);  // drawn as a full image (Colour .. Expand
 struct ImageLayerSettings {
   std::array<bool, kImageLayerCount> on{};
   std::array<float, kImageLayerCount> opacity{};
+  // The colour layer with each channel's levels stretched (its 1st..99th
+  // percentile over the image to 0..255): a greenhouse frame is soft and
+  // dark, and a thin stalk against leaves stands out only then.
+  bool stretch_colour = false;
   ImageLayerSettings();  // colour, fruit tops, cutting points and labels on; all opaque but the masks
   bool& enabled(ImageLayer l) { return on[static_cast<int>(l)]; }
   bool enabled(ImageLayer l) const { return on[static_cast<int>(l)]; }
@@ -146,6 +150,12 @@ struct DepthRange {
 };
 DepthRange depthRangeOf(const CaptureImage& image);
 Color depthColor(double z, const DepthRange& range);  // turbo-like: near blue .. far red
+
+// Per channel (r, g, b), the 8-bit levels mapped to 0 and 255 by the stretch.
+struct ColourLevels {
+  std::array<std::uint8_t, 3> low{0, 0, 0}, high{255, 255, 255};
+};
+ColourLevels colourLevelsOf(const CaptureImage& image);
 
 // RGB, 8 bit, rows top to bottom.
 struct RgbBuffer {

@@ -53,6 +53,7 @@ const std::map<std::string, Arity>& verbs() {
       {"image-zoom", {3, 3}},
       {"image-fit", {0, 0}},
       {"image-layer", {2, 3}},
+      {"image-stretch", {1, 1}},
       {"new-label-target", {0, 0}},
       {"label-target", {1, 1}},
       {"peduncle-visible", {1, 1}},

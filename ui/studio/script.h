@@ -44,6 +44,7 @@
 //   image-fit                 the whole image in the panel
 //   image-layer NAME on|off [OPACITY]  colour depth organs svm clusters expanded fruit-tops dag
 //                             path cut labels ground-truth
+//   image-stretch on|off      the colour layer's levels stretched per channel
 //   new-label-target          a new, empty labelled target becomes the active one
 //   label-target N            labelled target N becomes the active one
 //   peduncle-visible yes|no   the active labelled target's "peduncle not visible" field

@@ -115,6 +115,7 @@ const std::map<std::string, ScriptRunner::Handler>& ScriptRunner::verbTable() {
       {"image-zoom", &ScriptRunner::imageZoom},
       {"image-fit", &ScriptRunner::imageFit},
       {"image-layer", &ScriptRunner::imageLayer},
+      {"image-stretch", &ScriptRunner::imageStretch},
       {"new-label-target", &ScriptRunner::newLabelTarget},
       {"label-target", &ScriptRunner::labelTarget},
       {"peduncle-visible", &ScriptRunner::peduncleVisible},
@@ -488,6 +489,14 @@ void ScriptRunner::imageLayer() {
   ImageView& view = app_.imageView();
   view.layers().enabled(*layer) = arg(1) == "on";
   if (argCount() > 2) view.layers().alpha(*layer) = std::clamp(num(2), 0.f, 1.f);
+  view.layersChanged();
+  frames(1);
+}
+
+void ScriptRunner::imageStretch() {
+  if (arg(0) != "on" && arg(0) != "off") error("image-stretch on|off");
+  ImageView& view = app_.imageView();
+  view.layers().stretch_colour = arg(0) == "on";
   view.layersChanged();
   frames(1);
 }

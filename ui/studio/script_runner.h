@@ -76,6 +76,7 @@ class ScriptRunner {
   void imageZoom();
   void imageFit();
   void imageLayer();
+  void imageStretch();
   void newLabelTarget();
   void labelTarget();
   void peduncleVisible();
