@@ -143,6 +143,7 @@ struct PointRef {
   int end = 0;
 };
 const LabelPoint* findPoint(const CaptureLabels& labels, const PointRef& ref);  // nullptr if absent
+const char* pointRoleName(PointRole role);  // "fruit top", "centerline point", ... (undo history, status lines)
 
 namespace edits {
 struct AddTarget {

@@ -171,7 +171,9 @@ struct Applier {
   }
 };
 
-const char* roleName(PointRole r) {
+}  // namespace
+
+const char* pointRoleName(PointRole r) {
   switch (r) {
     case PointRole::FruitTop:
       return "fruit top";
@@ -184,8 +186,6 @@ const char* roleName(PointRole r) {
   }
   return "point";
 }
-
-}  // namespace
 
 const LabelPoint* findPoint(const CaptureLabels& labels, const PointRef& ref) {
   if (ref.target < 0 || ref.target >= static_cast<int>(labels.targets.size())) return nullptr;
@@ -215,7 +215,7 @@ std::string describeEdit(const Edit& edit) {
         if constexpr (std::is_same_v<T, edits::DeleteTarget>) return "delete target";
         if constexpr (std::is_same_v<T, edits::ReplaceTarget>) return "relabel target";
         if constexpr (std::is_same_v<T, edits::SetPoint>)
-          return std::string(e.point ? "place " : "clear ") + roleName(e.ref.role);
+          return std::string(e.point ? "place " : "clear ") + pointRoleName(e.ref.role);
         if constexpr (std::is_same_v<T, edits::InsertCenterlinePoint>) return "add centerline point";
         if constexpr (std::is_same_v<T, edits::DeleteCenterlinePoint>) return "delete centerline point";
         if constexpr (std::is_same_v<T, edits::AddWidth>) return "add width";

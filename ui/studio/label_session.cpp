@@ -92,20 +92,6 @@ Edit moveEdit(const CaptureLabels& before, const CaptureLabels& after, const Poi
   return edits::SetPoint{ref, *findPoint(after, ref)};
 }
 
-const char* roleText(PointRole role) {
-  switch (role) {
-    case PointRole::FruitTop:
-      return "fruit top";
-    case PointRole::Centerline:
-      return "centreline point";
-    case PointRole::WidthEnd:
-      return "width end";
-    case PointRole::CuttingPoint:
-      return "cutting point";
-  }
-  return "point";
-}
-
 // What point `ref` measures: its width or its centreline's length, and
 // whether its depth is estimated.
 std::string measuredText(const CaptureLabels& labels, const PointRef& ref) {
@@ -521,7 +507,7 @@ bool LabelSession::endImageDrag() {
   if (d.preview->targets[d.ref.target] == doc_->labels().targets[d.ref.target]) return false;
   if (!apply(moveEdit(doc_->labels(), *d.preview, d.ref))) return false;
   const std::string measured = measuredText(doc_->labels(), d.ref);
-  report(std::string("moved ") + roleText(d.ref.role) + (measured.empty() ? "" : ": " + measured), false);
+  report(std::string("moved ") + pointRoleName(d.ref.role) + (measured.empty() ? "" : ": " + measured), false);
   return true;
 }
 
