@@ -62,6 +62,20 @@ std::string detectionJson(const Trace& trace, const std::string& input) {
   return dumpJson(j, 2);
 }
 
+namespace {
+// The stem fitted around a target (cut_search "trace"); found false with the
+// reason otherwise, and for the paper's method, which fits none.
+json stemJson(const StemModel& stem) {
+  if (!stem.found) return {{"found", false}, {"reason", stem.reason}};
+  return {{"found", true},
+          {"point", vec(stem.point)},
+          {"direction", vec(stem.direction)},
+          {"radius", jsonNumber(stem.radius)},
+          {"length", jsonNumber(stem.length)},
+          {"inliers", stem.inliers}};
+}
+}  // namespace
+
 std::string traceJson(const Trace& trace, const std::string& input) {
   json sparse = json::array();
   for (int v = 0; v < trace.sparse.size(); ++v) {
@@ -127,6 +141,7 @@ std::string traceJson(const Trace& trace, const std::string& input) {
                        {"fruit_top", vec(t.fruit_top)},
                        {"expanded_voxels", t.expanded_voxels},
                        {"expanded_cluster_count", t.expanded_cluster_count},
+                       {"stem", stemJson(t.stem)},
                        {"directions", directions},
                        {"chosen_direction", t.chosen_direction},
                        {"accepted", t.accepted},

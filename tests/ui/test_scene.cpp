@@ -3,6 +3,7 @@
 // picking and the curve data. No GL needed.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cstdio>
 #include <filesystem>
 #include <set>
@@ -149,6 +150,40 @@ TEST_F(SceneTest, ExpandedShadesOwnAndGrownVoxelsDifferently) {
   }
   EXPECT_EQ(own_count, t0.expanded_cluster_count);
   EXPECT_EQ(grown_count, static_cast<int>(t0.expanded_voxels.size()) - t0.expanded_cluster_count);
+}
+
+TEST_F(SceneTest, ExpandedDrawsTheFittedStemAxisAndOutlinesWhereAStemWasFound) {
+  Trace t = trace();
+  EXPECT_EQ(get(buildScene(t, Stage::Expanded), "fitted_stems").elementCount(), 0);
+  StemModel& stem = t.targets[0].stem;
+  stem.found = true;
+  stem.point = {0.01f, -0.02f, 0.5f};
+  stem.direction = Eigen::Vector3f(0.1f, -1.f, 0.05f).normalized();
+  stem.radius = 0.006f;
+  stem.length = 0.08f;
+  const Scene s = buildScene(t, Stage::Expanded);
+  const Structure& lines = get(s, "fitted_stems");
+  ASSERT_EQ(lines.polylines.size(), 3u);  // only target 0 has a stem
+  const Color brown = palette::role(static_cast<int>(NodeRole::Stem));
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(lines.colors[k], brown);
+    const Eigen::Vector3f a = lines.positions[lines.polylines[k][0]], b = lines.positions[lines.polylines[k][1]];
+    EXPECT_NEAR((b - a).norm(), stem.length, 1e-6f);
+    EXPECT_NEAR((b - a).normalized().dot(stem.direction), 1.f, 1e-6f);
+    // The axis through the point, the outlines one radius off it, across the
+    // line of sight (no depth offset).
+    const Eigen::Vector3f off = 0.5f * (a + b) - stem.point;
+    EXPECT_NEAR(off.norm(), k == 0 ? 0.f : stem.radius, 1e-6f);
+    EXPECT_NEAR(off.dot(stem.direction), 0.f, 1e-6f);
+    EXPECT_NEAR(off.dot(stem.direction.cross(Eigen::Vector3f::UnitZ()).normalized()),
+                k == 0 ? 0.f : (k == 1 ? 1 : -1) * stem.radius, 1e-6f);
+  }
+  bool legend = false;
+  for (const auto& e : s.legend) legend = legend || e.label.find("fitted stem") != std::string::npos;
+  EXPECT_TRUE(legend);
+  SceneOptions only_second;
+  only_second.target = 1;
+  EXPECT_EQ(get(buildScene(t, Stage::Expanded, only_second), "fitted_stems").elementCount(), 0);
 }
 
 TEST_F(SceneTest, SlicesColourVoxelsBySliceIndexWithPlanesAndAxis) {

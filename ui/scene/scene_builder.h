@@ -12,6 +12,8 @@
 //             "fruit_tops"   Markers at each cluster's fruit top
 //   expanded  "expanded"     Cubes of dense expanded voxels: cluster-own in the
 //                            cluster colour, grown ones in a lighter shade (pick: DenseVoxel)
+//             "fitted_stems" Lines: each target's fitted stem (cut_search "trace"),
+//                            the axis over its inliers and the two outlines
 //   slices    "slices"       Cubes of the expanded voxels coloured by slice index
 //                            for the shown direction (pick: DenseVoxel + direction)
 //             "slice_planes" translucent square Discs, every k-th slicing plane

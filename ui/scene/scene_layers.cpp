@@ -2,10 +2,12 @@
 // and the expanded dense voxels.
 #include "cutpoint/scene/scene_layers.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
 #include <set>
 
+#include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/trace.h"
 
 namespace cutpoint::scene::layers {
@@ -15,6 +17,7 @@ namespace {
 constexpr int kRawPriority = 0;
 constexpr int kVoxelPriority = 1;
 constexpr float kFruitTopMarkerScale = 0.5f;  // of SceneOptions::marker_size
+constexpr float kFittedStemWidth = 2.f;       // pixels
 
 Color fromRgb(const Rgb& c) { return rgb8(c[0], c[1], c[2]); }
 
@@ -120,7 +123,28 @@ std::vector<Structure> expanded(const Trace& trace, const SceneOptions& options)
       push(s, grid.center(v), is_own ? own : grown, {PickKind::DenseVoxel, v, t});
     }
   }
-  return {s};
+  return {s, fittedStems(trace, options)};
+}
+
+Structure fittedStems(const Trace& trace, const SceneOptions& options) {
+  Structure s = makeStructure("fitted_stems", StructureKind::Lines, kFittedStemWidth, kVoxelPriority);
+  s.pickable = false;
+  for (int t : shownTargets(trace, options)) {
+    const StemModel& stem = trace.targets[t].stem;
+    if (!stem.found) continue;
+    // The axis over the inliers' extent, and the two outlines the camera
+    // sees, a radius to either side across the line of sight.
+    const Eigen::Vector3f half = stem.direction * (0.5f * stem.length);
+    const Eigen::Vector3f across = stem.direction.cross(kViewAxis).normalized() * stem.radius;
+    for (const Eigen::Vector3f& offset : {Eigen::Vector3f::Zero().eval(), across, (-across).eval()}) {
+      const int first = static_cast<int>(s.positions.size());
+      s.positions.push_back(stem.point + offset - half);
+      s.positions.push_back(stem.point + offset + half);
+      s.polylines.push_back({first, first + 1});
+      s.colors.push_back(palette::role(static_cast<int>(NodeRole::Stem)));
+    }
+  }
+  return s;
 }
 
 }  // namespace cutpoint::scene::layers
@@ -181,6 +205,9 @@ std::vector<LegendEntry> stageLegend(const Trace& trace, Stage stage, const Scen
       const Color own = palette::cluster(0);
       out.push_back({"cluster's own voxels", own});
       out.push_back({"grown voxels (lighter)", palette::grown(own)});
+      if (std::any_of(trace.targets.begin(), trace.targets.end(), [](const TargetTrace& t) { return t.stem.found; }))
+        out.push_back(
+            {"fitted stem: axis and outline", palette::role(static_cast<int>(NodeRole::Stem)), LegendSwatch::Line});
       break;
     }
     case Stage::Slices:

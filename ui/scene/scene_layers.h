@@ -28,7 +28,10 @@ Structure rawCloud(const Trace& trace, const SceneOptions& options);
 std::vector<Structure> svm(const Trace& trace, const SceneOptions& options);
 std::vector<Structure> sparse(const Trace& trace, const SceneOptions& options);
 std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options);
-std::vector<Structure> expanded(const Trace& trace, const SceneOptions& options);
+std::vector<Structure> expanded(const Trace& trace, const SceneOptions& options);  // + fittedStems
+// Lines of each shown target's fitted stem (cut_search "trace"): its axis and
+// the outlines a radius to either side; empty where no stem was found.
+Structure fittedStems(const Trace& trace, const SceneOptions& options);
 std::vector<Structure> slices(const Trace& trace, const SceneOptions& options);
 std::vector<Structure> dag(const Trace& trace, const SceneOptions& options);
 std::vector<Structure> paths(const Trace& trace, const SceneOptions& options);
