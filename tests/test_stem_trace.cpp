@@ -193,6 +193,35 @@ TEST(TracedPeduncle, APeduncleRunningBesideTheStemIsCutClearOfIt) {
   expectCutOnThePeduncle(peduncleAlongTheStem(), nullptr);
 }
 
+TEST(TracedPeduncle, NoCutWithinMinFruitClearanceOfTheAttachment) {
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  const BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
+  const auto cloud = std::make_shared<const Cloud>(s.cloud);
+  // Half the traced length: the nodes before it may not be the cut, so the
+  // cut moves past the middle, and no node before it is a peduncle node.
+  const Trace base = Detector(DetectorConfig{}, shippedStats(), trainedRedModel()).run(cloud, kUp);
+  ASSERT_TRUE(base.targets.at(0).accepted) << base.targets.at(0).reason;
+  const SliceGraph& chain = base.targets[0].directions[0].graph;
+  DetectorConfig config;
+  config.min_fruit_clearance = 0.5f * chain.nodes.back().distance;
+  const Trace t = Detector(config, shippedStats(), trainedRedModel()).run(cloud, kUp);
+  ASSERT_TRUE(t.targets.at(0).accepted) << t.targets.at(0).reason;
+  const DirectionTrace& d = t.targets[0].directions[0];
+  EXPECT_GE(d.graph.nodes[d.choice.node].distance, config.min_fruit_clearance);
+  int peduncle_nodes = 0;
+  for (std::size_t k = 0; k < d.graph.nodes.size(); ++k) {
+    if (d.node_roles[k] != NodeRole::Peduncle) continue;
+    ++peduncle_nodes;
+    EXPECT_GE(d.graph.nodes[k].distance, config.min_fruit_clearance) << "node " << k;
+  }
+  EXPECT_GT(peduncle_nodes, 0);
+  // Clearance beyond the stem: no node may be cut, and the target says why.
+  config.min_fruit_clearance = 1.f;
+  const Trace none = Detector(config, shippedStats(), trainedRedModel()).run(cloud, kUp);
+  EXPECT_FALSE(none.targets.at(0).accepted);
+  EXPECT_FALSE(none.targets[0].reason.empty());
+}
+
 TEST(TracedPeduncle, RejectsWithAReasonWhenNoPeduncleJoinsFruitAndStem) {
   Cloud c;
   addSphere(c, {0.f, 0.f, 0.45f}, 0.02f, kRed);

@@ -106,6 +106,10 @@ struct DetectorConfig {
   // free voxels hops from a leaf or the peduncle's base across to the stem
   // and skips the peduncle's middle.
   float trace_free_bridge_depth = 0.005f;
+  // A cut node lies at least this far along the trace from where it leaves
+  // the fruit (d(n)): a node at the attachment cuts the calyx, not the
+  // peduncle.
+  float min_fruit_clearance = 0.001f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
   // Where on the traced peduncle to cut: "middle" (D with mu_d at half the
   // traced length, lowest node) or "first_minimum" (the paper's: first local

@@ -162,7 +162,10 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     if (stem.distance(node.center) - stem.radius < config.min_stem_clearance) continue;
     positions.push_back(k);
     widths.push_back(node.width);
-    if (node.width <= peduncle_max_width && node.mahalanobis <= config.peduncle_max_mahalanobis)
+    // A node at the attachment is part of the free part (its width and
+    // length count) but no cut: it would cut the calyx.
+    if (node.width <= peduncle_max_width && node.mahalanobis <= config.peduncle_max_mahalanobis &&
+        node.distance >= config.min_fruit_clearance)
       d.node_roles[k] = NodeRole::Peduncle;
   }
   g.axis = (at[m - 1] - at[0]).norm() > 1e-6f ? Eigen::Vector3f((at[m - 1] - at[0]).normalized()) : tangent[0];
