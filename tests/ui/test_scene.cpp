@@ -183,7 +183,14 @@ TEST_F(SceneTest, ExpandedDrawsTheFittedStemAxisAndOutlinesWhereAStemWasFound) {
   EXPECT_TRUE(legend);
   SceneOptions only_second;
   only_second.target = 1;
-  EXPECT_EQ(get(buildScene(t, Stage::Expanded, only_second), "fitted_stems").elementCount(), 0);
+  const Scene second = buildScene(t, Stage::Expanded, only_second);
+  EXPECT_EQ(get(second, "fitted_stems").elementCount(), 0);
+  // The legend's swatch is the shown target's cluster colour.
+  ASSERT_NE(t.targets[1].cluster, 0);
+  bool own_swatch = false;
+  for (const auto& e : second.legend)
+    if (e.label == "cluster's own voxels") own_swatch = e.color == palette::cluster(t.targets[1].cluster);
+  EXPECT_TRUE(own_swatch);
 }
 
 TEST_F(SceneTest, SlicesColourVoxelsBySliceIndexWithPlanesAndAxis) {

@@ -202,7 +202,10 @@ std::vector<LegendEntry> stageLegend(const Trace& trace, Stage stage, const Scen
       break;
     }
     case Stage::Expanded: {
-      const Color own = palette::cluster(0);
+      // In the first shown target's colour, so a figure of one target has
+      // its own swatch.
+      const std::vector<int> shown = layers::shownTargets(trace, options);
+      const Color own = palette::cluster(shown.empty() ? 0 : std::max(trace.targets[shown.front()].cluster, 0));
       out.push_back({"cluster's own voxels", own});
       out.push_back({"grown voxels (lighter)", palette::grown(own)});
       if (std::any_of(trace.targets.begin(), trace.targets.end(), [](const TargetTrace& t) { return t.stem.found; }))
