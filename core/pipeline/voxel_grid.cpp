@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace cutpoint {
 
@@ -36,14 +41,189 @@ int bitsFor(std::uint64_t values) {  // bits to hold 0..values-1
   return b;
 }
 
+// The points of a build that take part, as four words each (voxel x, y, z
+// biased by VoxelGrid::kCoordLimit, then the point's number), and the box
+// of their voxels (biased too).
+struct KeyedPoints {
+  std::size_t valid = 0, skipped = 0;
+  Eigen::Matrix<std::uint32_t, 3, 1> lo, hi;
+};
+
+// The one pass over the cloud, once per point: with SSE2 (every x86-64)
+// four points at a time, one coordinate per vector. No branch on a point's
+// fate: on a noisy frame valid points, holes and far points alternate
+// unpredictably, so every point's cell is written and the cursor only moves
+// past the valid ones. The box is kept in floats (the floored coordinates
+// are exact there): SSE2 has no 32-bit integer min/max.
+KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, std::size_t cloud_size, const int* subset,
+                      std::size_t n, std::uint32_t* cells) {
+  KeyedPoints out;
+  std::uint32_t* cell = cells;
+  const int bias = (1 << 20);
+  static_assert(VoxelGrid::kCoordLimit == (1 << 20), "bias is kCoordLimit");
+#if defined(__SSE2__)
+  const __m128 inv = _mm_set1_ps(keyer.inv), limit = _mm_set1_ps(keyer.limit);
+  // No range cut when max_range is NaN, as `z > NaN` never holds.
+  const __m128 range = _mm_set1_ps(std::isnan(keyer.max_range) ? INFINITY : keyer.max_range);
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const __m128 infinity = _mm_set1_ps(INFINITY), all_ones = _mm_castsi128_ps(_mm_set1_epi32(-1));
+  const __m128i vbias = _mm_set1_epi32(bias);
+  __m128 lo_x = _mm_set1_ps(4.f * bias), lo_y = lo_x, lo_z = lo_x;
+  __m128 hi_x = _mm_set1_ps(-4.f * bias), hi_y = hi_x, hi_z = hi_x;
+  std::size_t in_range_count = 0;  // finite and within max_range: the valid ones and the skipped ones
+  static constexpr std::uint8_t kBitCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+  auto floorOf = [](__m128 q) {
+    const __m128i t = _mm_cvttps_epi32(q);
+    return _mm_add_epi32(t, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(t), q)));  // truncated above q: one less
+  };
+  // Points k .. k+3 given as x, y, z vectors (lane j = point k + j).
+  auto four = [&](std::size_t k, __m128 x, __m128 y, __m128 z) {
+    const __m128 qx = _mm_mul_ps(x, inv), qy = _mm_mul_ps(y, inv), qz = _mm_mul_ps(z, inv);
+    const __m128 in_limit = _mm_and_ps(
+        _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(qx, abs_mask), limit), _mm_cmplt_ps(_mm_and_ps(qy, abs_mask), limit)),
+        _mm_cmplt_ps(_mm_and_ps(qz, abs_mask), limit));
+    const __m128 z_in_range = _mm_cmple_ps(z, range);
+    const __m128 ok = _mm_and_ps(in_limit, z_in_range);
+    const __m128 finite = _mm_and_ps(
+        _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(x, abs_mask), infinity), _mm_cmplt_ps(_mm_and_ps(y, abs_mask), infinity)),
+        _mm_cmplt_ps(_mm_and_ps(z, abs_mask), infinity));
+    in_range_count += kBitCount[_mm_movemask_ps(_mm_and_ps(finite, z_in_range))];
+    const __m128i ix = floorOf(qx), iy = floorOf(qy), iz = floorOf(qz);
+    // A point that is not ok enters the box as NaN, which min and max pass
+    // over (they return their second operand then).
+    const __m128 not_ok = _mm_xor_ps(ok, all_ones);
+    const __m128 fx = _mm_or_ps(_mm_cvtepi32_ps(ix), not_ok), fy = _mm_or_ps(_mm_cvtepi32_ps(iy), not_ok),
+                 fz = _mm_or_ps(_mm_cvtepi32_ps(iz), not_ok);
+    lo_x = _mm_min_ps(fx, lo_x);
+    lo_y = _mm_min_ps(fy, lo_y);
+    lo_z = _mm_min_ps(fz, lo_z);
+    hi_x = _mm_max_ps(fx, hi_x);
+    hi_y = _mm_max_ps(fy, hi_y);
+    hi_z = _mm_max_ps(fz, hi_z);
+    __m128 c0 = _mm_castsi128_ps(_mm_add_epi32(ix, vbias)), c1 = _mm_castsi128_ps(_mm_add_epi32(iy, vbias)),
+           c2 = _mm_castsi128_ps(_mm_add_epi32(iz, vbias));
+    __m128 c3 = _mm_castsi128_ps(
+        _mm_add_epi32(_mm_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(k))), _mm_setr_epi32(0, 1, 2, 3)));
+    _MM_TRANSPOSE4_PS(c0, c1, c2, c3);  // now one cell per vector: x, y, z, number
+    const int m = _mm_movemask_ps(ok);
+    _mm_storeu_ps(reinterpret_cast<float*>(cell), c0);
+    cell += 4 * (m & 1);
+    _mm_storeu_ps(reinterpret_cast<float*>(cell), c1);
+    cell += 2 * (m & 2);
+    _mm_storeu_ps(reinterpret_cast<float*>(cell), c2);
+    cell += m & 4;
+    _mm_storeu_ps(reinterpret_cast<float*>(cell), c3);
+    cell += (m & 8) >> 1;
+  };
+  // One point as a vector x, y, z, 0: 16-byte loads while a point follows
+  // it in the cloud, else three floats.
+  auto load = [&](std::size_t i) {
+    const float* f = points[i].data();
+    if (i + 1 < cloud_size) return _mm_loadu_ps(f);
+    return _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(f))), _mm_load_ss(f + 2));
+  };
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    __m128 p0, p1, p2, p3;
+    if (subset) {
+      p0 = load(static_cast<std::size_t>(subset[k]));
+      p1 = load(static_cast<std::size_t>(subset[k + 1]));
+      p2 = load(static_cast<std::size_t>(subset[k + 2]));
+      p3 = load(static_cast<std::size_t>(subset[k + 3]));
+    } else {
+      p0 = load(k);
+      p1 = load(k + 1);
+      p2 = load(k + 2);
+      p3 = load(k + 3);
+    }
+    _MM_TRANSPOSE4_PS(p0, p1, p2, p3);  // p0: x of the four, p1: y, p2: z
+    four(k, p0, p1, p2);
+  }
+  if (k < n) {  // the last one to three points, as lanes of one more step (the unused lanes not ok)
+    const __m128 nan = _mm_set1_ps(NAN);
+    __m128 p[4] = {nan, nan, nan, nan};
+    for (std::size_t j = 0; k + j < n; ++j) p[j] = load(subset ? static_cast<std::size_t>(subset[k + j]) : k + j);
+    _MM_TRANSPOSE4_PS(p[0], p[1], p[2], p[3]);
+    four(k, p[0], p[1], p[2]);
+  }
+  out.valid = static_cast<std::size_t>(cell - cells) / 4;
+  out.skipped = in_range_count - out.valid;
+  auto lowest = [](__m128 v) {
+    alignas(16) float f[4];
+    _mm_store_ps(f, v);
+    return std::min(std::min(f[0], f[1]), std::min(f[2], f[3]));
+  };
+  auto highest = [](__m128 v) {
+    alignas(16) float f[4];
+    _mm_store_ps(f, v);
+    return std::max(std::max(f[0], f[1]), std::max(f[2], f[3]));
+  };
+  out.lo = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(static_cast<int>(lowest(lo_x)) + bias),
+                                              static_cast<std::uint32_t>(static_cast<int>(lowest(lo_y)) + bias),
+                                              static_cast<std::uint32_t>(static_cast<int>(lowest(lo_z)) + bias));
+  out.hi = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(static_cast<int>(highest(hi_x)) + bias),
+                                              static_cast<std::uint32_t>(static_cast<int>(highest(hi_y)) + bias),
+                                              static_cast<std::uint32_t>(static_cast<int>(highest(hi_z)) + bias));
+#else
+  out.lo.setConstant(~0u);
+  out.hi.setConstant(0);
+  for (std::size_t k = 0; k < n; ++k) {
+    Eigen::Vector3i c;
+    if (!keyer(points[subset ? subset[k] : k], c, out.skipped)) continue;
+    for (int a = 0; a < 3; ++a) {
+      cell[a] = static_cast<std::uint32_t>(c[a] + bias);
+      out.lo[a] = std::min(out.lo[a], cell[a]);
+      out.hi[a] = std::max(out.hi[a], cell[a]);
+    }
+    cell[3] = static_cast<std::uint32_t>(k);
+    cell += 4;
+  }
+  out.valid = static_cast<std::size_t>(cell - cells) / 4;
+#endif
+  return out;
+}
+
+// A voxel's centroid from the double sum of its points, and its mean colour
+// (rounded) from the channel sums: integer sums of 8-bit values are exact,
+// as the double sums they replace were.
+Eigen::Vector3f meanOf(const Eigen::Vector3d& sum_p, std::uint64_t sum_r, std::uint64_t sum_g, std::uint64_t sum_b,
+                       std::uint32_t count, Rgb& color) {
+  const double n = count;
+  color = {static_cast<std::uint8_t>(sum_r / n + 0.5), static_cast<std::uint8_t>(sum_g / n + 0.5),
+           static_cast<std::uint8_t>(sum_b / n + 0.5)};  // round; means are in 0..255
+  return (sum_p / n).cast<float>();
+}
+
+// A growable array left uninitialized: the build writes every element it
+// reads, so zero-filling (what std::vector::resize does each time a buffer
+// grows back after a smaller build) is wasted work.
+template <class T>
+class RawBuffer {
+ public:
+  T* get(std::size_t n) {
+    if (n > capacity_) {
+      capacity_ = std::max(n, capacity_ + capacity_ / 2);
+      data_.reset(new T[capacity_]);
+    }
+    return data_.get();
+  }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  std::size_t capacity_ = 0;
+};
+
 // Working arrays of a build, kept per thread: the sparse and the dense grid
 // of a capture, and every capture of a batch, reuse the same pages instead
 // of faulting in fresh ones (first touches are most of a cold run's cost).
 struct BuildScratch {
   // Sort numbering: a word per point (box index, point number), and per
-  // kept voxel its first word in sorted order.
-  std::vector<std::uint64_t> words, sort_tmp, voxel_order;
-  std::vector<std::uint32_t> point_number, voxel_first, histogram;
+  // kept voxel its packed key, its run in sorted order and its place in
+  // first-seen order.
+  RawBuffer<std::uint32_t> cells;  // per point: its biased voxel coordinates and number
+  RawBuffer<std::uint64_t> words, sort_tmp, voxel_key, voxel_order, order_tmp;
+  RawBuffer<std::uint32_t> voxel_first, voxel_count;
+  std::vector<std::uint32_t> histogram;
   // Hash numbering: per input point and per provisional voxel.
   std::vector<int> point_voxel;
   std::vector<std::uint64_t> keys;
@@ -55,22 +235,30 @@ BuildScratch& buildScratch() {
   return scratch;
 }
 
-// Stable LSD radix sort of v[0..n) on bits [lo, lo + bits); returns the
-// buffer (v or tmp) that holds the result. Digits of at most 12 bits keep
-// each histogram in L1; a digit every element shares is skipped.
-std::uint64_t* radixSort(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, int bits,
-                         std::vector<std::uint32_t>& histogram) {
-  if (bits <= 0 || n < 2) return v;
-  const int passes = (bits + 11) / 12;
-  const int width = (bits + passes - 1) / passes;
-  const std::size_t buckets = std::size_t(1) << width;
+// Digits of a radix sort of `bits` bits: at most 12 bits each, so each
+// histogram stays in L1 and a pass scatters to at most 4096 places.
+struct RadixDigits {
+  int passes = 0, width = 0;
+  explicit RadixDigits(int bits) {
+    if (bits <= 0) return;
+    passes = (bits + 11) / 12;
+    width = (bits + passes - 1) / passes;
+  }
+  std::size_t buckets() const { return std::size_t(1) << width; }
+};
+
+// Scatter passes of a stable LSD radix sort of v[0..n) on bits [lo, lo +
+// passes * width), with each pass's histogram already counted in
+// `histogram` (passes x buckets); returns the buffer (v or tmp) that holds
+// the result. A digit every element shares is skipped.
+std::uint64_t* radixScatter(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, const RadixDigits& d,
+                            std::uint32_t* histogram) {
+  if (n < 2) return v;
+  const std::size_t buckets = d.buckets();
   const std::uint64_t mask = buckets - 1;
-  histogram.assign(passes * buckets, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int p = 0; p < passes; ++p) ++histogram[p * buckets + ((v[i] >> (lo + p * width)) & mask)];
-  for (int p = 0; p < passes; ++p) {
-    std::uint32_t* h = histogram.data() + p * buckets;
-    const int shift = lo + p * width;
+  for (int p = 0; p < d.passes; ++p) {
+    std::uint32_t* h = histogram + p * buckets;
+    const int shift = lo + p * d.width;
     if (h[(v[0] >> shift) & mask] == n) continue;
     std::uint32_t sum = 0;
     for (std::size_t b = 0; b < buckets; ++b) {
@@ -82,6 +270,22 @@ std::uint64_t* radixSort(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, in
     std::swap(v, tmp);
   }
   return v;
+}
+
+// A whole stable LSD radix sort of v[0..n) on bits [lo, lo + bits).
+std::uint64_t* radixSort(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, int bits,
+                         std::vector<std::uint32_t>& histogram) {
+  const RadixDigits d(bits);
+  if (d.passes == 0 || n < 2) return v;
+  const std::size_t buckets = d.buckets();
+  const std::uint64_t mask = buckets - 1;
+  histogram.assign(d.passes * buckets, 0);
+  for (int p = 0; p < d.passes; ++p) {
+    std::uint32_t* h = histogram.data() + p * buckets;
+    const int shift = lo + p * d.width;
+    for (std::size_t i = 0; i < n; ++i) ++h[(v[i] >> shift) & mask];
+  }
+  return radixScatter(v, tmp, n, lo, d, histogram.data());
 }
 
 std::size_t powerOfTwoAtLeast(std::size_t n) {
@@ -144,108 +348,170 @@ std::vector<int> VoxelGrid::neighbours(int v) const {
   return out;
 }
 
-// Sort numbering: every point's voxel index within the bounding box of the
-// cloud's voxels, with the point's number below it, in one 64-bit word;
-// a stable radix sort on the box bits makes each voxel a run of words with
-// its points in index order. Kept voxels are then sorted by their first
-// point: first-seen order. Streams and small histograms only, where a hash
-// table misses the cache on every new voxel (a noisy far background makes
-// one per point). Returns false, touching nothing of `grid`, when box index
-// and point number do not fit in 64 bits together.
+// Sort numbering: every point's voxel as a bit field within the bounding
+// box of the cloud's voxels, with the point's number below it, in one
+// 64-bit word; a stable radix sort on the box bits makes each voxel a run of
+// words with its points in index order. Kept voxels are then sorted by their
+// first point: first-seen order. Streams and small histograms only, where a
+// hash table misses the cache on every new voxel (a noisy far background
+// makes one per point). Also sums each voxel's points and colours, in index
+// order, while it copies them out. Returns false, touching nothing of
+// `grid`, when box and point number do not fit in 64 bits together.
 bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
                             float max_range) {
   if (n > 0xffffffffu) return false;  // point numbers are 32-bit
   const PointKeyer keyer{1.f / grid.size_, static_cast<float>(kCoordLimit), max_range};
   const Eigen::Vector3f* points = cloud.points.data();
   BuildScratch& s = buildScratch();
-  // One pass over the cloud: packed key and number of every point that
-  // takes part, and the box of their voxels.
-  Eigen::Vector3i lo = Eigen::Vector3i::Constant(kCoordLimit), hi = Eigen::Vector3i::Constant(-kCoordLimit);
-  std::size_t skipped = 0;
-  s.words.resize(n);
-  s.point_number.resize(n);
-  std::uint64_t* word = s.words.data();
-  std::uint32_t* number = s.point_number.data();
-  for (std::size_t k = 0; k < n; ++k) {
-    Eigen::Vector3i c;
-    if (!keyer(points[subset ? subset[k] : k], c, skipped)) continue;
-    lo = lo.cwiseMin(c);
-    hi = hi.cwiseMax(c);
-    *word++ = pack(c);
-    *number++ = static_cast<std::uint32_t>(k);
-  }
-  const std::size_t valid = static_cast<std::size_t>(word - s.words.data());
+  // One pass over the cloud: voxel and number of every point that takes
+  // part, and the box of their voxels.
+  std::uint32_t* const cells = s.cells.get(4 * (n + 4));  // each step writes four cells at the cursor
+  const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, cells);
+  const std::size_t valid = keyed.valid;
   if (valid == 0) {
-    grid.skipped_ = skipped;
+    grid.skipped_ = keyed.skipped;
     grid.resetTable(16);
     return true;
   }
-  const Eigen::Vector3i span = hi - lo + Eigen::Vector3i::Ones();
-  const int box_bits = bitsFor(static_cast<std::uint64_t>(span.x()) * span.y() * span.z());
+  const Eigen::Vector3i lo = keyed.lo.cast<int>().array() - kCoordLimit,
+                        hi = keyed.hi.cast<int>().array() - kCoordLimit;
+  // Bits per axis of the box: a bit field decodes with shifts, where a
+  // mixed-radix index would need divisions.
+  const int bx = bitsFor(static_cast<std::uint64_t>(hi.x() - lo.x()) + 1),
+            by = bitsFor(static_cast<std::uint64_t>(hi.y() - lo.y()) + 1),
+            bz = bitsFor(static_cast<std::uint64_t>(hi.z() - lo.z()) + 1);
+  const int box_bits = bx + by + bz;
   const int point_bits = bitsFor(n);
   if (box_bits + point_bits > 64) return false;
-  grid.skipped_ = skipped;
+  grid.skipped_ = keyed.skipped;
 
-  s.sort_tmp.resize(valid);
-  for (std::size_t w = 0; w < valid; ++w) {
-    const Eigen::Vector3i c = unpack(s.words[w]) - lo;
-    const std::uint64_t box = (static_cast<std::uint64_t>(c.x()) * span.y() + c.y()) * span.z() + c.z();
-    s.words[w] = (box << point_bits) | s.point_number[w];
+  // Box words, with the histograms of every radix digit counted on the way.
+  const std::uint64_t lo_key = pack(lo);
+  const RadixDigits digits(box_bits);
+  const std::size_t buckets = digits.buckets();
+  const std::uint64_t digit_mask = buckets - 1;
+  s.histogram.assign(std::max(1, digits.passes) * buckets, 0);
+  std::uint32_t* const hist = s.histogram.data();
+  std::uint64_t* const words = s.words.get(valid);
+  const std::uint32_t lo_x = keyed.lo.x(), lo_y = keyed.lo.y(), lo_z = keyed.lo.z();
+  auto boxWord = [&](std::size_t w) {
+    const std::uint32_t* cell = cells + 4 * w;
+    const std::uint64_t box = (static_cast<std::uint64_t>(cell[0] - lo_x) << (by + bz)) |
+                              (static_cast<std::uint64_t>(cell[1] - lo_y) << bz) | (cell[2] - lo_z);
+    return (box << point_bits) | cell[3];
+  };
+  // The common digit counts (2: 12 mm over a frame, 3: 2.5 mm) unrolled.
+  auto countDigits = [&](auto passes) {
+    constexpr int kPasses = decltype(passes)::value;
+    for (std::size_t w = 0; w < valid; ++w) {
+      const std::uint64_t v = boxWord(w);
+      words[w] = v;
+      for (int p = 0; p < kPasses; ++p) ++hist[p * buckets + ((v >> (point_bits + p * digits.width)) & digit_mask)];
+    }
+  };
+  switch (digits.passes) {
+    case 0:
+      countDigits(std::integral_constant<int, 0>());
+      break;
+    case 1:
+      countDigits(std::integral_constant<int, 1>());
+      break;
+    case 2:
+      countDigits(std::integral_constant<int, 2>());
+      break;
+    case 3:
+      countDigits(std::integral_constant<int, 3>());
+      break;
+    case 4:
+      countDigits(std::integral_constant<int, 4>());
+      break;
+    case 5:
+      countDigits(std::integral_constant<int, 5>());
+      break;
+    default:
+      countDigits(std::integral_constant<int, 6>());
+      break;  // box_bits <= 64: at most 6 digits
   }
-  const std::uint64_t* sorted = radixSort(s.words.data(), s.sort_tmp.data(), valid, point_bits, box_bits, s.histogram);
+  std::uint64_t* const tmp = s.sort_tmp.get(valid);
+  const std::uint64_t* sorted = radixScatter(words, tmp, valid, point_bits, digits, hist);
   const std::uint64_t point_mask = (1ULL << point_bits) - 1;  // point_bits < 64: box_bits >= 1 or n >= 1
 
-  // Voxels with enough points, by their first point.
-  s.voxel_first.clear();
-  s.voxel_order.clear();
+  // Voxels with enough points: packed key, first word and count, and their
+  // first point for the order.
+  std::uint64_t* const voxel_key = s.voxel_key.get(valid);
+  std::uint64_t* const voxel_order = s.voxel_order.get(valid);
+  std::uint32_t* const voxel_first = s.voxel_first.get(valid);
+  std::uint32_t* const voxel_count = s.voxel_count.get(valid);
+  const std::uint64_t y_mask = (std::uint64_t(1) << by) - 1, z_mask = (std::uint64_t(1) << bz) - 1;
+  std::size_t kept = 0;
   for (std::size_t a = 0; a < valid;) {
     const std::uint64_t box = sorted[a] >> point_bits;
     std::size_t b = a + 1;
     while (b < valid && (sorted[b] >> point_bits) == box) ++b;
     if (static_cast<std::ptrdiff_t>(b - a) >= min_points) {
-      s.voxel_order.push_back(((sorted[a] & point_mask) << 32) | s.voxel_first.size());
-      s.voxel_first.push_back(static_cast<std::uint32_t>(a));
+      voxel_key[kept] =
+          lo_key + ((box >> (by + bz)) << (2 * kBits)) + (((box >> bz) & y_mask) << kBits) + (box & z_mask);
+      voxel_first[kept] = static_cast<std::uint32_t>(a);
+      voxel_count[kept] = static_cast<std::uint32_t>(b - a);
+      voxel_order[kept] = ((sorted[a] & point_mask) << 32) | kept;
+      ++kept;
     }
     a = b;
   }
-  const std::size_t kept = s.voxel_first.size();
-  s.voxel_first.push_back(0);                                                                   // sentinel, unused
-  std::uint64_t* order_tmp = sorted == s.sort_tmp.data() ? s.words.data() : s.sort_tmp.data();  // valid >= kept
-  const std::uint64_t* order = radixSort(s.voxel_order.data(), order_tmp, kept, 32, point_bits, s.histogram);
+  const std::uint64_t* order = radixSort(voxel_order, s.order_tmp.get(kept), kept, 32, point_bits, s.histogram);
 
-  auto groupEnd = [&](std::size_t first) {
-    const std::uint64_t box = sorted[first] >> point_bits;
-    std::size_t b = first + 1;
-    while (b < valid && (sorted[b] >> point_bits) == box) ++b;
-    return b;
-  };
   grid.coords_.resize(kept);
-  grid.offsets_.assign(kept + 1, 0);
-  grid.indices_.resize(0);
+  grid.centroids_.resize(kept);
+  grid.colors_.resize(kept);
+  grid.offsets_.resize(kept + 1);
+  grid.offsets_[0] = 0;
+  std::size_t points_kept = 0;
+  for (std::size_t f = 0; f < kept; ++f) points_kept += voxel_count[f];
+  grid.indices_.resize(points_kept);
   grid.resetTable(2 * kept);
   // Slots are computed a few voxels ahead and prefetched: the table is
   // larger than the cache and every insert would otherwise wait for memory.
   constexpr std::size_t kAhead = 8;
+  const Rgb* colors = cloud.colors.data();
   const std::size_t mask = grid.table_.size() - 1;
-  auto keyOf = [&](std::size_t f) -> Eigen::Vector3i {
-    const std::uint64_t box = sorted[s.voxel_first[order[f] & 0xffffffffu]] >> point_bits;
-    const std::uint64_t yz = box / span.z();
-    return lo + Eigen::Vector3i(static_cast<int>(yz / span.y()), static_cast<int>(yz % span.y()),
-                                static_cast<int>(box % span.z()));
-  };
+  int* out = grid.indices_.data();
+  // The same goes for each voxel's run of sorted words, which lie in box
+  // order, and (once the run is in cache) for the point its run names first.
   for (std::size_t f = 0; f < kept; ++f) {
-    if (f + kAhead < kept) __builtin_prefetch(&grid.table_[slotOf(pack(keyOf(f + kAhead)), grid.shift_)], 1);
-    const Eigen::Vector3i c = keyOf(f);
-    grid.coords_[f] = c;
-    std::size_t slot = slotOf(pack(c), grid.shift_);
-    while (grid.table_[slot].key != kEmptyKey) slot = (slot + 1) & mask;
-    grid.table_[slot] = {pack(c), static_cast<int>(f)};
-    const std::size_t first = s.voxel_first[order[f] & 0xffffffffu], end = groupEnd(first);
-    for (std::size_t j = first; j < end; ++j) {
-      const std::size_t k = sorted[j] & point_mask;
-      grid.indices_.push_back(subset ? subset[k] : static_cast<int>(k));
+    if (f + kAhead < kept) {
+      const std::size_t ahead = order[f + kAhead] & 0xffffffffu;
+      __builtin_prefetch(&grid.table_[slotOf(voxel_key[ahead], grid.shift_)], 1);
+      __builtin_prefetch(sorted + voxel_first[ahead]);
     }
-    grid.offsets_[f + 1] = static_cast<int>(grid.indices_.size());
+    if (f + kAhead / 2 < kept) {
+      const std::size_t k = sorted[voxel_first[order[f + kAhead / 2] & 0xffffffffu]] & point_mask;
+      const std::size_t i = subset ? static_cast<std::size_t>(subset[k]) : k;
+      __builtin_prefetch(points + i);
+      __builtin_prefetch(colors + i);
+    }
+    const std::size_t g = order[f] & 0xffffffffu;
+    const std::uint64_t key = voxel_key[g];
+    grid.coords_[f] = unpack(key);
+    std::size_t slot = slotOf(key, grid.shift_);
+    while (grid.table_[slot].key != kEmptyKey) slot = (slot + 1) & mask;
+    grid.table_[slot] = {key, static_cast<int>(f)};
+    // Sums in index order, as the definition (a plain loop over the
+    // voxel's points) adds them.
+    Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
+    std::uint64_t sum_r = 0, sum_g = 0, sum_b = 0;
+    const std::uint64_t* run = sorted + voxel_first[g];
+    const std::uint32_t count = voxel_count[g];
+    for (std::uint32_t j = 0; j < count; ++j) {
+      const std::size_t k = run[j] & point_mask;
+      const int i = subset ? subset[k] : static_cast<int>(k);
+      *out++ = i;
+      sum_p += points[i].cast<double>();
+      sum_r += colors[i][0];
+      sum_g += colors[i][1];
+      sum_b += colors[i][2];
+    }
+    grid.offsets_[f + 1] = grid.offsets_[f] + static_cast<int>(count);
+    grid.centroids_[f] = meanOf(sum_p, sum_r, sum_g, sum_b, count, grid.colors_[f]);
   }
   return true;
 }
@@ -332,17 +598,15 @@ void VoxelGrid::fillPointsAndMeans(const Cloud& cloud) {
   const Eigen::Vector3f* points = cloud.points.data();
   const Rgb* colors = cloud.colors.data();
   for (int v = 0; v < kept; ++v) {
-    Eigen::Vector3d sum_p = Eigen::Vector3d::Zero(), sum_c = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
+    std::uint64_t sum_r = 0, sum_g = 0, sum_b = 0;
     for (const int* i = pointsBegin(v); i != pointsEnd(v); ++i) {
       sum_p += points[*i].cast<double>();
-      const Rgb& c = colors[*i];
-      sum_c += Eigen::Vector3d(c[0], c[1], c[2]);
+      sum_r += colors[*i][0];
+      sum_g += colors[*i][1];
+      sum_b += colors[*i][2];
     }
-    const double count = offsets_[v + 1] - offsets_[v];
-    centroids_[v] = (sum_p / count).cast<float>();
-    const Eigen::Vector3d c = sum_c / count;
-    colors_[v] = {static_cast<std::uint8_t>(c.x() + 0.5), static_cast<std::uint8_t>(c.y() + 0.5),
-                  static_cast<std::uint8_t>(c.z() + 0.5)};  // round; means are in 0..255
+    centroids_[v] = meanOf(sum_p, sum_r, sum_g, sum_b, static_cast<std::uint32_t>(pointCount(v)), colors_[v]);
   }
 }
 
@@ -352,9 +616,10 @@ VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points,
   grid.size_ = voxel_size;
   const std::size_t n = point_subset ? point_subset->size() : cloud.points.size();
   const int* subset = point_subset ? point_subset->data() : nullptr;
-  if (numbering == Numbering::Hash || !buildBySort(grid, cloud, min_points, subset, n, max_range))
+  if (numbering == Numbering::Hash || !buildBySort(grid, cloud, min_points, subset, n, max_range)) {
     buildByHash(grid, cloud, min_points, subset, n, max_range);
-  grid.fillPointsAndMeans(cloud);
+    grid.fillPointsAndMeans(cloud);
+  }
   return grid;
 }
 
