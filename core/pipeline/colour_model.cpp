@@ -106,12 +106,6 @@ void ColourModel::initLut(int bits) {
   lut_ = std::make_shared<Lut>(std::size_t(1) << (3 * bits));
 }
 
-std::size_t ColourModel::cellOf(const Rgb& rgb) const {
-  const int shift = 8 - lut_bits_;
-  return (static_cast<std::size_t>(rgb[0] >> shift) << (2 * lut_bits_)) |
-         (static_cast<std::size_t>(rgb[1] >> shift) << lut_bits_) | static_cast<std::size_t>(rgb[2] >> shift);
-}
-
 void ColourModel::decideCells(const std::vector<std::size_t>& cells) const {
   std::lock_guard<std::mutex> lock(lut_->fill);
   std::vector<std::size_t> todo;
@@ -151,17 +145,36 @@ void ColourModel::classify(const Rgb* colours, std::size_t n, std::uint8_t* out)
     for (std::size_t i = 0; i < n; ++i) out[i] = predictExact(colours[i]) ? 1 : 0;
     return;
   }
-  std::vector<std::size_t> unknown;
+  // cellOf with the shift in a local: stores to `out` (bytes) may alias
+  // the model's members, so a member would be reloaded for every voxel.
+  const int bits = lut_bits_, shift = 8 - bits;
+  const auto cell = [bits, shift](const Rgb& rgb) {
+    return (static_cast<std::size_t>(rgb[0] >> shift) << (2 * bits)) |
+           (static_cast<std::size_t>(rgb[1] >> shift) << bits) | static_cast<std::size_t>(rgb[2] >> shift);
+  };
+  const std::atomic<std::uint8_t>* cells = lut_->cells.get();
+  // Cells not decided yet are predicted once each, in ascending order, and
+  // only their voxels looked up again. A table marks the cells taken: a
+  // cold run asks for tens of thousands of voxels' cells, a few hundred
+  // distinct ones, and sorting them all cost more than the detection.
+  std::vector<std::size_t> pending, unknown;
+  std::vector<std::uint8_t> asked;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t cell = cellOf(colours[i]);
-    if (lut_->cells[cell].load(std::memory_order_acquire) == 0) unknown.push_back(cell);
+    const std::size_t c = cell(colours[i]);
+    const std::uint8_t d = cells[c].load(std::memory_order_acquire);
+    out[i] = d == 2;
+    if (d != 0) continue;
+    pending.push_back(i);
+    if (asked.empty()) asked.assign(lut_->size, 0);
+    if (!asked[c]) {
+      asked[c] = 1;
+      unknown.push_back(c);
+    }
   }
-  if (!unknown.empty()) {
-    std::sort(unknown.begin(), unknown.end());
-    unknown.erase(std::unique(unknown.begin(), unknown.end()), unknown.end());
-    decideCells(unknown);
-  }
-  for (std::size_t i = 0; i < n; ++i) out[i] = lut_->cells[cellOf(colours[i])].load(std::memory_order_acquire) == 2;
+  if (pending.empty()) return;
+  std::sort(unknown.begin(), unknown.end());
+  decideCells(unknown);
+  for (std::size_t i : pending) out[i] = cells[cell(colours[i])].load(std::memory_order_acquire) == 2;
 }
 
 }  // namespace cutpoint

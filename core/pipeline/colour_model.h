@@ -47,7 +47,11 @@ class ColourModel {
 
  private:
   void initLut(int bits);
-  std::size_t cellOf(const Rgb& rgb) const;
+  std::size_t cellOf(const Rgb& rgb) const {
+    const int shift = 8 - lut_bits_;
+    return (static_cast<std::size_t>(rgb[0] >> shift) << (2 * lut_bits_)) |
+           (static_cast<std::size_t>(rgb[1] >> shift) << lut_bits_) | static_cast<std::size_t>(rgb[2] >> shift);
+  }
   void decideCells(const std::vector<std::size_t>& cells) const;
   struct Impl;
   struct Lut;
