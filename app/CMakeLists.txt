@@ -37,7 +37,7 @@ endif()
 if(CUTPOINT_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_detect.cpp)
   find_package(benchmark REQUIRED)
   find_package(PCL 1.12 REQUIRED COMPONENTS common filters search segmentation)
-  add_executable(bench_detect bench_detect.cpp)
+  add_executable(bench_detect bench_detect.cpp cli_common.cpp)  # useHugePageHeap, as cutpoint
   cutpoint_target_defaults(bench_detect)
   target_include_directories(bench_detect PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(bench_detect PRIVATE CUTPOINT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

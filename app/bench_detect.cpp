@@ -33,6 +33,7 @@
 #include <optional>
 #include <sstream>
 
+#include "cli_common.h"
 #include "cutpoint/io/assets.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
@@ -453,7 +454,7 @@ int runSets(const std::vector<std::string>& dirs, int repeat, bool processes, co
     else
       std::cerr << "note: " << real << " absent, benchmarking without the real frames\n";
   }
-  std::cout << "bench_detect: one core; load average at start: ";
+  std::cout << "bench_detect: one core, cutpoint's heap (useHugePageHeap); load average at start: ";
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) == 3) std::cout << load[0] << " " << load[1] << " " << load[2];
   std::cout << "\n";
@@ -466,6 +467,10 @@ int runSets(const std::vector<std::string>& dirs, int repeat, bool processes, co
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The heap `cutpoint` runs with: buffers freed by one run are kept for
+  // the next, so warm runs here are what `cutpoint detect` over a folder
+  // sees, for us and for PCL alike.
+  cutpoint::app::useHugePageHeap();
   std::vector<std::string> specs, set_dirs;
   std::vector<char*> rest{argv[0]};
   int repeat = 5;
