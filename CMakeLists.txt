@@ -44,7 +44,9 @@ endif()
 function(cutpoint_target_defaults target)
   # -Werror on the GCC (Release) build, the gate; the Clang sanitizer build
   # reports its own further warnings without failing on them.
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow $<$<CXX_COMPILER_ID:GNU>:-Werror>
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wconversion $<$<CXX_COMPILER_ID:GNU>:-Werror>
+    # GCC's C++ -Wconversion has no sign conversion and Clang's has: off there, so both check the same.
+    $<$<CXX_COMPILER_ID:Clang>:-Wno-sign-conversion>
     # GCC 12 at -O3 reports std::variant's own storage as maybe-uninitialized
     # when a variant is assigned in a loop (tests/test_annotation.cpp): a
     # known false positive of that warning, so it stays a warning there.

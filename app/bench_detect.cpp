@@ -186,7 +186,7 @@ void BM_PclRegionGrowingRGBFullCloud(benchmark::State& state, const BenchCapture
 double cpuMs() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) / 1e6;
 }
 
 struct Stats {
@@ -196,7 +196,9 @@ Stats statsOf(std::vector<double> v) {
   Stats s;
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - 1)]; };
+  auto at = [&](double q) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1)];
+  };
   s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   s.p95 = at(0.95);
   s.max = v.back();
@@ -269,8 +271,8 @@ ProcessRun runProcess(const std::vector<std::string>& argv) {
   struct rusage usage {};
   if (wait4(pid, &status, 0, &usage) < 0) return r;
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.cpu_ms =
-      (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 + (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
+  r.cpu_ms = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1e3 +
+             static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e3;
   return r;
 }
 

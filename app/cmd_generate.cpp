@@ -107,8 +107,8 @@ int runGenerate(const GenerateOptions& o) {
   writeFileAtomic((fs::path(o.out) / "generate.json").string(), manifest.dump(2) + "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "wrote " << plans.size() << " scene(s) to " << o.out << " in " << seconds << " s (mean build "
-            << build_ms / plans.size() << " ms, render " << render_ms / plans.size() << " ms per scene, " << jobs
-            << " thread(s))\n";
+            << build_ms / static_cast<double>(plans.size()) << " ms, render "
+            << render_ms / static_cast<double>(plans.size()) << " ms per scene, " << jobs << " thread(s))\n";
   return 0;
 }
 

@@ -350,7 +350,7 @@ int runRender(const RenderOptions& o) {
       }
       if (!job.sheet.empty()) {
         SheetOptions so;
-        so.columns = std::min<int>(kSheetColumns, tiles.size());
+        so.columns = std::min<int>(kSheetColumns, static_cast<int>(tiles.size()));
         so.background = fo.scene.background;
         writePng(tileImages(tiles, captions, so), job.sheet);
         if (dataset)

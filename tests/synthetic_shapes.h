@@ -28,10 +28,10 @@ inline const Rgb kGreen{60, 140, 50};
 inline void addSphere(Cloud& c, const Eigen::Vector3f& centre, float r, const Rgb& rgb, float spacing = 0.001f) {
   const int rings = std::max(4, static_cast<int>(M_PI * r / spacing));
   for (int i = 0; i <= rings; ++i) {
-    const float theta = static_cast<float>(M_PI) * i / rings;
+    const float theta = static_cast<float>(M_PI) * static_cast<float>(i) / static_cast<float>(rings);
     const int around = std::max(1, static_cast<int>(2 * M_PI * r * std::sin(theta) / spacing));
     for (int k = 0; k < around; ++k) {
-      const float phi = 2.f * static_cast<float>(M_PI) * k / around;
+      const float phi = 2.f * static_cast<float>(M_PI) * static_cast<float>(k) / static_cast<float>(around);
       c.points.push_back(centre + r * Eigen::Vector3f(std::sin(theta) * std::cos(phi), std::cos(theta),
                                                       std::sin(theta) * std::sin(phi)));
       c.colors.push_back(rgb);
@@ -47,9 +47,9 @@ inline void addTube(Cloud& c, const Eigen::Vector3f& a, const Eigen::Vector3f& b
   const int steps = std::max(1, static_cast<int>((b - a).norm() / spacing));
   const int around = std::max(6, static_cast<int>(2 * M_PI * r / spacing));
   for (int i = 0; i <= steps; ++i) {
-    const Eigen::Vector3f p = a + (b - a) * (static_cast<float>(i) / steps);
+    const Eigen::Vector3f p = a + (b - a) * (static_cast<float>(i) / static_cast<float>(steps));
     for (int k = 0; k < around; ++k) {
-      const float phi = 2.f * static_cast<float>(M_PI) * k / around;
+      const float phi = 2.f * static_cast<float>(M_PI) * static_cast<float>(k) / static_cast<float>(around);
       c.points.push_back(p + r * (std::cos(phi) * u + std::sin(phi) * v));
       c.colors.push_back(rgb);
     }

@@ -34,8 +34,9 @@ TEST(Adversarial, LatticeWithAstronomicallyManyPathsHitsTheCap) {
   for (int k = 0; k < 25; ++k)
     for (int i = -10; i < 10; ++i)
       for (int q = 0; q < 4; ++q) {
-        const float x = (2 * i + (k % 2) + 0.5f) * s, y = -0.0205f - (k + 0.5f) * s;
-        c.points.emplace_back(x, y, 0.5f + 0.0005f * q);
+        const float x = (static_cast<float>(2 * i + (k % 2)) + 0.5f) * s,
+                    y = -0.0205f - (static_cast<float>(k) + 0.5f) * s;
+        c.points.emplace_back(x, y, 0.5f + 0.0005f * static_cast<float>(q));
         c.colors.push_back(kGreen);
       }
   finish(c);
@@ -84,7 +85,7 @@ TEST(Adversarial, OnlyTomatoColouredPoints) {
   c.height = 480;
   for (int v = 0; v < 480; ++v)
     for (int x = 0; x < 640; ++x) {
-      c.points.emplace_back((x - 320) * 0.001f, (v - 240) * 0.001f, 0.5f);
+      c.points.emplace_back(static_cast<float>(x - 320) * 0.001f, static_cast<float>(v - 240) * 0.001f, 0.5f);
       c.colors.push_back(kRed);
     }
   const Trace t = detect(c);

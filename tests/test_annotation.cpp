@@ -54,11 +54,11 @@ Cloud handBuiltScene() {
     add(Eigen::Vector3f(0, 0, 0.4f) + 0.02f * d.normalized(), Rgb{200, 30, 25});
   }
   for (int i = 0; i < 600; ++i) {  // peduncle: y from -0.02 to -0.044
-    const float t = i / 600.f, a = 6.2832f * (i % 12) / 12.f;
+    const float t = static_cast<float>(i) / 600.f, a = 6.2832f * static_cast<float>(i % 12) / 12.f;
     add(Eigen::Vector3f(0.002f * std::cos(a), -0.02f - 0.024f * t, 0.4f + 0.002f * std::sin(a)), Rgb{60, 140, 40});
   }
   for (int i = 0; i < 800; ++i) {
-    const float t = i / 800.f, a = 6.2832f * (i % 16) / 16.f;
+    const float t = static_cast<float>(i) / 800.f, a = 6.2832f * static_cast<float>(i % 16) / 16.f;
     add(Eigen::Vector3f(0.03f + 0.006f * std::cos(a), -0.1f + 0.2f * t, 0.4f + 0.006f * std::sin(a)), Rgb{70, 120, 45});
   }
   c.width = static_cast<int>(c.points.size());

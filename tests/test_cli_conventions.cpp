@@ -121,7 +121,7 @@ TEST(JsonNumbers, FloatsAreWrittenShortestAndReadBackTheSame) {
   EXPECT_EQ(dumpJson(doc, -1), doc.dump() + "\n");
   std::mt19937 rng(7);
   for (int i = 0; i < 200000; ++i) {
-    const std::uint32_t bits = rng();
+    const std::uint32_t bits = static_cast<std::uint32_t>(rng());  // mt19937: 32-bit values
     float f;
     std::memcpy(&f, &bits, sizeof f);
     if (!std::isfinite(f)) continue;

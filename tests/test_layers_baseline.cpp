@@ -32,7 +32,7 @@ void addSheet(Cloud& cloud, float x0, float x1, float y_low, float y_high, const
             ny = static_cast<int>(std::lround((y_low - y_high) / kStep));
   for (int i = 0; i <= nx; ++i)
     for (int j = 0; j <= ny; ++j) {
-      cloud.points.emplace_back(x0 + i * kStep, y_low - j * kStep, kDepth);
+      cloud.points.emplace_back(x0 + static_cast<float>(i) * kStep, y_low - static_cast<float>(j) * kStep, kDepth);
       cloud.colors.push_back(colour);
     }
 }
@@ -77,7 +77,7 @@ float heightOf(const SliceNode& n, const Vector3f& top) { return (n.center - top
 
 // Height of layer k >= 1 (the peduncle's rows) above the fruit top: rows of
 // 3 mm starting 0.25 mm above it, measured at their points' mean.
-float layerHeight(int k) { return 0.003f * (k - 1) + 0.00175f; }
+float layerHeight(int k) { return 0.003f * static_cast<float>(k - 1) + 0.00175f; }
 
 }  // namespace
 

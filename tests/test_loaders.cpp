@@ -81,7 +81,7 @@ TEST_F(LoaderTest, PcdBinaryOrganizedWithNaNAndUintRgbaAndExtraFields) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int i = 0; i < 6; ++i) {
     const bool missing = i == 2;
-    put<float>(body, missing ? nan : 0.01f * i);
+    put<float>(body, missing ? nan : 0.01f * static_cast<float>(i));
     put<float>(body, missing ? nan : 0.f);
     put<float>(body, missing ? nan : 0.5f);
     put<float>(body, 0.f);                      // normal_x, ignored
@@ -116,7 +116,8 @@ TEST_F(LoaderTest, PcdBinaryCompressedRoundTrip) {
   c.width = 4;
   c.height = 3;
   for (int i = 0; i < 12; ++i) {
-    c.points.emplace_back(0.01f * i, -0.02f * i, 0.4f + 0.001f * i);
+    c.points.emplace_back(0.01f * static_cast<float>(i), -0.02f * static_cast<float>(i),
+                          0.4f + 0.001f * static_cast<float>(i));
     c.colors.push_back({static_cast<std::uint8_t>(i * 20), 5, 250});
   }
   c.points[5] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());

@@ -31,7 +31,8 @@ Cloud block(int n, float s, const Rgb& rgb = kGreen) {
   for (int z = 0; z < n; ++z)
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        c.points.emplace_back((x + 0.5f) * s, (y + 0.5f) * s, (z + 0.5f) * s);
+        c.points.emplace_back((static_cast<float>(x) + 0.5f) * s, (static_cast<float>(y) + 0.5f) * s,
+                              (static_cast<float>(z) + 0.5f) * s);
         c.colors.push_back(rgb);
       }
   finish(c);
@@ -173,7 +174,7 @@ Cloud noisyFrame(int width, int height, unsigned seed, bool organized) {
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       const float r = u(rng);
-      const float px = (x - width / 2) / 500.f, py = (y - height / 2) / 500.f;
+      const float px = static_cast<float>(x - width / 2) / 500.f, py = static_cast<float>(y - height / 2) / 500.f;
       Eigen::Vector3f p;
       if (r < 0.15f)
         p = Eigen::Vector3f(nan, nan, nan);
@@ -492,7 +493,8 @@ TEST(VoxelGrid, BridgedNeighboursCrossADepthGapOnlyWhereTheColumnIsEmpty) {
   const float s = 0.003f;
   Cloud c;
   auto at = [&](int x, int y, int z) {
-    c.points.emplace_back((x + 0.5f) * s, (y + 0.5f) * s, (z + 0.5f) * s);
+    c.points.emplace_back((static_cast<float>(x) + 0.5f) * s, (static_cast<float>(y) + 0.5f) * s,
+                          (static_cast<float>(z) + 0.5f) * s);
     c.colors.push_back(kGreen);
   };
   at(0, 0, 100);  // the voxel

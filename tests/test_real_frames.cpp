@@ -34,7 +34,7 @@ TEST(RealFrames, LoadsAsRgbdPairAndDetectRunsWithoutError) {
   const Capture cap = loadCapture(manifest.string());
   EXPECT_EQ(cap.cloud.width, 1280);
   EXPECT_EQ(cap.cloud.height, 720);
-  const double valid = static_cast<double>(cap.cloud.countFinite()) / cap.cloud.size();
+  const double valid = static_cast<double>(cap.cloud.countFinite()) / static_cast<double>(cap.cloud.size());
   EXPECT_GT(valid, 0.15);  // README: about 20-27 % of pixels have depth
   EXPECT_LT(valid, 0.35);
 

@@ -357,7 +357,7 @@ TEST(SynthGenerate, TheSensorModelDropsDepthAndMixesItAcrossEdges) {
   EXPECT_GT(missing, in_range / 100) << "dropouts";
   EXPECT_LT(missing, in_range / 2);
   ASSERT_GT(fruit, 50u);
-  EXPECT_GT(double(fruit_depth) / fruit, 0.7);
+  EXPECT_GT(double(fruit_depth) / static_cast<double>(fruit), 0.7);
   EXPECT_LT(fruit_depth, fruit);
   // Every point with depth lies on its pixel's ray (so the RGB-D pair is lossless).
   const Intrinsics& k = scene.camera.intrinsics;

@@ -71,7 +71,7 @@ Cloud labelledCloud() {
   Cloud c;
   const std::vector<ColourSample> s = redVersusGreen(600, 5);
   for (std::size_t i = 0; i < s.size(); ++i) {
-    c.points.push_back(Eigen::Vector3f(0.001f * i, 0, 0.5f));
+    c.points.push_back(Eigen::Vector3f(0.001f * static_cast<float>(i), 0, 0.5f));
     c.colors.push_back(s[i].rgb);
     c.labels.push_back(s[i].tomato ? 2 : (i % 3 == 0 ? 4 : 3));
   }
@@ -245,7 +245,7 @@ std::vector<ColourSample> frameSamples(const fs::path& frame, bool with_depth_on
 
 double precision(const ConfusionMatrix& m) {
   const std::size_t called = m.tomato_as_tomato + m.background_as_tomato;
-  return called ? static_cast<double>(m.tomato_as_tomato) / called : 0.0;
+  return called ? static_cast<double>(m.tomato_as_tomato) / static_cast<double>(called) : 0.0;
 }
 
 // The real frames: fruit pixels (label 2, ripe or not) against everything
@@ -281,7 +281,7 @@ TEST(TrainSvmReal, HeldOutFrameAccuracyNextToTheDefaultModel) {
           "[ real    ] held-out %s, %s: %zu samples, %.2f %% fruit; trained on %zu balanced samples of the "
           "other %zu frames\n",
           held_out.c_str(), with_depth_only ? "pixels with depth" : "all pixels", test.size(),
-          100.0 * t.tomatoes() / t.total(), balanced.size(), paths.size());
+          100.0 * static_cast<double>(t.tomatoes()) / static_cast<double>(t.total()), balanced.size(), paths.size());
       std::printf("[ real    ] trained model (precision %.2f %%):\n%s", 100 * precision(t), confusionText(t).c_str());
       std::printf("[ real    ] default assets/svm.yml (precision %.2f %%):\n%s", 100 * precision(d),
                   confusionText(d).c_str());
@@ -291,7 +291,7 @@ TEST(TrainSvmReal, HeldOutFrameAccuracyNextToTheDefaultModel) {
       // constant answer cannot do: balanced accuracy above 50 %, and pixels
       // called tomato that are more often fruit than pixels at random.
       EXPECT_GT(t.balancedAccuracy(), 0.5) << held_out;
-      EXPECT_GT(precision(t), static_cast<double>(t.tomatoes()) / t.total()) << held_out;
+      EXPECT_GT(precision(t), static_cast<double>(t.tomatoes()) / static_cast<double>(t.total())) << held_out;
     }
   }
 }

@@ -119,9 +119,9 @@ void ColourModel::decideCells(const std::vector<std::size_t>& cells) const {
     const std::size_t c = todo[row];
     const int r = static_cast<int>(c >> (2 * lut_bits_)), g = static_cast<int>((c >> lut_bits_) & (n - 1)),
               b = static_cast<int>(c & (n - 1));
-    x.at<float>(row, 0) = (r + 0.5f) * step;  // the cell's centre
-    x.at<float>(row, 1) = (g + 0.5f) * step;
-    x.at<float>(row, 2) = (b + 0.5f) * step;
+    x.at<float>(row, 0) = (static_cast<float>(r) + 0.5f) * step;  // the cell's centre
+    x.at<float>(row, 1) = (static_cast<float>(g) + 0.5f) * step;
+    x.at<float>(row, 2) = (static_cast<float>(b) + 0.5f) * step;
   }
   cv::Mat out;
   impl_->svm->predict(x, out);

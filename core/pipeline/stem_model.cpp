@@ -132,7 +132,8 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
   }
   std::sort(offsets.begin(), offsets.end());
   const auto quantile = [&](float q) {
-    return offsets[std::min(offsets.size() - 1, static_cast<std::size_t>(q * (offsets.size() - 1) + 0.5f))];
+    return offsets[std::min(offsets.size() - 1,
+                            static_cast<std::size_t>(q * static_cast<float>(offsets.size() - 1) + 0.5f))];
   };
   const float q05 = quantile(0.05f), q95 = quantile(0.95f);
   m.radius = 0.5f * (q95 - q05) + kEdgeVoxelShare * dense.voxelSize();
@@ -153,7 +154,7 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
   // set) make it a strip of a leaf, not a stem.
   int in = 0, shell = 0;
   count(mean + 0.5f * (q05 + q95) * lateral, d, 1, in, shell);
-  if (shell > kMaxShellDensity * in) {
+  if (static_cast<float>(shell) > kMaxShellDensity * static_cast<float>(in)) {
     m.reason = "the most stem-like line of voxels has a surface beside it (a leaf, not a stem)";
     return m;
   }

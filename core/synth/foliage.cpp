@@ -107,13 +107,14 @@ void addLeaf(Scene& scene, const LeafSpec& spec, Rng& rng) {
   }
   std::vector<double> radii;
   const double r0 = rng.uniform(0.002, 0.0032);
-  for (std::size_t i = 0; i < rachis.size(); ++i) radii.push_back(r0 * (1.0 - 0.6 * double(i) / (rachis.size() - 1)));
+  for (std::size_t i = 0; i < rachis.size(); ++i)
+    radii.push_back(r0 * (1.0 - 0.6 * double(i) / static_cast<double>(rachis.size() - 1)));
   addTube(scene, rachis, radii, obj);
 
   // Leaflet pairs along the outer part, and one at the tip.
   for (int k = 0; k < spec.leaflet_pairs; ++k) {
     const double s = 0.3 + 0.6 * (k + 0.5) / spec.leaflet_pairs;
-    const std::size_t i = std::min(rachis.size() - 1, std::size_t(s * (rachis.size() - 1)));
+    const std::size_t i = std::min(rachis.size() - 1, std::size_t(s * static_cast<double>(rachis.size() - 1)));
     const Vector3d t = tangent[i];
     Vector3d side = t.cross(kUp);
     if (side.norm() < 1e-6) side = Vector3d::UnitX();

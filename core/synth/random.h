@@ -51,7 +51,8 @@ class Rng {
     return r * std::cos(a);
   }
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
-  std::uint32_t bits() { return engine_(); }
+  // mt19937 gives 32-bit values in a wider type.
+  std::uint32_t bits() { return static_cast<std::uint32_t>(engine_()); }
 
  private:
   std::mt19937 engine_;

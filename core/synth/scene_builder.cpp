@@ -143,7 +143,7 @@ void clearView(Scene& scene, const TrussRecord& target, int stem_group, const Ge
         }
         if (removable(scene, group, target.group, stem_group)) ++blockers[group];
       }
-      return double(seen) / samples.size();
+      return double(seen) / static_cast<double>(samples.size());
     };
     const double ped = visible(peduncle), fr = visible(fruit);
     if ((ped >= wanted && fr >= kFruitVisibleFraction) || blockers.empty()) return;

@@ -119,14 +119,14 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
     bool clear = true;
     int close = 0;
     for (std::size_t i = 0; i < grown.size(); ++i) {
-      const double s = i * spec.length / (grown.size() - 1);
+      const double s = static_cast<double>(i) * spec.length / static_cast<double>(grown.size() - 1);
       const double gap = stem.distance(grown[i]) - stem.radius - radius;
       if (gap <= kAdjacentGap) ++close;
       const double min_gap = spec.kind == PeduncleKind::Adjacent ? -0.6 * radius : 0.0003;
       if (s > 0.005 && gap < min_gap) clear = false;
     }
     if (!clear) continue;
-    if (spec.kind == PeduncleKind::Adjacent && close < kAdjacentShare * grown.size()) continue;
+    if (spec.kind == PeduncleKind::Adjacent && close < kAdjacentShare * static_cast<double>(grown.size())) continue;
     if (stem.distance(grown[grown.size() / 2]) < stem.radius + kCutClearance) continue;
 
     const double flatness = rng.uniform(0.82, 0.97);
@@ -139,7 +139,8 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
     // The peduncle must not run through its own fruit away from the calyx.
     bool through_fruit = false;
     for (std::size_t i = 0; i < grown.size(); ++i) {
-      const double from_top = (grown.size() - 1 - i) * spec.length / (grown.size() - 1);
+      const double from_top =
+          static_cast<double>(grown.size() - 1 - i) * spec.length / static_cast<double>(grown.size() - 1);
       if (from_top > 0.004 && (grown[i] - first.centre).norm() < first.radius + 0.5 * radius) through_fruit = true;
     }
     if (through_fruit) continue;
@@ -203,7 +204,7 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
     std::vector<double> radii;
     const double wobble = rng.uniform(0, 6.283);
     for (std::size_t i = 0; i < coarse.size(); ++i) {
-      const double t = double(i) / (coarse.size() - 1);  // 0 at the fruit, 1 at the stem
+      const double t = double(i) / static_cast<double>(coarse.size() - 1);  // 0 at the fruit, 1 at the stem
       radii.push_back(radius * (0.9 + 0.2 * t) * (1.0 + 0.05 * std::sin(wobble + 9.0 * t)));
     }
     rec.max_radius = *std::max_element(radii.begin(), radii.end());

@@ -41,7 +41,8 @@ Cloud tiny(bool organized, bool labels) {
   c.width = organized ? 3 : 6;
   c.height = organized ? 2 : 1;
   for (int i = 0; i < 6; ++i) {
-    c.points.emplace_back(0.01f * i, -0.02f * i, 0.4f + 0.001f * i);
+    c.points.emplace_back(0.01f * static_cast<float>(i), -0.02f * static_cast<float>(i),
+                          0.4f + 0.001f * static_cast<float>(i));
     c.colors.push_back({static_cast<std::uint8_t>(40 * i), 100, static_cast<std::uint8_t>(200 - 30 * i)});
     if (labels) c.labels.push_back(static_cast<std::uint16_t>(i % 3));
   }

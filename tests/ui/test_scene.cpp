@@ -467,7 +467,7 @@ TEST_F(SceneTest, SvmScatterPlacesVoxelsInTheRgbCubeWithTheBoundary) {
   const Structure& boundary = get(s, "svm_boundary");
   ASSERT_GT(boundary.elementCount(), 0);
   // Each boundary sample sits between two grid cells the SVM labels differently.
-  const float half = 0.5f / o.boundary_grid;
+  const float half = 0.5f / static_cast<float>(o.boundary_grid);
   const auto label = [&](const Eigen::Vector3f& p) {
     return model.predictExact({static_cast<std::uint8_t>(std::clamp(p.x(), 0.f, 1.f) * 255),
                                static_cast<std::uint8_t>(std::clamp(p.y(), 0.f, 1.f) * 255),
@@ -496,7 +496,7 @@ TEST(ImageOverlay, StretchMapsEachChannelsLevelsToTheFullRange) {
   image.height = 10;
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {
-      cloud->points.push_back(Eigen::Vector3f(0.01f * x, 0.01f * y, 0.5f));
+      cloud->points.push_back(Eigen::Vector3f(0.01f * static_cast<float>(x), 0.01f * static_cast<float>(y), 0.5f));
       cloud->colors.push_back(
           Rgb{static_cast<std::uint8_t>(100 + 2 * x), static_cast<std::uint8_t>(60 + 2 * y), std::uint8_t{50}});
     }

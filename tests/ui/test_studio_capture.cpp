@@ -138,7 +138,8 @@ TEST_F(StudioCaptureTest, GeneratedCaptureShowsRedFruitWhereTheGroundTruthSays) 
       (inside ? in_red : out_red) += red;
     }
   ASSERT_GT(in, 0);
-  const double density_in = double(in_red) / in, density_out = double(out_red) / std::max(1L, out);
+  const double density_in = double(in_red) / static_cast<double>(in),
+               density_out = double(out_red) / static_cast<double>(std::max(1L, out));
   EXPECT_GT(density_in, 5 * density_out) << in_red << "/" << in << " red inside the fruit discs, " << out_red << "/"
                                          << out << " outside";
 }

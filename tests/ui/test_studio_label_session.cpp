@@ -31,7 +31,7 @@ class LabelSessionTest : public ::testing::Test {
     capture_ = (dir_ / "scene.ply").string();
     auto cloud = std::make_shared<Cloud>();
     // A row across the view, one metre in front of the camera, 2 cm apart.
-    for (int i = -2; i <= 2; ++i) cloud->points.emplace_back(0.02f * i, 0.f, 1.f);
+    for (int i = -2; i <= 2; ++i) cloud->points.emplace_back(0.02f * static_cast<float>(i), 0.f, 1.f);
     cloud->colors.resize(cloud->points.size());
     cloud->width = static_cast<int>(cloud->points.size());
     trace_.cloud = cloud;

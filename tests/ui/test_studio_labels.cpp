@@ -91,7 +91,9 @@ class StudioLabelsTest : public ::testing::Test {
     moveTo(x0, y0);
     input_.buttons[0] = true;
     frames(1);
-    for (int i = 1; i <= steps; ++i) moveTo(x0 + (x1 - x0) * i / steps, y0 + (y1 - y0) * i / steps);
+    for (int i = 1; i <= steps; ++i)
+      moveTo(x0 + (x1 - x0) * static_cast<float>(i) / static_cast<float>(steps),
+             y0 + (y1 - y0) * static_cast<float>(i) / static_cast<float>(steps));
     input_.buttons[0] = false;
     frames(1);
   }

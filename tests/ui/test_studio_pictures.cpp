@@ -135,7 +135,7 @@ TEST_F(StudioPictures, TargetsListFiltersAndSortsAcceptedFirst) {
   t.targets.resize(5, t.targets[1]);  // copies of the rejected one
   for (int i = 0; i < 5; ++i) {
     t.targets[i].accepted = false;
-    t.targets[i].fruit_top = Eigen::Vector3f(0, 0, 0.3f + 0.1f * (4 - i));  // 4 nearest
+    t.targets[i].fruit_top = Eigen::Vector3f(0, 0, 0.3f + 0.1f * static_cast<float>(4 - i));  // 4 nearest
   }
   t.targets[1].accepted = t.targets[3].accepted = true;
   t.targets[1].mahalanobis = 2.5;

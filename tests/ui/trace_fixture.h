@@ -47,7 +47,7 @@ inline void addCylinder(Cloud& cloud, const Eigen::Vector3f& a, const Eigen::Vec
   const int around = std::max(8, static_cast<int>(2 * 3.14159f * r / spacing));
   for (float t = 0; t <= len; t += spacing)
     for (int k = 0; k < around; ++k) {
-      const float ang = 2 * 3.14159265f * k / around;
+      const float ang = 2 * 3.14159265f * static_cast<float>(k) / static_cast<float>(around);
       const Eigen::Vector3f p = a + axis * t + (u * std::cos(ang) + v * std::sin(ang)) * r;
       if (p.z() > a.z() + 0.25f * r) continue;  // only what the sensor sees
       cloud.points.push_back(p);

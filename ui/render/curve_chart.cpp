@@ -184,10 +184,10 @@ std::unique_ptr<ChartWindow> makeView(const std::vector<CurveData>& curves, int 
   view->renderer->AddActor(view->actor);
   vtkContextScene* scene = view->actor->GetScene();
   scene->SetRenderer(view->renderer);
-  const int n = std::max<int>(1, curves.size());
-  const float w = float(width) / n;
+  const int n = std::max<int>(1, static_cast<int>(curves.size()));
+  const float w = float(width) / static_cast<float>(n);
   for (int i = 0; i < static_cast<int>(curves.size()); ++i)
-    addChart(scene, curves[i], vtkRectf(w * i, 0.f, w, float(height)));
+    addChart(scene, curves[i], vtkRectf(w * static_cast<float>(i), 0.f, w, float(height)));
   return view;
 }
 }  // namespace

@@ -49,7 +49,7 @@ Image readPng(const std::string& file) {
 Image tileImages(const std::vector<Image>& tiles, const std::vector<std::string>& captions,
                  const SheetOptions& options) {
   if (tiles.empty()) return {};
-  const int columns = std::max(1, std::min<int>(options.columns, tiles.size()));
+  const int columns = std::max(1, std::min<int>(options.columns, static_cast<int>(tiles.size())));
   const int rows = (static_cast<int>(tiles.size()) + columns - 1) / columns;
   int tw = 0, th = 0;
   for (const Image& t : tiles) {

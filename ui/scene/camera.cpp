@@ -149,7 +149,8 @@ std::vector<Eigen::Vector3d> sensorPoints(const Scene& scene) {
 }
 
 double quantile(std::vector<double>& v, double q) {
-  const auto nth = v.begin() + static_cast<long>(std::floor(std::clamp(q, 0.0, 1.0) * (v.size() - 1)));
+  const auto nth =
+      v.begin() + static_cast<long>(std::floor(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), nth, v.end());
   return *nth;
 }

@@ -118,7 +118,7 @@ DagLayout layoutDag(const Trace& trace, int target, int direction, const DagLayo
 
   // Paths: the enumerated longest ones, and the kept one.
   std::set<std::pair<int, int>> longest_edges, kept_edges;
-  const int marked = std::min<int>(d.paths.paths.size(), std::max(0, options.max_paths_marked));
+  const int marked = std::min<int>(static_cast<int>(d.paths.paths.size()), std::max(0, options.max_paths_marked));
   for (int p = 0; p < marked; ++p) {
     const auto& path = d.paths.paths[p];
     for (std::size_t k = 0; k < path.size(); ++k) {

@@ -63,7 +63,7 @@ Eigen::Vector2d labelSize(const std::string& text, double font_px, const LabelPl
   // UTF-8 continuation bytes do not start a character.
   std::size_t chars = 0;
   for (unsigned char c : text) chars += (c & 0xC0) != 0x80;
-  return {chars * font_px * o.char_width + 2 * o.padding, font_px * o.line_height + 2 * o.padding};
+  return {static_cast<double>(chars) * font_px * o.char_width + 2 * o.padding, font_px * o.line_height + 2 * o.padding};
 }
 
 std::vector<PlacedLabel> placeLabels(const std::vector<Eigen::Vector2d>& anchors,
@@ -107,12 +107,12 @@ LegendLayout layoutLegend(const Scene& scene, int width, int height, const Label
   double text_w = 0;
   for (const LegendEntry& e : scene.legend) text_w = std::max(text_w, labelSize(e.label, kLegendFontPx, o).x());
   l.box.w = kLegendPad * 2 + swatch + kLegendPad + text_w;
-  l.box.h = kLegendPad * 2 + row * scene.legend.size();
+  l.box.h = kLegendPad * 2 + row * static_cast<double>(scene.legend.size());
   l.box.x = kLegendInset;
   l.box.y = std::max(0.0, height - kLegendInset - l.box.h);
   l.box.w = std::min(l.box.w, std::max(0.0, width - 2 * kLegendInset));
   for (std::size_t i = 0; i < scene.legend.size(); ++i) {
-    const double y = l.box.y + kLegendPad + row * i;
+    const double y = l.box.y + kLegendPad + row * static_cast<double>(i);
     l.swatches.push_back({l.box.x + kLegendPad, y + (row - swatch) * 0.5, swatch, swatch});
     l.texts.push_back({l.box.x + kLegendPad * 2 + swatch, y, text_w, row});
   }
@@ -128,7 +128,7 @@ std::vector<StructureLabels> placeSceneLabels(const Scene& scene, const Camera& 
     if (s.kind != StructureKind::Text || !s.place_labels) continue;
     StructureLabels entry;
     entry.structure = s.name;
-    const int n = std::min<int>(s.elementCount(), s.texts.size());
+    const int n = std::min<int>(s.elementCount(), static_cast<int>(s.texts.size()));
     entry.labels.resize(n);
     for (int e = 0; e < n; ++e) {
       const auto p = s.visible ? projectToPixel(camera, s.positions[e].cast<double>(), width, height) : std::nullopt;

@@ -19,7 +19,9 @@ struct Color {
   bool operator==(const Color& o) const { return r == o.r && g == o.g && b == o.b; }
   bool operator!=(const Color& o) const { return !(*this == o); }
 };
-inline Color rgb8(int r, int g, int b) { return {r / 255.f, g / 255.f, b / 255.f}; }
+inline Color rgb8(int r, int g, int b) {
+  return {static_cast<float>(r) / 255.f, static_cast<float>(g) / 255.f, static_cast<float>(b) / 255.f};
+}
 
 // What a drawn element stands for in the Trace.
 enum class PickKind : std::uint8_t {

@@ -52,7 +52,7 @@ void addRing(Structure& s, const Eigen::Vector3f& centre, const Eigen::Vector3f&
   const Eigen::Vector3f u = n.unitOrthogonal(), v = n.cross(u);
   std::vector<int> line;
   for (int k = 0; k <= sides; ++k) {
-    const float a = 2.f * kPi * k / sides;
+    const float a = 2.f * kPi * static_cast<float>(k) / static_cast<float>(sides);
     line.push_back(static_cast<int>(s.positions.size()));
     s.positions.push_back(centre + radius * (std::cos(a) * u + std::sin(a) * v));
   }
@@ -120,8 +120,8 @@ std::vector<Structure> slices(const Trace& trace, const SceneOptions& options) {
       const Eigen::Vector3f off = voxels.positions[i] - centroid;
       half = std::max(half, (off - a * a.dot(off)).norm());
     }
-    const int every =
-        std::max(1, static_cast<int>(std::ceil(along.size() / double(std::max(1, options.max_slice_planes)))));
+    const int every = std::max(1, static_cast<int>(std::ceil(static_cast<double>(along.size()) /
+                                                             double(std::max(1, options.max_slice_planes)))));
     int k = 0;
     for (const auto& [slice, acc] : along) {
       if (k++ % every) continue;
@@ -133,7 +133,7 @@ std::vector<Structure> slices(const Trace& trace, const SceneOptions& options) {
     }
     // The search direction, from the fruit top over the sliced extent.
     const TargetTrace& target = trace.targets[shown.target];
-    const float length = std::max(g.slice_count * g.thickness, 2.f * half);
+    const float length = std::max(static_cast<float>(g.slice_count) * g.thickness, 2.f * half);
     const int first = static_cast<int>(axis.positions.size());
     axis.positions.push_back(target.fruit_top);
     axis.positions.push_back(target.fruit_top + a * length);
@@ -192,7 +192,7 @@ std::vector<Structure> paths(const Trace& trace, const SceneOptions& options) {
   Structure kept_nodes = makeStructure("kept_nodes", StructureKind::Spheres, 0.f, kGraphPriority + 2);
   for (const Shown& shown : shownDirections(trace, options)) {
     const DirectionTrace& d = *shown.trace;
-    const int drawn = std::min<int>(d.paths.paths.size(), std::max(0, options.max_paths_drawn));
+    const int drawn = std::min<int>(static_cast<int>(d.paths.paths.size()), std::max(0, options.max_paths_drawn));
     for (int p = 0; p < drawn; ++p)
       addPolyline(all, d.graph, d.paths.paths[p], palette::path(), {PickKind::Path, p, shown.target, shown.direction});
     const int kp = d.choice.path;

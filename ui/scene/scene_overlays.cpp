@@ -163,12 +163,13 @@ Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model, const S
     boundary.color = rgb8(60, 120, 230);
     boundary.opacity = 0.35f;
     boundary.pickable = false;
-    const float cell = 1.f / g;
+    const float cell = 1.f / static_cast<float>(g);
     for (int r = 0; r < g; ++r)
       for (int gg = 0; gg < g; ++gg)
         for (int b = 0; b < g; ++b) {
           const int here = label[(r * g + gg) * g + b];
-          const Eigen::Vector3f p((r + 0.5f) * cell, (gg + 0.5f) * cell, (b + 0.5f) * cell);
+          const Eigen::Vector3f p((static_cast<float>(r) + 0.5f) * cell, (static_cast<float>(gg) + 0.5f) * cell,
+                                  (static_cast<float>(b) + 0.5f) * cell);
           if (r + 1 < g && label[((r + 1) * g + gg) * g + b] != here)
             boundary.positions.push_back(p + Eigen::Vector3f(cell * 0.5f, 0, 0));
           if (gg + 1 < g && label[(r * g + gg + 1) * g + b] != here)

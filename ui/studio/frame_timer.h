@@ -39,7 +39,7 @@ class FrameTimer {
     std::sort(sorted.begin(), sorted.end());
     double sum = 0;
     for (double v : sorted) sum += v;
-    s.mean_ms = sum / sorted.size();
+    s.mean_ms = sum / static_cast<double>(sorted.size());
     s.median_ms = sorted[sorted.size() / 2];
     s.p95_ms = sorted[std::min(sorted.size() - 1, (sorted.size() * 95) / 100)];
     s.max_ms = sorted.back();

@@ -47,7 +47,8 @@ void ImageView::layout(float x, float y, float w, float h) {
 
 void ImageView::fit() {
   if (!image_) return;
-  viewport_.zoom = std::min(viewport_.w / image_->width, viewport_.h / image_->height);
+  viewport_.zoom =
+      std::min(viewport_.w / static_cast<float>(image_->width), viewport_.h / static_cast<float>(image_->height));
   viewport_.centre = Eigen::Vector2d(image_->width * 0.5 - 0.5, image_->height * 0.5 - 0.5);
   fit_pending_ = false;
   fitted_ = true;
@@ -62,7 +63,8 @@ void ImageView::setZoom(double zoom, const Eigen::Vector2d& centre) {
 void ImageView::zoomAbout(double factor, double wx, double wy) {
   if (!image_) return;
   const Eigen::Vector2d before = viewport_.toImage(wx, wy);
-  const double min_zoom = 0.5 * std::min(viewport_.w / image_->width, viewport_.h / image_->height);
+  const double min_zoom =
+      0.5 * std::min(viewport_.w / static_cast<float>(image_->width), viewport_.h / static_cast<float>(image_->height));
   viewport_.zoom = std::clamp(viewport_.zoom * factor, min_zoom, settings_.max_zoom);
   const Eigen::Vector2d after = viewport_.toImage(wx, wy);
   viewport_.centre += before - after;

@@ -134,7 +134,9 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
     const float x0 = xOf(rd, 0, n), x1 = xOf(rd, n - 1, n);
     const int i =
         n <= 1 ? 0
-               : std::clamp(static_cast<int>(std::lround((mx - x0) / std::max(1e-3f, x1 - x0) * (n - 1))), 0, n - 1);
+               : std::clamp(
+                     static_cast<int>(std::lround((mx - x0) / std::max(1e-3f, x1 - x0) * static_cast<float>(n - 1))), 0,
+                     n - 1);
     PickId id;
     id.kind = PickKind::Node;
     id.index = c.nodes[i];
@@ -178,7 +180,7 @@ void StudioApp::drawCurvesPanel() {
   } else {
     const float col_w = avail.x / static_cast<float>(curves.size());
     for (std::size_t k = 0; k < curves.size(); ++k)
-      drawCurve(curves[k], Rect{origin.x + col_w * k, origin.y, col_w - 8.f, avail.y});
+      drawCurve(curves[k], Rect{origin.x + col_w * static_cast<float>(k), origin.y, col_w - 8.f, avail.y});
   }
   ImGui::End();
 }

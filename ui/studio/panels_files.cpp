@@ -71,7 +71,8 @@ void StudioApp::drawFilesPanel() {
         }
       }
     }
-    ImGui::BeginChild("##dataset", ImVec2(0, std::min(160.f, 22.f * dataset_.entries.size() + 8.f)), true);
+    ImGui::BeginChild("##dataset", ImVec2(0, std::min(160.f, 22.f * static_cast<float>(dataset_.entries.size()) + 8.f)),
+                      true);
     for (int i = 0; i < static_cast<int>(dataset_.entries.size()); ++i) {
       const DatasetEntry& e = dataset_.entries[i];
       char buf[32];

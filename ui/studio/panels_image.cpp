@@ -120,9 +120,10 @@ void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImag
     draw->AddCircle(io.MousePos, labels_.brushRadiusPx(), IM_COL32(255, 255, 255, 200), 32, 1.5f);
   if (const auto& corner = labels_.imageRectangleStart()) {
     const Eigen::Vector2d a = vp.toWindow(corner->x(), corner->y());
-    draw->AddRect(ImVec2(std::min<float>(a.x(), io.MousePos.x), std::min<float>(a.y(), io.MousePos.y)),
-                  ImVec2(std::max<float>(a.x(), io.MousePos.x), std::max<float>(a.y(), io.MousePos.y)),
-                  IM_COL32(255, 255, 255, 220), 0.f, 0, 1.5f);
+    draw->AddRect(
+        ImVec2(std::min(static_cast<float>(a.x()), io.MousePos.x), std::min(static_cast<float>(a.y()), io.MousePos.y)),
+        ImVec2(std::max(static_cast<float>(a.x()), io.MousePos.x), std::max(static_cast<float>(a.y()), io.MousePos.y)),
+        IM_COL32(255, 255, 255, 220), 0.f, 0, 1.5f);
   }
 }
 
@@ -279,7 +280,8 @@ void StudioApp::drawImagePanel() {
     const float step = kScaleBarW / kScaleBarSteps;
     for (int i = 0; i < kScaleBarSteps; ++i) {
       const double z = range.near_m + (range.far_m - range.near_m) * (i + 0.5) / kScaleBarSteps;
-      draw->AddRectFilled(ImVec2(lx + i * step, ly), ImVec2(lx + (i + 1) * step + 0.5f, ly + kScaleBarH),
+      draw->AddRectFilled(ImVec2(lx + static_cast<float>(i) * step, ly),
+                          ImVec2(lx + static_cast<float>(i + 1) * step + 0.5f, ly + kScaleBarH),
                           toU32(scene::depthColor(z, range)));
     }
     char lo[32], hi[32];

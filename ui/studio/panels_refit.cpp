@@ -81,12 +81,12 @@ void drawScatter(RefitViewState& v, const RefitSession& s) {
   const ImVec2 o = ImGui::GetCursorScreenPos();
   ImDrawList* draw = ImGui::GetWindowDrawList();
   const int n = std::max(2, v.boundary_cells);
-  const float cell = side / n;
+  const float cell = side / static_cast<float>(n);
   // R to the right, G upwards, as in a plot.
   for (int gy = 0; gy < n; ++gy)
     for (int rx = 0; rx < n; ++rx) {
       const bool tomato = v.boundary[static_cast<std::size_t>(gy) * n + rx] != 0;
-      const ImVec2 a(o.x + rx * cell, o.y + side - (gy + 1) * cell);
+      const ImVec2 a(o.x + static_cast<float>(rx) * cell, o.y + side - static_cast<float>(gy + 1) * cell);
       const std::uint8_t* c = tomato ? kRefitTomatoShade : kRefitBackgroundShade;
       draw->AddRectFilled(a, ImVec2(a.x + cell, a.y + cell), IM_COL32(c[0], c[1], c[2], 255));
     }
@@ -190,7 +190,7 @@ void StudioApp::drawRefitWindow() {
       if (ImGui::Button("Cancel")) refit_.cancelCompare();
       ImGui::SameLine();
       ImGui::ProgressBar(
-          static_cast<float>(refit_.compareDone()) / total, ImVec2(-1, 0),
+          static_cast<float>(refit_.compareDone()) / static_cast<float>(total), ImVec2(-1, 0),
           (std::to_string(refit_.compareDone()) + " / " + std::to_string(refit_.compareTotal())).c_str());
     }
     if (const auto& c = refit_.comparison()) drawReportTable("refit_table1", *c);

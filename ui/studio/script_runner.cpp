@@ -42,7 +42,8 @@ int keyCode(const std::string& name, const std::string& where) {
 double processCpuMs() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e3;
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 +
+         static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e3;
 }
 
 double loadAverage() {
@@ -224,7 +225,7 @@ void ScriptRunner::drag(float x0, float y0, float x1, float y1, int steps, int b
   input_.buttons[button] = true;
   frames(1);
   for (int i = 1; i <= steps; ++i) {
-    const float t = static_cast<float>(i) / steps;
+    const float t = static_cast<float>(i) / static_cast<float>(steps);
     input_.x = x0 + (x1 - x0) * t;
     input_.y = y0 + (y1 - y0) * t;
     frames(1);
@@ -399,7 +400,7 @@ void ScriptRunner::camera() {
 
 void ScriptRunner::orbit() {
   const int steps = std::max(1, integer(1));
-  const double step = num(0) / steps;
+  const double step = num(0) / static_cast<float>(steps);
   for (int i = 0; i < steps; ++i) {
     app_.orbit(step, 0);
     frames(1);
@@ -435,7 +436,7 @@ void ScriptRunner::printTimer() {
       "VTK renders %zu, mean %.1f ms; CPU %.1f ms per frame (all threads); last stage step %.1f ms, "
       "last re-run %.1f ms (detect %.1f ms), scene build %.1f ms; load average %.2f\n",
       arg(0).c_str(), s.frames, s.mean_ms, s.median_ms, s.p95_ms, s.max_ms, s.fps(), renders.size(),
-      renders.empty() ? 0.0 : render_sum / renders.size(),
+      renders.empty() ? 0.0 : render_sum / static_cast<double>(renders.size()),
       s.frames > 0 ? (processCpuMs() - cpu_at_reset_) / (s.frames + 1) : 0.0, app_.lastStageLatencyMs(),
       app_.lastRerunLatencyMs(), app_.lastDetectMs(), app_.view().lastBuildMs(), loadAverage());
   std::fflush(stdout);

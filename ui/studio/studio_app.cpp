@@ -410,7 +410,7 @@ void StudioApp::handleShortcuts() {
 
 void StudioApp::computeLayout() {
   const float W = static_cast<float>(window_.width()), H = static_cast<float>(window_.height());
-  if (W != layout_.width || H != layout_.height) {
+  if (W != static_cast<float>(layout_.width) || H != static_cast<float>(layout_.height)) {
     layout_.relayout = true;
     layout_.width = static_cast<int>(W);
     layout_.height = static_cast<int>(H);
