@@ -24,6 +24,78 @@ constexpr float kMinRowLabelSpacing = 14.f;  // pixels between slice numbers
 constexpr float kRowLabelGapPx = 8.f;        // between a slice number and the row's first node
 const ImU32 kOutline = IM_COL32(20, 20, 20, 255);
 const ImU32 kHoverRing = IM_COL32(255, 255, 255, 255);
+
+// Layout units to window pixels: y up in the layout, down on the screen.
+struct DagPixels {
+  Eigen::Vector2f origin;
+  float scale;
+  ImVec2 operator()(const Eigen::Vector2d& p) const {
+    return ImVec2(origin.x() + static_cast<float>(p.x()) * scale, origin.y() - static_cast<float>(p.y()) * scale);
+  }
+};
+
+// The colour key, in the colours it explains.
+void drawDagKey() {
+  static const char* const kRoles[] = {"other", "peduncle", "stem", "fruit", "calyx"};
+  for (int r = 0; r < 5; ++r) {
+    ImGui::SameLine();
+    ImGui::TextColored(toVec4(scene::palette::role(r)), "%s", kRoles[r]);
+  }
+  ImGui::SameLine();
+  ImGui::TextColored(toVec4(scene::palette::keptPath()), "kept path");
+}
+
+// Slice numbers, thinned so they do not run into each other.
+void drawDagRowLabels(ImDrawList* draw, const scene::DagLayout& layout, const DagPixels& pixel, double lo_x) {
+  const int every = std::max(1, static_cast<int>(std::ceil(kMinRowLabelSpacing / pixel.scale)));
+  for (const scene::DagNodeLayout& n : layout.nodes)
+    if (n.column == 0 && n.row % every == 0) {
+      const ImVec2 p = pixel(Eigen::Vector2d(lo_x, n.position.y()));
+      draw->AddText(ImVec2(p.x, p.y - ImGui::GetFontSize() * 0.5f), IM_COL32(170, 170, 170, 255),
+                    ("s" + std::to_string(n.slice)).c_str());
+    }
+}
+
+// Edges under the nodes, the kept path last (bold).
+void drawDagEdges(ImDrawList* draw, const scene::DagLayout& layout, const DagPixels& pixel) {
+  for (int pass = 0; pass < 3; ++pass)
+    for (const scene::DagEdgeLayout& e : layout.edges) {
+      const int kind = e.on_kept_path ? 2 : e.on_longest_path ? 1 : 0;
+      if (kind != pass) continue;
+      const ImU32 colour = kind == 2   ? toU32(scene::palette::keptPath())
+                           : kind == 1 ? toU32(scene::palette::path(), 0.9f)
+                                       : IM_COL32(150, 150, 150, 160);
+      draw->AddLine(pixel(layout.nodes[e.from].position), pixel(layout.nodes[e.to].position), colour,
+                    kind == 2   ? kKeptWidth
+                    : kind == 1 ? kPathWidth
+                                : kEdgeWidth);
+    }
+}
+
+// The node under the mouse, -1 for none.
+int dagNodeUnderMouse(const scene::DagLayout& layout, const DagPixels& pixel, float radius) {
+  const ImVec2 m = ImGui::GetIO().MousePos;
+  const Eigen::Vector2d at((m.x - pixel.origin.x()) / pixel.scale, (pixel.origin.y() - m.y) / pixel.scale);
+  int under_mouse = layout.nodeAt(at);
+  if (under_mouse < 0) {  // small circles: within the drawn radius counts too
+    double best = radius / pixel.scale;
+    for (const scene::DagNodeLayout& n : layout.nodes)
+      if ((n.position - at).norm() <= best) best = (n.position - at).norm(), under_mouse = n.node;
+  }
+  return under_mouse;
+}
+
+void drawDagNodes(ImDrawList* draw, const scene::DagLayout& layout, const DagPixels& pixel, float radius, int selected,
+                  int under_mouse) {
+  for (const scene::DagNodeLayout& n : layout.nodes) {
+    const ImVec2 c = pixel(n.position);
+    draw->AddCircleFilled(c, radius, toU32(scene::palette::role(n.role)));
+    draw->AddCircle(c, radius, kOutline, 0, 1.f);
+    if (n.chosen) draw->AddCircle(c, radius + 3.f, toU32(scene::palette::cutMarker()), 0, kRingWidth);
+    if (n.node == selected) draw->AddCircle(c, radius + 5.f, toU32(scene::palette::selection()), 0, kRingWidth + 1.f);
+    if (n.node == under_mouse) draw->AddCircle(c, radius + 1.5f, kHoverRing, 0, 1.5f);
+  }
+}
 }  // namespace
 
 std::optional<Eigen::Vector2f> StudioApp::dagPixelOf(int node) const {
@@ -42,17 +114,10 @@ int StudioApp::dagSelectedNode() const {
   return selection_.index >= 0 && selection_.index < static_cast<int>(dag_.layout.nodes.size()) ? selection_.index : -1;
 }
 
-void StudioApp::drawDagPanel() {
-  placeNextWindow(layout_.dag, layout_.relayout);
-  ImGui::Begin("DAG", nullptr, ImGuiWindowFlags_NoScrollbar);
-  dag_.drawn = false;
-  if (!trace_) {
-    ImGui::TextDisabled("no detection yet");
-    ImGui::End();
-    return;
-  }
-  // The selected target and the direction of the selection (else the one the
-  // 3D view shows); without a selection, the curve panel's target.
+// The selected target and the direction of the selection (else the one the
+// 3D view shows); without a selection, the curve panel's target. Lays out
+// their graph when it changed; returns the target.
+int StudioApp::updateDagLayout() {
   int target = selection_.target >= 0 ? selection_.target : curve_target_;
   if (target < 0 || target >= static_cast<int>(trace_->targets.size())) target = scene::defaultCurveTarget(*trace_);
   int direction = selection_.target == target && selection_.direction >= 0
@@ -64,23 +129,13 @@ void StudioApp::drawDagPanel() {
     dag_.direction = direction;
     dag_.layout = target >= 0 ? scene::layoutDag(*trace_, target, direction) : scene::DagLayout{};
   }
-  const scene::DagLayout& layout = dag_.layout;
-  if (layout.empty()) {
-    ImGui::TextDisabled(target < 0 ? "no target" : "T%d has no slice graph", target);
-    ImGui::End();
-    return;
-  }
-  ImGui::Text("T%d %s: %zu nodes, %d slices", layout.target, layout.direction_name.c_str(), layout.nodes.size(),
-              layout.rows);
-  // The colour key, in the colours it explains.
-  static const char* const kRoles[] = {"other", "peduncle", "stem", "fruit", "calyx"};
-  for (int r = 0; r < 5; ++r) {
-    ImGui::SameLine();
-    ImGui::TextColored(toVec4(scene::palette::role(r)), "%s", kRoles[r]);
-  }
-  ImGui::SameLine();
-  ImGui::TextColored(toVec4(scene::palette::keptPath()), "kept path");
+  return target;
+}
 
+// The graph in a scrolling child window: fitted to it between kMinScale and
+// kMaxScale, centred when it fits; hover and click on the nodes.
+void StudioApp::drawDagCanvas() {
+  const scene::DagLayout& layout = dag_.layout;
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   ImGui::BeginChild("##dag_canvas", ImVec2(avail.x, std::max(avail.y, 20.f)), false,
                     ImGuiWindowFlags_HorizontalScrollbar);
@@ -100,10 +155,7 @@ void StudioApp::drawDagPanel() {
   dag_.scale = scale;
   dag_.origin = Eigen::Vector2f(top_left.x + pad_x - static_cast<float>(lo_x) * scale,
                                 top_left.y + pad_y + static_cast<float>(hi_y) * scale);
-  const auto pixel = [&](const Eigen::Vector2d& p) {
-    return ImVec2(dag_.origin.x() + static_cast<float>(p.x()) * scale,
-                  dag_.origin.y() - static_cast<float>(p.y()) * scale);
-  };
+  const DagPixels pixel{dag_.origin, scale};
   ImGui::InvisibleButton("##graph", ImVec2(std::max(content.x + pad_x, 1.f), std::max(content.y + pad_y, 1.f)));
   const bool hovered = ImGui::IsItemHovered();
   const bool clicked = ImGui::IsItemClicked(ImGuiMouseButton_Left);
@@ -119,47 +171,11 @@ void StudioApp::drawDagPanel() {
   const ImVec2 clip_pos = ImGui::GetWindowPos(), clip_size = ImGui::GetWindowSize();
   dag_.canvas = {clip_pos.x, clip_pos.y, clip_size.x, clip_size.y};
 
-  // Slice numbers, thinned so they do not run into each other.
-  const int every = std::max(1, static_cast<int>(std::ceil(kMinRowLabelSpacing / scale)));
-  for (const scene::DagNodeLayout& n : layout.nodes)
-    if (n.column == 0 && n.row % every == 0) {
-      const ImVec2 p = pixel(Eigen::Vector2d(lo_x, n.position.y()));
-      draw->AddText(ImVec2(p.x, p.y - ImGui::GetFontSize() * 0.5f), IM_COL32(170, 170, 170, 255),
-                    ("s" + std::to_string(n.slice)).c_str());
-    }
-  // Edges under the nodes, the kept path last (bold).
-  for (int pass = 0; pass < 3; ++pass)
-    for (const scene::DagEdgeLayout& e : layout.edges) {
-      const int kind = e.on_kept_path ? 2 : e.on_longest_path ? 1 : 0;
-      if (kind != pass) continue;
-      const ImU32 colour = kind == 2   ? toU32(scene::palette::keptPath())
-                           : kind == 1 ? toU32(scene::palette::path(), 0.9f)
-                                       : IM_COL32(150, 150, 150, 160);
-      draw->AddLine(pixel(layout.nodes[e.from].position), pixel(layout.nodes[e.to].position), colour,
-                    kind == 2   ? kKeptWidth
-                    : kind == 1 ? kPathWidth
-                                : kEdgeWidth);
-    }
+  drawDagRowLabels(draw, layout, pixel, lo_x);
+  drawDagEdges(draw, layout, pixel);
   const float radius = std::max(kMinRadius, static_cast<float>(layout.node_radius) * scale);
-  int under_mouse = -1;
-  if (hovered) {
-    const ImVec2 m = ImGui::GetIO().MousePos;
-    const Eigen::Vector2d at((m.x - dag_.origin.x()) / scale, (dag_.origin.y() - m.y) / scale);
-    under_mouse = layout.nodeAt(at);
-    if (under_mouse < 0) {  // small circles: within the drawn radius counts too
-      double best = radius / scale;
-      for (const scene::DagNodeLayout& n : layout.nodes)
-        if ((n.position - at).norm() <= best) best = (n.position - at).norm(), under_mouse = n.node;
-    }
-  }
-  for (const scene::DagNodeLayout& n : layout.nodes) {
-    const ImVec2 c = pixel(n.position);
-    draw->AddCircleFilled(c, radius, toU32(scene::palette::role(n.role)));
-    draw->AddCircle(c, radius, kOutline, 0, 1.f);
-    if (n.chosen) draw->AddCircle(c, radius + 3.f, toU32(scene::palette::cutMarker()), 0, kRingWidth);
-    if (n.node == selected) draw->AddCircle(c, radius + 5.f, toU32(scene::palette::selection()), 0, kRingWidth + 1.f);
-    if (n.node == under_mouse) draw->AddCircle(c, radius + 1.5f, kHoverRing, 0, 1.5f);
-  }
+  const int under_mouse = hovered ? dagNodeUnderMouse(layout, pixel, radius) : -1;
+  drawDagNodes(draw, layout, pixel, radius, selected, under_mouse);
   dag_.drawn = true;
   if (under_mouse >= 0) {
     const PickId id{PickKind::Node, under_mouse, layout.target, layout.direction};
@@ -168,6 +184,28 @@ void StudioApp::drawDagPanel() {
     if (clicked) select(id);
   }
   ImGui::EndChild();
+}
+
+void StudioApp::drawDagPanel() {
+  placeNextWindow(layout_.dag, layout_.relayout);
+  ImGui::Begin("DAG", nullptr, ImGuiWindowFlags_NoScrollbar);
+  dag_.drawn = false;
+  if (!trace_) {
+    ImGui::TextDisabled("no detection yet");
+    ImGui::End();
+    return;
+  }
+  const int target = updateDagLayout();
+  const scene::DagLayout& layout = dag_.layout;
+  if (layout.empty()) {
+    ImGui::TextDisabled(target < 0 ? "no target" : "T%d has no slice graph", target);
+    ImGui::End();
+    return;
+  }
+  ImGui::Text("T%d %s: %zu nodes, %d slices", layout.target, layout.direction_name.c_str(), layout.nodes.size(),
+              layout.rows);
+  drawDagKey();
+  drawDagCanvas();
   ImGui::End();
 }
 

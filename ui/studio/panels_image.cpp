@@ -32,6 +32,66 @@ std::string mm(double metres) {
   return buf;
 }
 ImVec2 vec(const Eigen::Vector2d& p) { return ImVec2(static_cast<float>(p.x()), static_cast<float>(p.y())); }
+
+// Pixel layers are in the texture; lines and markers are drawn here so
+// they stay crisp at any zoom.
+void drawOverlayShapes(ImDrawList* draw, const ImageViewport& vp, const scene::ImageOverlay& overlay) {
+  const float zoom_grow = static_cast<float>(std::clamp(vp.zoom, 1.0, 3.0));
+  for (const scene::ImagePolyline& line : overlay.lines) {
+    std::vector<ImVec2> pts;
+    for (const auto& p : line.pixels) pts.push_back(vec(vp.toWindow(p.x(), p.y())));
+    if (pts.size() >= 2)
+      draw->AddPolyline(pts.data(), static_cast<int>(pts.size()), toU32(line.color), 0, line.width_px * zoom_grow);
+    if (!line.text.empty() && !pts.empty())
+      draw->AddText(ImVec2(pts.back().x + 6, pts.back().y - 16), toU32(line.color), line.text.c_str());
+  }
+  for (const scene::ImageMarker& m : overlay.markers) {
+    const ImVec2 c = vec(vp.toWindow(m.pixel.x(), m.pixel.y()));
+    const float r = m.radius_px * zoom_grow;
+    const ImU32 col = toU32(m.color, m.dimmed ? 0.8f : 1.f);
+    if (m.cross) {
+      draw->AddLine(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r), col, 2.f);
+      draw->AddLine(ImVec2(c.x - r, c.y + r), ImVec2(c.x + r, c.y - r), col, 2.f);
+    } else if (m.bold) {
+      draw->AddCircle(c, r + 2.f, IM_COL32(255, 255, 255, 255), 20, 2.f);
+      draw->AddCircle(c, r, col, 20, 3.f);
+      draw->AddCircleFilled(c, std::max(1.5f, r / 3.f), col);
+    } else if (m.layer == ImageLayer::DagNodes) {
+      draw->AddCircleFilled(c, r, col);
+    } else {
+      draw->AddCircle(c, r, col, 16, 1.5f);
+    }
+    if (!m.text.empty()) draw->AddText(ImVec2(c.x + r + 3, c.y - r - 14), col, m.text.c_str());
+  }
+}
+
+// Legend (organ classes) and depth scale bar, top left of the image area.
+void drawImageKey(ImDrawList* draw, const Rect& area, const scene::ImageLayerSettings& layers,
+                  const scene::CaptureImage& image, const scene::DepthRange& range) {
+  float ly = area.y + 8.f;
+  const float lx = area.x + 8.f;
+  if (layers.enabled(ImageLayer::Organs) && !image.organ_labels.empty())
+    for (int k = 1; k < scene::kOrganClasses; ++k) {
+      draw->AddRectFilled(ImVec2(lx, ly), ImVec2(lx + kLegendSwatch, ly + kLegendSwatch), toU32(scene::organColor(k)));
+      draw->AddText(ImVec2(lx + kLegendSwatch + 4, ly - 2), IM_COL32(255, 255, 255, 255), scene::organName(k));
+      ly += kLegendSwatch + 4;
+    }
+  if (layers.enabled(ImageLayer::Depth)) {
+    const float step = kScaleBarW / kScaleBarSteps;
+    for (int i = 0; i < kScaleBarSteps; ++i) {
+      const double z = range.near_m + (range.far_m - range.near_m) * (i + 0.5) / kScaleBarSteps;
+      draw->AddRectFilled(ImVec2(lx + static_cast<float>(i) * step, ly),
+                          ImVec2(lx + static_cast<float>(i + 1) * step + 0.5f, ly + kScaleBarH),
+                          toU32(scene::depthColor(z, range)));
+    }
+    char lo[32], hi[32];
+    std::snprintf(lo, sizeof lo, "%.2f m", range.near_m);
+    std::snprintf(hi, sizeof hi, "%.2f m", range.far_m);
+    draw->AddText(ImVec2(lx, ly + kScaleBarH + 2), IM_COL32(255, 255, 255, 255), lo);
+    draw->AddText(ImVec2(lx + kScaleBarW - ImGui::CalcTextSize(hi).x, ly + kScaleBarH + 2),
+                  IM_COL32(255, 255, 255, 255), hi);
+  }
+}
 }  // namespace
 
 void StudioApp::setImageSideBySide(bool side) {
@@ -127,12 +187,9 @@ void StudioApp::drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImag
   }
 }
 
-void StudioApp::drawImagePanel() {
-  placeNextWindow(layout_.image_area, layout_.relayout);
-  ImGui::Begin("Image", nullptr,
-               ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse);
+// Tool row: fit, 1:1, zoom, layers.
+void StudioApp::drawImageToolRow() {
   scene::ImageLayerSettings& layers = image_.view.layers();
-  // Tool row: fit, 1:1, zoom, layers.
   if (ImGui::Button("fit")) image_.view.fit();
   ImGui::SameLine(0, 3);
   if (ImGui::Button("1:1") && image_.view.available()) image_.view.setZoom(1.0, image_.view.viewport().centre);
@@ -162,46 +219,19 @@ void StudioApp::drawImagePanel() {
   ImGui::TextDisabled("wheel: zoom  right/middle drag: pan%s%s",
                       labels_.tool() == LabelTool::None ? ", left drag too" : "",
                       labels_.panel().tab_open ? "  drag a label point to move it" : "");
+}
 
-  const ImVec2 origin = ImGui::GetCursorScreenPos();
-  const ImVec2 avail = ImGui::GetContentRegionAvail();
-  layout_.image = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
-  image_.view.layout(layout_.image.x, layout_.image.y, layout_.image.w, layout_.image.h);
-  ImGui::Dummy(ImVec2(layout_.image.w, layout_.image.h));
-  ImDrawList* draw = ImGui::GetWindowDrawList();
-  const scene::CaptureImage* image = image_.view.image();
-  if (!image) {
-    const char* text =
-        !trace_ ? "Open a capture with an image (an RGB-D pair or an organized cloud)" : image_.view.error().c_str();
-    const ImVec2 size = ImGui::CalcTextSize(text);
-    draw->AddText(ImVec2(origin.x + (layout_.image.w - size.x) * 0.5f, origin.y + layout_.image.h * 0.5f),
-                  IM_COL32(230, 230, 230, 255), text);
-    ImGui::End();
-    return;
-  }
-  ImageViewport& vp = image_.view.viewport();
-  draw->PushClipRect(ImVec2(layout_.image.x, layout_.image.y),
-                     ImVec2(layout_.image.x + layout_.image.w, layout_.image.y + layout_.image.h), true);
-  draw->AddRectFilled(ImVec2(layout_.image.x, layout_.image.y),
-                      ImVec2(layout_.image.x + layout_.image.w, layout_.image.y + layout_.image.h),
-                      IM_COL32(20, 20, 22, 255));
-  const unsigned texture = image_.view.texture();
-  draw->AddImage(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), vec(vp.toWindow(-0.5, -0.5)),
-                 vec(vp.toWindow(image->width - 0.5, image->height - 0.5)));
-
-  const scene::ImageOverlay overlay =
-      scene::buildImageOverlay(*image, trace_.get(), labels_.shownLabels(), nullptr, layers);
-
-  // Mouse: wheel zooms about the cursor; a label tool takes the left button;
-  // otherwise a left click selects and a drag pans (right and middle always pan).
-  ImGuiIO& io = ImGui::GetIO();
-  const bool hovered = ImGui::IsWindowHovered() && layout_.image.contains(io.MousePos.x, io.MousePos.y);
+// Mouse: wheel zooms about the cursor; a label tool takes the left button;
+// otherwise a left click selects and a drag pans (right and middle always pan).
+void StudioApp::handleImageMouse(const scene::CaptureImage& image, const scene::ImageOverlay& overlay, bool hovered) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const ImageViewport& vp = image_.view.viewport();
   if (hovered && io.MouseWheel != 0.f)
     image_.view.zoomAbout(std::pow(image_.view.settings().zoom_per_notch, io.MouseWheel), io.MousePos.x, io.MousePos.y);
   bool left_taken = false;
   if (image_.drag.button < 0 && trace_) {
     const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
-    left_taken = labels_.imagePointer(leftButtonAt(at.x(), at.y(), hovered), *image, vp.zoom);
+    left_taken = labels_.imagePointer(leftButtonAt(at.x(), at.y(), hovered), image, vp.zoom);
   }
   if (hovered && image_.drag.button < 0)
     for (int b = 0; b < 3; ++b)
@@ -219,7 +249,7 @@ void StudioApp::drawImagePanel() {
     } else {
       if (!image_.drag.moved && image_.drag.button == 0 && trace_) {
         const Eigen::Vector2d at = vp.toImage(image_.drag.press_x, image_.drag.press_y);
-        select(scene::pickOnImage(*image, overlay, at.x(), at.y(), image_.view.settings().pick_tolerance_px / vp.zoom));
+        select(scene::pickOnImage(image, overlay, at.x(), at.y(), image_.view.settings().pick_tolerance_px / vp.zoom));
         labels_.clearSelectedPoint();
       }
       image_.drag.button = -1;
@@ -227,36 +257,79 @@ void StudioApp::drawImagePanel() {
   }
   if (hovered && ImGui::IsMouseDoubleClicked(0) && selection_.valid() && prefs_.image_side_by_side)
     cameraPreset("selection");
+}
 
-  // Pixel layers are in the texture; lines and markers are drawn here so
-  // they stay crisp at any zoom.
-  const float zoom_grow = static_cast<float>(std::clamp(vp.zoom, 1.0, 3.0));
-  for (const scene::ImagePolyline& line : overlay.lines) {
-    std::vector<ImVec2> pts;
-    for (const auto& p : line.pixels) pts.push_back(vec(vp.toWindow(p.x(), p.y())));
-    if (pts.size() >= 2)
-      draw->AddPolyline(pts.data(), static_cast<int>(pts.size()), toU32(line.color), 0, line.width_px * zoom_grow);
-    if (!line.text.empty() && !pts.empty())
-      draw->AddText(ImVec2(pts.back().x + 6, pts.back().y - 16), toU32(line.color), line.text.c_str());
-  }
-  for (const scene::ImageMarker& m : overlay.markers) {
-    const ImVec2 c = vec(vp.toWindow(m.pixel.x(), m.pixel.y()));
-    const float r = m.radius_px * zoom_grow;
-    const ImU32 col = toU32(m.color, m.dimmed ? 0.8f : 1.f);
-    if (m.cross) {
-      draw->AddLine(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r), col, 2.f);
-      draw->AddLine(ImVec2(c.x - r, c.y + r), ImVec2(c.x + r, c.y - r), col, 2.f);
-    } else if (m.bold) {
-      draw->AddCircle(c, r + 2.f, IM_COL32(255, 255, 255, 255), 20, 2.f);
-      draw->AddCircle(c, r, col, 20, 3.f);
-      draw->AddCircleFilled(c, std::max(1.5f, r / 3.f), col);
-    } else if (m.layer == ImageLayer::DagNodes) {
-      draw->AddCircleFilled(c, r, col);
+// Hover: the marker's story, else the pixel's colour, depth, label and point;
+// the 3D view highlights the same element.
+void StudioApp::showImageHover(const scene::CaptureImage& image, const scene::ImageOverlay& overlay) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const ImageViewport& vp = image_.view.viewport();
+  const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
+  const int m = scene::markerAt(overlay, at.x(), at.y(), image_.view.settings().pick_tolerance_px / vp.zoom);
+  if (m >= 0) {
+    if (overlay.markers[m].pick.valid()) hovered_ = overlay.markers[m].pick;
+    if (!overlay.markers[m].tooltip.empty()) ImGui::SetTooltip("%s", overlay.markers[m].tooltip.c_str());
+  } else if (const auto info = scene::pixelInfo(image, at.x(), at.y())) {
+    std::string text = "pixel " + std::to_string(info->x) + ", " + std::to_string(info->y) + "\nRGB " +
+                       std::to_string(info->color[0]) + " " + std::to_string(info->color[1]) + " " +
+                       std::to_string(info->color[2]);
+    char buf[160];
+    if (info->depth_m) {
+      std::snprintf(buf, sizeof buf, "\ndepth %.3f m\npoint %.4f %.4f %.4f", *info->depth_m, info->point->x(),
+                    info->point->y(), info->point->z());
+      text += buf;
+      PickId id;
+      id.kind = PickKind::Point;
+      id.index = static_cast<int>(image.index(info->x, info->y));
+      hovered_ = id;
     } else {
-      draw->AddCircle(c, r, col, 16, 1.5f);
+      text += "\nno depth";
     }
-    if (!m.text.empty()) draw->AddText(ImVec2(c.x + r + 3, c.y - r - 14), col, m.text.c_str());
+    if (info->organ >= 0) text += std::string("\nlabel ") + scene::organName(info->organ);
+    ImGui::SetTooltip("%s", text.c_str());
   }
+}
+
+void StudioApp::drawImagePanel() {
+  placeNextWindow(layout_.image_area, layout_.relayout);
+  ImGui::Begin("Image", nullptr,
+               ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse);
+  drawImageToolRow();
+
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  layout_.image = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
+  image_.view.layout(layout_.image.x, layout_.image.y, layout_.image.w, layout_.image.h);
+  ImGui::Dummy(ImVec2(layout_.image.w, layout_.image.h));
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  const scene::CaptureImage* image = image_.view.image();
+  if (!image) {
+    const char* text =
+        !trace_ ? "Open a capture with an image (an RGB-D pair or an organized cloud)" : image_.view.error().c_str();
+    const ImVec2 size = ImGui::CalcTextSize(text);
+    draw->AddText(ImVec2(origin.x + (layout_.image.w - size.x) * 0.5f, origin.y + layout_.image.h * 0.5f),
+                  IM_COL32(230, 230, 230, 255), text);
+    ImGui::End();
+    return;
+  }
+  const ImageViewport& vp = image_.view.viewport();
+  draw->PushClipRect(ImVec2(layout_.image.x, layout_.image.y),
+                     ImVec2(layout_.image.x + layout_.image.w, layout_.image.y + layout_.image.h), true);
+  draw->AddRectFilled(ImVec2(layout_.image.x, layout_.image.y),
+                      ImVec2(layout_.image.x + layout_.image.w, layout_.image.y + layout_.image.h),
+                      IM_COL32(20, 20, 22, 255));
+  const unsigned texture = image_.view.texture();
+  draw->AddImage(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), vec(vp.toWindow(-0.5, -0.5)),
+                 vec(vp.toWindow(image->width - 0.5, image->height - 0.5)));
+
+  const scene::ImageLayerSettings& layers = image_.view.layers();
+  const scene::ImageOverlay overlay =
+      scene::buildImageOverlay(*image, trace_.get(), labels_.shownLabels(), nullptr, layers);
+  const ImGuiIO& io = ImGui::GetIO();
+  const bool hovered = ImGui::IsWindowHovered() && layout_.image.contains(io.MousePos.x, io.MousePos.y);
+  handleImageMouse(*image, overlay, hovered);
+
+  drawOverlayShapes(draw, vp, overlay);
   // The selection, wherever it was made (here, in 3D, in the Targets list).
   if (const auto sel = imageSelectionPixel()) {
     const ImVec2 c = vec(vp.toWindow(sel->x(), sel->y()));
@@ -265,62 +338,10 @@ void StudioApp::drawImagePanel() {
     draw->AddCircle(c, r, kSelectionInner, 24, 2.f);
   }
   drawImageLabelPreview(draw, *image);
-
-  // Legend and scale bar.
-  float ly = layout_.image.y + 8.f;
-  const float lx = layout_.image.x + 8.f;
-  if (layers.enabled(ImageLayer::Organs) && !image->organ_labels.empty())
-    for (int k = 1; k < scene::kOrganClasses; ++k) {
-      draw->AddRectFilled(ImVec2(lx, ly), ImVec2(lx + kLegendSwatch, ly + kLegendSwatch), toU32(scene::organColor(k)));
-      draw->AddText(ImVec2(lx + kLegendSwatch + 4, ly - 2), IM_COL32(255, 255, 255, 255), scene::organName(k));
-      ly += kLegendSwatch + 4;
-    }
-  if (layers.enabled(ImageLayer::Depth)) {
-    const scene::DepthRange& range = image_.view.depthRange();
-    const float step = kScaleBarW / kScaleBarSteps;
-    for (int i = 0; i < kScaleBarSteps; ++i) {
-      const double z = range.near_m + (range.far_m - range.near_m) * (i + 0.5) / kScaleBarSteps;
-      draw->AddRectFilled(ImVec2(lx + static_cast<float>(i) * step, ly),
-                          ImVec2(lx + static_cast<float>(i + 1) * step + 0.5f, ly + kScaleBarH),
-                          toU32(scene::depthColor(z, range)));
-    }
-    char lo[32], hi[32];
-    std::snprintf(lo, sizeof lo, "%.2f m", range.near_m);
-    std::snprintf(hi, sizeof hi, "%.2f m", range.far_m);
-    draw->AddText(ImVec2(lx, ly + kScaleBarH + 2), IM_COL32(255, 255, 255, 255), lo);
-    draw->AddText(ImVec2(lx + kScaleBarW - ImGui::CalcTextSize(hi).x, ly + kScaleBarH + 2),
-                  IM_COL32(255, 255, 255, 255), hi);
-  }
+  drawImageKey(draw, layout_.image, layers, *image, image_.view.depthRange());
   draw->PopClipRect();
 
-  // Hover: the marker's story, else the pixel's colour, depth, label and point;
-  // the 3D view highlights the same element.
-  if (hovered && image_.drag.button < 0 && !labels_.imageDrag()) {
-    const Eigen::Vector2d at = vp.toImage(io.MousePos.x, io.MousePos.y);
-    const int m = scene::markerAt(overlay, at.x(), at.y(), image_.view.settings().pick_tolerance_px / vp.zoom);
-    if (m >= 0) {
-      if (overlay.markers[m].pick.valid()) hovered_ = overlay.markers[m].pick;
-      if (!overlay.markers[m].tooltip.empty()) ImGui::SetTooltip("%s", overlay.markers[m].tooltip.c_str());
-    } else if (const auto info = scene::pixelInfo(*image, at.x(), at.y())) {
-      std::string text = "pixel " + std::to_string(info->x) + ", " + std::to_string(info->y) + "\nRGB " +
-                         std::to_string(info->color[0]) + " " + std::to_string(info->color[1]) + " " +
-                         std::to_string(info->color[2]);
-      char buf[160];
-      if (info->depth_m) {
-        std::snprintf(buf, sizeof buf, "\ndepth %.3f m\npoint %.4f %.4f %.4f", *info->depth_m, info->point->x(),
-                      info->point->y(), info->point->z());
-        text += buf;
-        PickId id;
-        id.kind = PickKind::Point;
-        id.index = static_cast<int>(image->index(info->x, info->y));
-        hovered_ = id;
-      } else {
-        text += "\nno depth";
-      }
-      if (info->organ >= 0) text += std::string("\nlabel ") + scene::organName(info->organ);
-      ImGui::SetTooltip("%s", text.c_str());
-    }
-  }
+  if (hovered && image_.drag.button < 0 && !labels_.imageDrag()) showImageHover(*image, overlay);
   if (labels_.imageWidthStart() && ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) labels_.cancelImageWidth();
   ImGui::End();
 }

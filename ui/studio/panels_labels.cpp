@@ -172,14 +172,8 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
   draw->PopClipRect();
 }
 
-void StudioApp::drawLabelsTab() {
-  if (!labels_.document()) {
-    const std::string& error = labels_.openError();
-    ImGui::TextWrapped("%s", error.empty() ? "Open a capture to label it." : error.c_str());
-    return;
-  }
-  const AnnotationDocument& doc = *labels_.document();
-  const CaptureLabels& labels = doc.labels();
+// The labels file, save, undo / redo and the show toggle.
+void StudioApp::drawLabelsFileRow(const AnnotationDocument& doc) {
   ImGui::TextDisabled("%s%s", fs::path(doc.labelsFile()).filename().c_str(), doc.dirty() ? " (unsaved)" : "");
   if (doc.recovered()) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "recovered from the journal");
   if (!doc.recoveryNote().empty()) ImGui::TextWrapped("%s", doc.recoveryNote().c_str());
@@ -197,8 +191,10 @@ void StudioApp::drawLabelsTab() {
   ImGui::SameLine();
   bool show = labels_.showLabels();
   if (ImGui::Checkbox("show", &show)) labels_.setShowLabels(show);
+}
 
-  ImGui::Separator();
+// The tool on the left button, the brush's class and radius, the sample counts.
+void StudioApp::drawLabelToolPicker(const CaptureLabels& labels) {
   ImGui::TextDisabled("Tool (left button in the view; right drag orbits)");
   const LabelTool tools[] = {LabelTool::None,         LabelTool::FruitTop, LabelTool::Centerline, LabelTool::Width,
                              LabelTool::CuttingPoint, LabelTool::Brush,    LabelTool::Rectangle};
@@ -223,8 +219,10 @@ void StudioApp::drawLabelsTab() {
   if (labels_.widthStart()) ImGui::TextColored(ImVec4(0.3f, 0.9f, 1, 1), "width: click the other side (Esc cancels)");
   ImGui::Text("colour samples: %zu tomato, %zu background", labels.countSamples(SampleClass::Tomato),
               labels.countSamples(SampleClass::Background));
+}
 
-  ImGui::Separator();
+// New / delete / from detection, and a row per labelled target.
+void StudioApp::drawLabelTargetList(const CaptureLabels& labels) {
   if (ImGui::Button("New target")) labels_.addTarget(LabelledTarget{});
   ImGui::SameLine();
   ImGui::BeginDisabled(labels_.activeTarget() < 0);
@@ -238,7 +236,7 @@ void StudioApp::drawLabelsTab() {
       ImGui::EndCombo();
     }
   }
-  const auto& targets = doc.labels().targets;
+  const auto& targets = labels.targets;
   for (int t = 0; t < static_cast<int>(targets.size()); ++t) {
     const LabelledTarget& l = targets[t];
     const auto w = l.meanWidth();
@@ -255,43 +253,67 @@ void StudioApp::drawLabelsTab() {
                                                   : ("missing: " + missing).c_str());
     ImGui::PopID();
   }
+}
+
+// The active target's note, visibility and widths.
+void StudioApp::drawActiveLabelTarget(const CaptureLabels& labels) {
+  const auto& targets = labels.targets;
   const int active = labels_.activeTarget();
-  if (active >= 0 && active < static_cast<int>(targets.size())) {
-    const LabelledTarget& l = targets[active];
-    char* note = labels_.panel().note;
-    constexpr std::size_t kNoteSize = sizeof labels_.panel().note;
-    if (ImGui::IsWindowAppearing() || std::string(note) != l.note)
-      if (!ImGui::IsAnyItemActive()) std::snprintf(note, kNoteSize, "%s", l.note.c_str());
-    ImGui::SetNextItemWidth(-1);
-    if (ImGui::InputTextWithHint("##note", "note (Enter)", note, kNoteSize, ImGuiInputTextFlags_EnterReturnsTrue))
-      labels_.apply(edits::SetNote{active, note});
-    // A ripe truss whose peduncle cannot be seen: labelled, but no ground truth for a cut.
-    bool not_visible = !l.peduncle_visible;
-    if (ImGui::Checkbox("peduncle not visible", &not_visible)) labels_.setPeduncleVisible(active, !not_visible);
-    for (std::size_t i = 0; i < l.widths.size(); ++i)
-      ImGui::BulletText("width %zu: %s%s", i, mmText(l.widths[i].width()).c_str(),
-                        l.widths[i].a.estimated || l.widths[i].b.estimated ? " (depth estimated)" : "");
+  if (active < 0 || active >= static_cast<int>(targets.size())) return;
+  const LabelledTarget& l = targets[active];
+  char* note = labels_.panel().note;
+  constexpr std::size_t kNoteSize = sizeof labels_.panel().note;
+  if (ImGui::IsWindowAppearing() || std::string(note) != l.note)
+    if (!ImGui::IsAnyItemActive()) std::snprintf(note, kNoteSize, "%s", l.note.c_str());
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::InputTextWithHint("##note", "note (Enter)", note, kNoteSize, ImGuiInputTextFlags_EnterReturnsTrue))
+    labels_.apply(edits::SetNote{active, note});
+  // A ripe truss whose peduncle cannot be seen: labelled, but no ground truth for a cut.
+  bool not_visible = !l.peduncle_visible;
+  if (ImGui::Checkbox("peduncle not visible", &not_visible)) labels_.setPeduncleVisible(active, !not_visible);
+  for (std::size_t i = 0; i < l.widths.size(); ++i)
+    ImGui::BulletText("width %zu: %s%s", i, mmText(l.widths[i].width()).c_str(),
+                      l.widths[i].a.estimated || l.widths[i].b.estimated ? " (depth estimated)" : "");
+}
+
+// The selected labelled point: delete it or relabel it.
+void StudioApp::drawSelectedLabelPoint(const CaptureLabels& labels) {
+  const auto& selected = labels_.selectedPoint();
+  if (!selected) return;
+  const LabelPoint* p = findPoint(labels, *selected);
+  if (!p) return;
+  ImGui::Separator();
+  static const char* roles[] = {"fruit top", "centreline point", "width end", "cutting point"};
+  ImGui::Text("selected: L%d %s (point %lld)", selected->target, roles[static_cast<int>(selected->role)],
+              static_cast<long long>(p->index));
+  if (ImGui::SmallButton("delete (Del)")) {
+    labels_.deleteSelectedPoint();
+  } else {
+    // Relabel: the same picked point becomes the target's fruit top or cutting point.
+    const LabelPoint copy = *p;
+    const int t = selected->target;
+    ImGui::SameLine();
+    if (ImGui::SmallButton("as cutting point"))
+      labels_.apply(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, copy});
+    ImGui::SameLine();
+    if (ImGui::SmallButton("as fruit top")) labels_.apply(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, copy});
   }
-  if (const auto& selected = labels_.selectedPoint()) {
-    if (const LabelPoint* p = findPoint(doc.labels(), *selected)) {
-      ImGui::Separator();
-      static const char* roles[] = {"fruit top", "centreline point", "width end", "cutting point"};
-      ImGui::Text("selected: L%d %s (point %lld)", selected->target, roles[static_cast<int>(selected->role)],
-                  static_cast<long long>(p->index));
-      if (ImGui::SmallButton("delete (Del)")) {
-        labels_.deleteSelectedPoint();
-      } else {
-        // Relabel: the same picked point becomes the target's fruit top or cutting point.
-        const LabelPoint copy = *p;
-        const int t = selected->target;
-        ImGui::SameLine();
-        if (ImGui::SmallButton("as cutting point"))
-          labels_.apply(edits::SetPoint{{t, PointRole::CuttingPoint, 0, 0}, copy});
-        ImGui::SameLine();
-        if (ImGui::SmallButton("as fruit top")) labels_.apply(edits::SetPoint{{t, PointRole::FruitTop, 0, 0}, copy});
-      }
-    }
+}
+
+void StudioApp::drawLabelsTab() {
+  if (!labels_.document()) {
+    const std::string& error = labels_.openError();
+    ImGui::TextWrapped("%s", error.empty() ? "Open a capture to label it." : error.c_str());
+    return;
   }
+  const AnnotationDocument& doc = *labels_.document();
+  drawLabelsFileRow(doc);
+  ImGui::Separator();
+  drawLabelToolPicker(doc.labels());
+  ImGui::Separator();
+  drawLabelTargetList(doc.labels());
+  drawActiveLabelTarget(doc.labels());
+  drawSelectedLabelPoint(doc.labels());
 }
 
 }  // namespace cutpoint::studio

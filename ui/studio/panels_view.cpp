@@ -67,15 +67,8 @@ void StudioApp::drawMenuBar() {
   ImGui::EndMainMenuBar();
 }
 
-void StudioApp::drawViewPanel() {
-  placeNextWindow(layout_.view_area, layout_.relayout);
-  // No background: the 3D image covers it, and every pixel not shaded twice
-  // counts on a software rasteriser.
-  ImGui::Begin("View", nullptr,
-               ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse |
-                   ImGuiWindowFlags_NoBackground);
-
-  // Stage bar.
+// Stage bar: a button per stage, the current one pressed.
+void StudioApp::drawStageBar() {
   for (int i = 0; i < scene::kStageCount; ++i) {
     const Stage s = scene::kAllStages[i];
     const bool current = s == stage_;
@@ -85,7 +78,10 @@ void StudioApp::drawViewPanel() {
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s (key %d)", scene::stageTitle(s), i + 1);
     if (current) ImGui::PopStyleColor();
   }
-  // Camera tools.
+}
+
+// Camera tools: presets, point size, background, screenshot.
+void StudioApp::drawCameraTools() {
   if (ImGui::Button("front")) cameraPreset("front");
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("From the camera origin, as the sensor saw it");
   ImGui::SameLine(0, 3);
@@ -118,15 +114,12 @@ void StudioApp::drawViewPanel() {
       status_.error = status_.text = e.what();
     }
   }
+}
 
-  const ImVec2 origin = ImGui::GetCursorScreenPos();
-  const ImVec2 avail = ImGui::GetContentRegionAvail();
-  layout_.view = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
-
-  // Mouse: orbit, pan, zoom, click to select. With a label tool the left
-  // button is the tool's and the right button orbits.
-  ImGuiIO& io = ImGui::GetIO();
-  const bool hovered = ImGui::IsWindowHovered() && layout_.view.contains(io.MousePos.x, io.MousePos.y);
+// Mouse: orbit, pan, zoom, click to select. With a label tool the left
+// button is the tool's and the right button orbits.
+void StudioApp::handleViewMouse(bool hovered) {
+  const ImGuiIO& io = ImGui::GetIO();
   const bool labelling = labels_.panel().tab_open && labels_.tool() != LabelTool::None;
   const bool left_taken = !view_drag_.active() && handleLabelMouse();
   if (hovered && !view_drag_.active()) {
@@ -166,14 +159,12 @@ void StudioApp::drawViewPanel() {
     view_.setCamera(camera, true);
   }
   if (hovered && ImGui::IsMouseDoubleClicked(0) && selection_.valid()) cameraPreset("selection");
+}
 
-  updateHighlight();
-  const unsigned texture = view_.render(static_cast<int>(layout_.view.w), static_cast<int>(layout_.view.h));
-  ImGui::Image(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), ImVec2(layout_.view.w, layout_.view.h),
-               ImVec2(0, 1), ImVec2(1, 0));
-
-  ImDrawList* draw = ImGui::GetWindowDrawList();
-  drawLabelOverlay(draw);
+// The stage and capture over the view's top left, and a message in the
+// middle while there is nothing to show.
+void StudioApp::drawViewCaption(ImDrawList* draw) {
+  const ImVec2 origin(layout_.view.x, layout_.view.y);
   const std::string caption =
       std::string(scene::stageTitle(stage_)) + (capture_.empty() ? "" : "  -  " + scene::captureTitle(capture_));
   // On a backing box: the view's background may be light or busy.
@@ -194,6 +185,32 @@ void StudioApp::drawViewPanel() {
     draw->AddText(ImVec2(origin.x + (layout_.view.w - size.x) * 0.5f, origin.y + layout_.view.h * 0.5f),
                   IM_COL32(230, 230, 230, 255), centre_text);
   }
+}
+
+void StudioApp::drawViewPanel() {
+  placeNextWindow(layout_.view_area, layout_.relayout);
+  // No background: the 3D image covers it, and every pixel not shaded twice
+  // counts on a software rasteriser.
+  ImGui::Begin("View", nullptr,
+               ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoCollapse |
+                   ImGuiWindowFlags_NoBackground);
+  drawStageBar();
+  drawCameraTools();
+
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  layout_.view = {origin.x, origin.y, std::max(avail.x, 16.f), std::max(avail.y, 16.f)};
+  const ImGuiIO& io = ImGui::GetIO();
+  handleViewMouse(ImGui::IsWindowHovered() && layout_.view.contains(io.MousePos.x, io.MousePos.y));
+
+  updateHighlight();
+  const unsigned texture = view_.render(static_cast<int>(layout_.view.w), static_cast<int>(layout_.view.h));
+  ImGui::Image(reinterpret_cast<void*>(static_cast<intptr_t>(texture)), ImVec2(layout_.view.w, layout_.view.h),
+               ImVec2(0, 1), ImVec2(1, 0));
+
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  drawLabelOverlay(draw);
+  drawViewCaption(draw);
   ImGui::End();
 }
 

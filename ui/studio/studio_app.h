@@ -204,17 +204,31 @@ class StudioApp {
   void drawSelectionInfo();
   void drawCurvesPanel();
   void drawViewPanel();
+  void drawStageBar();  // panels_view.cpp
+  void drawCameraTools();
+  void handleViewMouse(bool hovered);
+  void drawViewCaption(ImDrawList* draw);
   void drawStatusBar();
   void drawCurve(const scene::CurveData& curve, Rect area);
   void drawRefitWindow();  // panels_refit.cpp
   void drawDagPanel();     // panel_dag.cpp
+  int updateDagLayout();
+  void drawDagCanvas();
   void drawViewModeBar();  // panels_image.cpp
   void drawImagePanel();
+  void drawImageToolRow();
+  void handleImageMouse(const scene::CaptureImage& image, const scene::ImageOverlay& overlay, bool hovered);
+  void showImageHover(const scene::CaptureImage& image, const scene::ImageOverlay& overlay);
   void drawImageLabelPreview(ImDrawList* draw, const scene::CaptureImage& image);
   // Labelling (panels_labels.cpp).
   void openLabelsForCapture();
   void closeLabels();
   void drawLabelsTab();
+  void drawLabelsFileRow(const AnnotationDocument& doc);
+  void drawLabelToolPicker(const CaptureLabels& labels);
+  void drawLabelTargetList(const CaptureLabels& labels);
+  void drawActiveLabelTarget(const CaptureLabels& labels);
+  void drawSelectedLabelPoint(const CaptureLabels& labels);
   void drawLabelOverlay(ImDrawList* draw);
   bool handleLabelMouse();  // true when the left button belongs to a label tool
   void handleLabelShortcuts();
