@@ -189,8 +189,9 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
 Eigen::Vector3f meanOf(const Eigen::Vector3d& sum_p, std::uint64_t sum_r, std::uint64_t sum_g, std::uint64_t sum_b,
                        std::uint32_t count, Rgb& color) {
   const double n = count;
-  color = {static_cast<std::uint8_t>(sum_r / n + 0.5), static_cast<std::uint8_t>(sum_g / n + 0.5),
-           static_cast<std::uint8_t>(sum_b / n + 0.5)};  // round; means are in 0..255
+  // The sums are below 2^53 (255 per point), so exact as doubles.
+  auto mean = [n](std::uint64_t sum) { return static_cast<std::uint8_t>(static_cast<double>(sum) / n + 0.5); };
+  color = {mean(sum_r), mean(sum_g), mean(sum_b)};  // round; means are in 0..255
   return (sum_p / n).cast<float>();
 }
 
