@@ -112,9 +112,9 @@ void BM_OursVoxelizeAndCluster(benchmark::State& state, const BenchCapture* cap)
   const DetectorConfig& c = detector().config();
   for (auto _ : state) {
     const VoxelGrid g = VoxelGrid::build(*cap->cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel);
-    const auto labels = classifyVoxels(g, detector().colour());
+    const auto labels = classifyVoxels(g, detector().color());
     auto clusters =
-        growTomatoClusters(*cap->cloud, g, labels, detector().colour(), cap->up, c.min_cluster_voxels, nullptr);
+        growTomatoClusters(*cap->cloud, g, labels, detector().color(), cap->up, c.min_cluster_voxels, nullptr);
     benchmark::DoNotOptimize(clusters.data());
   }
   setCounters(state, *cap->cloud);
@@ -351,8 +351,8 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
       t0 = cpuMs();
       const VoxelGrid sparse =
           VoxelGrid::build(*cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel, nullptr, c.max_range);
-      const auto labels = classifyVoxels(sparse, det.colour());
-      const auto clusters = growTomatoClusters(*cloud, sparse, labels, det.colour(), up, c.min_cluster_voxels, nullptr);
+      const auto labels = classifyVoxels(sparse, det.color());
+      const auto clusters = growTomatoClusters(*cloud, sparse, labels, det.color(), up, c.min_cluster_voxels, nullptr);
       const VoxelGrid dense =
           VoxelGrid::build(*cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, nullptr, c.max_range);
       runs["ours first steps (2 grids in range + colour clusters)"].push_back(cpuMs() - t0);

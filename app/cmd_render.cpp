@@ -43,7 +43,7 @@ constexpr int kSheetColumns = 3;
 
 struct RenderOptions {
   std::string input, stages = "cut", out, size, camera = "front", sheet, format = "png";
-  std::string background = "white", dag_colour = "role", with, direction, target;
+  std::string background = "white", dag_color = "role", with, direction, target;
   float point_size = 2.f;
   bool labels = false, svm_voxels = false, no_caption = false, no_raw = false;
   DetectorFlags flags;
@@ -242,10 +242,10 @@ int runRender(const RenderOptions& o) {
   fo.scene.target = fo.curve_target = target;
   fo.scene.direction = parseDirection(o.direction);
   fo.curve_direction = fo.scene.direction;
-  if (o.dag_colour == "d" || o.dag_colour == "mahalanobis")
+  if (o.dag_color == "d" || o.dag_color == "mahalanobis")
     fo.scene.dag_coloring = DagColoring::Mahalanobis;
-  else if (o.dag_colour != "role")
-    throw InputError("--dag-colour", "expected role or d, got '" + o.dag_colour + "'");
+  else if (o.dag_color != "role")
+    throw InputError("--dag-colour", "expected role or d, got '" + o.dag_color + "'");
   for (const std::string& name : split(o.with)) {
     const auto stage = stageFromName(name);
     if (!stage) throw InputError("--with", "unknown stage '" + name + "' (one of: " + stageNameList() + ")");
@@ -333,11 +333,11 @@ int runRender(const RenderOptions& o) {
       for (std::size_t i = 0; i < job.figures.size(); ++i) {
         const FigureSpec& f = job.figures[i];
         const auto r0 = Clock::now();
-        if (!job.outputs.empty()) renderFigureToFile(renderer, trace, f, jo, &detector.colour(), job.outputs[i]);
+        if (!job.outputs.empty()) renderFigureToFile(renderer, trace, f, jo, &detector.color(), job.outputs[i]);
         if (!job.sheet.empty()) {
           FigureOptions tile = jo;  // the sheet captions each tile below it
           tile.scene.caption = false;
-          tiles.push_back(renderFigure(renderer, trace, f, tile, &detector.colour()));
+          tiles.push_back(renderFigure(renderer, trace, f, tile, &detector.color()));
           captions.push_back(f.kind == FigureKind::Stage ? stageTitle(f.stage) : f.name);
         }
         const double render_s = std::chrono::duration<double>(Clock::now() - r0).count();
@@ -391,7 +391,7 @@ const CommandRegistrar registrar("render", 50, [](CLI::App& root, int& exit_code
   cmd->add_option("--with", o->with,
                   "Extra stage layers drawn under the stage, comma separated (--stage image: depth, organs, svm, "
                   "clusters, expanded, fruit-tops, dag, path, cut)");
-  cmd->add_option("--dag-colour", o->dag_colour, "DAG node colours: role (default) or d (Mahalanobis)");
+  cmd->add_option("--dag-colour", o->dag_color, "DAG node colours: role (default) or d (Mahalanobis)");
   cmd->add_option("--background", o->background, "white (default), black, dark (the studio's) or R,G,B in 0..1");
   cmd->add_option("--point-size", o->point_size, "Cloud point size in pixels (default 2)");
   cmd->add_flag("--labels", o->labels, "Overlay <stem>.gt.json and <stem>.labels.json found beside the capture");

@@ -1,5 +1,5 @@
 // `cutpoint train-svm DATASET... --out FILE [--folds K] [--max-samples N]
-// [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/labels/colour_samples.h),
+// [--seed S] [--c C] [--gamma G]`: gathers colour samples (core/labels/color_samples.h),
 // reports k-fold accuracy and the confusion matrix, trains the RGB SVM on all
 // of them and writes the OpenCV model the detector reads (docs/format.md "Statistics and colour model").
 // `cutpoint score-svm DATASET... [--svm FILE]`: how a model (the shipped one
@@ -12,10 +12,10 @@
 
 #include "cli_common.h"
 #include "command.h"
-#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/eval/color_validation.h"
 #include "cutpoint/io/assets.h"
-#include "cutpoint/labels/colour_samples.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/color_samples.h"
+#include "cutpoint/pipeline/color_model.h"
 
 namespace cutpoint::app {
 namespace {
@@ -39,7 +39,7 @@ std::string percent(double x) {
 
 int runTrainSvm(TrainSvmOptions o) {
   o.gather.seed = o.seed;
-  const GatheredSamples gathered = gatherColourSamples(o.datasets, o.gather);
+  const GatheredSamples gathered = gatherColorSamples(o.datasets, o.gather);
   std::size_t tomato = 0;
   for (const auto& s : gathered.samples) tomato += s.tomato ? 1 : 0;
   std::cout << "Gathered " << gathered.samples.size() << " colour samples (" << tomato << " tomato, "
@@ -52,7 +52,7 @@ int runTrainSvm(TrainSvmOptions o) {
   }
   // Balanced: half of the budget per class, so a frame that is 95 % leaves
   // does not teach the SVM to answer "background" everywhere.
-  const std::vector<ColourSample> samples = subsamplePerClass(gathered.samples, o.max_samples / 2, o.seed);
+  const std::vector<ColorSample> samples = subsamplePerClass(gathered.samples, o.max_samples / 2, o.seed);
   std::size_t used_tomato = 0;
   for (const auto& s : samples) used_tomato += s.tomato ? 1 : 0;
   std::cout << "Training on " << samples.size() << " (" << used_tomato << " tomato, " << samples.size() - used_tomato
@@ -63,8 +63,8 @@ int runTrainSvm(TrainSvmOptions o) {
   for (double a : cv.fold_accuracy) std::cout << " " << percent(a);
   std::cout << ")\n" << confusionText(cv.confusion);
 
-  const ColourModel model = ColourModel::train(samples, o.svm, 0);
-  const ConfusionMatrix all = scoreColourModel(model, gathered.samples);
+  const ColorModel model = ColorModel::train(samples, o.svm, 0);
+  const ConfusionMatrix all = scoreColorModel(model, gathered.samples);
   std::cout << "Final model on all " << gathered.samples.size() << " gathered samples (not held out):\n"
             << confusionText(all);
   model.save(o.out);
@@ -132,14 +132,14 @@ struct ScoreSvmOptions {
 // One row per kind of sample: how many the model calls tomato.
 int runScoreSvm(ScoreSvmOptions o) {
   const std::string model_file = resolveAsset(o.svm);
-  const ColourModel model = ColourModel::load(model_file, 0);
-  const GatheredSamples gathered = gatherColourSamples(o.datasets, o.gather);
+  const ColorModel model = ColorModel::load(model_file, 0);
+  const GatheredSamples gathered = gatherColorSamples(o.datasets, o.gather);
   struct Row {
     const char* name;
     std::size_t samples = 0, called_tomato = 0;
   } rows[3] = {
       {o.gather.ripe.enabled() ? "tomato (ripe fruit)" : "tomato (all fruit)"}, {"unripe fruit"}, {"everything else"}};
-  for (const ColourSample& c : gathered.samples) {
+  for (const ColorSample& c : gathered.samples) {
     Row& r = rows[c.tomato ? 0 : c.unripe_fruit ? 1 : 2];
     ++r.samples;
     r.called_tomato += model.predictExact(c.rgb) ? 1 : 0;
@@ -155,7 +155,7 @@ int runScoreSvm(ScoreSvmOptions o) {
     std::cout << std::left << std::setw(22) << r.name << std::right << std::setw(10) << r.samples << std::setw(15)
               << (r.samples ? percent(double(r.called_tomato) / double(r.samples)) : std::string("-")) << "\n";
   }
-  const ConfusionMatrix m = scoreColourModel(model, gathered.samples);
+  const ConfusionMatrix m = scoreColorModel(model, gathered.samples);
   std::cout << confusionText(m);
   return 0;
 }

@@ -16,7 +16,7 @@ add_library(cutpoint_core
   io/json_file.cpp
   io/pcd_io.cpp
   io/ply_io.cpp
-  pipeline/colour_model.cpp
+  pipeline/color_model.cpp
   pipeline/config.cpp
   pipeline/cut_selection.cpp
   pipeline/detector.cpp
@@ -33,8 +33,8 @@ add_library(cutpoint_core
   labels/annotation.cpp
   labels/annotation_detection.cpp
   labels/annotation_document.cpp
-  labels/colour_samples.cpp
-  eval/colour_validation.cpp
+  labels/color_samples.cpp
+  eval/color_validation.cpp
   eval/evaluation.cpp
   eval/stats_fit.cpp)
 cutpoint_target_defaults(cutpoint_core)

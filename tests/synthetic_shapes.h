@@ -7,7 +7,7 @@
 #include <random>
 
 #include "cutpoint/io/cloud.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 
 namespace cutpoint::testing {
@@ -61,10 +61,10 @@ inline void finish(Cloud& c) {
   c.height = 1;
 }
 
-inline ColourModel trainedRedModel(int lut_bits = 5) {
+inline ColorModel trainedRedModel(int lut_bits = 5) {
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> u(0, 255);
-  std::vector<ColourSample> samples;
+  std::vector<ColorSample> samples;
   for (int i = 0; i < 600; ++i) {
     const Rgb rgb{static_cast<std::uint8_t>(u(rng)), static_cast<std::uint8_t>(u(rng)),
                   static_cast<std::uint8_t>(u(rng))};
@@ -79,7 +79,7 @@ inline ColourModel trainedRedModel(int lut_bits = 5) {
   SvmTrainParams params;
   params.c = 10;
   params.gamma = 2e-4;
-  return ColourModel::train(samples, params, lut_bits);
+  return ColorModel::train(samples, params, lut_bits);
 }
 
 }  // namespace cutpoint::testing

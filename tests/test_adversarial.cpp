@@ -78,7 +78,7 @@ TEST(Adversarial, EveryPointIdentical) {
   EXPECT_TRUE(t.clusters.empty());  // one voxel is below min_cluster_voxels
 }
 
-TEST(Adversarial, OnlyTomatoColouredPoints) {
+TEST(Adversarial, OnlyTomatoColoredPoints) {
   // A 640x480 red wall: one cluster the size of the frame.
   Cloud c;
   c.width = 640;

@@ -22,7 +22,7 @@
 #include "cutpoint/io/errors.h"
 #include "cutpoint/labels/annotation.h"
 #include "cutpoint/labels/annotation_detection.h"
-#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/labels/color_samples.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/synth/synth.h"
 
@@ -143,7 +143,7 @@ TEST(Annotation, LabelledSceneSavesAndReloadsIdentically) {
   EXPECT_FALSE(reopened.recovered());
 
   // The labelled colour samples read the capture's colours back.
-  const GatheredSamples g = gatherColourSamples({file});
+  const GatheredSamples g = gatherColorSamples({file});
   ASSERT_EQ(g.samples.size(), 1500u + cloud.size() - 3000);
   std::size_t red = 0;
   for (const auto& s : g.samples) red += (s.tomato && s.rgb == Rgb{200, 30, 25}) ? 1 : 0;
@@ -543,7 +543,7 @@ CaptureLabels bigVersion(int k) {
   l.point_count = kBigPointCount;
   setVersion(l, k);
   for (std::uint32_t i = 0; i < 150000; ++i)
-    l.colour_samples[i * 13] = i % 5 == 0 ? SampleClass::Tomato : SampleClass::Background;
+    l.color_samples[i * 13] = i % 5 == 0 ? SampleClass::Tomato : SampleClass::Background;
   return l;
 }
 
@@ -670,7 +670,7 @@ TEST(AnnotationKill, SigkillDuringEditsLosesAtMostTheEditInFlight) {
   const std::string file = (dir / "big.labels.json").string();
   constexpr std::uint32_t kBlock = 400;
   CaptureLabels base = bigVersion(0);
-  base.colour_samples.clear();
+  base.color_samples.clear();
   saveLabels(base, file);
   // Step s adds block s of samples; the state after s steps is base + blocks [0, s).
   auto stepEdit = [&](int s) {
@@ -678,7 +678,7 @@ TEST(AnnotationKill, SigkillDuringEditsLosesAtMostTheEditInFlight) {
     for (std::uint32_t i = 0; i < kBlock; ++i) idx.push_back(static_cast<std::uint32_t>(s) * kBlock + i);
     return setSamplesEdit(idx, s % 2 ? SampleClass::Tomato : SampleClass::Background);
   };
-  auto stepsIn = [&](const CaptureLabels& l) { return static_cast<int>(l.colour_samples.size() / kBlock); };
+  auto stepsIn = [&](const CaptureLabels& l) { return static_cast<int>(l.color_samples.size() / kBlock); };
   DocumentOptions opts;
   opts.autosave_every_edits = 5;
   constexpr int kKills = 100 / kKillShare;

@@ -100,10 +100,10 @@ TEST(ImageFile, OurPngsReadBackInOpenCv) {
 TEST(ImageFile, BrokenFilesAreInputErrorsNamingTheFile) {
   const fs::path dir = cutpoint::testing::freshDir("broken");
   const std::string png = cutpoint::testing::slurp(kData / "scene_001.color.png");
-  cv::Mat colour(256, 256, CV_8UC3);  // noise: half the file ends inside the scan, after the headers
-  cv::RNG(3).fill(colour, cv::RNG::UNIFORM, 0, 256);
+  cv::Mat color(256, 256, CV_8UC3);  // noise: half the file ends inside the scan, after the headers
+  cv::RNG(3).fill(color, cv::RNG::UNIFORM, 0, 256);
   std::vector<std::uint8_t> jpeg_bytes;
-  ASSERT_TRUE(cv::imencode(".jpg", colour, jpeg_bytes));
+  ASSERT_TRUE(cv::imencode(".jpg", color, jpeg_bytes));
   const std::string jpeg(jpeg_bytes.begin(), jpeg_bytes.end());
   std::string bad_crc = png;
   bad_crc[bad_crc.size() / 2] ^= 0x5a;  // inside the image data: its CRC fails

@@ -27,13 +27,13 @@ const Rgb kGreen{40, 140, 40}, kRed{220, 30, 20};
 
 // Points on the z = kDepth plane every kStep over [x0, x1] x [y_high, y_low]
 // (camera frame: up is -y, so y_low > y_high is the lower edge).
-void addSheet(Cloud& cloud, float x0, float x1, float y_low, float y_high, const Rgb& colour) {
+void addSheet(Cloud& cloud, float x0, float x1, float y_low, float y_high, const Rgb& color) {
   const int nx = static_cast<int>(std::lround((x1 - x0) / kStep)),
             ny = static_cast<int>(std::lround((y_low - y_high) / kStep));
   for (int i = 0; i <= nx; ++i)
     for (int j = 0; j <= ny; ++j) {
       cloud.points.emplace_back(x0 + static_cast<float>(i) * kStep, y_low - static_cast<float>(j) * kStep, kDepth);
-      cloud.colors.push_back(colour);
+      cloud.colors.push_back(color);
     }
 }
 

@@ -279,7 +279,7 @@ TEST_F(LoaderTest, AsciiRowWithTheWrongCountNamesTheLine) {
               "line 12: vertex 1 has 7 values");
 }
 
-TEST_F(LoaderTest, FloatColoursFollowOneScalePerFile) {
+TEST_F(LoaderTest, FloatColorsFollowOneScalePerFile) {
   const std::string ply =
       "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
       "property float red\nproperty float green\nproperty float blue\nend_header\n";

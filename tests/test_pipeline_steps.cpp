@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "cutpoint/io/assets.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/cut_selection.h"
 #include "cutpoint/pipeline/expansion.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
@@ -41,7 +41,7 @@ Cloud block(int n, float s, const Rgb& rgb = kGreen) {
 
 }  // namespace
 
-TEST(VoxelGrid, CountsAdjacencyAndColour) {
+TEST(VoxelGrid, CountsAdjacencyAndColor) {
   const float s = 0.01f;
   Cloud c = block(3, s);
   c.colors[0] = {0, 0, 0};
@@ -263,29 +263,29 @@ TEST(VoxelGrid, EmptyAndAllInvalidClouds) {
 // Cells decided on first use, one at a time or in batches, from several
 // threads, agree with the SVM at each cell's centre (what the whole table
 // built at load gave).
-TEST(ColourModel, LazyCellsMatchTheSvmAtTheCellCentre) {
-  const ColourModel model = ColourModel::load(resolveAsset("svm.yml"), 5);
-  std::vector<Rgb> colours;  // every 7th cell of the 2^15, at a corner of the cell
+TEST(ColorModel, LazyCellsMatchTheSvmAtTheCellCentre) {
+  const ColorModel model = ColorModel::load(resolveAsset("svm.yml"), 5);
+  std::vector<Rgb> colors;  // every 7th cell of the 2^15, at a corner of the cell
   for (int cell = 0; cell < (1 << 15); cell += 7)
-    colours.push_back(
+    colors.push_back(
         {std::uint8_t((cell >> 10) << 3), std::uint8_t(((cell >> 5) & 31) << 3), std::uint8_t((cell & 31) << 3)});
-  std::vector<std::uint8_t> expected(colours.size());
-  for (std::size_t i = 0; i < colours.size(); ++i)
+  std::vector<std::uint8_t> expected(colors.size());
+  for (std::size_t i = 0; i < colors.size(); ++i)
     expected[i] = model.predictExact(
-        {std::uint8_t(colours[i][0] + 4), std::uint8_t(colours[i][1] + 4), std::uint8_t(colours[i][2] + 4)});
+        {std::uint8_t(colors[i][0] + 4), std::uint8_t(colors[i][1] + 4), std::uint8_t(colors[i][2] + 4)});
   ASSERT_NE(std::count(expected.begin(), expected.end(), 1), 0);
   ASSERT_NE(std::count(expected.begin(), expected.end(), 0), 0);
-  const ColourModel copy = model;  // shares the cells
-  std::vector<std::uint8_t> batch(colours.size()), single(colours.size());
-  std::thread other([&] { copy.classify(colours.data(), colours.size(), batch.data()); });
-  for (std::size_t i = colours.size(); i-- > 0;) single[i] = model.isTomato(colours[i]);
+  const ColorModel copy = model;  // shares the cells
+  std::vector<std::uint8_t> batch(colors.size()), single(colors.size());
+  std::thread other([&] { copy.classify(colors.data(), colors.size(), batch.data()); });
+  for (std::size_t i = colors.size(); i-- > 0;) single[i] = model.isTomato(colors[i]);
   other.join();
   EXPECT_EQ(batch, expected);
   EXPECT_EQ(single, expected);
 }
 
 TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {
-  const ColourModel model = trainedRedModel();
+  const ColorModel model = trainedRedModel();
   Cloud c;
   addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
   addSphere(c, {0.1f, 0.f, 0.5f}, 0.02f, kRed);
@@ -310,7 +310,7 @@ TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {
 }
 
 TEST(TomatoClusters, TouchingSpheresMergeIntoOneTruss) {
-  const ColourModel model = trainedRedModel();
+  const ColorModel model = trainedRedModel();
   Cloud c;
   addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
   addSphere(c, {0.038f, 0.01f, 0.5f}, 0.02f, kRed);

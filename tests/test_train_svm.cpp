@@ -1,4 +1,4 @@
-// Colour samples and SVM training (core/labels/colour_samples.h, colour_validation.h,
+// Colour samples and SVM training (core/labels/color_samples.h, color_validation.h,
 // `cutpoint train-svm`): sampling from each source kind, seeded balanced
 // subsampling, k-fold scores, the command end to end, and an SVM trained on
 // the real frames' fruit labels scored on a held-out frame next to the
@@ -13,13 +13,13 @@
 #include <random>
 #include <regex>
 
-#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/eval/color_validation.h"
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/cloud_writer.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/labels/annotation.h"
-#include "cutpoint/labels/colour_samples.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/color_samples.h"
+#include "cutpoint/pipeline/color_model.h"
 
 namespace fs = std::filesystem;
 using namespace cutpoint;
@@ -36,10 +36,10 @@ fs::path freshDir(const std::string& name) {
 std::uint8_t clampByte(double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); }
 
 // Red tomatoes against green leaves and brown stems, with sensor-like noise.
-std::vector<ColourSample> redVersusGreen(int n, std::uint64_t seed) {
+std::vector<ColorSample> redVersusGreen(int n, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 12.0);
-  std::vector<ColourSample> out;
+  std::vector<ColorSample> out;
   for (int i = 0; i < n; ++i) {
     const bool tomato = i % 2 == 0;
     const double base[3][3] = {{190, 40, 30}, {70, 130, 50}, {110, 90, 60}};
@@ -50,8 +50,8 @@ std::vector<ColourSample> redVersusGreen(int n, std::uint64_t seed) {
   return out;
 }
 
-std::size_t countTomato(const std::vector<ColourSample>& s) {
-  return static_cast<std::size_t>(std::count_if(s.begin(), s.end(), [](const ColourSample& c) { return c.tomato; }));
+std::size_t countTomato(const std::vector<ColorSample>& s) {
+  return static_cast<std::size_t>(std::count_if(s.begin(), s.end(), [](const ColorSample& c) { return c.tomato; }));
 }
 
 int run(const std::string& args, std::string* out = nullptr, std::string* err = nullptr) {
@@ -69,7 +69,7 @@ int run(const std::string& args, std::string* out = nullptr, std::string* err = 
 // A generated-style cloud: per-point labels 2 (ripe fruit), 4 (unripe), 3 (leaf).
 Cloud labelledCloud() {
   Cloud c;
-  const std::vector<ColourSample> s = redVersusGreen(600, 5);
+  const std::vector<ColorSample> s = redVersusGreen(600, 5);
   for (std::size_t i = 0; i < s.size(); ++i) {
     c.points.push_back(Eigen::Vector3f(0.001f * static_cast<float>(i), 0, 0.5f));
     c.colors.push_back(s[i].rgb);
@@ -81,8 +81,8 @@ Cloud labelledCloud() {
 
 }  // namespace
 
-TEST(ColourSamples, SubsamplingIsCappedSeededAndKeepsOrder) {
-  std::vector<ColourSample> all = redVersusGreen(1000, 1);
+TEST(ColorSamples, SubsamplingIsCappedSeededAndKeepsOrder) {
+  std::vector<ColorSample> all = redVersusGreen(1000, 1);
   all.resize(700);                                                     // 350 tomato, 350 other
   for (int i = 0; i < 300; ++i) all.push_back({Rgb{1, 2, 3}, false});  // 650 background
   const auto a = subsamplePerClass(all, 400, 7), b = subsamplePerClass(all, 400, 7), c = subsamplePerClass(all, 400, 8);
@@ -99,7 +99,7 @@ TEST(ColourSamples, SubsamplingIsCappedSeededAndKeepsOrder) {
   EXPECT_EQ(labelImageFor("d/x.png"), "");
 }
 
-TEST(ColourSamples, EverySourceKindIsRead) {
+TEST(ColorSamples, EverySourceKindIsRead) {
   const fs::path dir = freshDir("sources");
   // 1. A cloud with per-point labels.
   const Cloud cloud = labelledCloud();
@@ -128,11 +128,11 @@ TEST(ColourSamples, EverySourceKindIsRead) {
   // 3. A labels file whose colour samples name points of its capture.
   CaptureLabels labels;
   labels.capture = "labelled.pcd";
-  labels.colour_samples = {{0, SampleClass::Tomato}, {1, SampleClass::Background}, {2, SampleClass::Tomato}};
+  labels.color_samples = {{0, SampleClass::Tomato}, {1, SampleClass::Background}, {2, SampleClass::Tomato}};
   writePcd(cloud, (dir / "labelled.pcd").string(), CloudFormat::PcdAscii);
   saveLabels(labels, (dir / "labelled.labels.json").string());
 
-  const GatheredSamples g = gatherColourSamples({dir.string()});
+  const GatheredSamples g = gatherColorSamples({dir.string()});
   ASSERT_EQ(g.sources.size(), 3u);  // labelled.pcd's own point labels are not used twice
   std::size_t total = 0;
   for (const auto& s : g.sources) total += s.tomato + s.background;
@@ -140,14 +140,14 @@ TEST(ColourSamples, EverySourceKindIsRead) {
   EXPECT_EQ(g.samples.size(), 3u + 600u + 19u);
   EXPECT_EQ(countTomato(g.samples), 2u + 300u + 2u);
 
-  EXPECT_THROW(gatherColourSamples({(dir / "missing").string()}), InputError);
+  EXPECT_THROW(gatherColorSamples({(dir / "missing").string()}), InputError);
   const fs::path empty = freshDir("empty");
-  EXPECT_THROW(gatherColourSamples({empty.string()}), InputError);
+  EXPECT_THROW(gatherColorSamples({empty.string()}), InputError);
   cv::imwrite((dir / "frame" / "label.png").string(), cv::Mat(3, 3, CV_8UC1, cv::Scalar(2)));
-  EXPECT_THROW(gatherColourSamples({(dir / "frame").string()}), InputError);  // size mismatch
+  EXPECT_THROW(gatherColorSamples({(dir / "frame").string()}), InputError);  // size mismatch
 }
 
-TEST(ColourValidation, KFoldOnSeparableColoursIsHighAndDeterministic) {
+TEST(ColorValidation, KFoldOnSeparableColorsIsHighAndDeterministic) {
   const auto samples = redVersusGreen(800, 3);
   SvmTrainParams params;
   const CrossValidation a = crossValidate(samples, params, 5, 11);
@@ -178,7 +178,7 @@ TEST(TrainSvmCommand, TrainsWritesALoadableModelOrFailsCleanly) {
       << err;
   EXPECT_NE(out.find("3-fold cross-validation: accuracy"), std::string::npos) << out;
   EXPECT_NE(out.find("predicted tomato"), std::string::npos) << out;
-  const ColourModel m = ColourModel::load(model, 0);
+  const ColorModel m = ColorModel::load(model, 0);
   EXPECT_TRUE(m.predictExact(Rgb{195, 40, 30}));
   EXPECT_FALSE(m.predictExact(Rgb{70, 130, 50}));
 
@@ -203,13 +203,13 @@ TEST(TrainSvmCommand, RipeRuleMakesGreenFruitBackgroundAndScoreSvmReportsEachKin
   cv::imwrite((dir / "color.png").string(), color);
   cv::imwrite((dir / "label.png").string(), label);
   GatherOptions options;
-  EXPECT_EQ(countTomato(gatherColourSamples({dir.string()}, options).samples), 12u);
+  EXPECT_EQ(countTomato(gatherColorSamples({dir.string()}, options).samples), 12u);
   options.ripe.min_red_excess = 40;
-  const GatheredSamples g = gatherColourSamples({dir.string()}, options);
+  const GatheredSamples g = gatherColorSamples({dir.string()}, options);
   ASSERT_EQ(g.samples.size(), 24u);
   EXPECT_EQ(countTomato(g.samples), 6u);
   std::size_t unripe = 0;
-  for (const ColourSample& c : g.samples) {
+  for (const ColorSample& c : g.samples) {
     unripe += c.unripe_fruit ? 1 : 0;
     EXPECT_FALSE(c.tomato && c.unripe_fruit);
     if (c.tomato) {
@@ -231,12 +231,12 @@ TEST(TrainSvmCommand, RipeRuleMakesGreenFruitBackgroundAndScoreSvmReportsEachKin
 
 // Samples of a real frame: every pixel, or only those with depth (the
 // points the detector actually classifies).
-std::vector<ColourSample> frameSamples(const fs::path& frame, bool with_depth_only) {
+std::vector<ColorSample> frameSamples(const fs::path& frame, bool with_depth_only) {
   const auto all = samplesFromLabelImage((frame / "color.png").string(), (frame / "label.png").string(), {});
   if (!with_depth_only) return all;
   const cv::Mat depth = cv::imread((frame / "depth.png").string(), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(static_cast<std::size_t>(depth.total()), all.size()) << "every pixel of the colour image is a sample";
-  std::vector<ColourSample> out;
+  std::vector<ColorSample> out;
   for (std::size_t i = 0; i < all.size() && i < depth.total(); ++i)
     if (depth.at<std::uint16_t>(static_cast<int>(i / depth.cols), static_cast<int>(i % depth.cols)) > 0)
       out.push_back(all[i]);
@@ -260,7 +260,7 @@ TEST(TrainSvmReal, HeldOutFrameAccuracyNextToTheDefaultModel) {
     if (!fs::exists(real / f / "label.png")) GTEST_SKIP() << "real frame " << f << " is missing";
   const std::string default_model = std::string(CUTPOINT_SOURCE_DIR) + "/assets/svm.yml";
   ASSERT_TRUE(fs::exists(default_model)) << "the shipped default model is missing";
-  const ColourModel shipped = ColourModel::load(default_model, 0);
+  const ColorModel shipped = ColorModel::load(default_model, 0);
 
   for (const std::string held_out : {"20230525_p7", "20230628_p5"}) {
     GatherOptions gather;
@@ -269,14 +269,14 @@ TEST(TrainSvmReal, HeldOutFrameAccuracyNextToTheDefaultModel) {
     std::vector<std::string> paths;
     for (const auto& f : frames)
       if (f != held_out) paths.push_back((real / f).string());
-    const GatheredSamples train = gatherColourSamples(paths, gather);
+    const GatheredSamples train = gatherColorSamples(paths, gather);
     ASSERT_EQ(train.sources.size(), frames.size() - 1);
     const auto balanced = subsamplePerClass(train.samples, 2000, 5);
-    const ColourModel trained = ColourModel::train(balanced, SvmTrainParams{}, 0);
+    const ColorModel trained = ColorModel::train(balanced, SvmTrainParams{}, 0);
 
     for (bool with_depth_only : {false, true}) {
       const auto test = frameSamples(real / held_out, with_depth_only);
-      const ConfusionMatrix t = scoreColourModel(trained, test), d = scoreColourModel(shipped, test);
+      const ConfusionMatrix t = scoreColorModel(trained, test), d = scoreColorModel(shipped, test);
       std::printf(
           "[ real    ] held-out %s, %s: %zu samples, %.2f %% fruit; trained on %zu balanced samples of the "
           "other %zu frames\n",

@@ -100,9 +100,9 @@ inline bool isIntegerText(std::string_view token) {
 // Float colour channels follow one rule per file, decided over all its
 // values: if none exceeds 1.0 the file is on a 0..1 scale, else on 0..255.
 // Deciding per value would read (200, 1, 30) as (200, 255, 30).
-inline double floatColourScale(double max_value) { return max_value <= 1.0 ? 255.0 : 1.0; }
+inline double floatColorScale(double max_value) { return max_value <= 1.0 ? 255.0 : 1.0; }
 
-inline std::uint8_t colourByte(double v) {
+inline std::uint8_t colorByte(double v) {
   if (!std::isfinite(v)) return 0;
   return static_cast<std::uint8_t>(std::clamp(std::lround(std::clamp(v, -1.0, 512.0)), 0L, 255L));
 }

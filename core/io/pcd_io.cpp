@@ -161,7 +161,7 @@ std::uint16_t toLabel(double l) { return std::isfinite(l) && l >= 0 && l <= 6553
 
 // Separate float r g b channels are kept until the whole file is read, so
 // the 0..1 or 0..255 scale is decided once for the file.
-struct FloatColours {
+struct FloatColors {
   std::vector<float> values;  // 3 per point
   double max_value = -std::numeric_limits<double>::infinity();
   void set(std::size_t i, double r, double g, double b) {
@@ -172,10 +172,10 @@ struct FloatColours {
       if (std::isfinite(v)) max_value = std::max(max_value, v);
   }
   void apply(Cloud& cloud) const {
-    const double scale = detail::floatColourScale(max_value);
+    const double scale = detail::floatColorScale(max_value);
     for (std::size_t i = 0; i < cloud.size(); ++i)
-      cloud.colors[i] = {detail::colourByte(values[3 * i] * scale), detail::colourByte(values[3 * i + 1] * scale),
-                         detail::colourByte(values[3 * i + 2] * scale)};
+      cloud.colors[i] = {detail::colorByte(values[3 * i] * scale), detail::colorByte(values[3 * i + 1] * scale),
+                         detail::colorByte(values[3 * i + 2] * scale)};
   }
 };
 
@@ -190,7 +190,7 @@ Cloud emptyCloud(const PcdHeader& h, const PcdFields& f, const std::string& file
   return cloud;
 }
 
-bool separateFloatColour(const PcdFields& f) {
+bool separateFloatColor(const PcdFields& f) {
   return !f.packed && (f.r->type == 'F' || f.g->type == 'F' || f.b->type == 'F');
 }
 
@@ -228,15 +228,14 @@ void decodeBinary(const unsigned char* base, bool by_field, const PcdHeader& h, 
     for (std::size_t i = 0; i < n; ++i) cloud.colors[i] = unpack(detail::load<std::uint32_t>(c.at(i)));
   } else {
     const Column r = column(f.r), g = column(f.g), b = column(f.b);
-    if (separateFloatColour(f)) {
-      FloatColours floats;
+    if (separateFloatColor(f)) {
+      FloatColors floats;
       floats.values.resize(3 * n);
       for (std::size_t i = 0; i < n; ++i) floats.set(i, r.value(i), g.value(i), b.value(i));
       floats.apply(cloud);
     } else {
       for (std::size_t i = 0; i < n; ++i)
-        cloud.colors[i] = {detail::colourByte(r.value(i)), detail::colourByte(g.value(i)),
-                           detail::colourByte(b.value(i))};
+        cloud.colors[i] = {detail::colorByte(r.value(i)), detail::colorByte(g.value(i)), detail::colorByte(b.value(i))};
     }
   }
   if (f.label) {
@@ -324,8 +323,8 @@ class AsciiRows {
       : h_(h), f_(f), file_(file), cloud_(cloud) {
     for (const auto& field : h.fields) values_ += static_cast<std::size_t>(field.count);
     row_.resize(values_);
-    float_colour_ = separateFloatColour(f);
-    if (float_colour_) floats_.values.resize(3 * h.points);
+    float_color_ = separateFloatColor(f);
+    if (float_color_) floats_.values.resize(3 * h.points);
   }
 
   void read(std::string_view text) {
@@ -343,7 +342,7 @@ class AsciiRows {
     if (rows < h_.points)
       throw InputError(file_, "truncated: the header declares " + std::to_string(h_.points) + " points but only " +
                                   std::to_string(rows) + " data lines follow");
-    if (float_colour_) floats_.apply(cloud_);
+    if (float_color_) floats_.apply(cloud_);
     if (!packed_as_integer_.empty())
       detail::warn(file_, "field '" + f_.packed->name + "' is declared TYPE F but holds integer text (" +
                               detail::quoted(packed_as_integer_) +
@@ -364,7 +363,7 @@ class AsciiRows {
         if (token.empty())
           fail(line_number, std::to_string(k) + " values, but the header's fields need " + std::to_string(values_));
         if (&field == f_.packed && c == 0) {
-          packed_bits = packedColour(token, field, line_number);
+          packed_bits = packedColor(token, field, line_number);
           continue;
         }
         if (!detail::parseNumber(token, row_[k]))
@@ -382,10 +381,10 @@ class AsciiRows {
     cloud_.points[i] = Eigen::Vector3f(detail::toFloat(v(f_.x)), detail::toFloat(v(f_.y)), detail::toFloat(v(f_.z)));
     if (f_.packed)
       cloud_.colors[i] = unpack(packed_bits);
-    else if (float_colour_)
+    else if (float_color_)
       floats_.set(i, v(f_.r), v(f_.g), v(f_.b));
     else
-      cloud_.colors[i] = {detail::colourByte(v(f_.r)), detail::colourByte(v(f_.g)), detail::colourByte(v(f_.b))};
+      cloud_.colors[i] = {detail::colorByte(v(f_.r)), detail::colorByte(v(f_.g)), detail::colorByte(v(f_.b))};
     if (f_.label) cloud_.labels[i] = toLabel(v(f_.label));
   }
 
@@ -401,7 +400,7 @@ class AsciiRows {
   // A packed colour as text: TYPE U/I hold the integer; TYPE F holds the
   // float whose bits are the colour, except that integer text in a TYPE F
   // field ("4278190080", as some writers print it) is the integer itself.
-  std::uint32_t packedColour(std::string_view token, const PcdField& field, std::size_t line_number) {
+  std::uint32_t packedColor(std::string_view token, const PcdField& field, std::size_t line_number) {
     const bool integer_text = detail::isIntegerText(token);
     if (field.type != 'F' || integer_text) {
       double v = 0;
@@ -426,8 +425,8 @@ class AsciiRows {
   Cloud& cloud_;
   std::size_t values_ = 0;
   std::vector<double> row_;
-  bool float_colour_ = false;
-  FloatColours floats_;
+  bool float_color_ = false;
+  FloatColors floats_;
   std::string packed_as_integer_;  // first such token, for the warning
 };
 

@@ -153,7 +153,7 @@ struct VertexLayout {
   int x = -1, y = -1, z = -1, r = -1, g = -1, b = -1, label = -1;
   std::vector<std::size_t> offsets;
   std::size_t size = 0;
-  bool float_colour = false;
+  bool float_color = false;
 };
 
 VertexLayout vertexLayout(const PlyElement& vertex, const std::string& file) {
@@ -180,7 +180,7 @@ VertexLayout vertexLayout(const PlyElement& vertex, const std::string& file) {
   }
   if (v.x < 0 || v.y < 0 || v.z < 0) throw InputError(file, "PLY vertices have no x y z properties");
   if (v.r < 0 || v.g < 0 || v.b < 0) throw InputError(file, "no colour (PLY vertices need red green blue properties)");
-  v.float_colour = vertex.props[v.r].type == 'F' || vertex.props[v.g].type == 'F' || vertex.props[v.b].type == 'F';
+  v.float_color = vertex.props[v.r].type == 'F' || vertex.props[v.g].type == 'F' || vertex.props[v.b].type == 'F';
   return v;
 }
 
@@ -190,34 +190,34 @@ struct VertexSink {
   const VertexLayout& layout;
   Cloud& cloud;
   std::vector<float> floats;
-  double max_colour = -std::numeric_limits<double>::infinity();
+  double max_color = -std::numeric_limits<double>::infinity();
 
   void put(std::size_t i, const double* values) {
     cloud.points[i] = Eigen::Vector3f(detail::toFloat(values[layout.x]), detail::toFloat(values[layout.y]),
                                       detail::toFloat(values[layout.z]));
     const double r = values[layout.r], g = values[layout.g], b = values[layout.b];
-    if (layout.float_colour)
-      putColour(i, r, g, b);
+    if (layout.float_color)
+      putColor(i, r, g, b);
     else
-      cloud.colors[i] = {detail::colourByte(r), detail::colourByte(g), detail::colourByte(b)};
+      cloud.colors[i] = {detail::colorByte(r), detail::colorByte(g), detail::colorByte(b)};
     if (layout.label >= 0) putLabel(i, values[layout.label]);
   }
-  void putColour(std::size_t i, double r, double g, double b) {  // float colours only
+  void putColor(std::size_t i, double r, double g, double b) {  // float colours only
     floats[3 * i] = static_cast<float>(r);
     floats[3 * i + 1] = static_cast<float>(g);
     floats[3 * i + 2] = static_cast<float>(b);
     for (const double c : {r, g, b})
-      if (std::isfinite(c)) max_colour = std::max(max_colour, c);
+      if (std::isfinite(c)) max_color = std::max(max_color, c);
   }
   void putLabel(std::size_t i, double l) {
     cloud.labels[i] = std::isfinite(l) ? static_cast<std::uint16_t>(std::clamp(l, 0.0, 65535.0)) : 0;
   }
   void finish() {
-    if (!layout.float_colour) return;
-    const double scale = detail::floatColourScale(max_colour);
+    if (!layout.float_color) return;
+    const double scale = detail::floatColorScale(max_color);
     for (std::size_t i = 0; i < cloud.size(); ++i)
-      cloud.colors[i] = {detail::colourByte(floats[3 * i] * scale), detail::colourByte(floats[3 * i + 1] * scale),
-                         detail::colourByte(floats[3 * i + 2] * scale)};
+      cloud.colors[i] = {detail::colorByte(floats[3 * i] * scale), detail::colorByte(floats[3 * i + 1] * scale),
+                         detail::colorByte(floats[3 * i + 2] * scale)};
   }
 };
 
@@ -243,12 +243,12 @@ void decodeBinaryVertices(const unsigned char* body, const PlyElement& vertex, c
   }
   if (is(layout.r, 'U', 1) && is(layout.g, 'U', 1) && is(layout.b, 'U', 1)) {
     for (std::size_t i = 0; i < n; ++i) cloud.colors[i] = {*at(layout.r, i), *at(layout.g, i), *at(layout.b, i)};
-  } else if (layout.float_colour) {
-    for (std::size_t i = 0; i < n; ++i) sink.putColour(i, value(layout.r, i), value(layout.g, i), value(layout.b, i));
+  } else if (layout.float_color) {
+    for (std::size_t i = 0; i < n; ++i) sink.putColor(i, value(layout.r, i), value(layout.g, i), value(layout.b, i));
   } else {
     for (std::size_t i = 0; i < n; ++i)
-      cloud.colors[i] = {detail::colourByte(value(layout.r, i)), detail::colourByte(value(layout.g, i)),
-                         detail::colourByte(value(layout.b, i))};
+      cloud.colors[i] = {detail::colorByte(value(layout.r, i)), detail::colorByte(value(layout.g, i)),
+                         detail::colorByte(value(layout.b, i))};
   }
   if (layout.label >= 0)
     for (std::size_t i = 0; i < n; ++i) sink.putLabel(i, value(layout.label, i));
@@ -304,7 +304,7 @@ Cloud loadPly(const std::string& file) {
   cloud.width = static_cast<int>(n);
   cloud.height = 1;
   VertexSink sink{layout, cloud, {}};
-  if (layout.float_colour) sink.floats.resize(3 * n);
+  if (layout.float_color) sink.floats.resize(3 * n);
   std::vector<double> values(vertex.props.size());
   const std::size_t props = vertex.props.size();
 

@@ -75,7 +75,7 @@ void readSampleList(const json& cs, const char* key, SampleClass c, CaptureLabel
         v.get<std::int64_t>() > std::numeric_limits<std::uint32_t>::max())
       throw InputError(origin, std::string("colour_samples.") + key + " holds a value that is not a point index");
     const auto index = static_cast<std::uint32_t>(v.get<std::int64_t>());
-    auto [pos, inserted] = labels.colour_samples.emplace(index, c);
+    auto [pos, inserted] = labels.color_samples.emplace(index, c);
     if (!inserted && pos->second != c)
       throw InputError(origin, "point " + std::to_string(index) + " is both a tomato and a background sample");
   }
@@ -105,19 +105,19 @@ bool LabelledTarget::operator==(const LabelledTarget& o) const {
 }
 
 SampleClass CaptureLabels::sampleClass(std::uint32_t index) const {
-  auto it = colour_samples.find(index);
-  return it == colour_samples.end() ? SampleClass::None : it->second;
+  auto it = color_samples.find(index);
+  return it == color_samples.end() ? SampleClass::None : it->second;
 }
 
 std::size_t CaptureLabels::countSamples(SampleClass c) const {
   std::size_t n = 0;
-  for (const auto& [index, cls] : colour_samples) n += cls == c ? 1 : 0;
+  for (const auto& [index, cls] : color_samples) n += cls == c ? 1 : 0;
   return n;
 }
 
 bool CaptureLabels::operator==(const CaptureLabels& o) const {
   return capture == o.capture && up == o.up && point_count == o.point_count && targets == o.targets &&
-         colour_samples == o.colour_samples;
+         color_samples == o.color_samples;
 }
 
 // --- files ------------------------------------------------------------------
@@ -170,7 +170,7 @@ void validateLabels(const CaptureLabels& labels, const std::string& origin) {
       checkPoint(w.b, name + " width end");
     }
   }
-  for (const auto& [index, cls] : labels.colour_samples) {
+  for (const auto& [index, cls] : labels.color_samples) {
     if (cls == SampleClass::None) throw InputError(origin, "internal: a colour sample without a class");
     if (labels.point_count >= 0 && static_cast<std::int64_t>(index) >= labels.point_count)
       throw InputError(origin, "colour sample index " + std::to_string(index) + " is beyond the capture's " +
@@ -279,7 +279,7 @@ std::string labelsToJsonText(const CaptureLabels& labels) {
     targets.push_back(std::move(tj));
   }
   json tomato = json::array(), background = json::array();
-  for (const auto& [index, cls] : labels.colour_samples)
+  for (const auto& [index, cls] : labels.color_samples)
     (cls == SampleClass::Tomato ? tomato : background).push_back(index);
   json j{{"schema", kLabelsSchema}, {"version", kLabelsVersion}, {"capture", labels.capture}};
   if (labels.up) j["up"] = vec3Json(*labels.up);

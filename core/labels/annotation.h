@@ -76,7 +76,7 @@ struct CaptureLabels {
   std::optional<Eigen::Vector3d> up;  // the capture's up, if the labeller set one
   std::int64_t point_count = -1;      // points in the capture (-1 unknown); indices stay below
   std::vector<LabelledTarget> targets;
-  std::map<std::uint32_t, SampleClass> colour_samples;  // only Tomato / Background stored
+  std::map<std::uint32_t, SampleClass> color_samples;  // only Tomato / Background stored
 
   SampleClass sampleClass(std::uint32_t index) const;
   std::size_t countSamples(SampleClass c) const;

@@ -156,9 +156,9 @@ struct Applier {
     for (const auto& [index, cls] : e.changes) {
       inverse.changes.emplace_back(index, labels.sampleClass(index));
       if (cls == SampleClass::None)
-        labels.colour_samples.erase(index);
+        labels.color_samples.erase(index);
       else
-        labels.colour_samples[index] = cls;
+        labels.color_samples[index] = cls;
     }
     std::reverse(inverse.changes.begin(), inverse.changes.end());
     return inverse;

@@ -24,7 +24,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("min_points_per_sparse_voxel", c.min_points_per_sparse_voxel);
   v("min_points_per_dense_voxel", c.min_points_per_dense_voxel);
   v("svm_file", c.svm_file);
-  v("colour_lut_bits", c.colour_lut_bits);
+  v("colour_lut_bits", c.color_lut_bits);
   v("min_cluster_voxels", c.min_cluster_voxels);
   v("up", c.up);
   v("max_growth_height", c.max_growth_height);
@@ -129,7 +129,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   if (!c.up.allFinite() || c.up.norm() < 1e-6f) throw InputError(origin, "'up' must be a non-zero finite vector");
   if (c.min_points_per_sparse_voxel < 1 || c.min_points_per_dense_voxel < 1)
     throw InputError(origin, "'min_points_per_*_voxel' must be at least 1");
-  if (c.colour_lut_bits < 0 || c.colour_lut_bits > 7) throw InputError(origin, "'colour_lut_bits' must be 0..7");
+  if (c.color_lut_bits < 0 || c.color_lut_bits > 7) throw InputError(origin, "'colour_lut_bits' must be 0..7");
   if (c.min_cluster_voxels < 1) throw InputError(origin, "'min_cluster_voxels' must be at least 1");
   if (c.max_paths < 1) throw InputError(origin, "'max_paths' must be at least 1");
   if (c.hill_climb_window < 1) throw InputError(origin, "'hill_climb_window' must be at least 1");

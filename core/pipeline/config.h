@@ -26,7 +26,7 @@ struct DetectorConfig {
 
   // --- Step 2: colour classification and tomato clusters.
   std::string svm_file = "svm.yml";  // relative paths resolve against assets/
-  int colour_lut_bits = 5;           // SVM decisions cached on a 2^bits RGB grid; 0 = exact
+  int color_lut_bits = 5;            // SVM decisions cached on a 2^bits RGB grid; 0 = exact
   int min_cluster_voxels = 4;        // sparse voxels; smaller clusters are dropped
 
   // --- Step 3: upward expansion on dense voxels.

@@ -56,13 +56,13 @@ std::string combineReasons(const std::vector<DirectionTrace>& directions) {
 
 }  // namespace
 
-Detector::Detector(DetectorConfig config, PeduncleStats stats, ColourModel colour)
-    : config_(std::move(config)), stats_(std::move(stats)), colour_(std::move(colour)) {}
+Detector::Detector(DetectorConfig config, PeduncleStats stats, ColorModel color)
+    : config_(std::move(config)), stats_(std::move(stats)), color_(std::move(color)) {}
 
 Detector Detector::fromConfig(const DetectorConfig& config) {
   validateConfig(config, "config");
   return Detector(config, loadStats(resolveAsset(config.stats_file)),
-                  ColourModel::load(resolveAsset(config.svm_file), config.colour_lut_bits));
+                  ColorModel::load(resolveAsset(config.svm_file), config.color_lut_bits));
 }
 
 Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& up) const {
@@ -77,9 +77,9 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   t.sparse = VoxelGrid::build(*cloud, config_.sparse_voxel_size, config_.min_points_per_sparse_voxel, nullptr,
                               config_.max_range);
   t.timings.voxelize += clock.lap();
-  t.sparse_is_tomato = classifyVoxels(t.sparse, colour_);
+  t.sparse_is_tomato = classifyVoxels(t.sparse, color_);
   t.timings.classify += clock.lap();
-  t.clusters = growTomatoClusters(*cloud, t.sparse, t.sparse_is_tomato, colour_, t.up, config_.min_cluster_voxels,
+  t.clusters = growTomatoClusters(*cloud, t.sparse, t.sparse_is_tomato, color_, t.up, config_.min_cluster_voxels,
                                   &t.sparse_cluster);
   t.timings.cluster += clock.lap();
 
@@ -87,7 +87,7 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   const std::vector<int> region = denseRegionPoints(t);
   t.dense = VoxelGrid::build(*cloud, config_.dense_voxel_size, config_.min_points_per_dense_voxel, &region);
   t.timings.voxelize += clock.lap();
-  t.dense_is_tomato = classifyVoxels(t.dense, colour_);
+  t.dense_is_tomato = classifyVoxels(t.dense, color_);
   t.timings.classify += clock.lap();
 
   // Steps 3-5, one target per cluster.

@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
@@ -15,7 +15,7 @@ namespace cutpoint {
 
 class Detector {
  public:
-  Detector(DetectorConfig config, PeduncleStats stats, ColourModel colour);
+  Detector(DetectorConfig config, PeduncleStats stats, ColorModel color);
   // Loads stats_file and svm_file named by the config (resolved against assets/).
   static Detector fromConfig(const DetectorConfig& config);
 
@@ -23,7 +23,7 @@ class Detector {
 
   const DetectorConfig& config() const { return config_; }
   const PeduncleStats& stats() const { return stats_; }
-  const ColourModel& colour() const { return colour_; }
+  const ColorModel& color() const { return color_; }
 
  private:
   // Steps 3-5 for one cluster: expansion, then the stem and the traced
@@ -36,7 +36,7 @@ class Detector {
 
   DetectorConfig config_;
   PeduncleStats stats_;
-  ColourModel colour_;
+  ColorModel color_;
 };
 
 }  // namespace cutpoint

@@ -4,7 +4,7 @@
 
 namespace cutpoint {
 
-std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColourModel& model) {
+std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColorModel& model) {
   std::vector<std::uint8_t> labels(grid.size());
   model.classify(grid.meanColors().data(), labels.size(), labels.data());
   return labels;
@@ -15,7 +15,7 @@ namespace {
 // The highest point along up. A cluster's top voxel also holds calyx and
 // peduncle points, so points whose own colour is tomato are preferred; a
 // cluster with none (dark, mixed voxels) falls back to all its points.
-void locateFruitTop(const Cloud& cloud, const VoxelGrid& grid, const ColourModel& model, const Eigen::Vector3f& up,
+void locateFruitTop(const Cloud& cloud, const VoxelGrid& grid, const ColorModel& model, const Eigen::Vector3f& up,
                     TomatoCluster& cluster) {
   float best_tomato = -std::numeric_limits<float>::infinity(), best_any = best_tomato;
   int tomato_point = -1, any_point = -1;
@@ -44,7 +44,7 @@ void locateFruitTop(const Cloud& cloud, const VoxelGrid& grid, const ColourModel
 }  // namespace
 
 std::vector<TomatoCluster> growTomatoClusters(const Cloud& cloud, const VoxelGrid& grid,
-                                              const std::vector<std::uint8_t>& is_tomato, const ColourModel& model,
+                                              const std::vector<std::uint8_t>& is_tomato, const ColorModel& model,
                                               const Eigen::Vector3f& up, int min_cluster_voxels,
                                               std::vector<int>* voxel_cluster) {
   std::vector<std::uint8_t> visited(grid.size(), 0);

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/voxel_grid.h"
 
 namespace cutpoint {
@@ -17,14 +17,14 @@ struct TomatoCluster {
   int fruit_top_point = -1;                             // index into the cloud
 };
 
-std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColourModel& model);
+std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColorModel& model);
 
 // Region growing from every unvisited tomato voxel, in index order (the paper
 // picks seeds at random; the result is the same partition either way).
 // `voxel_cluster` gets each voxel's cluster index or -1.
 // The fruit top is found on points whose own colour `model` calls tomato.
 std::vector<TomatoCluster> growTomatoClusters(const Cloud& cloud, const VoxelGrid& grid,
-                                              const std::vector<std::uint8_t>& is_tomato, const ColourModel& model,
+                                              const std::vector<std::uint8_t>& is_tomato, const ColorModel& model,
                                               const Eigen::Vector3f& up, int min_cluster_voxels,
                                               std::vector<int>* voxel_cluster);
 

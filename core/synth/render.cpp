@@ -109,7 +109,7 @@ std::vector<float> smoothNoise(int w, int h, double cell_px, Rng& rng) {
 }
 
 struct Shaded {
-  Vector3f colour;
+  Vector3f color;
   float specular;
 };
 
@@ -194,7 +194,7 @@ RenderOutput render(const Scene& scene, const GeneratorParams& params, Rng& rng)
   const RayCast rc = castRays(scene);
 
   // Shading and the noise-free depth.
-  cv::Mat colour(h, w, CV_32FC3);
+  cv::Mat color(h, w, CV_32FC3);
   std::vector<float> z(n, 0.f), luminance(n, 0.f), incidence(n, 1.f), specular(n, 0.f);
   RenderOutput out;
   out.objects.assign(n, -1);
@@ -208,7 +208,7 @@ RenderOutput render(const Scene& scene, const GeneratorParams& params, Rng& rng)
         const Primitive& prim = scene.primitives[rc.primitive[i]];
         const Vector3f pos = cam.centre + rc.t[i] * dir;
         const Shaded s = shade(scene, prim, pos, rc.normal[i], dir);
-        c = s.colour;
+        c = s.color;
         specular[i] = s.specular;
         incidence[i] = std::abs(rc.normal[i].dot(dir));
         out.objects[i] = prim.object;
@@ -217,12 +217,12 @@ RenderOutput render(const Scene& scene, const GeneratorParams& params, Rng& rng)
         if (z[i] > params.max_range) z[i] = 0.f;  // too far for the emitter: no return
       }
       luminance[i] = 0.3f * c.x() + 0.59f * c.y() + 0.11f * c.z();
-      colour.at<cv::Vec3f>(v, u) = cv::Vec3f(c.x(), c.y(), c.z());
+      color.at<cv::Vec3f>(v, u) = cv::Vec3f(c.x(), c.y(), c.z());
     }
   }
 
   // Colour: optics blur, exposure and white balance, sensor noise.
-  if (params.blur_sigma_px > 0) cv::GaussianBlur(colour, colour, cv::Size(0, 0), params.blur_sigma_px);
+  if (params.blur_sigma_px > 0) cv::GaussianBlur(color, color, cv::Size(0, 0), params.blur_sigma_px);
   const float exposure = float(rng.uniform(0.88, 1.12));
   const float balance_b = float(rng.uniform(0.95, 1.05)), balance_r = float(rng.uniform(0.95, 1.05));
   const Vector3f balance(balance_r, 1.f, balance_b);
@@ -233,10 +233,10 @@ RenderOutput render(const Scene& scene, const GeneratorParams& params, Rng& rng)
   out.cloud.labels.assign(n, kLabelBackground);
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
-      const cv::Vec3f c = colour.at<cv::Vec3f>(v, u);
+      const cv::Vec3f c = color.at<cv::Vec3f>(v, u);
       Rgb& rgb = out.cloud.colors[std::size_t(v) * w + u];
       for (int ch = 0; ch < 3; ++ch) {
-        const double value = 255.0 * c[ch] * exposure * balance[ch] + params.colour_noise * rng.normal();
+        const double value = 255.0 * c[ch] * exposure * balance[ch] + params.color_noise * rng.normal();
         rgb[ch] = std::uint8_t(std::clamp(std::lround(value), 0L, 255L));
       }
     }

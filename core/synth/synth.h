@@ -98,7 +98,7 @@ struct GeneratorParams {
   double edge_jump_rel = 0.03;                              // ... this + rel * z
   double edge_dropout_near = 0.3, edge_flying_near = 0.15;  // foreground side of an edge
   double edge_dropout_far = 0.35, edge_flying_far = 0.3;    // background side
-  double colour_noise = 3.5;                                // 8-bit sigma
+  double color_noise = 3.5;                                 // 8-bit sigma
   double blur_sigma_px = 0.6;                               // optics + demosaicing
   double focal_per_width = 0.96;                            // fx = fy = this * width (about 55 deg HFOV)
   // Camera placement.

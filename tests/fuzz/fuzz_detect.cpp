@@ -19,7 +19,7 @@ using namespace cutpoint;
 struct Defaults {
   DetectorConfig config;
   PeduncleStats stats = loadStats(resolveAsset(config.stats_file));
-  ColourModel colour = ColourModel::load(resolveAsset(config.svm_file), config.colour_lut_bits);
+  ColorModel color = ColorModel::load(resolveAsset(config.svm_file), config.color_lut_bits);
 };
 
 float coordinate(const std::uint8_t* p) {
@@ -59,7 +59,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   cloud->width = static_cast<int>(cloud->points.size());
   cloud->source = "fuzz";
 
-  const Detector detector(config, defaults.stats, defaults.colour);
+  const Detector detector(config, defaults.stats, defaults.color);
   const Trace trace = detector.run(cloud, up);
   if (trace.targets.size() != trace.clusters.size()) fuzz::contractBroken("one target per cluster");
   bool any_accepted = false;

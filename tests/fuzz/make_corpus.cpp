@@ -150,7 +150,7 @@ void labelsSeeds(const fs::path& dir) {
   t.cutting_point = LabelPoint{Eigen::Vector3d(0.0105, -0.031, 0.45), -1};
   t.note = "leaning calyx";
   labels.targets = {t, LabelledTarget{}};
-  labels.colour_samples = {{12, SampleClass::Tomato}, {13, SampleClass::Tomato}, {900, SampleClass::Background}};
+  labels.color_samples = {{12, SampleClass::Tomato}, {13, SampleClass::Tomato}, {900, SampleClass::Background}};
   writeText(dir / "full.labels.json", labelsToJsonText(labels));
 }
 
@@ -194,10 +194,10 @@ void imageSeeds(const fs::path& dir) {
     cv::randu(m, 0, type == CV_16UC1 ? 4000 : 256);
     writeText(dir / ("t" + std::to_string(type) + ".png"), encodePng(m, "seed"));
   }
-  cv::Mat colour(16, 16, CV_8UC3);
-  cv::randu(colour, 0, 256);
+  cv::Mat color(16, 16, CV_8UC3);
+  cv::randu(color, 0, 256);
   std::vector<std::uint8_t> jpeg;
-  if (!cv::imencode(".jpg", colour, jpeg)) throw std::runtime_error("JPEG encoding failed");
+  if (!cv::imencode(".jpg", color, jpeg)) throw std::runtime_error("JPEG encoding failed");
   writeText(dir / "colour.jpg", std::string(jpeg.begin(), jpeg.end()));
 }
 

@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kW = 640, kH = 480;
-constexpr int kColourTolerance = 6;  // 8-bit levels: rounding only, no lighting in these renders
+constexpr int kColorTolerance = 6;  // 8-bit levels: rounding only, no lighting in these renders
 
 class RenderTest : public ::testing::Test {
  protected:
@@ -63,7 +63,7 @@ class RenderTest : public ::testing::Test {
 Trace* RenderTest::trace_ = nullptr;
 OffscreenRenderer* RenderTest::renderer_ = nullptr;
 
-bool near(const std::uint8_t* px, const Color& c, int tol = kColourTolerance) {
+bool near(const std::uint8_t* px, const Color& c, int tol = kColorTolerance) {
   const int e[3] = {int(std::lround(c.r * 255)), int(std::lround(c.g * 255)), int(std::lround(c.b * 255))};
   for (int k = 0; k < 3; ++k)
     if (std::abs(int(px[k]) - e[k]) > tol) return false;
@@ -73,8 +73,8 @@ bool near(const std::uint8_t* px, const Color& c, int tol = kColourTolerance) {
 // For sampled elements of `name`: the pick at the element's projected
 // centre names the frontmost element; the pixel must show that element's
 // colour. Returns the fraction that matched (of those picked in `name`).
-double pickedColourAgreement(const Scene& scene, const Camera& cam, const Image& image, const std::string& name,
-                             int* checked) {
+double pickedColorAgreement(const Scene& scene, const Camera& cam, const Image& image, const std::string& name,
+                            int* checked) {
   const Structure* s = scene.find(name);
   if (!s) throw std::runtime_error("no structure " + name);
   int ok = 0, n = 0;
@@ -97,7 +97,7 @@ double pickedColourAgreement(const Scene& scene, const Camera& cam, const Image&
 
 }  // namespace
 
-TEST_F(RenderTest, VoxelStagesShowTheirElementColoursWhereTheyProject) {
+TEST_F(RenderTest, VoxelStagesShowTheirElementColorsWhereTheyProject) {
   const std::pair<Stage, const char*> cases[] = {{Stage::Svm, "svm"},           {Stage::Sparse, "sparse"},
                                                  {Stage::Clusters, "clusters"}, {Stage::Expanded, "expanded"},
                                                  {Stage::Slices, "slices"},     {Stage::Dag, "dag_nodes"},
@@ -115,7 +115,7 @@ TEST_F(RenderTest, VoxelStagesShowTheirElementColoursWhereTheyProject) {
     const Image image = renderer().render(scene, cam);
     keep(image, std::string("flat_") + stageName(stage));
     int checked = 0;
-    const double agreement = pickedColourAgreement(scene, cam, image, name, &checked);
+    const double agreement = pickedColorAgreement(scene, cam, image, name, &checked);
     EXPECT_GE(checked, 5);
     EXPECT_GE(agreement, 0.9) << checked << " elements checked";
   }
@@ -255,11 +255,11 @@ TEST_F(RenderTest, SvgIsVectorWithTheMarkerAtTheProjectedCuttingPoint) {
   Scene clusters = buildScene(trace(), Stage::Clusters, o);
   clusters.lighting = false;
   const std::string cs = sceneToSvg(clusters, cam, kW, kH);
-  char colour[16];
+  char color[16];
   const Color c0 = palette::cluster(0);
-  std::snprintf(colour, sizeof colour, "#%02x%02x%02x", int(std::lround(c0.r * 255)), int(std::lround(c0.g * 255)),
+  std::snprintf(color, sizeof color, "#%02x%02x%02x", int(std::lround(c0.r * 255)), int(std::lround(c0.g * 255)),
                 int(std::lround(c0.b * 255)));
-  EXPECT_NE(cs.find(std::string("fill=\"") + colour + "\""), std::string::npos) << colour;
+  EXPECT_NE(cs.find(std::string("fill=\"") + color + "\""), std::string::npos) << color;
 }
 
 TEST_F(RenderTest, CurveChartShowsTheCurveAndTheChosenNode) {

@@ -28,7 +28,7 @@ bool near(const std::uint8_t* px, const Color& c, int tolerance) {
          std::abs(px[1] - std::lround(c.g * 255)) <= tolerance && std::abs(px[2] - std::lround(c.b * 255)) <= tolerance;
 }
 
-int countColour(const Image& image, const Color& c, int tolerance, int x0 = 0, int y0 = 0, int x1 = -1, int y1 = -1) {
+int countColor(const Image& image, const Color& c, int tolerance, int x0 = 0, int y0 = 0, int x1 = -1, int y1 = -1) {
   if (x1 < 0) x1 = image.width;
   if (y1 < 0) y1 = image.height;
   int n = 0;
@@ -66,7 +66,7 @@ OffscreenRenderer* RenderPictures::renderer_ = nullptr;
 
 }  // namespace
 
-TEST_F(RenderPictures, DagGraphPngDrawsEveryNodeInItsRoleColourAndTheKeptPathBold) {
+TEST_F(RenderPictures, DagGraphPngDrawsEveryNodeInItsRoleColorAndTheKeptPathBold) {
   const auto spec = figureFromName("dag-graph");
   ASSERT_TRUE(spec);
   EXPECT_EQ(spec->kind, FigureKind::DagGraph);
@@ -95,15 +95,15 @@ TEST_F(RenderPictures, DagGraphPngDrawsEveryNodeInItsRoleColourAndTheKeptPathBol
                                                 layout.nodes[layout.kept_path[1]].position.y(), 0),
                                 kW, kH);
   const Eigen::Vector2d mid = (a->pixel + b->pixel) * 0.5;
-  EXPECT_GT(countColour(image, palette::keptPath(), 3, int(mid.x()) - 4, int(mid.y()) - 4, int(mid.x()) + 5,
-                        int(mid.y()) + 5),
-            20)
+  EXPECT_GT(
+      countColor(image, palette::keptPath(), 3, int(mid.x()) - 4, int(mid.y()) - 4, int(mid.x()) + 5, int(mid.y()) + 5),
+      20)
       << "no bold kept-path stroke between its first two nodes";
   // The legend at the bottom left has the role colours as swatches.
   const LegendLayout legend = layoutLegend(scene, kW, kH);
   ASSERT_FALSE(scene.legend.empty());
-  EXPECT_GT(countColour(image, palette::role(1), 3, int(legend.box.x), int(legend.box.y),
-                        int(legend.box.x + legend.box.w), int(legend.box.y + legend.box.h)),
+  EXPECT_GT(countColor(image, palette::role(1), 3, int(legend.box.x), int(legend.box.y),
+                       int(legend.box.x + legend.box.w), int(legend.box.y + legend.box.h)),
             10);
 }
 
@@ -146,10 +146,10 @@ TEST_F(RenderPictures, CutLabelsDrawOnABackingBoxAndTheTitleNamesTheFolder) {
   for (const PlacedLabel& l : groups[0].labels) {
     ASSERT_TRUE(l.shown);
     // Inside the box: the background colour (the backing) and the text's ink.
-    const int bg = countColour(image, scene.background, 40, int(l.box.x) + 2, int(l.box.y) + 2,
+    const int bg = countColor(image, scene.background, 40, int(l.box.x) + 2, int(l.box.y) + 2,
+                              int(l.box.x + l.box.w) - 2, int(l.box.y + l.box.h) - 2);
+    const int ink = countColor(image, Color{0, 0, 0}, 90, int(l.box.x) + 2, int(l.box.y) + 2,
                                int(l.box.x + l.box.w) - 2, int(l.box.y + l.box.h) - 2);
-    const int ink = countColour(image, Color{0, 0, 0}, 90, int(l.box.x) + 2, int(l.box.y) + 2,
-                                int(l.box.x + l.box.w) - 2, int(l.box.y + l.box.h) - 2);
     const int area = int((l.box.w - 4) * (l.box.h - 4));
     EXPECT_GT(bg, area / 2) << "no backing box";
     EXPECT_GT(ink, 15) << "no text in the box";
@@ -172,7 +172,7 @@ TEST(RenderPicturesCli, DagGraphStageWritesPngAndSvg) {
     if (std::string(ext) == "png") {
       const Image image = readPng(out.string());
       EXPECT_EQ(image.width, 640);
-      EXPECT_GT(countColour(image, palette::keptPath(), 3), 30) << "no kept path drawn";
+      EXPECT_GT(countColor(image, palette::keptPath(), 3), 30) << "no kept path drawn";
     } else {
       const std::string svg = readFileText(out.string());
       EXPECT_NE(svg.find("<svg"), std::string::npos);

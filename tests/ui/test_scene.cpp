@@ -10,7 +10,7 @@
 
 #include "cutpoint/io/errors.h"
 #include "cutpoint/io/ground_truth.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/scene/camera.h"
 #include "cutpoint/scene/curve.h"
 #include "cutpoint/scene/image_overlay.h"
@@ -62,7 +62,7 @@ TEST_F(SceneTest, StageNamesRoundTrip) {
   EXPECT_EQ(stageNameList(), "raw, svm, sparse, clusters, expanded, slices, dag, paths, cut");
 }
 
-TEST_F(SceneTest, RawIsTheFiniteCloudInItsOwnColours) {
+TEST_F(SceneTest, RawIsTheFiniteCloudInItsOwnColors) {
   const Scene s = buildScene(trace(), Stage::Raw);
   ASSERT_EQ(s.structures.size(), 1u);
   const Structure& raw = get(s, "raw");
@@ -77,7 +77,7 @@ TEST_F(SceneTest, RawIsTheFiniteCloudInItsOwnColours) {
   }
 }
 
-TEST_F(SceneTest, SvmColoursPointsByTheirVoxelLabel) {
+TEST_F(SceneTest, SvmColorsPointsByTheirVoxelLabel) {
   const Scene s = buildScene(trace(), Stage::Svm);
   EXPECT_EQ(s.find("raw"), nullptr) << "the labelled points replace the raw cloud";
   const Structure& svm = get(s, "svm");
@@ -113,21 +113,21 @@ TEST_F(SceneTest, SparseVoxelsAreTranslucentCubesOverTheCloud) {
     EXPECT_EQ(sparse.colorOf(e), colorOf(trace().sparse.meanColor(sparse.pickOf(e).index)));
 }
 
-TEST_F(SceneTest, ClustersHaveOneColourEach) {
+TEST_F(SceneTest, ClustersHaveOneColorEach) {
   const Scene s = buildScene(trace(), Stage::Clusters);
   const Structure& c = get(s, "clusters");
   std::size_t expected = 0;
   for (const auto& cl : trace().clusters) expected += cl.sparse_voxels.size();
   EXPECT_EQ(static_cast<std::size_t>(c.elementCount()), expected);
-  std::map<int, std::set<std::tuple<float, float, float>>> colours;  // cluster -> colours
+  std::map<int, std::set<std::tuple<float, float, float>>> colors;  // cluster -> colours
   for (int e = 0; e < c.elementCount(); ++e) {
     const Color col = c.colorOf(e);
-    colours[trace().sparse_cluster[c.pickOf(e).index]].insert({col.r, col.g, col.b});
+    colors[trace().sparse_cluster[c.pickOf(e).index]].insert({col.r, col.g, col.b});
   }
-  ASSERT_EQ(colours.size(), 2u);
-  EXPECT_EQ(colours[0].size(), 1u);
-  EXPECT_EQ(colours[1].size(), 1u);
-  EXPECT_NE(*colours[0].begin(), *colours[1].begin());
+  ASSERT_EQ(colors.size(), 2u);
+  EXPECT_EQ(colors[0].size(), 1u);
+  EXPECT_EQ(colors[1].size(), 1u);
+  EXPECT_NE(*colors[0].begin(), *colors[1].begin());
   EXPECT_EQ(get(s, "fruit_tops").elementCount(), 2);
   EXPECT_LT(get(s, "raw").opacity, 1.f);
 }
@@ -193,7 +193,7 @@ TEST_F(SceneTest, ExpandedDrawsTheFittedStemAxisAndOutlinesWhereAStemWasFound) {
   EXPECT_TRUE(own_swatch);
 }
 
-TEST_F(SceneTest, SlicesColourVoxelsBySliceIndexWithPlanesAndAxis) {
+TEST_F(SceneTest, SlicesColorVoxelsBySliceIndexWithPlanesAndAxis) {
   const Scene s = buildScene(trace(), Stage::Slices);
   const Structure& x = get(s, "slices");
   std::size_t voxels = 0;
@@ -223,7 +223,7 @@ TEST_F(SceneTest, SlicesColourVoxelsBySliceIndexWithPlanesAndAxis) {
   EXPECT_EQ(axis.positions[axis.polylines[0][0]], trace().targets[0].fruit_top);
 }
 
-TEST_F(SceneTest, DagNodesAreGlyphsAtTheirCentresColouredByRole) {
+TEST_F(SceneTest, DagNodesAreGlyphsAtTheirCentresColoredByRole) {
   const Scene s = buildScene(trace(), Stage::Dag);
   const Structure& nodes = get(s, "dag_nodes");
   const DirectionTrace& d = trace().targets[0].directions[0];
@@ -444,14 +444,14 @@ TEST_F(SceneTest, CurveFollowsTheKeptPath) {
 
 TEST_F(SceneTest, SvmScatterPlacesVoxelsInTheRgbCubeWithTheBoundary) {
   // A tiny SVM: red vs green/grey.
-  std::vector<ColourSample> samples;
+  std::vector<ColorSample> samples;
   for (int k = 0; k < 20; ++k) {
     samples.push_back({{static_cast<std::uint8_t>(180 + k * 3), 30, 30}, true});
     samples.push_back({{60, static_cast<std::uint8_t>(120 + k * 4), 40}, false});
     samples.push_back({{static_cast<std::uint8_t>(100 + k), static_cast<std::uint8_t>(100 + k), 100}, false});
   }
   SvmTrainParams params;
-  const ColourModel model = ColourModel::train(samples, params, 0);
+  const ColorModel model = ColorModel::train(samples, params, 0);
   ASSERT_TRUE(model.valid());
   ScatterOptions o;
   o.boundary_grid = 12;
@@ -504,19 +504,19 @@ TEST(ImageOverlay, StretchMapsEachChannelsLevelsToTheFullRange) {
   cloud->height = image.height;
   image.cloud = cloud;
   ImageLayerSettings layers;
-  for (int i = 0; i < kImageLayerCount; ++i) layers.on[i] = static_cast<ImageLayer>(i) == ImageLayer::Colour;
+  for (int i = 0; i < kImageLayerCount; ++i) layers.on[i] = static_cast<ImageLayer>(i) == ImageLayer::Color;
   const RgbBuffer plain = composeImage(image, nullptr, layers);
   EXPECT_EQ(plain.at(0, 0), (std::array<std::uint8_t, 3>{100, 60, 50}));  // off: the capture's own colours
   EXPECT_EQ(plain.at(19, 9), (std::array<std::uint8_t, 3>{138, 78, 50}));
 
-  const ColourLevels levels = colourLevelsOf(image);
+  const ColorLevels levels = colorLevelsOf(image);
   EXPECT_EQ(levels.low[0], 100);
   EXPECT_EQ(levels.high[0], 138);
   EXPECT_EQ(levels.low[1], 60);
   EXPECT_EQ(levels.high[1], 78);
   EXPECT_EQ(levels.low[2], 50);
   EXPECT_EQ(levels.high[2], 51);  // a flat channel keeps a range of one level
-  layers.stretch_colour = true;
+  layers.stretch_color = true;
   const RgbBuffer stretched = composeImage(image, nullptr, layers);
   EXPECT_EQ(stretched.at(0, 0)[0], 0);
   EXPECT_EQ(stretched.at(19, 0)[0], 255);

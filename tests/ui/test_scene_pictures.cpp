@@ -257,7 +257,7 @@ TEST_F(PicturesTest, CutMarkerRingIsSizedToThePeduncleAndThePlaneHasARim) {
   EXPECT_TRUE(hasLegend(s, "scissors"));
 }
 
-TEST_F(PicturesTest, EveryColourCodeHasALegend) {
+TEST_F(PicturesTest, EveryColorCodeHasALegend) {
   EXPECT_TRUE(buildScene(trace(), Stage::Raw).legend.empty()) << "the cloud's own colours need no key";
   const Scene svm = buildScene(trace(), Stage::Svm);
   EXPECT_TRUE(hasLegend(svm, "tomato"));

@@ -150,7 +150,7 @@ TEST_F(StudioAppTest, RightArrowStepsThroughEveryStageAndEachLooksDifferent) {
   EXPECT_EQ(app_->stage(), Stage::Paths);
 }
 
-TEST_F(StudioAppTest, DagStageDrawsNodeGlyphsInTheirRoleColours) {
+TEST_F(StudioAppTest, DagStageDrawsNodeGlyphsInTheirRoleColors) {
   app_->setStage(Stage::Dag);
   app_->layers().raw_under = false;  // the sensor-facing raw points would veil the glyphs
   app_->layersChanged();

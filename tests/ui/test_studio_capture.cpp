@@ -211,13 +211,13 @@ TEST_F(StudioCaptureTest, ScreenshotCommandSavesTheWholeWindowAtTheStage) {
   EXPECT_EQ(image.width, 1024);
   EXPECT_EQ(image.height, 640);
   // Panels and the view: many distinct colours, not a blank frame.
-  std::set<int> colours;
+  std::set<int> colors;
   for (int y = 0; y < image.height; y += 4)
     for (int x = 0; x < image.width; x += 4) {
       const std::uint8_t* p = image.at(x, y);
-      colours.insert((p[0] << 16) | (p[1] << 8) | p[2]);
+      colors.insert((p[0] << 16) | (p[1] << 8) | p[2]);
     }
-  EXPECT_GT(colours.size(), 200u);
+  EXPECT_GT(colors.size(), 200u);
 }
 
 TEST_F(StudioCaptureTest, CommandLineRefusesBadInputWithoutWritingAFile) {

@@ -22,7 +22,7 @@ namespace cutpoint::studio {
 namespace {
 namespace fs = std::filesystem;
 
-bool isWidthColour(const std::array<std::uint8_t, 3>& p) {  // the overlay's width line, (60, 220, 255)
+bool isWidthColor(const std::array<std::uint8_t, 3>& p) {  // the overlay's width line, (60, 220, 255)
   return std::abs(p[0] - 60) < 40 && std::abs(p[1] - 220) < 40 && std::abs(p[2] - 255) < 40;
 }
 
@@ -140,7 +140,7 @@ class StudioLabelsTest : public ::testing::Test {
     int n = 0;
     for (int dy = -4; dy <= 4; ++dy)
       for (int dx = -4; dx <= 4; ++dx)
-        n += isWidthColour(image.at(static_cast<int>(p.x()) + dx, static_cast<int>(p.y()) + dy));
+        n += isWidthColor(image.at(static_cast<int>(p.x()) + dx, static_cast<int>(p.y()) + dy));
     return n;
   }
   const CaptureLabels& labels() { return app_->labels().document()->labels(); }
@@ -217,7 +217,7 @@ TEST_F(StudioLabelsTest, DraggingAWidthEndMovesItAndUndoPutsItBack) {
   EXPECT_EQ(labels().targets[0].widths[0], before);
 }
 
-TEST_F(StudioLabelsTest, BrushAddsColourSamplesAsOneUndoStep) {
+TEST_F(StudioLabelsTest, BrushAddsColorSamplesAsOneUndoStep) {
   app_->labels().setTool(LabelTool::Brush);
   frames(2);
   // The fruit's point nearest the sensor: red skin, no calyx.
@@ -238,7 +238,7 @@ TEST_F(StudioLabelsTest, BrushAddsColourSamplesAsOneUndoStep) {
   EXPECT_EQ(labels().countSamples(SampleClass::Background), 0u);
   // The brushed points are the red fruit's.
   int red = 0;
-  for (const auto& [index, cls] : labels().colour_samples) {
+  for (const auto& [index, cls] : labels().color_samples) {
     const Rgb c = app_->trace()->cloud->colors[index];
     red += c[0] > c[1] && c[0] > c[2];
   }

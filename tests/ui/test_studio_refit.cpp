@@ -1,6 +1,6 @@
 // The studio's Refit window driven headless over a
 // generated dataset of 4 scenes: its statistics equal core's fit of the same
-// folder, its k-fold accuracy and confusion matrix equal colour_validation's
+// folder, its k-fold accuracy and confusion matrix equal color_validation's
 // for the same seed, the files it writes load back, the before/after Table 1
 // covers every ground-truth target on both sides, and the window is drawn.
 #include <gtest/gtest.h>
@@ -8,13 +8,13 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 
-#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/eval/color_validation.h"
 #include "cutpoint/eval/evaluation.h"
 #include "cutpoint/eval/stats_fit.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/labels/annotation.h"
-#include "cutpoint/labels/colour_samples.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/color_samples.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/render/display.h"
@@ -28,15 +28,15 @@ namespace fs = std::filesystem;
 
 constexpr int kScenes = 4;
 constexpr std::size_t kMaxSamples = 800;  // SVM training is O(n^2): small keeps the test short
-constexpr int kColourTolerance = 6;
+constexpr int kColorTolerance = 6;
 
-std::size_t countColour(const RgbImage& image, const std::uint8_t (&rgb)[3]) {
+std::size_t countColor(const RgbImage& image, const std::uint8_t (&rgb)[3]) {
   std::size_t n = 0;
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {
       const auto p = image.at(x, y);
-      if (std::abs(p[0] - rgb[0]) <= kColourTolerance && std::abs(p[1] - rgb[1]) <= kColourTolerance &&
-          std::abs(p[2] - rgb[2]) <= kColourTolerance)
+      if (std::abs(p[0] - rgb[0]) <= kColorTolerance && std::abs(p[1] - rgb[1]) <= kColorTolerance &&
+          std::abs(p[2] - rgb[2]) <= kColorTolerance)
         ++n;
     }
   return n;
@@ -96,14 +96,14 @@ TEST_F(StudioRefitTest, StatsSvmFilesAndBeforeAfterMatchCore) {
   EXPECT_EQ(shown.width_hist.counts, core_fit.width_hist.counts);
   EXPECT_EQ(shown.distance_hist.counts, core_fit.distance_hist.counts);
 
-  // SVM: the k-fold result is colour_validation's for the same samples and seed.
+  // SVM: the k-fold result is color_validation's for the same samples and seed.
   ASSERT_EQ(runScript("refit-svm\n"), 0) << app_->refit().error();
   ASSERT_TRUE(app_->refit().svm().has_value());
   const RefitSettings& settings = app_->refit().settings();
   GatherOptions gather;
   gather.seed = settings.seed;
-  const GatheredSamples gathered = gatherColourSamples({dir_.string()}, gather);
-  const std::vector<ColourSample> samples = subsamplePerClass(gathered.samples, kMaxSamples / 2, settings.seed);
+  const GatheredSamples gathered = gatherColorSamples({dir_.string()}, gather);
+  const std::vector<ColorSample> samples = subsamplePerClass(gathered.samples, kMaxSamples / 2, settings.seed);
   const CrossValidation core_cv = crossValidate(samples, settings.svm, settings.folds, settings.seed);
   const SvmRefit& svm = *app_->refit().svm();
   EXPECT_EQ(svm.samples.size(), samples.size());
@@ -121,9 +121,9 @@ TEST_F(StudioRefitTest, StatsSvmFilesAndBeforeAfterMatchCore) {
   const PeduncleStats loaded = loadStats((dir_ / "refit_stats.json").string());
   EXPECT_NEAR(loaded.mu_w, core_fit.stats.mu_w, 1e-9);
   EXPECT_NEAR(loaded.sigma_d, core_fit.stats.sigma_d, 1e-9);
-  const ColourModel model = ColourModel::load((dir_ / "refit_svm.yml").string(), 0);
+  const ColorModel model = ColorModel::load((dir_ / "refit_svm.yml").string(), 0);
   ASSERT_TRUE(model.valid());
-  for (const ColourSample& s : samples) ASSERT_EQ(model.predictExact(s.rgb), svm.model.predictExact(s.rgb));
+  for (const ColorSample& s : samples) ASSERT_EQ(model.predictExact(s.rgb), svm.model.predictExact(s.rgb));
   for (const auto& entry : fs::directory_iterator(dir_)) {
     const std::string name = entry.path().filename().string();
     EXPECT_EQ(name.find(".tmp"), std::string::npos) << "left-over temporary file " << name;
@@ -204,25 +204,25 @@ TEST_F(StudioRefitTest, LabelsWinOverGroundTruthInTheLoop) {
 
 TEST_F(StudioRefitTest, WindowDrawsHistogramBars) {
   ASSERT_EQ(runScript("refit-open\nwait 2\n"), 0);
-  const std::size_t before_fit = countColour(app_->captureWindow(), kRefitHistogramColour);
+  const std::size_t before_fit = countColor(app_->captureWindow(), kRefitHistogramColor);
   ASSERT_EQ(runScript("refit-stats\nwait 2\n"), 0) << app_->refit().error();
   const RgbImage shown = app_->captureWindow();
-  const std::size_t bars = countColour(shown, kRefitHistogramColour);
+  const std::size_t bars = countColor(shown, kRefitHistogramColor);
   EXPECT_EQ(before_fit, 0u) << "histogram colour on screen before any fit";
   EXPECT_GT(bars, 200u) << "no histogram bars in the captured frame";
 
   // The Fig. 5 scatter: both sides of the decision boundary shaded at the
   // slice where the generated scenes have both classes.
-  EXPECT_EQ(countColour(shown, kRefitTomatoShade), 0u) << "boundary drawn before any model";
+  EXPECT_EQ(countColor(shown, kRefitTomatoShade), 0u) << "boundary drawn before any model";
   ASSERT_EQ(runScript("refit-svm\nwait 2\n"), 0) << app_->refit().error();
   const RgbImage scatter = app_->captureWindow();
-  EXPECT_GT(countColour(scatter, kRefitTomatoShade), 100u) << "no tomato side of the boundary drawn";
-  EXPECT_GT(countColour(scatter, kRefitBackgroundShade), 100u) << "no background side of the boundary drawn";
+  EXPECT_GT(countColor(scatter, kRefitTomatoShade), 100u) << "no tomato side of the boundary drawn";
+  EXPECT_GT(countColor(scatter, kRefitBackgroundShade), 100u) << "no background side of the boundary drawn";
 
   app_->refitView().open = false;
   const RgbImage closed = app_->captureWindow();
-  EXPECT_EQ(countColour(closed, kRefitHistogramColour), 0u) << "bars remain after closing";
-  EXPECT_EQ(countColour(closed, kRefitTomatoShade), 0u) << "scatter remains after closing";
+  EXPECT_EQ(countColor(closed, kRefitHistogramColor), 0u) << "bars remain after closing";
+  EXPECT_EQ(countColor(closed, kRefitTomatoShade), 0u) << "scatter remains after closing";
 }
 
 }  // namespace

@@ -28,18 +28,18 @@ struct FixtureGeometry {
   Rgb fruit{200, 30, 30}, peduncle{60, 150, 40}, stem{90, 120, 50};
 };
 
-inline void addFrontSurface(Cloud& cloud, const Eigen::Vector3f& c, float r, const Rgb& colour, float spacing) {
+inline void addFrontSurface(Cloud& cloud, const Eigen::Vector3f& c, float r, const Rgb& color, float spacing) {
   // The sensor-facing half of a sphere, on an x-y grid.
   for (float x = -r; x <= r; x += spacing)
     for (float y = -r; y <= r; y += spacing) {
       const float h2 = r * r - x * x - y * y;
       if (h2 < 0) continue;
       cloud.points.emplace_back(c.x() + x, c.y() + y, c.z() - std::sqrt(h2));
-      cloud.colors.push_back(colour);
+      cloud.colors.push_back(color);
     }
 }
 
-inline void addCylinder(Cloud& cloud, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r, const Rgb& colour,
+inline void addCylinder(Cloud& cloud, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r, const Rgb& color,
                         float spacing) {
   const Eigen::Vector3f axis = (b - a).normalized();
   const Eigen::Vector3f u = axis.unitOrthogonal(), v = axis.cross(u);
@@ -51,7 +51,7 @@ inline void addCylinder(Cloud& cloud, const Eigen::Vector3f& a, const Eigen::Vec
       const Eigen::Vector3f p = a + axis * t + (u * std::cos(ang) + v * std::sin(ang)) * r;
       if (p.z() > a.z() + 0.25f * r) continue;  // only what the sensor sees
       cloud.points.push_back(p);
-      cloud.colors.push_back(colour);
+      cloud.colors.push_back(color);
     }
 }
 

@@ -74,7 +74,7 @@ void band(vtkChartXY* chart, vtkTable* table, const char* lo, const char* hi, co
   chart->SetPlotCorner(area, 1);
 }
 
-void markers(vtkChartXY* chart, const CurveData& c, const std::vector<int>& positions, const Color& colour, int style,
+void markers(vtkChartXY* chart, const CurveData& c, const std::vector<int>& positions, const Color& color, int style,
              float size, const char* label) {
   if (positions.empty()) return;
   auto t = makeTable({"position", "D"}, static_cast<int>(positions.size()));
@@ -84,7 +84,7 @@ void markers(vtkChartXY* chart, const CurveData& c, const std::vector<int>& posi
   }
   auto* p = vtkPlotPoints::SafeDownCast(chart->AddPlot(vtkChart::POINTS));
   p->SetInputData(t, "position", "D");
-  p->SetColor(b(colour.r), b(colour.g), b(colour.b), 255);
+  p->SetColor(b(color.r), b(color.g), b(color.b), 255);
   p->SetMarkerStyle(style);
   p->SetMarkerSize(size);
   p->SetLabel(label);

@@ -86,7 +86,7 @@ int dagGraphTarget(const Trace& trace, const FigureOptions& options) {
   return -1;
 }
 
-Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColourModel* model) {
+Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColorModel* model) {
   if (spec.kind == FigureKind::Curve) throw std::logic_error("figureScene: a curve is not a 3D scene");
   if (spec.kind == FigureKind::SvmScatter) {
     ScatterOptions so = options.scatter;
@@ -154,14 +154,14 @@ Camera figureCamera(const Scene& scene, const FigureSpec& spec, const FigureOpti
 }
 
 Image renderFigure(OffscreenRenderer& renderer, const Trace& trace, const FigureSpec& spec,
-                   const FigureOptions& options, const ColourModel* model) {
+                   const FigureOptions& options, const ColorModel* model) {
   if (spec.kind == FigureKind::Curve) return renderer.renderCurves(figureCurves(trace, options));
   const Scene scene = figureScene(trace, spec, options, model);
   return renderer.render(scene, figureCamera(scene, spec, options, double(renderer.width()) / renderer.height()));
 }
 
 void renderFigureToFile(OffscreenRenderer& renderer, const Trace& trace, const FigureSpec& spec,
-                        const FigureOptions& options, const ColourModel* model, const std::string& file) {
+                        const FigureOptions& options, const ColorModel* model, const std::string& file) {
   if (spec.kind == FigureKind::Curve) {
     renderer.renderCurvesToFile(figureCurves(trace, options), file);
     return;
@@ -171,9 +171,9 @@ void renderFigureToFile(OffscreenRenderer& renderer, const Trace& trace, const F
 }
 
 void addLabels(Scene& scene, const CaptureLabels& labels) {
-  const Color colour = rgb8(0, 160, 255);
-  Structure tops = labelStructure("label_fruit_tops", StructureKind::Markers, kLabelMarkerSize, colour);
-  Structure lines = labelStructure("label_centerlines", StructureKind::Lines, kLabelLineWidth, colour);
+  const Color color = rgb8(0, 160, 255);
+  Structure tops = labelStructure("label_fruit_tops", StructureKind::Markers, kLabelMarkerSize, color);
+  Structure lines = labelStructure("label_centerlines", StructureKind::Lines, kLabelLineWidth, color);
   Structure widths = labelStructure("label_widths", StructureKind::Lines, kLabelLineWidth, rgb8(255, 200, 0));
   Structure cuts = labelStructure("label_cuts", StructureKind::Markers, kLabelMarkerSize, rgb8(0, 90, 255));
   for (const LabelledTarget& t : labels.targets) {
@@ -197,7 +197,7 @@ void addLabels(Scene& scene, const CaptureLabels& labels) {
   for (Structure* s : {&lines, &widths, &tops, &cuts})
     if (s->elementCount() > 0) scene.add(std::move(*s));
   if (!labels.targets.empty())
-    mergeLegend(scene, {{"labelled centreline / fruit top", colour, LegendSwatch::Line},
+    mergeLegend(scene, {{"labelled centreline / fruit top", color, LegendSwatch::Line},
                         {"labelled cutting point", rgb8(0, 90, 255), LegendSwatch::Dot}});
 }
 

@@ -46,17 +46,17 @@ struct FigureOptions {
 int dagGraphTarget(const Trace& trace, const FigureOptions& options);
 
 // The Scene of a 3D figure (stages and scatter); throws std::logic_error for Curve.
-Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColourModel* model);
+Scene figureScene(const Trace& trace, const FigureSpec& spec, const FigureOptions& options, const ColorModel* model);
 // The curves of a curve figure (one entry, possibly empty, when nothing can be plotted).
 std::vector<CurveData> figureCurves(const Trace& trace, const FigureOptions& options);
 // The camera a 3D figure uses at this aspect.
 Camera figureCamera(const Scene& scene, const FigureSpec& spec, const FigureOptions& options, double aspect);
 
 Image renderFigure(OffscreenRenderer& renderer, const Trace& trace, const FigureSpec& spec,
-                   const FigureOptions& options, const ColourModel* model);
+                   const FigureOptions& options, const ColorModel* model);
 // PNG, or SVG/PDF/EPS by extension; atomic.
 void renderFigureToFile(OffscreenRenderer& renderer, const Trace& trace, const FigureSpec& spec,
-                        const FigureOptions& options, const ColourModel* model, const std::string& file);
+                        const FigureOptions& options, const ColorModel* model, const std::string& file);
 
 // Labelled fruit tops, centrelines, width pairs and cutting points of a
 // `<capture>.labels.json` (drawn even when incomplete): "label_*" structures.

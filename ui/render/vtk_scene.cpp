@@ -53,7 +53,7 @@ struct Canvas {
   vtkSmartPointer<vtkPoints> points = vtkSmartPointer<vtkPoints>::New();
   vtkSmartPointer<vtkCellArray> polys = vtkSmartPointer<vtkCellArray>::New();
   vtkSmartPointer<vtkCellArray> lines = vtkSmartPointer<vtkCellArray>::New();
-  std::vector<std::array<unsigned char, 4>> poly_colours, line_colours;
+  std::vector<std::array<unsigned char, 4>> poly_colors, line_colors;
   int height = 1;  // image rows: y is flipped from top-down pixels
 
   vtkIdType point(double x, double y) { return points->InsertNextPoint(x, height - y, 0.0); }
@@ -65,13 +65,13 @@ struct Canvas {
     const vtkIdType ids[4] = {point(r.x, r.y), point(r.x + r.w, r.y), point(r.x + r.w, r.y + r.h),
                               point(r.x, r.y + r.h)};
     polys->InsertNextCell(4, ids);
-    poly_colours.push_back(rgba(fill, alpha));
+    poly_colors.push_back(rgba(fill, alpha));
   }
   void polyline(const std::vector<Eigen::Vector2d>& p, const Color& c, unsigned char alpha) {
     std::vector<vtkIdType> ids;
     for (const auto& q : p) ids.push_back(point(q.x(), q.y()));
     lines->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
-    line_colours.push_back(rgba(c, alpha));
+    line_colors.push_back(rgba(c, alpha));
   }
   void frame(const LabelBox& r, const Color& c, unsigned char alpha) {
     polyline({{r.x, r.y}, {r.x + r.w, r.y}, {r.x + r.w, r.y + r.h}, {r.x, r.y + r.h}, {r.x, r.y}}, c, alpha);
@@ -89,19 +89,19 @@ struct Canvas {
     for (const auto& q : circle(c, r)) ids.push_back(point(q.x(), q.y()));
     ids.pop_back();
     polys->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
-    poly_colours.push_back(rgba(fill, 255));
+    poly_colors.push_back(rgba(fill, 255));
   }
   void fill(vtkActor2D* actor) {
     auto data = vtkSmartPointer<vtkPolyData>::New();
     data->SetPoints(points);
     data->SetPolys(polys);
     data->SetLines(lines);
-    auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
-    colours->SetNumberOfComponents(4);
+    auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    colors->SetNumberOfComponents(4);
     // VTK orders cell data as verts, lines, polys, strips.
-    for (const auto& c : line_colours) colours->InsertNextTypedTuple(c.data());
-    for (const auto& c : poly_colours) colours->InsertNextTypedTuple(c.data());
-    data->GetCellData()->SetScalars(colours);
+    for (const auto& c : line_colors) colors->InsertNextTypedTuple(c.data());
+    for (const auto& c : poly_colors) colors->InsertNextTypedTuple(c.data());
+    data->GetCellData()->SetScalars(colors);
     vtkPolyDataMapper2D::SafeDownCast(actor->GetMapper())->SetInputData(data);
   }
 };

@@ -43,7 +43,7 @@ Eigen::Vector3f at(const Eigen::Vector2d& p, float z = 0.f) {
 }
 
 // A closed circle of `sides` segments as one polyline in `s`.
-void addCircle(Structure& s, const Eigen::Vector2d& c, double r, float z, const Color& colour, const PickId& id) {
+void addCircle(Structure& s, const Eigen::Vector2d& c, double r, float z, const Color& color, const PickId& id) {
   std::vector<int> line;
   for (int k = 0; k <= kCircleSides; ++k) {
     const double a = 2.0 * 3.14159265358979323846 * k / kCircleSides;
@@ -51,7 +51,7 @@ void addCircle(Structure& s, const Eigen::Vector2d& c, double r, float z, const 
     s.positions.push_back(at(c + r * Eigen::Vector2d(std::cos(a), std::sin(a)), z));
   }
   s.polylines.push_back(std::move(line));
-  s.colors.push_back(colour);
+  s.colors.push_back(color);
   s.picks.push_back(id);
 }
 }  // namespace

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 constexpr int kMinFitPoints = 3;
 constexpr double kDepthLowQuantile = 0.02, kDepthHighQuantile = 0.98;
-constexpr double kColourLowQuantile = 0.01, kColourHighQuantile = 0.99;
+constexpr double kColorLowQuantile = 0.01, kColorHighQuantile = 0.99;
 constexpr float kFruitTopRadiusPx = 5.f, kCutRadiusPx = 6.f, kNodeRadiusPx = 2.5f, kLabelRadiusPx = 4.f;
 constexpr float kDimFactor = 0.45f;  // rejected targets' markers
 
@@ -270,7 +270,7 @@ const char* imageLayerName(ImageLayer layer) { return kLayerNames[static_cast<in
 std::optional<ImageLayer> imageLayerFromName(const std::string& name) {
   for (int i = 0; i < kImageLayerCount; ++i)
     if (name == kLayerNames[i]) return static_cast<ImageLayer>(i);
-  if (name == "color") return ImageLayer::Colour;
+  if (name == "color") return ImageLayer::Color;
   if (name == "paths") return ImageLayer::KeptPath;
   if (name == "gt") return ImageLayer::GroundTruth;
   return std::nullopt;
@@ -281,7 +281,7 @@ bool isPixelLayer(ImageLayer layer) { return static_cast<int>(layer) <= static_c
 ImageLayerSettings::ImageLayerSettings() {
   on.fill(false);
   opacity.fill(1.f);
-  enabled(ImageLayer::Colour) = true;
+  enabled(ImageLayer::Color) = true;
   enabled(ImageLayer::FruitTops) = true;
   enabled(ImageLayer::CuttingPoints) = true;
   enabled(ImageLayer::Labels) = true;
@@ -320,8 +320,8 @@ Color depthColor(double z, const DepthRange& range) {
           stops[i][2] + (stops[i + 1][2] - stops[i][2]) * f};
 }
 
-ColourLevels colourLevelsOf(const CaptureImage& image) {
-  ColourLevels levels;
+ColorLevels colorLevelsOf(const CaptureImage& image) {
+  ColorLevels levels;
   const std::vector<Rgb>& colors = image.cloud->colors;
   if (colors.empty()) return levels;
   for (int c = 0; c < 3; ++c) {
@@ -334,8 +334,8 @@ ColourLevels colourLevelsOf(const CaptureImage& image) {
         if ((seen += static_cast<double>(histogram[v])) > rank) return static_cast<std::uint8_t>(v);
       return std::uint8_t{255};
     };
-    levels.low[c] = level(kColourLowQuantile);
-    levels.high[c] = std::max<std::uint8_t>(level(kColourHighQuantile), static_cast<std::uint8_t>(levels.low[c] + 1));
+    levels.low[c] = level(kColorLowQuantile);
+    levels.high[c] = std::max<std::uint8_t>(level(kColorHighQuantile), static_cast<std::uint8_t>(levels.low[c] + 1));
   }
   return levels;
 }
@@ -352,9 +352,9 @@ RgbBuffer composeImage(const CaptureImage& image, const Trace* trace, const Imag
     acc[i * 3 + 1] += (c.g - acc[i * 3 + 1]) * a;
     acc[i * 3 + 2] += (c.b - acc[i * 3 + 2]) * a;
   };
-  if (layers.enabled(ImageLayer::Colour)) {
-    const float a = layers.alpha(ImageLayer::Colour);
-    const ColourLevels levels = layers.stretch_colour ? colourLevelsOf(image) : ColourLevels{};
+  if (layers.enabled(ImageLayer::Color)) {
+    const float a = layers.alpha(ImageLayer::Color);
+    const ColorLevels levels = layers.stretch_color ? colorLevelsOf(image) : ColorLevels{};
     auto stretched = [&](const Rgb& rgb, int c) {
       const float t = static_cast<float>(rgb[c] - levels.low[c]) / static_cast<float>(levels.high[c] - levels.low[c]);
       return std::clamp(t, 0.f, 1.f);

@@ -113,7 +113,7 @@ std::vector<std::uint32_t> pixelsInRectangle(const CaptureImage& image, double x
 
 // --- Layers ----------------------------------------------------------------------------
 enum class ImageLayer : std::uint8_t {
-  Colour,
+  Color,
   Depth,
   Organs,     // label.png
   SvmMask,    // the SVM's tomato class per pixel (its sparse voxel's label)
@@ -137,7 +137,7 @@ struct ImageLayerSettings {
   // The colour layer with each channel's levels stretched (its 1st..99th
   // percentile over the image to 0..255): a greenhouse frame is soft and
   // dark, and a thin stalk against leaves stands out only then.
-  bool stretch_colour = false;
+  bool stretch_color = false;
   ImageLayerSettings();  // colour, fruit tops, cutting points and labels on; all opaque but the masks
   bool& enabled(ImageLayer l) { return on[static_cast<int>(l)]; }
   bool enabled(ImageLayer l) const { return on[static_cast<int>(l)]; }
@@ -152,10 +152,10 @@ DepthRange depthRangeOf(const CaptureImage& image);
 Color depthColor(double z, const DepthRange& range);  // turbo-like: near blue .. far red
 
 // Per channel (r, g, b), the 8-bit levels mapped to 0 and 255 by the stretch.
-struct ColourLevels {
+struct ColorLevels {
   std::array<std::uint8_t, 3> low{0, 0, 0}, high{255, 255, 255};
 };
-ColourLevels colourLevelsOf(const CaptureImage& image);
+ColorLevels colorLevelsOf(const CaptureImage& image);
 
 // RGB, 8 bit, rows top to bottom.
 struct RgbBuffer {

@@ -62,7 +62,7 @@ Color mahalanobis(double d, double max_d) {
   const Color blue = rgb8(40, 80, 220), yellow = rgb8(240, 220, 40), red = rgb8(220, 30, 30);
   return t < 0.5f ? mix(blue, yellow, t * 2.f) : mix(yellow, red, (t - 0.5f) * 2.f);
 }
-Color grown(const Color& cluster_colour) { return mix(cluster_colour, Color{1.f, 1.f, 1.f}, 0.55f); }
+Color grown(const Color& cluster_color) { return mix(cluster_color, Color{1.f, 1.f, 1.f}, 0.55f); }
 Color keptPath() { return rgb8(255, 140, 0); }
 Color path() { return rgb8(60, 110, 200); }
 Color edge() { return rgb8(60, 60, 60); }

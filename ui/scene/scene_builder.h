@@ -45,7 +45,7 @@
 namespace cutpoint {
 struct Trace;
 struct GroundTruth;
-class ColourModel;
+class ColorModel;
 }  // namespace cutpoint
 
 namespace cutpoint::scene {
@@ -110,15 +110,15 @@ void mergeLegend(Scene& scene, const std::vector<LegendEntry>& entries);
 
 // Paper Fig. 5: the sparse voxels' mean colours in the RGB cube (x = R,
 // y = G, z = B, 0..1), tomato vs other; with a model, the SVM decision
-// boundary sampled with ColourModel::predictExact on a grid.
+// boundary sampled with ColorModel::predictExact on a grid.
 struct ScatterOptions {
-  int boundary_grid = 32;      // samples per RGB axis; 0 = no boundary
-  int max_samples = 20000;     // voxels drawn (evenly subsampled above this)
-  bool colour_by_rgb = false;  // points in their own colour instead of by label
+  int boundary_grid = 32;     // samples per RGB axis; 0 = no boundary
+  int max_samples = 20000;    // voxels drawn (evenly subsampled above this)
+  bool color_by_rgb = false;  // points in their own colour instead of by label
   float point_size = 4.f;
   Color background{1.f, 1.f, 1.f};
 };
-Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model, const ScatterOptions& options = {});
+Scene buildSvmScatterScene(const Trace& trace, const ColorModel* model, const ScatterOptions& options = {});
 
 // Palette shared with the studio's panels so colours match.
 namespace palette {
@@ -128,7 +128,7 @@ Color tomato();                // SVM label 1
 Color notTomato();
 Color role(int node_role);  // NodeRole: Other grey / Peduncle green / Stem brown / Fruit red / Calyx violet
 Color mahalanobis(double d, double max_d);  // blue (0) .. red (>= max_d)
-Color grown(const Color& cluster_colour);
+Color grown(const Color& cluster_color);
 Color keptPath();
 Color path();
 Color edge();

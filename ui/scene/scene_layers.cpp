@@ -101,10 +101,10 @@ std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options)
   for (int t : shownTargets(trace, options)) {
     const int c = trace.targets[t].cluster;
     if (!validCluster(trace, c)) continue;
-    const Color colour = palette::cluster(c);
+    const Color color = palette::cluster(c);
     for (int v : trace.clusters[c].sparse_voxels)
-      if (v >= 0 && v < grid.size()) push(s, grid.center(v), colour, {PickKind::SparseVoxel, v, t});
-    push(tops, trace.clusters[c].fruit_top, colour, {PickKind::Point, trace.clusters[c].fruit_top_point, t});
+      if (v >= 0 && v < grid.size()) push(s, grid.center(v), color, {PickKind::SparseVoxel, v, t});
+    push(tops, trace.clusters[c].fruit_top, color, {PickKind::Point, trace.clusters[c].fruit_top_point, t});
   }
   return {s, tops};
 }

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "cutpoint/io/ground_truth.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/trace.h"
 #include "cutpoint/scene/scene_builder.h"
 
@@ -127,7 +127,7 @@ void addGroundTruth(Scene& scene, const GroundTruth& gt) {
     mergeLegend(scene, {{"ground truth cut and centreline", palette::groundTruth(), LegendSwatch::Dot}});
 }
 
-Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model, const ScatterOptions& options) {
+Scene buildSvmScatterScene(const Trace& trace, const ColorModel* model, const ScatterOptions& options) {
   Scene scene;
   scene.background = options.background;
   scene.caption = "RGB of the sparse voxels: tomato (SVM) vs other";
@@ -144,8 +144,8 @@ Scene buildSvmScatterScene(const Trace& trace, const ColourModel* model, const S
     const Rgb& c = grid.meanColor(v);
     const bool tomato = v < static_cast<int>(trace.sparse_is_tomato.size()) && trace.sparse_is_tomato[v];
     points.positions.emplace_back(c[0] / 255.f, c[1] / 255.f, c[2] / 255.f);
-    points.colors.push_back(options.colour_by_rgb ? rgb8(c[0], c[1], c[2])
-                                                  : (tomato ? palette::tomato() : palette::notTomato()));
+    points.colors.push_back(options.color_by_rgb ? rgb8(c[0], c[1], c[2])
+                                                 : (tomato ? palette::tomato() : palette::notTomato()));
     points.picks.push_back({PickKind::SparseVoxel, v});
   }
   scene.add(std::move(points));

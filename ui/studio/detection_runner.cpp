@@ -28,24 +28,24 @@ std::string fileKey(const std::string& path, const std::string& extra = "") {
 Detector DetectionRunner::cachedDetector(const DetectorConfig& config, CloudCache& cache) {
   const std::string stats_file = resolveAsset(config.stats_file), svm_file = resolveAsset(config.svm_file);
   const std::string stats_key = fileKey(stats_file),
-                    colour_key = fileKey(svm_file, std::to_string(config.colour_lut_bits));
+                    color_key = fileKey(svm_file, std::to_string(config.color_lut_bits));
   std::optional<PeduncleStats> stats;
-  std::optional<ColourModel> colour;
+  std::optional<ColorModel> color;
   {
     std::lock_guard<std::mutex> lock(cache.mutex);
     if (cache.stats && cache.stats_key == stats_key) stats = cache.stats;
-    if (cache.colour && cache.colour_key == colour_key) colour = cache.colour;
+    if (cache.color && cache.color_key == color_key) color = cache.color;
   }
   if (!stats) stats = loadStats(stats_file);
-  if (!colour) colour = ColourModel::load(svm_file, config.colour_lut_bits);
+  if (!color) color = ColorModel::load(svm_file, config.color_lut_bits);
   {
     std::lock_guard<std::mutex> lock(cache.mutex);
     cache.stats_key = stats_key;
     cache.stats = stats;
-    cache.colour_key = colour_key;
-    cache.colour = colour;
+    cache.color_key = color_key;
+    cache.color = color;
   }
-  return Detector(config, *stats, *colour);
+  return Detector(config, *stats, *color);
 }
 
 DetectionRunner::~DetectionRunner() {

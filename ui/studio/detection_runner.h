@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
@@ -59,9 +59,9 @@ class DetectionRunner {
     std::string file;
     std::shared_ptr<const Cloud> cloud;
     std::optional<Eigen::Vector3f> manifest_up;
-    std::string stats_key, colour_key;
+    std::string stats_key, color_key;
     std::optional<PeduncleStats> stats;
-    std::optional<ColourModel> colour;
+    std::optional<ColorModel> color;
   };
   void start(DetectionRequest request, std::uint64_t generation);
   static DetectionResult work(DetectionRequest request, std::uint64_t generation, std::shared_ptr<CloudCache> cache);

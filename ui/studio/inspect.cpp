@@ -235,7 +235,7 @@ SelectionInfo describeSelection(const Trace& trace, const PickId& id) {
       info.title = "Point " + std::to_string(id.index);
       if (!info.position) break;
       const Rgb c = trace.cloud->colors[id.index];
-      info.colour = c;
+      info.color = c;
       info.rows.push_back({"Position", vec(*info.position)});
       info.rows.push_back({"Colour", rgbText(c)});
       const int v = trace.sparse.findPoint(*info.position);
@@ -255,14 +255,14 @@ SelectionInfo describeSelection(const Trace& trace, const PickId& id) {
       info.title = "Sparse voxel " + std::to_string(id.index);
       if (info.position) {
         info.rows.push_back({"Centre", vec(*info.position)});
-        info.colour = trace.sparse.meanColor(id.index);
+        info.color = trace.sparse.meanColor(id.index);
       }
       describeSparse(trace, id.index, info);
       break;
     case PickKind::DenseVoxel:
       info.title = "Dense voxel " + std::to_string(id.index);
       if (!info.position) break;
-      info.colour = trace.dense.meanColor(id.index);
+      info.color = trace.dense.meanColor(id.index);
       info.rows.push_back({"Centre", vec(*info.position)});
       info.rows.push_back({"Points", std::to_string(trace.dense.pointCount(id.index))});
       info.rows.push_back({"Mean colour", rgbText(trace.dense.meanColor(id.index))});

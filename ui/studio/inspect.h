@@ -21,7 +21,7 @@ struct SelectionInfo {
   std::vector<InfoRow> rows;
   std::vector<std::string> why;  // sentences, most important first
   std::optional<Eigen::Vector3f> position;
-  std::optional<Rgb> colour;
+  std::optional<Rgb> color;
 };
 
 SelectionInfo describeSelection(const Trace& trace, const scene::PickId& id);

@@ -48,10 +48,10 @@ void band(ImDrawList* dl, const Rect& a, const Axis& axis, double mu, double sig
   dl->AddLine(ImVec2(a.x + kLabelWidth, y_mu), ImVec2(a.x + a.w - 1, y_mu), line);
 }
 
-void series(ImDrawList* dl, const Rect& a, const Axis& axis, const std::vector<double>& ys, ImU32 colour) {
+void series(ImDrawList* dl, const Rect& a, const Axis& axis, const std::vector<double>& ys, ImU32 color) {
   const int n = static_cast<int>(ys.size());
   for (int i = 1; i < n; ++i)
-    dl->AddLine(ImVec2(xOf(a, i - 1, n), yOf(a, axis, ys[i - 1])), ImVec2(xOf(a, i, n), yOf(a, axis, ys[i])), colour,
+    dl->AddLine(ImVec2(xOf(a, i - 1, n), yOf(a, axis, ys[i - 1])), ImVec2(xOf(a, i, n), yOf(a, axis, ys[i])), color,
                 1.5f);
 }
 }  // namespace
@@ -111,9 +111,9 @@ void StudioApp::drawCurve(const scene::CurveData& c, Rect area) {
   for (int m : c.local_minima)
     if (m >= 0 && m < n)
       dl->AddCircle(ImVec2(xOf(rd, m, n), yOf(rd, ad, logd[m])), 5.f, IM_COL32(255, 220, 80, 255), 12, 1.5f);
-  auto vline = [&](int i, ImU32 colour, float thickness) {
+  auto vline = [&](int i, ImU32 color, float thickness) {
     const float x = xOf(rd, i, n);
-    dl->AddLine(ImVec2(x, rd.y), ImVec2(x, rdist.y + rdist.h), colour, thickness);
+    dl->AddLine(ImVec2(x, rd.y), ImVec2(x, rdist.y + rdist.h), color, thickness);
   };
   if (c.chosen >= 0 && c.chosen < n) {
     vline(c.chosen, toU32(scene::palette::cutMarker(), 0.8f), 2.f);

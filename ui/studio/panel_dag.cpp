@@ -62,10 +62,10 @@ void drawDagEdges(ImDrawList* draw, const scene::DagLayout& layout, const DagPix
     for (const scene::DagEdgeLayout& e : layout.edges) {
       const int kind = e.on_kept_path ? 2 : e.on_longest_path ? 1 : 0;
       if (kind != pass) continue;
-      const ImU32 colour = kind == 2   ? toU32(scene::palette::keptPath())
-                           : kind == 1 ? toU32(scene::palette::path(), 0.9f)
-                                       : IM_COL32(150, 150, 150, 160);
-      draw->AddLine(pixel(layout.nodes[e.from].position), pixel(layout.nodes[e.to].position), colour,
+      const ImU32 color = kind == 2   ? toU32(scene::palette::keptPath())
+                          : kind == 1 ? toU32(scene::palette::path(), 0.9f)
+                                      : IM_COL32(150, 150, 150, 160);
+      draw->AddLine(pixel(layout.nodes[e.from].position), pixel(layout.nodes[e.to].position), color,
                     kind == 2   ? kKeptWidth
                     : kind == 1 ? kPathWidth
                                 : kEdgeWidth);

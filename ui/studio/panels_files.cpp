@@ -24,7 +24,7 @@ const char* statusText(const DatasetEntry& e, char* buf, std::size_t n) {
   }
   return "";
 }
-ImVec4 statusColour(const DatasetEntry& e) {
+ImVec4 statusColor(const DatasetEntry& e) {
   switch (e.status) {
     case CaptureStatus::Done:
       return e.accepted > 0 ? ImVec4(0.5f, 0.9f, 0.5f, 1) : ImVec4(0.9f, 0.8f, 0.4f, 1);
@@ -86,7 +86,7 @@ void StudioApp::drawFilesPanel() {
       if (i == dataset_.index && layout_.relayout) ImGui::SetScrollHereY();
       if (!e.error.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", e.error.c_str());
       ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 108);
-      ImGui::TextColored(statusColour(e), "%s", statusText(e, buf, sizeof buf));
+      ImGui::TextColored(statusColor(e), "%s", statusText(e, buf, sizeof buf));
       ImGui::SameLine(ImGui::GetWindowContentRegionMax().x - 36);
       if (e.labelled_targets < 0)
         ImGui::TextDisabled("-");

@@ -205,9 +205,9 @@ void StudioApp::drawImageToolRow() {
       ImGui::SameLine(130);
       ImGui::SetNextItemWidth(120);
       changed |= ImGui::SliderFloat("##opacity", &layers.alpha(l), 0.f, 1.f, "%.2f");
-      if (l == ImageLayer::Colour) {
+      if (l == ImageLayer::Color) {
         ImGui::SameLine();
-        changed |= ImGui::Checkbox("stretch", &layers.stretch_colour);
+        changed |= ImGui::Checkbox("stretch", &layers.stretch_color);
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("Stretch each channel's levels: thin stalks stand out");
       }
       if (changed) image_.view.layersChanged();

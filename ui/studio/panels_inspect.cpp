@@ -108,9 +108,9 @@ void StudioApp::drawSelectionInfo() {
   }
   const SelectionInfo info = describeSelection(*trace_, selection_);
   ImGui::TextUnformatted(info.title.c_str());
-  if (info.colour) {
+  if (info.color) {
     ImGui::SameLine();
-    const Rgb c = *info.colour;
+    const Rgb c = *info.color;
     ImGui::ColorButton("##colour", ImVec4(c[0] / 255.f, c[1] / 255.f, c[2] / 255.f, 1), ImGuiColorEditFlags_NoTooltip,
                        ImVec2(14, 14));
   }

@@ -16,10 +16,10 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr int kMaxSamplesDrawn = 20000;  // colour samples drawn over the view (evenly thinned)
-const ImU32 kFruitTopColour = IM_COL32(255, 150, 40, 255);
-const ImU32 kCenterlineColour = IM_COL32(255, 235, 60, 255);
-const ImU32 kWidthColour = IM_COL32(60, 220, 255, 255);
-const ImU32 kCutColour = IM_COL32(255, 60, 200, 255);
+const ImU32 kFruitTopColor = IM_COL32(255, 150, 40, 255);
+const ImU32 kCenterlineColor = IM_COL32(255, 235, 60, 255);
+const ImU32 kWidthColor = IM_COL32(60, 220, 255, 255);
+const ImU32 kCutColor = IM_COL32(255, 60, 200, 255);
 const ImU32 kTomatoSample = IM_COL32(255, 40, 40, 200);
 const ImU32 kBackgroundSample = IM_COL32(60, 120, 255, 200);
 
@@ -108,10 +108,10 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
     return at(p);
   };
   // Colour samples first (under the handles).
-  if (trace_ && trace_->cloud && !labels.colour_samples.empty()) {
-    const int stride = std::max<int>(1, static_cast<int>(labels.colour_samples.size()) / kMaxSamplesDrawn);
+  if (trace_ && trace_->cloud && !labels.color_samples.empty()) {
+    const int stride = std::max<int>(1, static_cast<int>(labels.color_samples.size()) / kMaxSamplesDrawn);
     int k = 0;
-    for (const auto& [index, cls] : labels.colour_samples) {
+    for (const auto& [index, cls] : labels.color_samples) {
       if (k++ % stride != 0 || index >= trace_->cloud->size()) continue;
       if (auto p = windowPixelOf(trace_->cloud->points[index]))
         draw->AddRectFilled(ImVec2(p->x() - 1, p->y() - 1), ImVec2(p->x() + 1, p->y() + 1),
@@ -126,31 +126,31 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
     for (int i = 0; i < static_cast<int>(l.centerline.size()); ++i) {
       const auto p = pointOf(l.centerline[i], {t, PointRole::Centerline, i, 0});
       if (!p) continue;
-      if (last) draw->AddLine(*last, *p, kCenterlineColour, thick);
-      draw->AddCircleFilled(*p, 3.f, kCenterlineColour);
+      if (last) draw->AddLine(*last, *p, kCenterlineColor, thick);
+      draw->AddCircleFilled(*p, 3.f, kCenterlineColor);
       last = p;
     }
     if (last && l.centerline.size() >= 2)
-      draw->AddText(ImVec2(last->x + 6, last->y - 16), kCenterlineColour,
+      draw->AddText(ImVec2(last->x + 6, last->y - 16), kCenterlineColor,
                     ("L" + std::to_string(t) + " " + mmText(l.length())).c_str());
     for (int i = 0; i < static_cast<int>(l.widths.size()); ++i) {
       const auto a = pointOf(l.widths[i].a, {t, PointRole::WidthEnd, i, 0});
       const auto b = pointOf(l.widths[i].b, {t, PointRole::WidthEnd, i, 1});
       if (!a || !b) continue;
-      draw->AddLine(*a, *b, kWidthColour, thick);
-      draw->AddCircle(*a, 4.f, kWidthColour, 12, 2.f);
-      draw->AddCircle(*b, 4.f, kWidthColour, 12, 2.f);
-      draw->AddText(ImVec2(b->x + 6, b->y), kWidthColour, mmText(l.widths[i].width()).c_str());
+      draw->AddLine(*a, *b, kWidthColor, thick);
+      draw->AddCircle(*a, 4.f, kWidthColor, 12, 2.f);
+      draw->AddCircle(*b, 4.f, kWidthColor, 12, 2.f);
+      draw->AddText(ImVec2(b->x + 6, b->y), kWidthColor, mmText(l.widths[i].width()).c_str());
     }
     if (l.fruit_top)
       if (const auto p = pointOf(*l.fruit_top, {t, PointRole::FruitTop, 0, 0})) {
-        draw->AddCircle(*p, 6.f, kFruitTopColour, 16, thick);
-        draw->AddText(ImVec2(p->x + 8, p->y + 2), kFruitTopColour, "top");
+        draw->AddCircle(*p, 6.f, kFruitTopColor, 16, thick);
+        draw->AddText(ImVec2(p->x + 8, p->y + 2), kFruitTopColor, "top");
       }
     if (l.cutting_point)
       if (const auto p = pointOf(*l.cutting_point, {t, PointRole::CuttingPoint, 0, 0})) {
-        draw->AddLine(ImVec2(p->x - 6, p->y - 6), ImVec2(p->x + 6, p->y + 6), kCutColour, 2.5f);
-        draw->AddLine(ImVec2(p->x - 6, p->y + 6), ImVec2(p->x + 6, p->y - 6), kCutColour, 2.5f);
+        draw->AddLine(ImVec2(p->x - 6, p->y - 6), ImVec2(p->x + 6, p->y + 6), kCutColor, 2.5f);
+        draw->AddLine(ImVec2(p->x - 6, p->y + 6), ImVec2(p->x + 6, p->y - 6), kCutColor, 2.5f);
       }
   }
   if (labels_.selectedPoint())
@@ -158,17 +158,17 @@ void StudioApp::drawLabelOverlay(ImDrawList* draw) {
       if (const auto q = at(*p)) draw->AddCircle(*q, 9.f, IM_COL32(255, 255, 255, 255), 16, 2.f);
   if (labels_.widthStart())
     if (const auto p = at(*labels_.widthStart())) {
-      draw->AddCircle(*p, 4.f, kWidthColour, 12, 2.f);
+      draw->AddCircle(*p, 4.f, kWidthColor, 12, 2.f);
       const ImVec2 m = ImGui::GetIO().MousePos;
-      if (layout_.view.contains(m.x, m.y)) draw->AddLine(*p, m, kWidthColour, 1.f);
+      if (layout_.view.contains(m.x, m.y)) draw->AddLine(*p, m, kWidthColor, 1.f);
     }
   const ImVec2 m = ImGui::GetIO().MousePos;
-  const ImU32 brush_colour = labels_.brushClass() == SampleClass::Tomato ? kTomatoSample : kBackgroundSample;
+  const ImU32 brush_color = labels_.brushClass() == SampleClass::Tomato ? kTomatoSample : kBackgroundSample;
   if (labels_.panel().tab_open && labels_.tool() == LabelTool::Brush && layout_.view.contains(m.x, m.y))
-    draw->AddCircle(m, labels_.brushRadiusPx(), brush_colour, 32, 1.5f);
+    draw->AddCircle(m, labels_.brushRadiusPx(), brush_color, 32, 1.5f);
   if (const auto r0 = labels_.rectangleStart())
     draw->AddRect(ImVec2(std::min(r0->x(), m.x), std::min(r0->y(), m.y)),
-                  ImVec2(std::max(r0->x(), m.x), std::max(r0->y(), m.y)), brush_colour, 0.f, 0, 1.5f);
+                  ImVec2(std::max(r0->x(), m.x), std::max(r0->y(), m.y)), brush_color, 0.f, 0, 1.5f);
   draw->PopClipRect();
 }
 

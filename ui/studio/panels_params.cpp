@@ -70,10 +70,10 @@ void StudioApp::drawLayersPanel() {
         }
       ImGui::EndCombo();
     }
-    int colouring = build.dag_coloring == scene::DagColoring::Role ? 0 : 1;
+    int coloring = build.dag_coloring == scene::DagColoring::Role ? 0 : 1;
     ImGui::SetNextItemWidth(-1);
-    if (ImGui::Combo("##dag_colouring", &colouring, "DAG nodes by role\0DAG nodes by D\0")) {
-      build.dag_coloring = colouring == 0 ? scene::DagColoring::Role : scene::DagColoring::Mahalanobis;
+    if (ImGui::Combo("##dag_colouring", &coloring, "DAG nodes by role\0DAG nodes by D\0")) {
+      build.dag_coloring = coloring == 0 ? scene::DagColoring::Role : scene::DagColoring::Mahalanobis;
       rebuild = true;
     }
     rebuild |= ImGui::Checkbox("SVM labels as voxels", &build.svm_as_voxels);
@@ -130,7 +130,7 @@ const std::vector<Knob>& knobs() {
       {"min_points_per_sparse_voxel", "min pts / sparse", "1 Voxels", IntKnob{&C::min_points_per_sparse_voxel, 1, 50}},
       {"min_points_per_dense_voxel", "min pts / dense", "1 Voxels", IntKnob{&C::min_points_per_dense_voxel, 1, 50}},
       {"svm_file", "SVM file", "2 Colour, clusters", FileKnob{&C::svm_file}, "Enter applies; relative to assets/."},
-      {"colour_lut_bits", "colour LUT bits", "2 Colour, clusters", IntKnob{&C::colour_lut_bits, 0, 8}},
+      {"colour_lut_bits", "colour LUT bits", "2 Colour, clusters", IntKnob{&C::color_lut_bits, 0, 8}},
       {"min_cluster_voxels", "min cluster voxels", "2 Colour, clusters", IntKnob{&C::min_cluster_voxels, 1, 200}},
       {"up", "up (config)", "3 Expansion", VectorKnob{&C::up},
        "Used when neither --up nor the capture's manifest gives one."},

@@ -21,9 +21,8 @@ void copyPath(char* dst, std::size_t size, const std::string& src) { std::snprin
 void drawHistogram(const char* name, const Histogram& h) {
   std::vector<float> values(h.counts.begin(), h.counts.end());
   const float top = values.empty() ? 1.f : *std::max_element(values.begin(), values.end());
-  ImGui::PushStyleColor(ImGuiCol_PlotHistogram,
-                        ImVec4(kRefitHistogramColour[0] / 255.f, kRefitHistogramColour[1] / 255.f,
-                               kRefitHistogramColour[2] / 255.f, 1.f));
+  ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ImVec4(kRefitHistogramColor[0] / 255.f, kRefitHistogramColor[1] / 255.f,
+                                                       kRefitHistogramColor[2] / 255.f, 1.f));
   ImGui::PlotHistogram(name, values.data(), static_cast<int>(values.size()), 0, nullptr, 0.f, top, ImVec2(0, 70));
   ImGui::PopStyleColor();
   ImGui::Text("  %.1f .. %.1f mm, bin %.2f mm; counts:", h.lo * 1e3, h.hi * 1e3, h.binWidth() * 1e3);
@@ -90,7 +89,7 @@ void drawScatter(RefitViewState& v, const RefitSession& s) {
       const std::uint8_t* c = tomato ? kRefitTomatoShade : kRefitBackgroundShade;
       draw->AddRectFilled(a, ImVec2(a.x + cell, a.y + cell), IM_COL32(c[0], c[1], c[2], 255));
     }
-  for (const ColourSample& c : s.svm()->samples) {
+  for (const ColorSample& c : s.svm()->samples) {
     if (std::abs(static_cast<int>(c.rgb[2]) - v.blue_slice) > v.blue_slab) continue;
     const ImVec2 p(o.x + c.rgb[0] / 255.f * side, o.y + side - c.rgb[1] / 255.f * side);
     draw->AddRectFilled(ImVec2(p.x - 1, p.y - 1), ImVec2(p.x + 2, p.y + 2),

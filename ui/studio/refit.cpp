@@ -16,11 +16,11 @@ SvmRefit refitSvm(const std::string& folder, const RefitSettings& settings) {
   GatherOptions gather;
   gather.seed = settings.seed;
   SvmRefit r;
-  r.gathered = gatherColourSamples({folder}, gather);
+  r.gathered = gatherColorSamples({folder}, gather);
   // Balanced, half the budget per class, exactly as `cutpoint train-svm`.
   r.samples = subsamplePerClass(r.gathered.samples, settings.max_samples / 2, settings.seed);
   r.cv = crossValidate(r.samples, settings.svm, settings.folds, settings.seed);
-  r.model = ColourModel::train(r.samples, settings.svm, 0);
+  r.model = ColorModel::train(r.samples, settings.svm, 0);
   return r;
 }
 

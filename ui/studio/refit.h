@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/eval/color_validation.h"
 #include "cutpoint/eval/evaluation.h"
 #include "cutpoint/eval/stats_fit.h"
-#include "cutpoint/labels/colour_samples.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/labels/color_samples.h"
+#include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/config.h"
 
 namespace cutpoint::studio {
@@ -31,9 +31,9 @@ struct RefitSettings {
 
 struct SvmRefit {
   GatheredSamples gathered;
-  std::vector<ColourSample> samples;  // balanced subsample the model was trained on
+  std::vector<ColorSample> samples;  // balanced subsample the model was trained on
   CrossValidation cv;
-  ColourModel model;
+  ColorModel model;
 };
 
 struct RefitComparison {
@@ -90,7 +90,7 @@ class RefitSession {
 
 // Bars of the Refit window's histograms (a colour no other panel uses, so a
 // captured frame shows whether they are drawn).
-inline constexpr std::uint8_t kRefitHistogramColour[3] = {255, 120, 200};
+inline constexpr std::uint8_t kRefitHistogramColor[3] = {255, 120, 200};
 // Scatter cells where the SVM answers tomato / background.
 inline constexpr std::uint8_t kRefitTomatoShade[3] = {110, 25, 95};
 inline constexpr std::uint8_t kRefitBackgroundShade[3] = {25, 80, 110};

@@ -497,7 +497,7 @@ void ScriptRunner::imageLayer() {
 void ScriptRunner::imageStretch() {
   if (arg(0) != "on" && arg(0) != "off") error("image-stretch on|off");
   ImageView& view = app_.imageView();
-  view.layers().stretch_colour = arg(0) == "on";
+  view.layers().stretch_color = arg(0) == "on";
   view.layersChanged();
   frames(1);
 }

@@ -1,4 +1,4 @@
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,13 +12,13 @@
 
 namespace cutpoint {
 
-struct ColourModel::Impl {
+struct ColorModel::Impl {
   cv::Ptr<cv::ml::SVM> svm;
 };
 
 // 0 = not decided yet, 1 = not tomato, 2 = tomato. Readers never block;
 // cells are decided under `fill` so each is predicted once.
-struct ColourModel::Lut {
+struct ColorModel::Lut {
   explicit Lut(std::size_t n) : cells(new std::atomic<std::uint8_t>[n]), size(n) {
     for (std::size_t i = 0; i < n; ++i) cells[i].store(0, std::memory_order_relaxed);
   }
@@ -27,21 +27,21 @@ struct ColourModel::Lut {
   std::mutex fill;
 };
 
-ColourModel ColourModel::fromImpl(std::shared_ptr<const Impl> impl, int lut_bits) {
-  ColourModel m;
+ColorModel ColorModel::fromImpl(std::shared_ptr<const Impl> impl, int lut_bits) {
+  ColorModel m;
   m.impl_ = std::move(impl);
   m.initLut(lut_bits);
   return m;
 }
 
-ColourModel::ColourModel() = default;
-ColourModel::~ColourModel() = default;
-ColourModel::ColourModel(const ColourModel&) = default;
-ColourModel& ColourModel::operator=(const ColourModel&) = default;
+ColorModel::ColorModel() = default;
+ColorModel::~ColorModel() = default;
+ColorModel::ColorModel(const ColorModel&) = default;
+ColorModel& ColorModel::operator=(const ColorModel&) = default;
 
-bool ColourModel::valid() const { return impl_ && impl_->svm && impl_->svm->isTrained(); }
+bool ColorModel::valid() const { return impl_ && impl_->svm && impl_->svm->isTrained(); }
 
-ColourModel ColourModel::load(const std::string& file, int lut_bits) {
+ColorModel ColorModel::load(const std::string& file, int lut_bits) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) throw InputError(file, "no such SVM model file");
   cv::Ptr<cv::ml::SVM> svm;
@@ -55,7 +55,7 @@ ColourModel ColourModel::load(const std::string& file, int lut_bits) {
   return fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
 }
 
-ColourModel ColourModel::train(const std::vector<ColourSample>& samples, const SvmTrainParams& p, int lut_bits) {
+ColorModel ColorModel::train(const std::vector<ColorSample>& samples, const SvmTrainParams& p, int lut_bits) {
   int positives = 0;
   for (const auto& s : samples) positives += s.tomato ? 1 : 0;
   if (positives == 0 || positives == static_cast<int>(samples.size()))
@@ -76,7 +76,7 @@ ColourModel ColourModel::train(const std::vector<ColourSample>& samples, const S
   return fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
 }
 
-void ColourModel::save(const std::string& file) const {
+void ColorModel::save(const std::string& file) const {
   if (!valid()) throw InputError(file, "no trained SVM to save");
   // OpenCV writes by file name; write beside the target, then rename, so a
   // failure never leaves a half-written model.
@@ -92,21 +92,21 @@ void ColourModel::save(const std::string& file) const {
   std::filesystem::remove(tmp);
 }
 
-bool ColourModel::predictExact(const Rgb& rgb) const {
+bool ColorModel::predictExact(const Rgb& rgb) const {
   if (!valid()) return false;
   cv::Mat x(1, 3, CV_32F);
   for (int c = 0; c < 3; ++c) x.at<float>(0, c) = rgb[c];
   return impl_->svm->predict(x) > 0.5f;
 }
 
-void ColourModel::initLut(int bits) {
+void ColorModel::initLut(int bits) {
   lut_bits_ = bits;
   lut_.reset();
   if (bits <= 0 || !valid()) return;
   lut_ = std::make_shared<Lut>(std::size_t(1) << (3 * bits));
 }
 
-void ColourModel::decideCells(const std::vector<std::size_t>& cells) const {
+void ColorModel::decideCells(const std::vector<std::size_t>& cells) const {
   std::lock_guard<std::mutex> lock(lut_->fill);
   std::vector<std::size_t> todo;
   for (std::size_t c : cells)
@@ -129,7 +129,7 @@ void ColourModel::decideCells(const std::vector<std::size_t>& cells) const {
     lut_->cells[todo[row]].store(out.at<float>(row) > 0.5f ? 2 : 1, std::memory_order_release);
 }
 
-bool ColourModel::isTomato(const Rgb& rgb) const {
+bool ColorModel::isTomato(const Rgb& rgb) const {
   if (!lut_) return predictExact(rgb);
   const std::size_t cell = cellOf(rgb);
   std::uint8_t d = lut_->cells[cell].load(std::memory_order_acquire);
@@ -140,9 +140,9 @@ bool ColourModel::isTomato(const Rgb& rgb) const {
   return d == 2;
 }
 
-void ColourModel::classify(const Rgb* colours, std::size_t n, std::uint8_t* out) const {
+void ColorModel::classify(const Rgb* colors, std::size_t n, std::uint8_t* out) const {
   if (!lut_) {
-    for (std::size_t i = 0; i < n; ++i) out[i] = predictExact(colours[i]) ? 1 : 0;
+    for (std::size_t i = 0; i < n; ++i) out[i] = predictExact(colors[i]) ? 1 : 0;
     return;
   }
   // cellOf with the shift in a local: stores to `out` (bytes) may alias
@@ -160,7 +160,7 @@ void ColourModel::classify(const Rgb* colours, std::size_t n, std::uint8_t* out)
   std::vector<std::size_t> pending, unknown;
   std::vector<std::uint8_t> asked;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t c = cell(colours[i]);
+    const std::size_t c = cell(colors[i]);
     const std::uint8_t d = cells[c].load(std::memory_order_acquire);
     out[i] = d == 2;
     if (d != 0) continue;
@@ -174,7 +174,7 @@ void ColourModel::classify(const Rgb* colours, std::size_t n, std::uint8_t* out)
   if (pending.empty()) return;
   std::sort(unknown.begin(), unknown.end());
   decideCells(unknown);
-  for (std::size_t i : pending) out[i] = cells[cell(colours[i])].load(std::memory_order_acquire) == 2;
+  for (std::size_t i : pending) out[i] = cells[cell(colors[i])].load(std::memory_order_acquire) == 2;
 }
 
 }  // namespace cutpoint

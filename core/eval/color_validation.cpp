@@ -1,17 +1,17 @@
-#include "cutpoint/eval/colour_validation.h"
+#include "cutpoint/eval/color_validation.h"
 
 #include <algorithm>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
-#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/labels/color_samples.h"
 
 namespace cutpoint {
 
 namespace {
 double ratio(std::size_t a, std::size_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; }
-constexpr std::size_t kRgbColours = std::size_t{1} << 24;
+constexpr std::size_t kRgbColors = std::size_t{1} << 24;
 }  // namespace
 
 double ConfusionMatrix::accuracy() const { return ratio(tomato_as_tomato + background_as_background, total()); }
@@ -28,9 +28,9 @@ ConfusionMatrix& ConfusionMatrix::operator+=(const ConfusionMatrix& o) {
   return *this;
 }
 
-ConfusionMatrix scoreColourModel(const ColourModel& model, const std::vector<ColourSample>& samples) {
+ConfusionMatrix scoreColorModel(const ColorModel& model, const std::vector<ColorSample>& samples) {
   // A frame has ~10^6 pixels but far fewer distinct colours; ask each once.
-  std::vector<std::int8_t> decided(samples.size() > 4096 ? kRgbColours : 0, -1);
+  std::vector<std::int8_t> decided(samples.size() > 4096 ? kRgbColors : 0, -1);
   ConfusionMatrix m;
   for (const auto& s : samples) {
     bool tomato;
@@ -49,22 +49,22 @@ ConfusionMatrix scoreColourModel(const ColourModel& model, const std::vector<Col
   return m;
 }
 
-CrossValidation crossValidate(const std::vector<ColourSample>& samples, const SvmTrainParams& params, int folds,
+CrossValidation crossValidate(const std::vector<ColorSample>& samples, const SvmTrainParams& params, int folds,
                               std::uint64_t seed) {
   if (folds < 2) throw std::invalid_argument("cross-validation needs at least 2 folds");
   if (samples.size() < static_cast<std::size_t>(folds)) throw std::invalid_argument("fewer samples than folds");
-  std::vector<ColourSample> shuffled = samples;
+  std::vector<ColorSample> shuffled = samples;
   shuffleSamples(shuffled, seed);
   CrossValidation cv;
   cv.folds = folds;
   const std::size_t n = shuffled.size();
   for (int f = 0; f < folds; ++f) {
     const std::size_t lo = n * f / folds, hi = n * (f + 1) / folds;
-    std::vector<ColourSample> train, test;
+    std::vector<ColorSample> train, test;
     train.reserve(n - (hi - lo));
     for (std::size_t i = 0; i < n; ++i) (i >= lo && i < hi ? test : train).push_back(shuffled[i]);
-    const ColourModel model = ColourModel::train(train, params, 0);
-    const ConfusionMatrix m = scoreColourModel(model, test);
+    const ColorModel model = ColorModel::train(train, params, 0);
+    const ConfusionMatrix m = scoreColorModel(model, test);
     cv.fold_accuracy.push_back(m.accuracy());
     cv.confusion += m;
   }

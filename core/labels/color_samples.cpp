@@ -1,4 +1,4 @@
-#include "cutpoint/labels/colour_samples.h"
+#include "cutpoint/labels/color_samples.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -24,7 +24,7 @@ std::string lower(std::string s) {
   return s;
 }
 
-bool isColourImage(const fs::path& p) {
+bool isColorImage(const fs::path& p) {
   const std::string ext = lower(p.extension().string());
   if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") return false;
   const std::string label = labelImageFor(p.string());
@@ -39,7 +39,7 @@ std::string canonical(const std::string& file) {
 }
 
 // The colour image an RGB-D manifest names (resolved), "" if it names none.
-std::string manifestColour(const std::string& manifest) {
+std::string manifestColor(const std::string& manifest) {
   nlohmann::json j = readJsonFile(manifest);
   if (!j.is_object() || !j.contains("color") || !j["color"].is_string()) return "";
   const fs::path c(j["color"].get<std::string>());
@@ -67,25 +67,25 @@ void listInto(const fs::path& root, std::vector<std::string>& labels, std::vecto
       labels.push_back(f);
     else if (isCaptureFile(f))
       captures.push_back(f);
-    else if (isColourImage(p))
+    else if (isColorImage(p))
       images.push_back(f);
   }
 }
 
 }  // namespace
 
-std::vector<ColourSample> colourSamplesFromLabels(const CaptureLabels& labels, const Cloud& cloud,
-                                                  const std::string& origin) {
+std::vector<ColorSample> colorSamplesFromLabels(const CaptureLabels& labels, const Cloud& cloud,
+                                                const std::string& origin) {
   checkLabelsAgainstCloud(labels, cloud, origin);
-  std::vector<ColourSample> out;
-  out.reserve(labels.colour_samples.size());
-  for (const auto& [index, cls] : labels.colour_samples)
+  std::vector<ColorSample> out;
+  out.reserve(labels.color_samples.size());
+  for (const auto& [index, cls] : labels.color_samples)
     out.push_back({cloud.colors[index], cls == SampleClass::Tomato});
   return out;
 }
 
-std::vector<ColourSample> samplesFromPointLabels(const Cloud& cloud, const PointLabelClasses& classes) {
-  std::vector<ColourSample> out;
+std::vector<ColorSample> samplesFromPointLabels(const Cloud& cloud, const PointLabelClasses& classes) {
+  std::vector<ColorSample> out;
   if (cloud.labels.size() != cloud.size()) return out;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const int label = cloud.labels[i];
@@ -95,8 +95,8 @@ std::vector<ColourSample> samplesFromPointLabels(const Cloud& cloud, const Point
   return out;
 }
 
-std::vector<ColourSample> samplesFromLabelImage(const std::string& color_file, const std::string& label_file,
-                                                const LabelImageClasses& classes) {
+std::vector<ColorSample> samplesFromLabelImage(const std::string& color_file, const std::string& label_file,
+                                               const LabelImageClasses& classes) {
   const cv::Mat color = readImageFile(color_file, ImageRead::Unchanged);
   const cv::Mat label = readImageFile(label_file, ImageRead::Unchanged);
   if (color.depth() != CV_8U || (color.channels() != 3 && color.channels() != 4))
@@ -106,7 +106,7 @@ std::vector<ColourSample> samplesFromLabelImage(const std::string& color_file, c
     throw InputError(label_file, "label image is " + std::to_string(label.cols) + "x" + std::to_string(label.rows) +
                                      " but the colour image is " + std::to_string(color.cols) + "x" +
                                      std::to_string(color.rows));
-  std::vector<ColourSample> out;
+  std::vector<ColorSample> out;
   out.reserve(static_cast<std::size_t>(color.rows) * color.cols);
   const int channels = color.channels();
   for (int v = 0; v < color.rows; ++v) {
@@ -132,13 +132,13 @@ std::string labelImageFor(const std::string& color_file) {
   return (p.parent_path() / name).string();
 }
 
-void shuffleSamples(std::vector<ColourSample>& samples, std::uint64_t seed) {
+void shuffleSamples(std::vector<ColorSample>& samples, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   for (std::size_t i = samples.size(); i > 1; --i) std::swap(samples[i - 1], samples[rng() % i]);
 }
 
-std::vector<ColourSample> subsamplePerClass(const std::vector<ColourSample>& samples, std::size_t max_per_class,
-                                            std::uint64_t seed) {
+std::vector<ColorSample> subsamplePerClass(const std::vector<ColorSample>& samples, std::size_t max_per_class,
+                                           std::uint64_t seed) {
   std::vector<std::size_t> keep;
   std::mt19937_64 rng(seed);
   for (bool tomato : {true, false}) {
@@ -153,13 +153,13 @@ std::vector<ColourSample> subsamplePerClass(const std::vector<ColourSample>& sam
     keep.insert(keep.end(), idx.begin(), idx.end());
   }
   std::sort(keep.begin(), keep.end());
-  std::vector<ColourSample> out;
+  std::vector<ColorSample> out;
   out.reserve(keep.size());
   for (std::size_t i : keep) out.push_back(samples[i]);
   return out;
 }
 
-GatheredSamples gatherColourSamples(const std::vector<std::string>& paths, const GatherOptions& options) {
+GatheredSamples gatherColorSamples(const std::vector<std::string>& paths, const GatherOptions& options) {
   std::vector<std::string> labels_files, captures, images;
   for (const auto& path : paths) {
     std::error_code ec;
@@ -170,15 +170,15 @@ GatheredSamples gatherColourSamples(const std::vector<std::string>& paths, const
       labels_files.push_back(path);
     else if (isCaptureFile(path))
       captures.push_back(path);
-    else if (isColourImage(path))
+    else if (isColorImage(path))
       images.push_back(path);
     else
       throw InputError(path, "not a labels file, a capture, or a colour image with a label image beside it");
   }
   GatheredSamples out;
   std::uint64_t source_seed = options.seed;
-  auto add = [&](std::vector<ColourSample> s, const std::string& file, const char* kind) {
-    for (ColourSample& c : s)
+  auto add = [&](std::vector<ColorSample> s, const std::string& file, const char* kind) {
+    for (ColorSample& c : s)
       if (c.tomato && !options.ripe.ripe(c.rgb)) c.tomato = false, c.unripe_fruit = true;
     s = subsamplePerClass(s, options.max_per_source_per_class, source_seed++);
     SampleSource src{file, kind};
@@ -193,19 +193,19 @@ GatheredSamples gatherColourSamples(const std::vector<std::string>& paths, const
   std::set<std::string> used;  // captures and colour images already sampled
   for (const auto& f : labels_files) {
     const CaptureLabels labels = loadLabels(f);
-    if (labels.colour_samples.empty()) {
+    if (labels.color_samples.empty()) {
       out.notes.push_back(f + ": has no colour samples");
       continue;
     }
     const std::string capture = labelsCapturePath(labels, f);
     if (!used.insert(canonical(capture)).second) continue;
-    add(colourSamplesFromLabels(labels, loadCapture(capture).cloud, f), f, "labels");
+    add(colorSamplesFromLabels(labels, loadCapture(capture).cloud, f), f, "labels");
   }
   for (const auto& f : captures) {
     if (used.count(canonical(f))) continue;
     used.insert(canonical(f));
     if (f.size() > 10 && f.compare(f.size() - 10, 10, ".rgbd.json") == 0) {
-      const std::string color = manifestColour(f);
+      const std::string color = manifestColor(f);
       const std::string label = color.empty() ? "" : labelImageFor(color);
       std::error_code ec;
       if (label.empty() || !fs::is_regular_file(label, ec)) {

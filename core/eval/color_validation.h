@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 
 namespace cutpoint {
 
@@ -28,7 +28,7 @@ struct ConfusionMatrix {
 };
 
 // Exact SVM decisions (predictExact), each distinct colour asked once.
-ConfusionMatrix scoreColourModel(const ColourModel& model, const std::vector<ColourSample>& samples);
+ConfusionMatrix scoreColorModel(const ColorModel& model, const std::vector<ColorSample>& samples);
 
 struct CrossValidation {
   int folds = 0;
@@ -38,7 +38,7 @@ struct CrossValidation {
 // Shuffles with `seed`, splits into `folds` nearly equal parts, trains on all
 // but one and scores the one left out. std::invalid_argument if folds < 2 or
 // a training part lacks a class.
-CrossValidation crossValidate(const std::vector<ColourSample>& samples, const SvmTrainParams& params, int folds,
+CrossValidation crossValidate(const std::vector<ColorSample>& samples, const SvmTrainParams& params, int folds,
                               std::uint64_t seed);
 
 // "             predicted tomato  predicted background" table plus rates.

@@ -15,7 +15,7 @@
 
 namespace cutpoint {
 
-struct ColourSample {
+struct ColorSample {
   Rgb rgb;
   bool tomato;
   bool unripe_fruit = false;  // labelled fruit that the ripe rule made background
@@ -27,21 +27,21 @@ struct SvmTrainParams {
   int max_iterations = 2000;
 };
 
-class ColourModel {
+class ColorModel {
  public:
-  ColourModel();
-  ~ColourModel();
-  ColourModel(const ColourModel&);
-  ColourModel& operator=(const ColourModel&);
+  ColorModel();
+  ~ColorModel();
+  ColorModel(const ColorModel&);
+  ColorModel& operator=(const ColorModel&);
 
-  static ColourModel load(const std::string& file, int lut_bits);  // throws InputError
-  static ColourModel train(const std::vector<ColourSample>& samples, const SvmTrainParams& params, int lut_bits);
+  static ColorModel load(const std::string& file, int lut_bits);  // throws InputError
+  static ColorModel train(const std::vector<ColorSample>& samples, const SvmTrainParams& params, int lut_bits);
   void save(const std::string& file) const;  // atomic
 
   bool isTomato(const Rgb& rgb) const;  // cached decision
   // isTomato() of n colours into out[0..n) (1 = tomato), with the cells not
   // yet decided predicted in one batch.
-  void classify(const Rgb* colours, std::size_t n, std::uint8_t* out) const;
+  void classify(const Rgb* colors, std::size_t n, std::uint8_t* out) const;
   bool predictExact(const Rgb& rgb) const;  // straight from the SVM
   bool valid() const;
 
@@ -56,7 +56,7 @@ class ColourModel {
   struct Impl;
   struct Lut;
   // Shared by load() and train(): wraps a trained SVM and builds the cache.
-  static ColourModel fromImpl(std::shared_ptr<const Impl> impl, int lut_bits);
+  static ColorModel fromImpl(std::shared_ptr<const Impl> impl, int lut_bits);
   std::shared_ptr<const Impl> impl_;  // immutable once built: cheap to copy, thread safe
   std::shared_ptr<Lut> lut_;          // shared by copies (same SVM, same decisions); cells filled atomically
   int lut_bits_ = 0;

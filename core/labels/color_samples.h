@@ -16,7 +16,7 @@
 
 #include "cutpoint/io/cloud.h"
 #include "cutpoint/labels/annotation.h"
-#include "cutpoint/pipeline/colour_model.h"
+#include "cutpoint/pipeline/color_model.h"
 
 namespace cutpoint {
 
@@ -56,32 +56,32 @@ struct SampleSource {
 };
 
 struct GatheredSamples {
-  std::vector<ColourSample> samples;
+  std::vector<ColorSample> samples;
   std::vector<SampleSource> sources;
   std::vector<std::string> notes;  // inputs that gave no samples, and why
 };
 
-std::vector<ColourSample> colourSamplesFromLabels(const CaptureLabels& labels, const Cloud& cloud,
-                                                  const std::string& origin);  // InputError if indices misfit
-std::vector<ColourSample> samplesFromPointLabels(const Cloud& cloud, const PointLabelClasses& classes);
+std::vector<ColorSample> colorSamplesFromLabels(const CaptureLabels& labels, const Cloud& cloud,
+                                                const std::string& origin);  // InputError if indices misfit
+std::vector<ColorSample> samplesFromPointLabels(const Cloud& cloud, const PointLabelClasses& classes);
 // Pixels of `color_file` (RGB or RGBA; alpha 0 = no colour) labelled by
 // `label_file` (8-bit single channel of the same size).
-std::vector<ColourSample> samplesFromLabelImage(const std::string& color_file, const std::string& label_file,
-                                                const LabelImageClasses& classes);
+std::vector<ColorSample> samplesFromLabelImage(const std::string& color_file, const std::string& label_file,
+                                               const LabelImageClasses& classes);
 // "dir/color.png" -> "dir/label.png", "x_color.png" -> "x_label.png"; "" if the name has no "color".
 std::string labelImageFor(const std::string& color_file);
 
 // At most `max_per_class` of each class, drawn without replacement with
 // `seed` (all of a class that has fewer); original order otherwise kept.
-std::vector<ColourSample> subsamplePerClass(const std::vector<ColourSample>& samples, std::size_t max_per_class,
-                                            std::uint64_t seed);
+std::vector<ColorSample> subsamplePerClass(const std::vector<ColorSample>& samples, std::size_t max_per_class,
+                                           std::uint64_t seed);
 // Deterministic Fisher-Yates with mt19937_64 (std::shuffle's output is not
 // fixed by the standard).
-void shuffleSamples(std::vector<ColourSample>& samples, std::uint64_t seed);
+void shuffleSamples(std::vector<ColorSample>& samples, std::uint64_t seed);
 
 // Every source under `paths` (folders recursively, hidden entries skipped).
 // A capture whose labels file has colour samples uses those, not its point
 // labels. InputError if a path is missing or nothing yields a sample.
-GatheredSamples gatherColourSamples(const std::vector<std::string>& paths, const GatherOptions& options = {});
+GatheredSamples gatherColorSamples(const std::vector<std::string>& paths, const GatherOptions& options = {});
 
 }  // namespace cutpoint
