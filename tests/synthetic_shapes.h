@@ -25,14 +25,14 @@ inline PeduncleStats shippedStats() {
 inline const Rgb kRed{200, 30, 25};
 inline const Rgb kGreen{60, 140, 50};
 
-inline void addSphere(Cloud& c, const Eigen::Vector3f& centre, float r, const Rgb& rgb, float spacing = 0.001f) {
+inline void addSphere(Cloud& c, const Eigen::Vector3f& center, float r, const Rgb& rgb, float spacing = 0.001f) {
   const int rings = std::max(4, static_cast<int>(M_PI * r / spacing));
   for (int i = 0; i <= rings; ++i) {
     const float theta = static_cast<float>(M_PI) * static_cast<float>(i) / static_cast<float>(rings);
     const int around = std::max(1, static_cast<int>(2 * M_PI * r * std::sin(theta) / spacing));
     for (int k = 0; k < around; ++k) {
       const float phi = 2.f * static_cast<float>(M_PI) * static_cast<float>(k) / static_cast<float>(around);
-      c.points.push_back(centre + r * Eigen::Vector3f(std::sin(theta) * std::cos(phi), std::cos(theta),
+      c.points.push_back(center + r * Eigen::Vector3f(std::sin(theta) * std::cos(phi), std::cos(theta),
                                                       std::sin(theta) * std::sin(phi)));
       c.colors.push_back(rgb);
     }

@@ -50,16 +50,16 @@ TEST(VoxelGrid, CountsAdjacencyAndColor) {
   finish(c);
   const VoxelGrid g = VoxelGrid::build(c, s, 1);
   ASSERT_EQ(g.size(), 27);
-  const int centre = g.find({1, 1, 1});
+  const int center = g.find({1, 1, 1});
   const int corner = g.find({0, 0, 0});
-  ASSERT_GE(centre, 0);
+  ASSERT_GE(center, 0);
   ASSERT_GE(corner, 0);
-  EXPECT_EQ(g.neighbours(centre).size(), 26u);
+  EXPECT_EQ(g.neighbours(center).size(), 26u);
   EXPECT_EQ(g.neighbours(corner).size(), 7u);
   EXPECT_EQ(g.pointCount(corner), 2);
   EXPECT_EQ(g.meanColor(corner), (Rgb{128, 128, 128}));  // mean of black and white, rounded
   EXPECT_EQ(g.find({3, 0, 0}), -1);
-  EXPECT_EQ(g.findPoint(Eigen::Vector3f(0.015f, 0.015f, 0.015f)), centre);
+  EXPECT_EQ(g.findPoint(Eigen::Vector3f(0.015f, 0.015f, 0.015f)), center);
   // Points of a voxel are exactly the ones inside it.
   std::set<int> pts(g.pointsBegin(corner), g.pointsEnd(corner));
   EXPECT_EQ(pts, (std::set<int>{0, 27}));
@@ -263,7 +263,7 @@ TEST(VoxelGrid, EmptyAndAllInvalidClouds) {
 // Cells decided on first use, one at a time or in batches, from several
 // threads, agree with the SVM at each cell's centre (what the whole table
 // built at load gave).
-TEST(ColorModel, LazyCellsMatchTheSvmAtTheCellCentre) {
+TEST(ColorModel, LazyCellsMatchTheSvmAtTheCellCenter) {
   const ColorModel model = ColorModel::load(resolveAsset("svm.yml"), 5);
   std::vector<Rgb> colors;  // every 7th cell of the 2^15, at a corner of the cell
   for (int cell = 0; cell < (1 << 15); cell += 7)

@@ -146,9 +146,9 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   // statistics' mu_d, so the cut falls mid-way between fruit and stem
   // whatever the peduncle's length.
   if (config.trace_cut == "middle") {
-    PeduncleStats centred = stats;
-    centred.mu_d = 0.5 * g.nodes[m - 1].distance;
-    for (SliceNode& node : g.nodes) node.mahalanobis = mahalanobis(centred, node.width, node.distance);
+    PeduncleStats centered = stats;
+    centered.mu_d = 0.5 * g.nodes[m - 1].distance;
+    for (SliceNode& node : g.nodes) node.mahalanobis = mahalanobis(centered, node.width, node.distance);
   }
   // Roles along the chain; the cut may only fall on a thin node clear of
   // the stem (a cut at the junction wounds the plant).

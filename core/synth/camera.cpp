@@ -41,7 +41,7 @@ bool CameraModel::project(const Eigen::Vector3f& world, double& u, double& v) co
 }
 
 void aimCamera(CameraModel& camera, const Eigen::Vector3f& aim, double distance, double u, double v) {
-  camera.centre = aim - float(distance) * camera.rayDirection(u, v);
+  camera.center = aim - float(distance) * camera.rayDirection(u, v);
 }
 
 }  // namespace cutpoint::synth

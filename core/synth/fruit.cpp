@@ -16,17 +16,17 @@ Vector3d Fruit::top() const {
   const double along = axis.dot(kUp);
   const Vector3d sigma_up =
       radius * radius * (kUp - along * axis) + flatness * flatness * radius * radius * along * axis;
-  return centre + sigma_up / std::sqrt(kUp.dot(sigma_up));
+  return center + sigma_up / std::sqrt(kUp.dot(sigma_up));
 }
 
 bool clearOfStem(const StemRecord& stem, const Fruit& f) {
-  return stem.distance(f.centre) >= f.radius + stem.radius + kFruitStemGap;
+  return stem.distance(f.center) >= f.radius + stem.radius + kFruitStemGap;
 }
 
 Fruit hangingFrom(const Vector3d& calyx, double radius, double flatness, const Vector3d& toward_stem, double lean_rad) {
   Fruit f{Vector3d::Zero(), radius, flatness};
   f.axis = (std::cos(lean_rad) * kUp + std::sin(lean_rad) * toward_stem).normalized();
-  f.centre = calyx - flatness * radius * f.axis;
+  f.center = calyx - flatness * radius * f.axis;
   return f;
 }
 
@@ -50,7 +50,7 @@ void addFruitBody(Scene& scene, const Fruit& f, int object, Rng& rng) {
   axes.col(1) = f.axis.cross(e1).cast<float>();
   axes.col(2) = f.axis.cast<float>();
   const float r = float(f.radius), lobed = float(rng.uniform(0.96, 1.04));
-  scene.add(makeEllipsoid(f.centre.cast<float>(), axes, Vector3f(r * lobed, r / lobed, float(f.flatness) * r), object));
+  scene.add(makeEllipsoid(f.center.cast<float>(), axes, Vector3f(r * lobed, r / lobed, float(f.flatness) * r), object));
 }
 
 void addCalyx(Scene& scene, const Fruit& f, int object, Rng& rng) {
@@ -75,9 +75,9 @@ void addCalyx(Scene& scene, const Fruit& f, int object, Rng& rng) {
       axes.col(1) = side.cast<float>();
       axes.col(2) = normal.cast<float>();
       const double seg_len = length * 0.5;
-      const Vector3d centre = p + dir * (seg_len * 0.5);
+      const Vector3d center = p + dir * (seg_len * 0.5);
       const double w = seg == 0 ? half_width : half_width * 0.7;
-      scene.add(makeEllipsoid(centre.cast<float>(), axes, Vector3f(float(seg_len * 0.6), float(w), float(half_thick)),
+      scene.add(makeEllipsoid(center.cast<float>(), axes, Vector3f(float(seg_len * 0.6), float(w), float(half_thick)),
                               object));
       p += dir * seg_len;
     }

@@ -11,10 +11,10 @@ namespace cutpoint::synth {
 // An oblate fruit whose calyx axis may lean towards the stem, as fruits do
 // when a short peduncle pulls them in.
 struct Fruit {
-  Eigen::Vector3d centre{0, 0, 0};
+  Eigen::Vector3d center{0, 0, 0};
   double radius = 0, flatness = 1;
   Eigen::Vector3d axis{0, 0, 1};  // centre -> calyx
-  Eigen::Vector3d calyx() const { return centre + flatness * radius * axis; }
+  Eigen::Vector3d calyx() const { return center + flatness * radius * axis; }
   // Highest point along up (world z): the support point of the ellipsoid.
   Eigen::Vector3d top() const;
 };

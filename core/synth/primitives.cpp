@@ -27,10 +27,10 @@ float Aabb::distanceTo(const Vector3f& p) const {
   return d.norm();
 }
 
-Primitive makeSphere(const Vector3f& centre, float radius, int object) {
+Primitive makeSphere(const Vector3f& center, float radius, int object) {
   Primitive p;
   p.shape = Shape::Sphere;
-  p.a = centre;
+  p.a = center;
   p.radius = radius;
   p.object = object;
   return p;
@@ -46,10 +46,10 @@ Primitive makeCapsule(const Vector3f& a, const Vector3f& b, float radius, int ob
   return p;
 }
 
-Primitive makeEllipsoid(const Vector3f& centre, const Eigen::Matrix3f& axes, const Vector3f& radii, int object) {
+Primitive makeEllipsoid(const Vector3f& center, const Eigen::Matrix3f& axes, const Vector3f& radii, int object) {
   Primitive p;
   p.shape = Shape::Ellipsoid;
-  p.a = centre;
+  p.a = center;
   p.b = radii;  // kept for bounds
   p.c = Vector3f::Zero();
   // to_unit = diag(1/r) * axes^T; the rows of axes^T scaled.
@@ -107,14 +107,14 @@ bool capsule(const Primitive& p, const Ray& ray, float tmin, Hit& hit) {
   }
   // Round ends: the sphere on the side the body test left through.
   const float y0 = baoa + ((qa > 1e-12f) ? (-qb - std::sqrt(std::max(h, 0.f))) / qa : 0.f) * bard;
-  const Vector3f centre = (y0 <= 0.f) ? p.a : p.b;
-  const Vector3f oc = ray.origin - centre;
+  const Vector3f center = (y0 <= 0.f) ? p.a : p.b;
+  const Vector3f oc = ray.origin - center;
   const float b = ray.dir.dot(oc), c = oc.dot(oc) - r2;
   h = b * b - c;
   if (h < 0.f) return false;
   const float t = -b - std::sqrt(h);
   if (!accept(t, tmin, hit)) return false;
-  store(hit, t, (ray.origin + t * ray.dir - centre) / p.radius, ray);
+  store(hit, t, (ray.origin + t * ray.dir - center) / p.radius, ray);
   return true;
 }
 

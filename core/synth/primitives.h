@@ -53,10 +53,10 @@ struct Hit {
   int primitive = -1;
 };
 
-Primitive makeSphere(const Eigen::Vector3f& centre, float radius, int object);
+Primitive makeSphere(const Eigen::Vector3f& center, float radius, int object);
 Primitive makeCapsule(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float radius, int object);
 // Semi-axes `radii` along the columns of `axes` (orthonormal).
-Primitive makeEllipsoid(const Eigen::Vector3f& centre, const Eigen::Matrix3f& axes, const Eigen::Vector3f& radii,
+Primitive makeEllipsoid(const Eigen::Vector3f& center, const Eigen::Matrix3f& axes, const Eigen::Vector3f& radii,
                         int object);
 Primitive makeTriangle(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c, int object);
 Primitive makePlane(const Eigen::Vector3f& point, const Eigen::Vector3f& normal, int object);

@@ -167,7 +167,7 @@ RayCast castRays(const Scene& scene) {
   rc.normal.assign(std::size_t(w) * h, Vector3f::Zero());
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
-      const Ray ray{cam.centre, cam.rayDirection(u, v)};
+      const Ray ray{cam.center, cam.rayDirection(u, v)};
       Hit hit;
       const int tile = (v / kTile) * bins.tiles_x + (u / kTile);
       for (int k = bins.start[tile]; k < bins.start[tile + 1]; ++k) {
@@ -206,7 +206,7 @@ RenderOutput render(const Scene& scene, const GeneratorParams& params, Rng& rng)
       Vector3f c = scene.lighting.background;
       if (rc.primitive[i] >= 0) {
         const Primitive& prim = scene.primitives[rc.primitive[i]];
-        const Vector3f pos = cam.centre + rc.t[i] * dir;
+        const Vector3f pos = cam.center + rc.t[i] * dir;
         const Shaded s = shade(scene, prim, pos, rc.normal[i], dir);
         c = s.color;
         specular[i] = s.specular;

@@ -72,14 +72,14 @@ struct TrussRecord {
 struct CameraModel {
   Intrinsics intrinsics;
   Eigen::Matrix3f world_from_camera = Eigen::Matrix3f::Identity();  // columns: camera x, y, z in world
-  Eigen::Vector3f centre{0, 0, 0};
+  Eigen::Vector3f center{0, 0, 0};
   double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
 
   Eigen::Vector3f toCamera(const Eigen::Vector3f& world) const {
-    return world_from_camera.transpose() * (world - centre);
+    return world_from_camera.transpose() * (world - center);
   }
   Eigen::Vector3d toCamera(const Eigen::Vector3d& world) const {
-    return world_from_camera.transpose().cast<double>() * (world - centre.cast<double>());
+    return world_from_camera.transpose().cast<double>() * (world - center.cast<double>());
   }
   // Unit ray direction (world) through pixel (u, v) (pixel centres at integers).
   Eigen::Vector3f rayDirection(double u, double v) const;

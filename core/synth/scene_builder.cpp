@@ -104,7 +104,7 @@ void removeGroup(Scene& scene, int group) {
 // Leaves (and other trusses) in front of the lens or hiding most of the
 // target are parted away; the target's own fruits and stem stay.
 void clearView(Scene& scene, const TrussRecord& target, int stem_group, const GeneratorParams& params, Rng& rng) {
-  const Vector3f eye = scene.camera.centre;
+  const Vector3f eye = scene.camera.center;
   std::map<int, Aabb> boxes;
   for (const Primitive& p : scene.primitives) {
     const Aabb b = bounds(p);

@@ -141,7 +141,7 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
     for (std::size_t i = 0; i < grown.size(); ++i) {
       const double from_top =
           static_cast<double>(grown.size() - 1 - i) * spec.length / static_cast<double>(grown.size() - 1);
-      if (from_top > 0.004 && (grown[i] - first.centre).norm() < first.radius + 0.5 * radius) through_fruit = true;
+      if (from_top > 0.004 && (grown[i] - first.center).norm() < first.radius + 0.5 * radius) through_fruit = true;
     }
     if (through_fruit) continue;
 
@@ -157,14 +157,14 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
         const double az = degToRad(rng.uniform(-80, 80)), el = degToRad(rng.uniform(-70, 0));
         const Vector3d h = Eigen::AngleAxisd(az, kUp) * horizontalPart(outward, kUp);
         const Vector3d dir = std::cos(el) * h + std::sin(el) * kUp;
-        Fruit f{fruits[p].centre + dir * (fruits[p].radius + r - rng.uniform(0, 0.0015)), r, rng.uniform(0.82, 0.97)};
+        Fruit f{fruits[p].center + dir * (fruits[p].radius + r - rng.uniform(0, 0.0015)), r, rng.uniform(0.82, 0.97)};
         const double lean = degToRad(rng.uniform(0, kMaxLeanDeg)), spin = rng.uniform(0, 6.283);
         f.axis = (std::cos(lean) * kUp + std::sin(lean) * Vector3d(std::cos(spin), std::sin(spin), 0)).normalized();
         bool ok = clearOfStem(stem, f) && f.top().z() <= first.top().z() - 0.001;
         for (std::size_t j = 0; ok && j < fruits.size(); ++j)
-          if ((fruits[j].centre - f.centre).norm() < fruits[j].radius + f.radius - 0.002) ok = false;
+          if ((fruits[j].center - f.center).norm() < fruits[j].radius + f.radius - 0.002) ok = false;
         for (std::size_t i = 0; ok && i < grown.size(); i += 4)
-          if ((grown[i] - f.centre).norm() < f.radius + radius) ok = false;
+          if ((grown[i] - f.center).norm() < f.radius + radius) ok = false;
         if (!ok) continue;
         fruits.push_back(f);
         parent.push_back(p);
@@ -184,7 +184,7 @@ int addTruss(Scene& scene, const TrussSpec& spec, Rng& rng) {
     rec.radius = radius;
     rec.stem = spec.stem;
     rec.group = group;
-    rec.fruit_center = first.centre;
+    rec.fruit_center = first.center;
     rec.fruit_radius = first.radius;
     rec.fruit_top = first.top();
     rec.fruit_count = int(fruits.size());

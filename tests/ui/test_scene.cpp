@@ -223,7 +223,7 @@ TEST_F(SceneTest, SlicesColorVoxelsBySliceIndexWithPlanesAndAxis) {
   EXPECT_EQ(axis.positions[axis.polylines[0][0]], trace().targets[0].fruit_top);
 }
 
-TEST_F(SceneTest, DagNodesAreGlyphsAtTheirCentresColoredByRole) {
+TEST_F(SceneTest, DagNodesAreGlyphsAtTheirCentersColoredByRole) {
   const Scene s = buildScene(trace(), Stage::Dag);
   const Structure& nodes = get(s, "dag_nodes");
   const DirectionTrace& d = trace().targets[0].directions[0];
@@ -347,10 +347,10 @@ TEST_F(SceneTest, ProjectionMatchesTheCameraAndPickingFindsElements) {
   const Scene s = buildScene(trace(), Stage::Dag);
   const Camera cam = frontCamera(s, double(w) / h);
   EXPECT_EQ(cam.position, Eigen::Vector3d::Zero());
-  const auto centre = projectToPixel(cam, cam.focal_point, w, h);
-  ASSERT_TRUE(centre);
-  EXPECT_NEAR(centre->pixel.x(), w / 2.0, 1e-9);
-  EXPECT_NEAR(centre->pixel.y(), h / 2.0, 1e-9);
+  const auto center = projectToPixel(cam, cam.focal_point, w, h);
+  ASSERT_TRUE(center);
+  EXPECT_NEAR(center->pixel.x(), w / 2.0, 1e-9);
+  EXPECT_NEAR(center->pixel.y(), h / 2.0, 1e-9);
   // Up in the world is up in the image (y decreases).
   const auto a = projectToPixel(cam, {0, 0, 0.4}, w, h), b = projectToPixel(cam, {0, -0.01, 0.4}, w, h);
   EXPECT_LT(b->pixel.y(), a->pixel.y());

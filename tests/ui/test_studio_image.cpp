@@ -298,9 +298,9 @@ TEST_F(StudioImageTest, ACuttingPointClickedWhereThePixelHasNoDepthIsEstimated) 
 
 TEST_F(StudioImageTest, AScriptDragsALabelledPointOnTheImageAndUndoPutsItBack) {
   // Two pixels with depth a few pixels apart, at the fruit.
-  const auto centre = image().project(gt_.targets[0].fruit_center);
-  ASSERT_TRUE(centre);
-  const Eigen::Vector2i p0 = centre->array().round().cast<int>();
+  const auto center = image().project(gt_.targets[0].fruit_center);
+  ASSERT_TRUE(center);
+  const Eigen::Vector2i p0 = center->array().round().cast<int>();
   std::optional<Eigen::Vector2i> p1;
   for (int dx = 6; dx >= 3 && !p1; --dx)
     for (const int sign : {1, -1})

@@ -27,7 +27,7 @@ double distanceToBox(const LabelBox& b, const Eigen::Vector2d& p) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
-LabelBox centred(const Eigen::Vector2d& c, const Eigen::Vector2d& size) {
+LabelBox centered(const Eigen::Vector2d& c, const Eigen::Vector2d& size) {
   return {c.x() - size.x() * 0.5, c.y() - size.y() * 0.5, size.x(), size.y()};
 }
 
@@ -53,7 +53,7 @@ std::vector<LabelBox> candidates(const Eigen::Vector2d& a, const Eigen::Vector2d
       const double angle = 2.0 * kPi * j / dirs;
       const Eigen::Vector2d d(std::cos(angle), -std::sin(angle));
       const double half = 0.5 * (std::abs(d.x()) * w + std::abs(d.y()) * h);
-      out.push_back(centred(a + d * (k + r + half), size));
+      out.push_back(centered(a + d * (k + r + half), size));
     }
   return out;
 }

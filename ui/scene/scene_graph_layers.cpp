@@ -46,7 +46,7 @@ float nodeGlyphSize(const Trace& trace, const SliceGraph& g, const SceneOptions&
 }
 
 // A closed polyline around `centre` in the plane normal to `normal`.
-void addRing(Structure& s, const Eigen::Vector3f& centre, const Eigen::Vector3f& normal, float radius, int sides,
+void addRing(Structure& s, const Eigen::Vector3f& center, const Eigen::Vector3f& normal, float radius, int sides,
              const Color& c, const PickId& id) {
   const Eigen::Vector3f n = normal.normalized();
   const Eigen::Vector3f u = n.unitOrthogonal(), v = n.cross(u);
@@ -54,7 +54,7 @@ void addRing(Structure& s, const Eigen::Vector3f& centre, const Eigen::Vector3f&
   for (int k = 0; k <= sides; ++k) {
     const float a = 2.f * kPi * static_cast<float>(k) / static_cast<float>(sides);
     line.push_back(static_cast<int>(s.positions.size()));
-    s.positions.push_back(centre + radius * (std::cos(a) * u + std::sin(a) * v));
+    s.positions.push_back(center + radius * (std::cos(a) * u + std::sin(a) * v));
   }
   s.polylines.push_back(std::move(line));
   s.colors.push_back(c);

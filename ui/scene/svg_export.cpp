@@ -125,11 +125,11 @@ class Painter {
         for (int e = 0; e < n; ++e) {
           const float size = s.sizeOf(e);
           for (const auto& face : shapes::cubeFaces()) {
-            const Eigen::Vector3f centre = s.positions[e] + face.normal * (size * 0.5f);
-            if (s.opacity >= 1.f && !facesCamera(face.normal, centre)) continue;
+            const Eigen::Vector3f center = s.positions[e] + face.normal * (size * 0.5f);
+            if (s.opacity >= 1.f && !facesCamera(face.normal, center)) continue;
             std::vector<Eigen::Vector3f> corners;
             for (int k : face.corners) corners.push_back(s.positions[e] + shapes::cubeCorner(k) * size);
-            polygon(corners, s.colorOf(e), shade(face.normal, centre), s.opacity);
+            polygon(corners, s.colorOf(e), shade(face.normal, center), s.opacity);
           }
         }
         break;

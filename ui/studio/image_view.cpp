@@ -49,14 +49,14 @@ void ImageView::fit() {
   if (!image_) return;
   viewport_.zoom =
       std::min(viewport_.w / static_cast<float>(image_->width), viewport_.h / static_cast<float>(image_->height));
-  viewport_.centre = Eigen::Vector2d(image_->width * 0.5 - 0.5, image_->height * 0.5 - 0.5);
+  viewport_.center = Eigen::Vector2d(image_->width * 0.5 - 0.5, image_->height * 0.5 - 0.5);
   fit_pending_ = false;
   fitted_ = true;
 }
 
-void ImageView::setZoom(double zoom, const Eigen::Vector2d& centre) {
+void ImageView::setZoom(double zoom, const Eigen::Vector2d& center) {
   viewport_.zoom = std::clamp(zoom, 1e-3, settings_.max_zoom);
-  viewport_.centre = centre;
+  viewport_.center = center;
   fit_pending_ = fitted_ = false;
 }
 
@@ -67,12 +67,12 @@ void ImageView::zoomAbout(double factor, double wx, double wy) {
       0.5 * std::min(viewport_.w / static_cast<float>(image_->width), viewport_.h / static_cast<float>(image_->height));
   viewport_.zoom = std::clamp(viewport_.zoom * factor, min_zoom, settings_.max_zoom);
   const Eigen::Vector2d after = viewport_.toImage(wx, wy);
-  viewport_.centre += before - after;
+  viewport_.center += before - after;
   fit_pending_ = fitted_ = false;
 }
 
 void ImageView::pan(double dx_window, double dy_window) {
-  viewport_.centre -= Eigen::Vector2d(dx_window, dy_window) / viewport_.zoom;
+  viewport_.center -= Eigen::Vector2d(dx_window, dy_window) / viewport_.zoom;
   fit_pending_ = fitted_ = false;
 }
 

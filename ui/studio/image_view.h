@@ -20,14 +20,14 @@ namespace cutpoint::studio {
 // pixel, and the image point shown at the rectangle's centre.
 struct ImageViewport {
   double zoom = 1;
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // image coordinates (pixel centres at integers)
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // image coordinates (pixel centres at integers)
   float x = 0, y = 0, w = 1, h = 1;                  // the window rectangle it was laid out in
 
   Eigen::Vector2d toImage(double wx, double wy) const {
-    return {(wx - (x + w * 0.5)) / zoom + centre.x(), (wy - (y + h * 0.5)) / zoom + centre.y()};
+    return {(wx - (x + w * 0.5)) / zoom + center.x(), (wy - (y + h * 0.5)) / zoom + center.y()};
   }
   Eigen::Vector2d toWindow(double ix, double iy) const {
-    return {(ix - centre.x()) * zoom + x + w * 0.5, (iy - centre.y()) * zoom + y + h * 0.5};
+    return {(ix - center.x()) * zoom + x + w * 0.5, (iy - center.y()) * zoom + y + h * 0.5};
   }
 };
 
@@ -58,7 +58,7 @@ class ImageView {
   void layout(float x, float y, float w, float h);
   void fit();
   void zoomAbout(double factor, double wx, double wy);  // keeps the image point under (wx, wy) there
-  void setZoom(double zoom, const Eigen::Vector2d& centre);
+  void setZoom(double zoom, const Eigen::Vector2d& center);
   void pan(double dx_window, double dy_window);
   const ImageViewSettings& settings() const { return settings_; }
 

@@ -192,7 +192,7 @@ void StudioApp::drawImageToolRow() {
   scene::ImageLayerSettings& layers = image_.view.layers();
   if (ImGui::Button("fit")) image_.view.fit();
   ImGui::SameLine(0, 3);
-  if (ImGui::Button("1:1") && image_.view.available()) image_.view.setZoom(1.0, image_.view.viewport().centre);
+  if (ImGui::Button("1:1") && image_.view.available()) image_.view.setZoom(1.0, image_.view.viewport().center);
   ImGui::SameLine();
   ImGui::Text("%.0f%%", image_.view.viewport().zoom * 100.0);
   ImGui::SameLine();

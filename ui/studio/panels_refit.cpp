@@ -66,8 +66,8 @@ void updateBoundary(RefitViewState& v, const RefitSession& s) {
   for (int gy = 0; gy < n; ++gy)
     for (int rx = 0; rx < n; ++rx) {
       // The colour at the centre of the cell drawn for (rx, gy).
-      const auto centre = [n](int i) { return static_cast<std::uint8_t>((2 * i + 1) * 255 / (2 * n)); };
-      const Rgb rgb{centre(rx), centre(gy), static_cast<std::uint8_t>(v.blue_slice)};
+      const auto center = [n](int i) { return static_cast<std::uint8_t>((2 * i + 1) * 255 / (2 * n)); };
+      const Rgb rgb{center(rx), center(gy), static_cast<std::uint8_t>(v.blue_slice)};
       v.boundary[static_cast<std::size_t>(gy) * n + rx] = s.svm()->model.predictExact(rgb) ? 1 : 0;
     }
   v.boundary_generation = s.svmGeneration();

@@ -173,17 +173,17 @@ void StudioApp::drawViewCaption(ImDrawList* draw) {
                       ImVec2(origin.x + 12 + caption_size.x, origin.y + 9 + caption_size.y), IM_COL32(0, 0, 0, 150),
                       3.f);
   draw->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(255, 255, 255, 240), caption.c_str());
-  const char* centre_text = nullptr;
+  const char* center_text = nullptr;
   if (capture_.empty())
-    centre_text = "Open a capture: drop a file or folder here, or use the Files panel";
+    center_text = "Open a capture: drop a file or folder here, or use the Files panel";
   else if (!trace_ && runner_.busy())
-    centre_text = "loading and detecting ...";
+    center_text = "loading and detecting ...";
   else if (!trace_ && !status_.error.empty())
-    centre_text = status_.error.c_str();
-  if (centre_text) {
-    const ImVec2 size = ImGui::CalcTextSize(centre_text);
+    center_text = status_.error.c_str();
+  if (center_text) {
+    const ImVec2 size = ImGui::CalcTextSize(center_text);
     draw->AddText(ImVec2(origin.x + (layout_.view.w - size.x) * 0.5f, origin.y + layout_.view.h * 0.5f),
-                  IM_COL32(230, 230, 230, 255), centre_text);
+                  IM_COL32(230, 230, 230, 255), center_text);
   }
 }
 
