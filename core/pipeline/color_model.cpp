@@ -131,7 +131,7 @@ void ColorModel::decideCells(const std::vector<std::size_t>& cells) const {
 
 bool ColorModel::isTomato(const Rgb& rgb) const {
   if (!lut_) return predictExact(rgb);
-  const std::size_t cell = cellOf(rgb);
+  const std::size_t cell = cellOf(rgb, lut_bits_);
   std::uint8_t d = lut_->cells[cell].load(std::memory_order_acquire);
   if (d == 0) {
     decideCells({cell});
@@ -145,13 +145,10 @@ void ColorModel::classify(const Rgb* colors, std::size_t n, std::uint8_t* out) c
     for (std::size_t i = 0; i < n; ++i) out[i] = predictExact(colors[i]) ? 1 : 0;
     return;
   }
-  // cellOf with the shift in a local: stores to `out` (bytes) may alias
-  // the model's members, so a member would be reloaded for every voxel.
-  const int bits = lut_bits_, shift = 8 - bits;
-  const auto cell = [bits, shift](const Rgb& rgb) {
-    return (static_cast<std::size_t>(rgb[0] >> shift) << (2 * bits)) |
-           (static_cast<std::size_t>(rgb[1] >> shift) << bits) | static_cast<std::size_t>(rgb[2] >> shift);
-  };
+  // The bits in a local: stores to `out` (bytes) may alias the model's
+  // members, so a member would be reloaded for every voxel.
+  const int bits = lut_bits_;
+  const auto cell = [bits](const Rgb& rgb) { return cellOf(rgb, bits); };
   const std::atomic<std::uint8_t>* cells = lut_->cells.get();
   // Cells not decided yet are predicted once each, in ascending order, and
   // only their voxels looked up again. A table marks the cells taken: a

@@ -47,10 +47,12 @@ class ColorModel {
 
  private:
   void initLut(int bits);
-  std::size_t cellOf(const Rgb& rgb) const {
-    const int shift = 8 - lut_bits_;
-    return (static_cast<std::size_t>(rgb[0] >> shift) << (2 * lut_bits_)) |
-           (static_cast<std::size_t>(rgb[1] >> shift) << lut_bits_) | static_cast<std::size_t>(rgb[2] >> shift);
+  // The look-up cell of `rgb` on a 2^bits grid per channel; `bits` is a
+  // parameter so a hot loop can pass it from a local (see classify).
+  static std::size_t cellOf(const Rgb& rgb, int bits) {
+    const int shift = 8 - bits;
+    return (static_cast<std::size_t>(rgb[0] >> shift) << (2 * bits)) |
+           (static_cast<std::size_t>(rgb[1] >> shift) << bits) | static_cast<std::size_t>(rgb[2] >> shift);
   }
   void decideCells(const std::vector<std::size_t>& cells) const;
   struct Impl;

@@ -208,7 +208,7 @@ std::vector<LegendEntry> stageLegend(const Trace& trace, Stage stage, const Scen
       const Color own = palette::cluster(shown.empty() ? 0 : std::max(trace.targets[shown.front()].cluster, 0));
       out.push_back({"cluster's own voxels", own});
       out.push_back({"grown voxels (lighter)", palette::grown(own)});
-      if (std::any_of(trace.targets.begin(), trace.targets.end(), [](const TargetTrace& t) { return t.stem.found; }))
+      if (std::any_of(shown.begin(), shown.end(), [&](int t) { return trace.targets[t].stem.found; }))
         out.push_back(
             {"fitted stem: axis and outline", palette::role(static_cast<int>(NodeRole::Stem)), LegendSwatch::Line});
       break;
