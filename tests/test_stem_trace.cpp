@@ -193,6 +193,21 @@ TEST(TracedPeduncle, APeduncleRunningBesideTheStemIsCutClearOfIt) {
   expectCutOnThePeduncle(peduncleAlongTheStem(), nullptr);
 }
 
+TEST(TracedPeduncle, OfTwoWaysToTheStemTheLongerFreeOneIsCut) {
+  // A short green stub (a sepal or a leaf's edge) joins the fruit's side to
+  // the stem low down; it is the nearest junction, and a cut fits on it. The
+  // peduncle leaves the fruit top and arcs over to the stem higher up.
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f), stem_x(0.036f, 0.f, 0.45f);
+  BuiltScene s =
+      builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.054f, 0.45f}, {0.028f, -0.056f, 0.45f}}, stem_x);
+  Cloud stub;
+  addVisibleTube(stub, {0.0185f, -0.008f, 0.45f}, {0.031f, -0.008f, 0.45f}, 0.0022f, kGreen);
+  s.cloud.points.insert(s.cloud.points.end(), stub.points.begin(), stub.points.end());
+  s.cloud.colors.insert(s.cloud.colors.end(), stub.colors.begin(), stub.colors.end());
+  finish(s.cloud);
+  expectCutOnThePeduncle(s, nullptr);
+}
+
 TEST(TracedPeduncle, NoCutWithinMinFruitClearanceOfTheAttachment) {
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   const BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});

@@ -324,11 +324,16 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     });
     return touches;
   };
-  // Junctions in order of path length; the first whose chain holds a cut
-  // wins. A fruit hanging against the stem gives short paths beside the
-  // peduncle's: their chains are too short and are passed over.
-  DirectionTrace first_rejected;
-  bool any_rejected = false;
+  // Junctions in order of path length, at most trace_max_paths of them; of
+  // the chains that hold a cut, the one with the longest free part wins. A
+  // fruit hanging against the stem gives short paths beside the peduncle's,
+  // across the contact through a sepal or a leaf's edge; some of them still
+  // hold a cut, nearer the stem than the peduncle's (table1, five seeds:
+  // first accepted chain 744 found, 13 false positives; longest free part
+  // 750 and 6).
+  DirectionTrace first_rejected, best;
+  bool any_rejected = false, any_accepted = false;
+  float best_free_length = 0.f;
   int tried = 0;
   for (int end : touching) {
     std::vector<int> path;  // local ids, fruit first
@@ -343,11 +348,20 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     if (static_cast<int>(path.size()) - leave < 3) continue;
     DirectionTrace candidate =
         evaluateChain(in, stem, stats, config, seed, kind, local, std::vector<int>(path.begin() + leave, path.end()));
-    if (candidate.choice.accepted) return candidate;
-    if (!any_rejected) first_rejected = std::move(candidate);
-    any_rejected = true;
+    if (candidate.choice.accepted) {
+      const float free_length = candidate.graph.nodes[candidate.choice.segment_end].distance;
+      if (!any_accepted || free_length > best_free_length) {
+        best_free_length = free_length;
+        best = std::move(candidate);
+      }
+      any_accepted = true;
+    } else if (!any_rejected) {
+      first_rejected = std::move(candidate);
+      any_rejected = true;
+    }
     if (++tried >= config.trace_max_paths) break;
   }
+  if (any_accepted) return best;
   if (any_rejected) return first_rejected;
   d.choice.reason = "the fruit touches the stem: no peduncle between them to cut";
   return d;
