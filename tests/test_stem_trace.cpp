@@ -208,6 +208,31 @@ TEST(TracedPeduncle, OfTwoWaysToTheStemTheLongerFreeOneIsCut) {
   expectCutOnThePeduncle(s, nullptr);
 }
 
+TEST(TracedPeduncle, AStepInDepthAfterTheAttachmentCountsAsLength) {
+  // A peduncle leaves the fruit's silhouette sideways towards a stem beside
+  // it; a voxel past its attachment (the stub) it continues 5 mm further
+  // back along the line of sight, with no points in between, and beyond the
+  // fruit's reach. That first step of the chain is along the peduncle, not
+  // off the fruit's front surface: its length counts.
+  const Eigen::Vector3f side(0.016f, -0.012f, 0.4495f), stem_x(0.0395f, 0.f, 0.4586f);
+  BuiltScene s{
+      {}, {side, {0.0224f, -0.012f, 0.4495f}, {0.0228f, -0.012f, 0.4548f}, {0.0335f, -0.012f, 0.4548f}}, stem_x};
+  addSphere(s.cloud, {0.f, 0.f, 0.45f}, 0.02f, kRed);
+  addVisibleTube(s.cloud, s.peduncle[0], s.peduncle[1], 0.0022f, kGreen);
+  addVisibleTube(s.cloud, s.peduncle[2], s.peduncle[3], 0.0022f, kGreen);
+  addVisibleTube(s.cloud, stem_x + Eigen::Vector3f(0, 0.04f, 0), stem_x + Eigen::Vector3f(0, -0.12f, 0), 0.006f,
+                 kGreen);
+  finish(s.cloud);
+  expectCutOnThePeduncle(s, nullptr);
+  const Trace t =
+      Detector(DetectorConfig{}, shippedStats(), trainedRedModel()).run(std::make_shared<const Cloud>(s.cloud), kUp);
+  const SliceGraph& chain = t.targets.at(0).directions.at(0).graph;
+  ASSERT_GE(chain.nodes.size(), 3u);
+  // The chain starts on the stub; its first step is the one back in depth.
+  EXPECT_GT(std::abs(chain.nodes[1].center.z() - chain.nodes[0].center.z()), 0.004f);
+  EXPECT_GT(chain.nodes[1].distance, 0.001f) << "the step in depth after the attachment added no length";
+}
+
 TEST(TracedPeduncle, NoCutWithinMinFruitClearanceOfTheAttachment) {
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   const BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});

@@ -111,10 +111,13 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     }
     // Across the line of sight, like the paper's d(n) here: a step across an
     // occlusion gap is mostly depth, not peduncle length.
-    // A first step across an occlusion gap leaves the fruit's front surface
-    // for a peduncle that starts behind it: the peduncle starts there.
+    // A first step across an occlusion gap from a fruit voxel leaves the
+    // fruit's front surface for a peduncle that starts behind it: the
+    // peduncle starts there. From a free voxel at the attachment (a sepal or
+    // the peduncle's base) the step is along the peduncle and counts.
     const bool bridged_off_fruit =
-        k == 1 && std::abs(grid.coord(in.region[chain[1]]).z() - grid.coord(in.region[chain[0]]).z()) > 1;
+        k == 1 && kind[chain[0]] == Kind::Fruit &&
+        std::abs(grid.coord(in.region[chain[1]]).z() - grid.coord(in.region[chain[0]]).z()) > 1;
     if (k > 0 && !bridged_off_fruit) {
       const Eigen::Vector3f step = at[k] - at[k - 1];
       arc += (step - step.dot(in.view_axis) * in.view_axis).norm();
