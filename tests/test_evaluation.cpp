@@ -262,6 +262,38 @@ TEST_F(Tally, CountsPerBinAndTotals) {
   EXPECT_EQ(report.missing_predictions, 1);
 }
 
+TEST(TallyByDepth, TargetsCountInTheBandOfTheirFruitsDepth) {
+  // Three targets, their fruit centres at 0.4, 0.8 and 1.2 m; the first and
+  // the last detected.
+  GroundTruth gt;
+  for (int i = 0; i < 3; ++i) {
+    GroundTruthTarget t = makeTarget(i, 0.1 * i, "medium");
+    const Vector3d shift(0, 0, 0.4 * i);
+    for (Vector3d& p : t.peduncle_centerline) p += shift;
+    t.cutting_point += shift;
+    t.fruit_top += shift;
+    t.fruit_center += shift;
+    t.stem_axis.first += shift;
+    t.stem_axis.second += shift;
+    gt.targets.push_back(t);
+  }
+  SceneScore s = scoreScene(gt, {along(gt.targets[0], 0.5), along(gt.targets[2], 0.5)});
+  s.name = "depths";
+  const EvalReport r = tallyScenes({s}, MatchRules{}, "hand-placed");
+  ASSERT_EQ(r.depths.size(), 3u);
+  EXPECT_EQ(r.depths[0].samples, 1);
+  EXPECT_EQ(r.depths[0].detected, 1);
+  EXPECT_EQ(r.depths[1].samples, 1);
+  EXPECT_EQ(r.depths[1].detected, 0);
+  EXPECT_EQ(r.depths[2].samples, 1);
+  EXPECT_EQ(r.depths[2].detected, 1);
+  const std::string text = table1Text({r}, "depths");
+  EXPECT_NE(text.find("0.6 to 1 m"), std::string::npos) << text;
+  EXPECT_NE(text.find("0 (0.0%)"), std::string::npos) << text;
+  const std::string md = table1Markdown({r}, "depths");
+  EXPECT_NE(md.find("| Detected: hand-placed | 1 (100.0%) | 0 (0.0%) | 1 (100.0%) |"), std::string::npos) << md;
+}
+
 TEST_F(Tally, CsvAndMarkdownFilesReadBack) {
   const fs::path dir = freshDir("report");
   writeReportCsv(report, (dir / "t1.csv").string());

@@ -200,6 +200,7 @@ SceneScore scoreScene(const GroundTruth& gt, const std::vector<Eigen::Vector3d>&
     s.target_fruit_tops.push_back(!t.fruit_top.isZero()      ? t.fruit_top
                                   : !t.fruit_center.isZero() ? t.fruit_center
                                                              : t.peduncle_centerline.front());
+    s.target_depths.push_back(!t.fruit_center.isZero() ? t.fruit_center.z() : s.target_fruit_tops.back().z());
   }
   for (const Eigen::Vector3d& p : points) {
     PointScore ps;
@@ -231,7 +232,8 @@ EvalReport tallyScenes(std::vector<SceneScore> scenes, const MatchRules& rules, 
   for (const SceneScore& s : scenes) {
     for (std::size_t i = 0; i < s.target_bins.size(); ++i) {
       const int b = binIndex(s.target_bins[i]);
-      for (BinTally* t : {b >= 0 ? &r.bins[b] : nullptr, &all}) {
+      BinTally* depth = i < s.target_depths.size() ? &r.depths[EvalReport::depthBand(s.target_depths[i])] : nullptr;
+      for (BinTally* t : {b >= 0 ? &r.bins[b] : nullptr, &all, depth}) {
         if (!t) continue;
         ++t->samples;
         if (s.target_detected[i]) ++t->detected;
@@ -482,6 +484,20 @@ std::string table1Text(const std::vector<EvalReport>& methods, const std::string
   for (const EvalReport& m : methods)
     row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
   o << "\n";
+  auto depthRow = [&](const std::string& head, auto value) {
+    std::snprintf(line, sizeof line, "%-28s", head.c_str());
+    o << line;
+    for (std::size_t b = 0; b < EvalReport::kDepthBands.size(); ++b) {
+      std::snprintf(line, sizeof line, "%14s", value(b).c_str());
+      o << line;
+    }
+    o << "\n";
+  };
+  depthRow("Fruit depth", [&](std::size_t b) { return std::string(EvalReport::kDepthBands[b]); });
+  depthRow("Number of samples", [&](std::size_t b) { return std::to_string(first.depths[b].samples); });
+  for (const EvalReport& m : methods)
+    depthRow("Detected: " + m.label, [&](std::size_t b) { return cell(m.depths[b]); });
+  o << "\n";
   for (const EvalReport& m : methods) o << m.label << ": " << countsLine(m) << "\n";
   if (first.gt_cuts_are_stem_cuts > 0 || first.gt_undetectable > 0)
     o << "Ground truth: " << plural(first.gt_cuts_are_stem_cuts, "cutting point is a", "cutting points are")
@@ -518,6 +534,16 @@ std::string table1Markdown(const std::vector<EvalReport>& methods, const std::st
   for (const EvalReport& m : methods) row("Detected: " + m.label, [&](int b) { return cell(m.bins[b]); });
   for (const EvalReport& m : methods)
     row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
+  o << "\n| Fruit depth";
+  for (const char* band : EvalReport::kDepthBands) o << " | " << band;
+  o << " |\n|---|---:|---:|---:|\n| Number of samples";
+  for (const BinTally& t : first.depths) o << " | " << t.samples;
+  o << " |\n";
+  for (const EvalReport& m : methods) {
+    o << "| Detected: " << m.label;
+    for (const BinTally& t : m.depths) o << " | " << cell(t);
+    o << " |\n";
+  }
   o << "\n";
   for (const EvalReport& m : methods) o << "- " << m.label << ": " << countsLine(m) << "\n";
   for (const EvalReport& m : methods) {

@@ -83,6 +83,7 @@ struct SceneScore {
   std::vector<PointScore> points;
   std::vector<std::string> notes;                  // free text from the producer, e.g. the detector's rejections
   std::vector<Eigen::Vector3d> target_fruit_tops;  // per target, for matching rejections
+  std::vector<double> target_depths;               // per target, its fruit centre's camera z (metres)
   struct Rejection {
     Eigen::Vector3d fruit_top = Eigen::Vector3d::Zero();
     std::string reason;
@@ -104,6 +105,11 @@ struct EvalReport {
   MatchRules rules;
   static constexpr std::array<const char*, 4> kBins{"short", "medium", "long", "all"};
   std::array<BinTally, 4> bins;  // in kBins order
+  // Every target again by its fruit's depth along the line of sight: one
+  // view resolves a 3 to 5 mm peduncle less well the farther it is.
+  static constexpr std::array<const char*, 3> kDepthBands{"under 0.6 m", "0.6 to 1 m", "over 1 m"};
+  static int depthBand(double depth_m) { return depth_m < 0.6 ? 0 : depth_m < 1.0 ? 1 : 2; }
+  std::array<BinTally, 3> depths;  // in kDepthBands order
   int stem_cuts = 0, false_positives = 0, duplicates = 0, reported_points = 0;
   int stem_cuts_on_peduncle = 0;                       // stem cuts that were also inside a peduncle's window
   int gt_cuts_are_stem_cuts = 0, gt_undetectable = 0;  // targets failing the ground-truth checks
