@@ -494,7 +494,7 @@ std::string table1Text(const std::vector<EvalReport>& methods, const std::string
     o << "\n";
   };
   depthRow("Fruit depth", [&](std::size_t b) { return std::string(EvalReport::kDepthBands[b]); });
-  depthRow("Number of samples", [&](std::size_t b) { return std::to_string(first.depths[b].samples); });
+  depthRow("Targets at that depth", [&](std::size_t b) { return std::to_string(first.depths[b].samples); });
   for (const EvalReport& m : methods)
     depthRow("Detected: " + m.label, [&](std::size_t b) { return cell(m.depths[b]); });
   o << "\n";
@@ -536,7 +536,7 @@ std::string table1Markdown(const std::vector<EvalReport>& methods, const std::st
     row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
   o << "\n| Fruit depth";
   for (const char* band : EvalReport::kDepthBands) o << " | " << band;
-  o << " |\n|---|---:|---:|---:|\n| Number of samples";
+  o << " |\n|---|---:|---:|---:|\n| Targets at that depth";
   for (const BinTally& t : first.depths) o << " | " << t.samples;
   o << " |\n";
   for (const EvalReport& m : methods) {
