@@ -3,6 +3,8 @@
 // peduncle, clear of the stem, whatever way the peduncle runs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "cutpoint/io/errors.h"
@@ -95,6 +97,32 @@ TEST(StemModel, TheSameSeedGivesTheSameStem) {
   EXPECT_EQ(a.radius, b.radius);
 }
 
+// A peduncle hanging in front of the stem's upper half, 14 mm in front of
+// its surface (inside the first band's 15 mm, outside the refit band's
+// 10 mm), pulls the first fit's axis 4 degrees off in depth; the refits to
+// the narrower band drop it. The fit with a refit band as wide as the first
+// is the fit before the refits, so the same cloud shows it tilted.
+TEST(StemModel, APeduncleInFrontOfTheStemDoesNotTiltItsAxis) {
+  Cloud c;
+  addVisibleTube(c, {0.02f, 0.03f, 0.45f}, {0.02f, -0.10f, 0.45f}, 0.006f, kGreen);
+  addTube(c, {0.02f, -0.10f, 0.430f}, {0.02f, -0.03f, 0.430f}, 0.0015f, kGreen);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.0025f, 1);
+  DetectorConfig without_refit;
+  without_refit.stem_refit_band_depth = without_refit.stem_band_depth;
+  const auto degreesOffUp = [](const StemModel& m) {
+    return std::acos(std::min(1.f, std::abs(m.direction.dot(kUp)))) * 180.f / static_cast<float>(M_PI);
+  };
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const StemModel refitted = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, seed);
+    const StemModel first = fitStem(g, allVoxels(g), kUp, kView, without_refit, seed);
+    ASSERT_TRUE(refitted.found) << refitted.reason;
+    ASSERT_TRUE(first.found) << first.reason;
+    EXPECT_LT(degreesOffUp(refitted), 1.f) << "seed " << seed;
+    EXPECT_GT(degreesOffUp(first), 2.5f) << "seed " << seed;
+    EXPECT_LT(refitted.distance(Eigen::Vector3f(0.02f, -0.03f, 0.45f)), 0.0025f) << "seed " << seed;
+  }
+}
 // Fruit of radius 20 mm at z = 0.45 m; its peduncle runs from the fruit top
 // along `peduncle` to a vertical stem of radius 6 mm through `stem_x`.
 struct BuiltScene {

@@ -51,6 +51,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("stem_max_tilt_deg", c.stem_max_tilt_deg);
   v("stem_band_half_width", c.stem_band_half_width);
   v("stem_band_depth", c.stem_band_depth);
+  v("stem_refit_band_depth", c.stem_refit_band_depth);
   v("stem_min_length", c.stem_min_length);
   v("stem_max_radius", c.stem_max_radius);
   v("stem_fit_iterations", c.stem_fit_iterations);
@@ -151,6 +152,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'stem_max_tilt_deg' must be from 0 to 90");
   positive(c.stem_band_half_width, "stem_band_half_width");
   positive(c.stem_band_depth, "stem_band_depth");
+  positive(c.stem_refit_band_depth, "stem_refit_band_depth");
   positive(c.stem_min_length, "stem_min_length");
   positive(c.stem_max_radius, "stem_max_radius");
   if (c.stem_fit_iterations < 1 || c.stem_fit_iterations > 100000)

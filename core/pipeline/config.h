@@ -87,9 +87,16 @@ struct DetectorConfig {
   float stem_max_tilt_deg = 35.f;       // stems lean up to 20 deg, cameras roll up to 8
   float stem_band_half_width = 0.008f;  // RANSAC inlier band across the line of sight
   float stem_band_depth = 0.015f;       // ... and along it (a stem is seen as a half cylinder)
-  float stem_min_length = 0.03f;        // inliers must span this much along the axis
-  float stem_max_radius = 0.012f;       // wider is a leaf or a wall, not a stem
-  int stem_fit_iterations = 300;        // RANSAC line hypotheses (seeded by `seed`)
+  // The line refitted to the band's voxels is refitted twice more to those
+  // within this of it along the line of sight: the stem's visible half
+  // cylinder lies within a radius of its axis, while a peduncle, sepals or a
+  // leaf in front of it or behind it, inside the first band, tilt the axis
+  // in depth (five table1 seeds: median angle error 1.0 -> 0.8 degrees,
+  // 95th percentile 4.6 -> 3.1).
+  float stem_refit_band_depth = 0.010f;
+  float stem_min_length = 0.03f;   // inliers must span this much along the axis
+  float stem_max_radius = 0.012f;  // wider is a leaf or a wall, not a stem
+  int stem_fit_iterations = 300;   // RANSAC line hypotheses (seeded by `seed`)
   // The peduncle trace's free part (from where it leaves the fruit to its
   // last node clear of the stem, plus a voxel) must be this long, and thin:
   // median width at most mu_w + stem_min_width_sigmas sigma_w. Shorter free

@@ -19,6 +19,10 @@ constexpr float kMeanFrontDepth = 0.785f;  // mean depth of a half cylinder's vi
 // share of a voxel added to the 5-95 % half-width makes the radius unbiased
 // on table1 (median error +0.9 mm with half a voxel, about 0 with 0.2).
 constexpr float kEdgeVoxelShare = 0.2f;
+// Refits to the narrower depth band after the first: the second changes the
+// axis by a fraction of a degree, a third not at all (table1, five seeds).
+constexpr int kRefitPasses = 2;
+constexpr std::size_t kMinRefitInliers = 10;  // fewer: keep the wider band's fit
 
 // Across the line of sight (`lateral`) and along it (`depth`), both
 // perpendicular to the line direction `d`.
@@ -103,24 +107,37 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
     return m;
   }
 
-  // Refit the axis direction to the inliers (principal axis), then read the
+  // Refit the axis direction to the inliers (principal axis), then to the
+  // inliers within the narrower refit band of that axis, then read the
   // band's centre and half-width across the line of sight.
-  Eigen::Vector3f lateral, depth;
-  bandFrame(best_d, view_axis, lateral, depth);
+  Eigen::Vector3f lateral, depth, mean, d = best_d;
   std::vector<int> inliers;
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3f r = c[k] - best_p;
-    if (std::abs(r.dot(depth)) <= depth_band && std::abs(r.dot(lateral)) <= band) inliers.push_back(k);
-  }
-  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-  for (int k : inliers) mean += c[k];
-  mean /= static_cast<float>(inliers.size());
-  Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-  for (int k : inliers) cov += (c[k] - mean) * (c[k] - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig(cov);
-  Eigen::Vector3f d = eig.eigenvectors().col(2).normalized();
-  if (d.dot(u) < 0.f) d = -d;
-  if (d.dot(u) < cos_tilt) d = best_d;  // a short, wide band: keep the hypothesis
+  std::vector<int> all(n);
+  for (int k = 0; k < n; ++k) all[k] = k;
+  // Keeps those of `from` within the band about the line through p along d.
+  auto refit = [&](const std::vector<int>& from, const Eigen::Vector3f& p, float depth_limit) {
+    bandFrame(d, view_axis, lateral, depth);
+    std::vector<int> kept;
+    for (int k : from) {
+      const Eigen::Vector3f r = c[k] - p;
+      if (std::abs(r.dot(depth)) <= depth_limit && std::abs(r.dot(lateral)) <= band) kept.push_back(k);
+    }
+    if (kept.size() < kMinRefitInliers && !inliers.empty()) return false;  // keep the wider fit
+    inliers = std::move(kept);
+    mean = Eigen::Vector3f::Zero();
+    for (int k : inliers) mean += c[k];
+    mean /= static_cast<float>(inliers.size());
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+    for (int k : inliers) cov += (c[k] - mean) * (c[k] - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig(cov);
+    Eigen::Vector3f axis = eig.eigenvectors().col(2).normalized();
+    if (axis.dot(u) < 0.f) axis = -axis;
+    if (axis.dot(u) >= cos_tilt) d = axis;  // else a short, wide band: keep the line
+    return true;
+  };
+  refit(all, best_p, depth_band);
+  for (int pass = 0; pass < kRefitPasses; ++pass)
+    if (!refit(std::vector<int>(inliers), mean, config.stem_refit_band_depth)) break;
   bandFrame(d, view_axis, lateral, depth);
   std::vector<float> offsets;
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;

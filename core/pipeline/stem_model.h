@@ -34,8 +34,10 @@ struct StemModel {
 // (stem_band_half_width across the line of sight, stem_band_depth along it)
 // less twice those in the fuller of the two equally wide shells beside it: a
 // leaf fills a shell (both inside it, one along its edge), a stem neither.
-// The best line is refitted to its inliers; the radius is the
-// band's half-width, and the axis lies that far behind the visible surface.
+// The best line is refitted to its inliers, then twice to those within
+// stem_refit_band_depth of the refitted line along the line of sight; the
+// radius is the band's half-width, and the axis lies that far behind the
+// visible surface.
 // Deterministic in `seed`.
 StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, const Eigen::Vector3f& up,
                   const Eigen::Vector3f& view_axis, const DetectorConfig& config, std::uint32_t seed);

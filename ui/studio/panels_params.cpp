@@ -173,6 +173,8 @@ const std::vector<Knob>& knobs() {
        FloatKnob{&C::stem_band_half_width, 0.001f, 0.03f, "%.1f mm", kMm}},
       {"stem_band_depth", "stem band depth", "6 Stem, trace",
        FloatKnob{&C::stem_band_depth, 0.001f, 0.05f, "%.1f mm", kMm}},
+      {"stem_refit_band_depth", "stem refit band depth", "6 Stem, trace",
+       FloatKnob{&C::stem_refit_band_depth, 0.001f, 0.05f, "%.1f mm", kMm}},
       {"stem_min_length", "stem min length", "6 Stem, trace",
        FloatKnob{&C::stem_min_length, 0.005f, 0.2f, "%.0f mm", kMm}},
       {"stem_max_radius", "stem max radius", "6 Stem, trace",
