@@ -123,6 +123,7 @@ TEST(StemModel, APeduncleInFrontOfTheStemDoesNotTiltItsAxis) {
     EXPECT_LT(refitted.distance(Eigen::Vector3f(0.02f, -0.03f, 0.45f)), 0.0025f) << "seed " << seed;
   }
 }
+
 // Fruit of radius 20 mm at z = 0.45 m; its peduncle runs from the fruit top
 // along `peduncle` to a vertical stem of radius 6 mm through `stem_x`.
 struct BuiltScene {
@@ -259,6 +260,30 @@ TEST(TracedPeduncle, AStepInDepthAfterTheAttachmentCountsAsLength) {
   // The chain starts on the stub; its first step is the one back in depth.
   EXPECT_GT(std::abs(chain.nodes[1].center.z() - chain.nodes[0].center.z()), 0.004f);
   EXPECT_GT(chain.nodes[1].distance, 0.001f) << "the step in depth after the attachment added no length";
+}
+
+TEST(TracedPeduncle, SepalsBesideTheAttachmentDoNotHideAShortPeduncle) {
+  // A short peduncle leaves the fruit's side for a stem 16 mm away; a
+  // sepal 10 mm long lies across it just past the attachment. The free part
+  // holds two nodes, the sepal's (wider than a peduncle) and a thin one: the
+  // thinner says a peduncle is there (the upper median rejected it).
+  const Eigen::Vector3f side(0.016f, -0.012f, 0.4495f), stem_x(0.038f, 0.f, 0.45f);
+  BuiltScene s = builtScene({side, {0.032f, -0.012f, 0.45f}}, stem_x);
+  for (float y = -0.017f; y <= -0.007f; y += 0.0008f)
+    for (float x = 0.023f; x <= 0.026f; x += 0.0008f) {
+      s.cloud.points.push_back({x, y, 0.4475f});
+      s.cloud.colors.push_back(kGreen);
+    }
+  finish(s.cloud);
+  expectCutOnThePeduncle(s, nullptr);
+  const Trace t =
+      Detector(DetectorConfig{}, shippedStats(), trainedRedModel()).run(std::make_shared<const Cloud>(s.cloud), kUp);
+  const DirectionTrace& d = t.targets.at(0).directions.at(0);
+  const PeduncleStats stats = shippedStats();
+  const double peduncle_max_width = stats.mu_w + DetectorConfig{}.stem_min_width_sigmas * stats.sigma_w;
+  ASSERT_EQ(d.choice.segment_end - d.choice.segment_begin, 1) << "a free part of two nodes";
+  EXPECT_GT(d.graph.nodes[static_cast<std::size_t>(d.choice.segment_begin)].width, peduncle_max_width) << "the sepal";
+  EXPECT_LE(d.graph.nodes[static_cast<std::size_t>(d.choice.segment_end)].width, peduncle_max_width);
 }
 
 TEST(TracedPeduncle, NoCutWithinMinFruitClearanceOfTheAttachment) {

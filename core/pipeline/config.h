@@ -99,7 +99,7 @@ struct DetectorConfig {
   int stem_fit_iterations = 300;   // RANSAC line hypotheses (seeded by `seed`)
   // The peduncle trace's free part (from where it leaves the fruit to its
   // last node clear of the stem, plus a voxel) must be this long, and thin:
-  // median width at most mu_w + stem_min_width_sigmas sigma_w. Shorter free
+  // lower median width at most mu_w + stem_min_width_sigmas sigma_w. Shorter free
   // parts are too short to cut clear of the stem.
   float trace_min_free_length = 0.004f;
   // A traced path ends at a free voxel whose centre lies within this of the

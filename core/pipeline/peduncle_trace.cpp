@@ -183,8 +183,12 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   }
   d.choice.segment_begin = positions.front();
   d.choice.segment_end = positions.back();
-  std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
-  if (widths[widths.size() / 2] > peduncle_max_width) {
+  // The lower median: of a free part of two nodes, the one beside the calyx
+  // is widened by sepals, and the thinner one says whether a peduncle is
+  // there.
+  const auto lower_median = widths.begin() + static_cast<std::ptrdiff_t>((widths.size() - 1) / 2);
+  std::nth_element(widths.begin(), lower_median, widths.end());
+  if (*lower_median > peduncle_max_width) {
     d.choice.reason = "peduncle not visible: the way from the fruit to the stem is wider than a peduncle";
     return d;
   }
