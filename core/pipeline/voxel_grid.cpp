@@ -477,7 +477,9 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const std::size_t mask = grid.table_.size() - 1;
   int* out = grid.indices_.data();
   // The same goes for each voxel's run of sorted words, which lie in box
-  // order, and (once the run is in cache) for the point its run names first.
+  // order, and (once the run is in cache) for every point the run names: a
+  // voxel's points lie rows apart in a range image, and waiting for each
+  // but the first was the build's largest cost.
   for (std::size_t f = 0; f < kept; ++f) {
     if (f + kAhead < kept) {
       const std::size_t ahead = order[f + kAhead] & 0xffffffffu;
@@ -485,10 +487,14 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
       __builtin_prefetch(sorted + voxel_first[ahead]);
     }
     if (f + kAhead / 2 < kept) {
-      const std::size_t k = sorted[voxel_first[order[f + kAhead / 2] & 0xffffffffu]] & point_mask;
-      const std::size_t i = subset ? static_cast<std::size_t>(subset[k]) : k;
-      __builtin_prefetch(points + i);
-      __builtin_prefetch(colors + i);
+      const std::size_t ahead = order[f + kAhead / 2] & 0xffffffffu;
+      const std::uint64_t* ahead_run = sorted + voxel_first[ahead];
+      for (std::uint32_t j = 0; j < voxel_count[ahead]; ++j) {
+        const std::size_t k = ahead_run[j] & point_mask;
+        const std::size_t i = subset ? static_cast<std::size_t>(subset[k]) : k;
+        __builtin_prefetch(points + i);
+        __builtin_prefetch(colors + i);
+      }
     }
     const std::size_t g = order[f] & 0xffffffffu;
     const std::uint64_t key = voxel_key[g];
