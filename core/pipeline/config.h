@@ -101,7 +101,7 @@ struct DetectorConfig {
   // last node clear of the stem, plus a voxel) must be this long, and thin:
   // lower median width at most mu_w + stem_min_width_sigmas sigma_w. Shorter free
   // parts are too short to cut clear of the stem.
-  float trace_min_free_length = 0.004f;
+  float trace_min_free_length = 0.003f;
   // A traced path ends at a free voxel whose centre lies within this of the
   // fitted stem's surface, so a peduncle running along the stem is followed
   // until it meets it. 0 = where a free voxel is 26-adjacent to a stem voxel
