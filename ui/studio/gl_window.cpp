@@ -121,6 +121,11 @@ void GlWindow::beginFrame(const SyntheticInput* input) {
     // ImGui 1.86 reads these fields directly in NewFrame(); the backend has
     // just filled them from the (absent or idle) real devices.
     ImGuiIO& io = ImGui::GetIO();
+    // A focus change of the real window (another window mapped on the same
+    // X display, as when GUI tests run side by side under one Xvfb) makes
+    // NewFrame() release every key: synthetic input is not the window's
+    // devices, so it stands.
+    io.AppFocusLost = false;
     if (input->has_mouse) {
       io.MousePos = ImVec2(input->x, input->y);
       for (int b = 0; b < 3; ++b) io.MouseDown[b] = input->buttons[b];
