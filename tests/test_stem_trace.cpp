@@ -9,6 +9,7 @@
 
 #include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/detector.h"
+#include "cutpoint/pipeline/peduncle_trace.h"
 #include "cutpoint/pipeline/stem_model.h"
 #include "synthetic_shapes.h"
 
@@ -284,6 +285,48 @@ TEST(TracedPeduncle, SepalsBesideTheAttachmentDoNotHideAShortPeduncle) {
   ASSERT_EQ(d.choice.segment_end - d.choice.segment_begin, 1) << "a free part of two nodes";
   EXPECT_GT(d.graph.nodes[static_cast<std::size_t>(d.choice.segment_begin)].width, peduncle_max_width) << "the sepal";
   EXPECT_LE(d.graph.nodes[static_cast<std::size_t>(d.choice.segment_end)].width, peduncle_max_width);
+}
+
+TEST(TracedPeduncle, RedVoxelsTheExpansionFoundTouchingTheFruitAreTheFruit) {
+  // The fruit's top cap (its red voxels within 6 mm of the top) is not in
+  // the cluster, as when the sparse voxels there mix the calyx's green with
+  // red: the expansion finds those voxels, and the peduncle leaves from
+  // them. Taken for another fruit they wall the peduncle off ("no path");
+  // touching the cluster's voxels, they are its fruit.
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  const BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
+  const DetectorConfig config;
+  const VoxelGrid g = VoxelGrid::build(s.cloud, config.dense_voxel_size, 1);
+  const ColorModel model = trainedRedModel();
+  std::vector<std::uint8_t> tomato(static_cast<std::size_t>(g.size()));
+  PeduncleTraceInput in;
+  in.dense = &g;
+  in.cloud = &s.cloud;
+  in.dense_is_tomato = &tomato;
+  in.fruit_top = top;
+  std::vector<int> cap, others;
+  for (int v = 0; v < g.size(); ++v) {
+    tomato[static_cast<std::size_t>(v)] = model.isTomato(g.meanColor(v)) ? 1 : 0;
+    if (!tomato[static_cast<std::size_t>(v)])
+      others.push_back(v);
+    else if (g.centroid(v).y() < top.y() + 0.006f)
+      cap.push_back(v);
+    else
+      in.region.push_back(v);
+  }
+  ASSERT_FALSE(cap.empty());
+  in.cluster_voxel_count = static_cast<int>(in.region.size());
+  in.region.insert(in.region.end(), cap.begin(), cap.end());
+  in.region.insert(in.region.end(), others.begin(), others.end());
+  const StemModel stem = fitStem(g, others, kUp, kView, config, 1);
+  ASSERT_TRUE(stem.found) << stem.reason;
+  const DirectionTrace d = tracePeduncle(in, stem, shippedStats(), config, 1);
+  ASSERT_TRUE(d.choice.accepted) << d.choice.reason;
+  const Eigen::Vector3f cut = d.graph.nodes.at(static_cast<std::size_t>(d.choice.node)).center;
+  float nearest = 1e9f;
+  for (std::size_t i = 0; i + 1 < s.peduncle.size(); ++i)
+    nearest = std::min(nearest, distanceToSegment(cut, s.peduncle[i], s.peduncle[i + 1]));
+  EXPECT_LT(nearest, 0.0022f + 0.004f);
 }
 
 TEST(TracedPeduncle, NoCutWithinMinFruitClearanceOfTheAttachment) {

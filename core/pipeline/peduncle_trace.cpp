@@ -265,6 +265,22 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     else
       kind[i] = stem.distance(grid.centroid(v)) <= stem_core ? Kind::Stem : Kind::Free;
   }
+  // Tomato-coloured voxels the expansion found touching the cluster's own
+  // (its fruit's top, above the sparse cluster's reach) are that fruit.
+  std::vector<int> grow;
+  for (int i = 0; i < n; ++i)
+    if (kind[i] == Kind::Fruit) grow.push_back(i);
+  while (!grow.empty()) {
+    const int i = grow.back();
+    grow.pop_back();
+    grid.forEachNeighbour(in.region[i], [&](int nb) {
+      const int j = local.get(nb);
+      if (j >= 0 && kind[j] == Kind::OtherFruit) {
+        kind[j] = Kind::Fruit;
+        grow.push_back(j);
+      }
+    });
+  }
 
   // Shortest paths of free voxels from the fruit to the stem's surface. A
   // voxel at the stem ends a path (the search does not go on from it), so no
