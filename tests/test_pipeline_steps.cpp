@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <random>
@@ -11,6 +12,8 @@
 #include <thread>
 
 #include "cutpoint/io/assets.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/cut_selection.h"
 #include "cutpoint/pipeline/expansion.h"
@@ -18,6 +21,7 @@
 #include "cutpoint/pipeline/slice_graph.h"
 #include "cutpoint/pipeline/tomato_clusters.h"
 #include "cutpoint/pipeline/voxel_grid.h"
+#include "scratch_dir.h"
 #include "synthetic_shapes.h"
 
 using namespace cutpoint;
@@ -264,7 +268,11 @@ TEST(VoxelGrid, EmptyAndAllInvalidClouds) {
 // threads, agree with the SVM at each cell's centre (what the whole table
 // built at load gave).
 TEST(ColorModel, LazyCellsMatchTheSvmAtTheCellCenter) {
-  const ColorModel model = ColorModel::load(resolveAsset("svm.yml"), 5);
+  // A copy without its table beside it: every cell is decided on first use.
+  const std::filesystem::path dir = freshDir("lazy_cells");
+  std::filesystem::copy_file(resolveAsset("svm.yml"), dir / "svm.yml");
+  const ColorModel model = ColorModel::load((dir / "svm.yml").string(), 5);
+  ASSERT_EQ(model.decidedCells(), 0u);
   std::vector<Rgb> colors;  // every 7th cell of the 2^15, at a corner of the cell
   for (int cell = 0; cell < (1 << 15); cell += 7)
     colors.push_back(
@@ -282,6 +290,46 @@ TEST(ColorModel, LazyCellsMatchTheSvmAtTheCellCenter) {
   other.join();
   EXPECT_EQ(batch, expected);
   EXPECT_EQ(single, expected);
+}
+
+// The shipped model's decided table (assets/svm.yml.lut) is read at load, so
+// a fresh process predicts nothing, and it is the SVM's at every cell's
+// centre. Fails when svm.yml changed without its table: train-svm (or the
+// studio's refit) writes both.
+TEST(ColorModel, TheShippedTableIsReadAtLoadAndIsTheSvms) {
+  const ColorModel model = ColorModel::load(resolveAsset("svm.yml"), 5);
+  ASSERT_EQ(model.decidedCells(), std::size_t(1) << 15) << "assets/svm.yml.lut is missing or stale";
+  for (int cell = 0; cell < (1 << 15); cell += 5) {
+    const Rgb corner{std::uint8_t((cell >> 10) << 3), std::uint8_t(((cell >> 5) & 31) << 3),
+                     std::uint8_t((cell & 31) << 3)};
+    const Rgb center{std::uint8_t(corner[0] + 4), std::uint8_t(corner[1] + 4), std::uint8_t(corner[2] + 4)};
+    ASSERT_EQ(model.isTomato(corner), model.predictExact(center)) << "cell " << cell;
+  }
+}
+
+TEST(ColorModel, SaveWritesTheTableAnotherModelsIsPassedOverABrokenOneIsAnError) {
+  const std::filesystem::path dir = freshDir("lut_files");
+  const std::string red = (dir / "red.yml").string(), shipped = (dir / "svm.yml").string();
+  trainedRedModel().save(red);
+  ASSERT_TRUE(std::filesystem::exists(red + ".lut"));
+  EXPECT_EQ(ColorModel::load(red, 5).decidedCells(), std::size_t(1) << 15);
+  EXPECT_EQ(ColorModel::load(red, 4).decidedCells(), 0u);  // a table for another grid
+  // Another model's table beside this model: passed over, cells decided as they come.
+  std::filesystem::copy_file(resolveAsset("svm.yml"), shipped);
+  std::filesystem::copy_file(red + ".lut", shipped + ".lut");
+  const ColorModel other = ColorModel::load(shipped, 5);
+  EXPECT_EQ(other.decidedCells(), 0u);
+  const std::string table = readFileText(red + ".lut");
+  writeFileAtomic(red + ".lut", table.substr(0, table.size() - 10));  // cut short
+  try {
+    ColorModel::load(red, 5);
+    FAIL() << "a cut-short table loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("red.yml.lut"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("wrong size"), std::string::npos) << e.what();
+  }
+  writeFileAtomic(red + ".lut", "not a table\n");
+  EXPECT_THROW(ColorModel::load(red, 5), InputError);
 }
 
 TEST(TomatoClusters, TwoSeparatedSpheresGiveTwoClusters) {

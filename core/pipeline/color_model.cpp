@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <opencv2/core.hpp>
@@ -9,6 +10,7 @@
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/config.h"
 
 namespace cutpoint {
 
@@ -26,6 +28,27 @@ struct ColorModel::Lut {
   std::size_t size;
   std::mutex fill;
 };
+
+namespace {
+
+constexpr const char* kLutMagic = "cutpoint-color-lut";
+constexpr int kLutVersion = 1;
+
+// FNV-1a, 64 bits: ties a table to the exact bytes of its model file.
+std::uint64_t fingerprint(const std::string& bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+std::string lutHeader(int bits, std::uint64_t model_fingerprint) {
+  char line[96];
+  std::snprintf(line, sizeof line, "%s %d %d %016llx\n", kLutMagic, kLutVersion, bits,
+                static_cast<unsigned long long>(model_fingerprint));
+  return line;
+}
+
+}  // namespace
 
 ColorModel ColorModel::fromImpl(std::shared_ptr<const Impl> impl, int lut_bits) {
   ColorModel m;
@@ -52,7 +75,42 @@ ColorModel ColorModel::load(const std::string& file, int lut_bits) {
   }
   if (!svm || !svm->isTrained()) throw InputError(file, "not a trained OpenCV SVM model");
   if (svm->getVarCount() != 3) throw InputError(file, "SVM must take 3 inputs (R, G, B)");
-  return fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
+  ColorModel m = fromImpl(std::make_shared<const Impl>(Impl{svm}), lut_bits);
+  const std::string lut_file = file + ".lut";
+  if (!m.lut_ || !std::filesystem::is_regular_file(lut_file, ec)) return m;
+  const std::string table = readFileText(lut_file);
+  const std::size_t eol = table.find('\n');
+  if (table.compare(0, std::string(kLutMagic).size(), kLutMagic) != 0 || eol == std::string::npos)
+    throw InputError(lut_file, "not a cutpoint colour look-up table");
+  if (table.substr(0, eol + 1) != lutHeader(lut_bits, fingerprint(readFileText(file))))
+    return m;  // made for another model file or grid: decide cells as they come
+  if (table.size() - (eol + 1) != (m.lut_->size + 7) / 8)
+    throw InputError(lut_file, "colour look-up table of the wrong size (" + std::to_string(table.size() - eol - 1) +
+                                   " bytes after the header, " + std::to_string((m.lut_->size + 7) / 8) + " expected)");
+  const unsigned char* bits = reinterpret_cast<const unsigned char*>(table.data() + eol + 1);
+  for (std::size_t c = 0; c < m.lut_->size; ++c)
+    m.lut_->cells[c].store((bits[c / 8] >> (c % 8)) & 1u ? 2 : 1, std::memory_order_relaxed);
+  return m;
+}
+
+void ColorModel::writeLut(const std::string& model_file) const {
+  if (!lut_) throw InputError(model_file, "no look-up table to write (colour_lut_bits is 0)");
+  std::vector<std::size_t> all(lut_->size);
+  for (std::size_t c = 0; c < all.size(); ++c) all[c] = c;
+  decideCells(all);
+  std::string table = lutHeader(lut_bits_, fingerprint(readFileText(model_file)));
+  std::string bits((lut_->size + 7) / 8, '\0');
+  for (std::size_t c = 0; c < lut_->size; ++c)
+    if (lut_->cells[c].load(std::memory_order_acquire) == 2)
+      bits[c / 8] = static_cast<char>(bits[c / 8] | (1 << (c % 8)));
+  writeFileAtomic(model_file + ".lut", table + bits);
+}
+
+std::size_t ColorModel::decidedCells() const {
+  if (!lut_) return 0;
+  std::size_t n = 0;
+  for (std::size_t c = 0; c < lut_->size; ++c) n += lut_->cells[c].load(std::memory_order_relaxed) != 0 ? 1 : 0;
+  return n;
 }
 
 ColorModel ColorModel::train(const std::vector<ColorSample>& samples, const SvmTrainParams& p, int lut_bits) {
@@ -90,6 +148,7 @@ void ColorModel::save(const std::string& file) const {
   }
   writeFileAtomic(file, readFileText(tmp));
   std::filesystem::remove(tmp);
+  fromImpl(impl_, DetectorConfig{}.color_lut_bits).writeLut(file);
 }
 
 bool ColorModel::predictExact(const Rgb& rgb) const {

@@ -5,8 +5,11 @@
 // A cell is decided the first time a colour in it is asked for (a frame
 // asks for a few hundred of the 2^15 cells), with the SVM at the cell's
 // centre, so loading a model costs no predictions and the decisions are
-// those of the whole table built at once.
+// those of the whole table built at once. The whole table, saved beside the
+// model (`<model>.lut`), is read at load instead: a fresh process's first
+// batch of predictions cost 3 ms, the rest of the colour step 0.05.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,9 +37,19 @@ class ColorModel {
   ColorModel(const ColorModel&);
   ColorModel& operator=(const ColorModel&);
 
+  // Also reads `file`.lut when it holds the decided table for this model
+  // file's bytes and `lut_bits` (a fresh process then predicts nothing); a
+  // table for another model or grid is passed over, a malformed one is an
+  // InputError.
   static ColorModel load(const std::string& file, int lut_bits);  // throws InputError
   static ColorModel train(const std::vector<ColorSample>& samples, const SvmTrainParams& params, int lut_bits);
-  void save(const std::string& file) const;  // atomic
+  // Atomic; writes `file`.lut beside it, the table at the default config's
+  // color_lut_bits.
+  void save(const std::string& file) const;
+  // Decides every cell and writes the table for `model_file` (as it is on
+  // disk) to `model_file`.lut, atomically.
+  void writeLut(const std::string& model_file) const;
+  std::size_t decidedCells() const;  // cells of the table decided so far
 
   bool isTomato(const Rgb& rgb) const;  // cached decision
   // isTomato() of n colours into out[0..n) (1 = tomato), with the cells not
