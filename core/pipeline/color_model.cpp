@@ -93,12 +93,14 @@ ColorModel ColorModel::load(const std::string& file, int lut_bits) {
   return m;
 }
 
-void ColorModel::writeLut(const std::string& model_file) const {
+void ColorModel::writeLut(const std::string& model_file) const { writeLutFor(model_file, readFileText(model_file)); }
+
+void ColorModel::writeLutFor(const std::string& model_file, const std::string& model_bytes) const {
   if (!lut_) throw InputError(model_file, "no look-up table to write (colour_lut_bits is 0)");
   std::vector<std::size_t> all(lut_->size);
   for (std::size_t c = 0; c < all.size(); ++c) all[c] = c;
   decideCells(all);
-  std::string table = lutHeader(lut_bits_, fingerprint(readFileText(model_file)));
+  std::string table = lutHeader(lut_bits_, fingerprint(model_bytes));
   std::string bits((lut_->size + 7) / 8, '\0');
   for (std::size_t c = 0; c < lut_->size; ++c)
     if (lut_->cells[c].load(std::memory_order_acquire) == 2)
@@ -146,9 +148,10 @@ void ColorModel::save(const std::string& file) const {
     std::filesystem::remove(tmp);
     throw InputError(file, std::string("cannot write SVM model: ") + e.err);
   }
-  writeFileAtomic(file, readFileText(tmp));
+  const std::string bytes = readFileText(tmp);
+  writeFileAtomic(file, bytes);
   std::filesystem::remove(tmp);
-  fromImpl(impl_, DetectorConfig{}.color_lut_bits).writeLut(file);
+  fromImpl(impl_, DetectorConfig{}.color_lut_bits).writeLutFor(file, bytes);
 }
 
 bool ColorModel::predictExact(const Rgb& rgb) const {

@@ -68,6 +68,8 @@ class ColorModel {
            (static_cast<std::size_t>(rgb[1] >> shift) << bits) | static_cast<std::size_t>(rgb[2] >> shift);
   }
   void decideCells(const std::vector<std::size_t>& cells) const;
+  // writeLut with the model file's bytes at hand (save has just written them).
+  void writeLutFor(const std::string& model_file, const std::string& model_bytes) const;
   struct Impl;
   struct Lut;
   // Shared by load() and train(): wraps a trained SVM and builds the cache.
