@@ -400,3 +400,29 @@ TEST(TracedPeduncle, PaperMethodStaysSelectable) {
   EXPECT_EQ(configFromJsonText(R"({"cut_search": "dag"})", "x.json").cut_search, "dag");
   EXPECT_THROW(configFromJsonText(R"({"cut_search": "both"})", "x.json"), InputError);
 }
+
+TEST(TracedPeduncle, APeduncleJoiningTheStemJustAboveTheContactIsFoundRoundIt) {
+  // The fruit's side rests 1 mm from the stem and its peduncle arcs up and
+  // comes down to join the stem just above that contact: the shortest-path
+  // tree from the fruit gives the peduncle's junction to the contact (a step
+  // or two), so every path is too short. Barring the contact and searching
+  // again finds the way round by the peduncle.
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  const BuiltScene s = builtScene({top,
+                                   {0.0063f, -0.0237f, 0.45f},
+                                   {0.0123f, -0.0212f, 0.45f},
+                                   {0.0164f, -0.0182f, 0.45f},
+                                   {0.0188f, -0.0157f, 0.45f}},
+                                  {0.027f, 0.f, 0.45f});
+  DetectorConfig config;
+  config.trace_contact_passes = 0;
+  {
+    const Detector detector(config, shippedStats(), trainedRedModel());
+    const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
+    ASSERT_EQ(t.targets.size(), 1u);
+    EXPECT_FALSE(t.targets[0].accepted);
+    EXPECT_NE(t.targets[0].reason.find("touches the stem"), std::string::npos) << t.targets[0].reason;
+  }
+  config.trace_contact_passes = 2;
+  expectCutOnThePeduncle(s, nullptr, config);
+}

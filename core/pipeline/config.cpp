@@ -59,6 +59,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("trace_stem_contact", c.trace_stem_contact);
   v("trace_free_bridge_depth", c.trace_free_bridge_depth);
   v("trace_max_paths", c.trace_max_paths);
+  v("trace_contact_passes", c.trace_contact_passes);
   v("trace_cut", c.trace_cut);
 }
 
@@ -161,6 +162,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'trace_cut' must be \"middle\" or \"first_minimum\"");
   if (c.trace_max_paths < 1 || c.trace_max_paths > 10000)
     throw InputError(origin, "'trace_max_paths' must be from 1 to 10000");
+  if (c.trace_contact_passes < 0 || c.trace_contact_passes > 100)
+    throw InputError(origin, "'trace_contact_passes' must be from 0 to 100");
   if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))
     throw InputError(origin, "'trace_min_free_length' must be >= 0");
   if (!(std::isfinite(c.trace_free_bridge_depth) && c.trace_free_bridge_depth >= 0.f))

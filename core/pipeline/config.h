@@ -118,6 +118,11 @@ struct DetectorConfig {
   // peduncle.
   float min_fruit_clearance = 0.001f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
+  // Where every path crosses from the fruit to the stem within a step or
+  // two (a fruit hanging against the stem), the search runs again this many
+  // times with those paths' free voxels barred, to find the peduncle's way
+  // round. 0 = the contact ends the trace.
+  int trace_contact_passes = 2;
   // Where on the traced peduncle to cut: "middle" (D with mu_d at half the
   // traced length, lowest node) or "first_minimum" (the paper's: first local
   // minimum of D with the statistics' mu_d, by hill climbing).

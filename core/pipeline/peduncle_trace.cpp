@@ -290,6 +290,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // voxel) ends where it touches a stem voxel instead.
   std::vector<float> dist(n);
   std::vector<int> prev(n), touching;
+  std::vector<char> barred(n, 0);  // free voxels of a contact, out of the search
   auto searchJunctions = [&](bool by_contact) {
     dist.assign(n, std::numeric_limits<float>::infinity());
     prev.assign(n, -1);
@@ -323,7 +324,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       const int bridge = kind[i] == Kind::Fruit ? config.occlusionBridgeSteps() : config.traceFreeBridgeSteps();
       grid.forEachBridgedNeighbour(v, bridge, [&](int nb) {
         const int j = local.get(nb);
-        if (j < 0 || kind[j] != Kind::Free) return;
+        if (j < 0 || kind[j] != Kind::Free || barred[j]) return;
         const float c = cost + (grid.centroid(nb) - grid.centroid(v)).norm();
         if (c < dist[j]) {
           dist[j] = c;
@@ -357,32 +358,47 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   DirectionTrace first_rejected, best;
   bool any_rejected = false, any_accepted = false;
   float best_free_length = 0.f;
-  int tried = 0;
-  for (int end : touching) {
-    std::vector<int> path;  // local ids, fruit first
-    for (int i = end; i >= 0; i = prev[i]) path.push_back(i);
-    std::reverse(path.begin(), path.end());
-    // The chain starts where the path leaves the fruit: calyx sepals lie on
-    // the fruit, so the last path voxel touching a fruit voxel is the
-    // attachment.
-    int leave = 0;
-    for (int k = 0; k < static_cast<int>(path.size()); ++k)
-      if (touchesFruit(path[k])) leave = k;
-    if (static_cast<int>(path.size()) - leave < 3) continue;
-    DirectionTrace candidate =
-        evaluateChain(in, stem, stats, config, seed, kind, local, std::vector<int>(path.begin() + leave, path.end()));
-    if (candidate.choice.accepted) {
-      const float free_length = candidate.graph.nodes[candidate.choice.segment_end].distance;
-      if (!any_accepted || free_length > best_free_length) {
-        best_free_length = free_length;
-        best = std::move(candidate);
-      }
-      any_accepted = true;
-    } else if (!any_rejected) {
-      first_rejected = std::move(candidate);
-      any_rejected = true;
+  // A fruit hanging against the stem: every path crosses the contact in a
+  // step or two, and the shortest-path tree gives the peduncle's own
+  // junction to the contact too. Barring the contact's free voxels and
+  // searching again lets the paths go round by the peduncle.
+  for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted && !any_rejected; ++pass) {
+    if (pass > 0) {
+      searchJunctions(config.trace_stem_contact > 0.f);
+      if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
+      if (touching.empty()) break;
     }
-    if (++tried >= config.trace_max_paths) break;
+    int tried = 0;
+    for (int end : touching) {
+      std::vector<int> path;  // local ids, fruit first
+      for (int i = end; i >= 0; i = prev[i]) path.push_back(i);
+      std::reverse(path.begin(), path.end());
+      // The chain starts where the path leaves the fruit: calyx sepals lie on
+      // the fruit, so the last path voxel touching a fruit voxel is the
+      // attachment.
+      int leave = 0;
+      for (int k = 0; k < static_cast<int>(path.size()); ++k)
+        if (touchesFruit(path[k])) leave = k;
+      if (static_cast<int>(path.size()) - leave < 3) {
+        for (int k = 0; k <= std::max(leave, 1) && k < static_cast<int>(path.size()); ++k)
+          if (kind[path[k]] == Kind::Free) barred[path[k]] = 1;
+        continue;
+      }
+      DirectionTrace candidate =
+          evaluateChain(in, stem, stats, config, seed, kind, local, std::vector<int>(path.begin() + leave, path.end()));
+      if (candidate.choice.accepted) {
+        const float free_length = candidate.graph.nodes[candidate.choice.segment_end].distance;
+        if (!any_accepted || free_length > best_free_length) {
+          best_free_length = free_length;
+          best = std::move(candidate);
+        }
+        any_accepted = true;
+      } else if (!any_rejected) {
+        first_rejected = std::move(candidate);
+        any_rejected = true;
+      }
+      if (++tried >= config.trace_max_paths) break;
+    }
   }
   if (any_accepted) return best;
   if (any_rejected) return first_rejected;
