@@ -7,10 +7,14 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "cutpoint/eval/evaluation.h"
+#include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/pipeline/peduncle_trace.h"
 #include "cutpoint/pipeline/stem_model.h"
+#include "cutpoint/synth/synth.h"
+#include "scratch_dir.h"
 #include "synthetic_shapes.h"
 
 using namespace cutpoint;
@@ -425,4 +429,46 @@ TEST(TracedPeduncle, APeduncleJoiningTheStemJustAboveTheContactIsFoundRoundIt) {
   }
   config.trace_contact_passes = 2;
   expectCutOnThePeduncle(s, nullptr, config);
+}
+
+// Table1 seed 3, scene 24: a fruit 1 mm from its stem, whose peduncle leaves
+// the top 10 mm from the stem. The nearest junction's path crosses a green
+// patch between fruit and stem, long enough to evaluate but with no node
+// clear of the stem. Treated as a contact too, it is barred and the search
+// goes round by the peduncle. (Made by the generator: if a generator change
+// moves this scene, pick another "too short" miss from `eval --csv`.)
+TEST(TracedPeduncle, AChainTooShortToCutAtAContactIsBarredLikeTheContact) {
+  synth::PlanRequest request;
+  request.preset = "table1";
+  request.seed = 3;
+  const std::vector<synth::ScenePlan> plans = synth::planScenes(request);
+  ASSERT_GT(plans.size(), 24u);
+  // Through the files, as `cutpoint detect` meets the scene (RGB-D PNGs).
+  const std::filesystem::path dir = freshDir("too_short_at_contact");
+  const synth::GeneratedScene scene = synth::generateScene(plans[24]);
+  ASSERT_FALSE(scene.gt.targets.empty());
+  synth::writeScene(scene, plans[24], dir.string());
+  const Capture capture = loadCapture((dir / (plans[24].name + ".rgbd.json")).string());
+  const auto cloud = std::make_shared<const Cloud>(capture.cloud);
+  // The shipped statistics and colour model, as `cutpoint detect` runs.
+  auto detectedTargetZero = [&](const DetectorConfig& config, std::string& reason) {
+    const Trace t = Detector::fromConfig(config).run(cloud, capture.up.value_or(scene.up));
+    std::vector<Eigen::Vector3d> points;
+    for (const TargetTrace& target : t.targets)
+      if (target.accepted) points.push_back(target.cutting_point.cast<double>());
+    const SceneScore score = scoreScene(scene.gt, points);
+    EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
+    EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
+    reason.clear();
+    for (const TargetTrace& target : t.targets)
+      if ((target.fruit_top.cast<double>() - scene.gt.targets[0].fruit_top).norm() < 0.02) reason = target.reason;
+    return bool(score.target_detected[0]);
+  };
+  DetectorConfig config;
+  config.trace_contact_passes = 0;
+  std::string reason;
+  EXPECT_FALSE(detectedTargetZero(config, reason));
+  EXPECT_NE(reason.find("too short"), std::string::npos) << reason;
+  config.trace_contact_passes = DetectorConfig{}.trace_contact_passes;
+  EXPECT_TRUE(detectedTargetZero(config, reason)) << reason;
 }

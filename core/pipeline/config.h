@@ -119,8 +119,9 @@ struct DetectorConfig {
   float min_fruit_clearance = 0.001f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
   // Where every path crosses from the fruit to the stem within a step or
-  // two (a fruit hanging against the stem), the search runs again this many
-  // times with those paths' free voxels barred, to find the peduncle's way
+  // two, or in a chain too short to cut clear of the stem (a fruit hanging
+  // against the stem), the search runs again this many times with those
+  // paths' free voxels at the fruit barred, to find the peduncle's way
   // round. 0 = the contact ends the trace.
   int trace_contact_passes = 2;
   // Where on the traced peduncle to cut: "middle" (D with mu_d at half the

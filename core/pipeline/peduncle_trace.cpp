@@ -359,10 +359,16 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   bool any_rejected = false, any_accepted = false;
   float best_free_length = 0.f;
   // A fruit hanging against the stem: every path crosses the contact in a
-  // step or two, and the shortest-path tree gives the peduncle's own
-  // junction to the contact too. Barring the contact's free voxels and
-  // searching again lets the paths go round by the peduncle.
-  for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted && !any_rejected; ++pass) {
+  // step or two (or in a chain with no node clear of the stem), and the
+  // shortest-path tree gives the peduncle's own junction to the contact too.
+  // Barring the contact's free voxels at the fruit and searching again lets
+  // the paths go round by the peduncle.
+  bool any_judged = false;  // a chain long enough that its width or D decided
+  auto barAtTheFruit = [&](const std::vector<int>& path, int leave) {
+    for (int k = 0; k <= std::max(leave, 1) && k < static_cast<int>(path.size()); ++k)
+      if (kind[path[k]] == Kind::Free) barred[path[k]] = 1;
+  };
+  for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted && !any_judged; ++pass) {
     if (pass > 0) {
       searchJunctions(config.trace_stem_contact > 0.f);
       if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
@@ -380,8 +386,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       for (int k = 0; k < static_cast<int>(path.size()); ++k)
         if (touchesFruit(path[k])) leave = k;
       if (static_cast<int>(path.size()) - leave < 3) {
-        for (int k = 0; k <= std::max(leave, 1) && k < static_cast<int>(path.size()); ++k)
-          if (kind[path[k]] == Kind::Free) barred[path[k]] = 1;
+        barAtTheFruit(path, leave);
         continue;
       }
       DirectionTrace candidate =
@@ -393,9 +398,16 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
           best = std::move(candidate);
         }
         any_accepted = true;
-      } else if (!any_rejected) {
-        first_rejected = std::move(candidate);
-        any_rejected = true;
+      } else {
+        // Too short to cut clear of the stem: a way across the contact too.
+        if (candidate.choice.segment_begin < 0)
+          barAtTheFruit(path, leave);
+        else
+          any_judged = true;
+        if (!any_rejected) {
+          first_rejected = std::move(candidate);
+          any_rejected = true;
+        }
       }
       if (++tried >= config.trace_max_paths) break;
     }
