@@ -431,6 +431,35 @@ TEST(TracedPeduncle, APeduncleJoiningTheStemJustAboveTheContactIsFoundRoundIt) {
   expectCutOnThePeduncle(s, nullptr, config);
 }
 
+TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
+  // A peduncle 3 to 5 pixels wide loses a voxel's points to noise or a thin
+  // occluder: a band across its middle holds no points. Without jumping the
+  // hole no path leads from the fruit to the stem.
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
+  const float hole_y = -0.036f, hole_height = 0.003f;
+  Cloud holed;
+  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+    const Eigen::Vector3f& p = s.cloud.points[i];
+    if (std::abs(p.y() - hole_y) < 0.5f * hole_height && p.x() < 0.012f) continue;
+    holed.points.push_back(p);
+    holed.colors.push_back(s.cloud.colors[i]);
+  }
+  finish(holed);
+  s.cloud = holed;
+  DetectorConfig config;
+  config.trace_gap_voxels = 0;
+  {
+    const Detector detector(config, shippedStats(), trainedRedModel());
+    const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
+    ASSERT_EQ(t.targets.size(), 1u);
+    EXPECT_FALSE(t.targets[0].accepted);
+    EXPECT_NE(t.targets[0].reason.find("no path"), std::string::npos) << t.targets[0].reason;
+  }
+  config.trace_gap_voxels = DetectorConfig{}.trace_gap_voxels;
+  expectCutOnThePeduncle(s, nullptr, config);
+}
+
 // Table1 seed 3, scene 24: a fruit 1 mm from its stem, whose peduncle leaves
 // the top 10 mm from the stem. The nearest junction's path crosses a green
 // patch between fruit and stem, long enough to evaluate but with no node

@@ -118,6 +118,9 @@ struct DetectorConfig {
   // peduncle.
   float min_fruit_clearance = 0.001f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
+  // Where no path leads from the fruit to the stem, the search runs again
+  // with steps that jump up to this many missing dense voxels. 0 = none.
+  int trace_gap_voxels = 1;
   // Where every path crosses from the fruit to the stem within a step or
   // two, or in a chain too short to cut clear of the stem (a fruit hanging
   // against the stem), the search runs again this many times with those

@@ -291,6 +291,16 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   std::vector<float> dist(n);
   std::vector<int> prev(n), touching;
   std::vector<char> barred(n, 0);  // free voxels of a contact, out of the search
+  // Where no path exists, steps may jump up to trace_gap_voxels missing
+  // voxels (a peduncle 3 to 5 pixels wide loses a voxel to noise or a thin
+  // occluder): the offsets beyond the 26-neighbourhood, up to that reach.
+  std::vector<Eigen::Vector3i> gap_offsets;
+  const int reach = 1 + config.trace_gap_voxels;
+  for (int dz = -reach; dz <= reach; ++dz)
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx)
+        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > 1) gap_offsets.emplace_back(dx, dy, dz);
+  bool jump_gaps = false;
   auto searchJunctions = [&](bool by_contact) {
     dist.assign(n, std::numeric_limits<float>::infinity());
     prev.assign(n, -1);
@@ -321,8 +331,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         touching.push_back(i);
         continue;
       }
-      const int bridge = kind[i] == Kind::Fruit ? config.occlusionBridgeSteps() : config.traceFreeBridgeSteps();
-      grid.forEachBridgedNeighbour(v, bridge, [&](int nb) {
+      auto relax = [&](int nb) {
         const int j = local.get(nb);
         if (j < 0 || kind[j] != Kind::Free || barred[j]) return;
         const float c = cost + (grid.centroid(nb) - grid.centroid(v)).norm();
@@ -331,11 +340,27 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
           prev[j] = i;
           queue.push({c, j});
         }
-      });
+      };
+      const int bridge = kind[i] == Kind::Fruit ? config.occlusionBridgeSteps() : config.traceFreeBridgeSteps();
+      grid.forEachBridgedNeighbour(v, bridge, relax);
+      if (jump_gaps)
+        for (const Eigen::Vector3i& offset : gap_offsets) {
+          const int nb = grid.find(grid.coord(v) + offset);
+          if (nb >= 0) relax(nb);
+        }
     }
   };
-  searchJunctions(config.trace_stem_contact > 0.f);
-  if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
+  // A path ends within trace_stem_contact of the stem's surface or, where
+  // none does, beside a stem voxel; where neither, gaps may be jumped.
+  auto searchAll = [&] {
+    searchJunctions(config.trace_stem_contact > 0.f);
+    if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
+  };
+  searchAll();
+  if (touching.empty() && config.trace_gap_voxels > 0) {
+    jump_gaps = true;
+    searchAll();
+  }
   if (touching.empty()) {
     d.choice.reason = "peduncle not visible: no path of non-fruit voxels leads from the fruit to the stem";
     return d;
@@ -370,8 +395,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   };
   for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted && !any_judged; ++pass) {
     if (pass > 0) {
-      searchJunctions(config.trace_stem_contact > 0.f);
-      if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
+      searchAll();
       if (touching.empty()) break;
     }
     int tried = 0;

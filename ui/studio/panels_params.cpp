@@ -192,6 +192,8 @@ const std::vector<Knob>& knobs() {
        FloatKnob{&C::min_fruit_clearance, 0.f, 0.02f, "%.1f mm", kMm},
        "No cut this close to the fruit along the trace (the calyx)."},
       {"trace_max_paths", "trace junctions tried", "6 Stem, trace", IntKnob{&C::trace_max_paths, 1, 10000}},
+      {"trace_gap_voxels", "trace gap voxels", "6 Stem, trace", IntKnob{&C::trace_gap_voxels, 0, 3},
+       "Where no path exists, steps may jump this many missing voxels (0 = none)."},
       {"trace_contact_passes", "trace contact passes", "6 Stem, trace", IntKnob{&C::trace_contact_passes, 0, 100},
        "Searches again with a fruit-stem contact barred when every path crosses it (0 = none)."},
       {"trace_cut", "trace cut", "6 Stem, trace", FileKnob{&C::trace_cut},
