@@ -24,6 +24,7 @@ add_library(cutpoint_core
   pipeline/geometry.cpp
   pipeline/layers_baseline.cpp
   pipeline/peduncle_stats.cpp
+  pipeline/peduncle_chain.cpp
   pipeline/peduncle_trace.cpp
   pipeline/slice_graph.cpp
   pipeline/stem_model.cpp

@@ -1,11 +1,9 @@
 // Beyond the paper (steps 4-5 of the default method): the peduncle as the
-// shortest path of non-fruit voxels from the fruit to the fitted stem. The
-// path's voxels and their surroundings are cut into cross-sections, one node
-// per path voxel, so the result is a chain graph from a fruit node through
-// peduncle nodes to a stem node: the same DirectionTrace the paper's slices
-// give, which the studio, the figures and the curves read unchanged. The cut
-// is the first local minimum of D(n) along the chain, with d(n) measured
-// along the path from where it leaves the fruit (docs/method.md, "Traced
+// shortest path of non-fruit voxels from the fruit to the fitted stem, tried
+// junction by junction (nearest first), around a fruit-stem contact and
+// across a missing voxel where it must. Each path becomes a chain of
+// cross-sections and its cut (peduncle_chain.h); of the chains that hold a
+// cut, the one with the longest free part wins (docs/method.md, "Traced
 // peduncle").
 #pragma once
 #include <Eigen/Core>

@@ -1,0 +1,232 @@
+#include "cutpoint/pipeline/peduncle_chain.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "cutpoint/pipeline/cut_selection.h"
+
+namespace cutpoint {
+
+namespace {
+
+Eigen::Vector3f widthAxisFor(const Eigen::Vector3f& tangent, const Eigen::Vector3f& view_axis) {
+  Eigen::Vector3f w = tangent.cross(view_axis);
+  if (w.norm() < 1e-6f) w = tangent.unitOrthogonal();
+  return w.normalized();
+}
+
+}  // namespace
+
+DirectionTrace emptyTracedDirection(const PeduncleTraceInput& in) {
+  DirectionTrace d;
+  d.name = "traced";
+  d.graph.view_axis = in.view_axis;
+  d.graph.thickness = in.dense->voxelSize();
+  return d;
+}
+
+DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
+                             const DetectorConfig& config, std::uint32_t seed, const std::vector<TraceVoxelKind>& kind,
+                             const VoxelScratch& local, const std::vector<int>& chain) {
+  DirectionTrace d = emptyTracedDirection(in);
+  const VoxelGrid& grid = *in.dense;
+  const float voxel = grid.voxelSize();
+  const float peduncle_max_width = static_cast<float>(stats.mu_w + config.stem_min_width_sigmas * stats.sigma_w);
+  const int n = static_cast<int>(in.region.size());
+  const int m = static_cast<int>(chain.size());
+  std::vector<Eigen::Vector3f> at(m);
+  for (int k = 0; k < m; ++k) at[k] = grid.centroid(in.region[chain[k]]);
+
+  // Each node is a path voxel with the free voxels around it that are nearer
+  // to it than to any other path voxel (a cross-section of the peduncle).
+  const float reach = 0.5f * peduncle_max_width + voxel;
+  std::vector<int> owner(n, -1), frontier;
+  for (int k = 0; k < m; ++k) {
+    owner[chain[k]] = k;
+    frontier.push_back(chain[k]);
+  }
+  auto nearestNode = [&](const Eigen::Vector3f& p, float& best) {
+    int arg = -1;
+    best = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < m; ++k) {
+      const float q = (at[k] - p).squaredNorm();
+      if (q < best) best = q, arg = k;
+    }
+    best = std::sqrt(best);
+    return arg;
+  };
+  while (!frontier.empty()) {
+    const int i = frontier.back();
+    frontier.pop_back();
+    grid.forEachNeighbour(in.region[i], [&](int nb) {
+      const int j = local.get(nb);
+      if (j < 0 || owner[j] >= 0 || kind[j] != TraceVoxelKind::Free) return;
+      float gap;
+      const int k = nearestNode(grid.centroid(nb), gap);
+      if (gap > reach) return;
+      owner[j] = k;
+      frontier.push_back(j);
+    });
+  }
+
+  SliceGraph& g = d.graph;
+  g.nodes.resize(m);
+  g.slice_count = m;
+  for (int i = 0; i < n; ++i)
+    if (owner[i] >= 0) g.nodes[owner[i]].voxels.push_back(in.region[i]);
+  float arc = 0.f;
+  std::vector<Eigen::Vector3f> tangent(m);
+  for (int k = 0; k < m; ++k) {
+    SliceNode& node = g.nodes[k];
+    node.slice = k;
+    std::sort(node.voxels.begin(), node.voxels.end());
+    // Along the path; where it doubles back on itself, along the chain's chord.
+    const Eigen::Vector3f along = at[std::min(k + 2, m - 1)] - at[std::max(k - 2, 0)];
+    const Eigen::Vector3f chord = at[m - 1] - at[0];
+    tangent[k] = along.norm() > 1e-6f   ? along.normalized()
+                 : chord.norm() > 1e-6f ? chord.normalized()
+                                        : Eigen::Vector3f(in.up.normalized());
+    const Eigen::Vector3f width_axis = widthAxisFor(tangent[k], in.view_axis);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double count = 0;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (int v : node.voxels) {
+      sum += grid.centroid(v).cast<double>() * grid.pointCount(v);
+      count += grid.pointCount(v);
+      for (const int* p = grid.pointsBegin(v); p != grid.pointsEnd(v); ++p) {
+        const float s = in.cloud->points[*p].dot(width_axis);
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+      }
+    }
+    // Across the line of sight, like the paper's d(n) here: a step across an
+    // occlusion gap is mostly depth, not peduncle length.
+    // A first step across an occlusion gap from a fruit voxel leaves the
+    // fruit's front surface for a peduncle that starts behind it: the
+    // peduncle starts there. From a free voxel at the attachment (a sepal or
+    // the peduncle's base) the step is along the peduncle and counts.
+    const bool bridged_off_fruit =
+        k == 1 && kind[chain[0]] == TraceVoxelKind::Fruit &&
+        std::abs(grid.coord(in.region[chain[1]]).z() - grid.coord(in.region[chain[0]]).z()) > 1;
+    if (k > 0 && !bridged_off_fruit) {
+      const Eigen::Vector3f step = at[k] - at[k - 1];
+      arc += (step - step.dot(in.view_axis) * in.view_axis).norm();
+    }
+    node.center = (sum / count).cast<float>();
+    node.width = hi - lo;
+    node.distance = arc;
+    node.height = (node.center - in.fruit_top).dot(in.up);
+    node.mahalanobis = mahalanobis(stats, node.width, node.distance);
+    for (int v : node.voxels) {
+      g.voxels.push_back(v);
+      g.voxel_slice.push_back(k);
+      g.voxel_node.push_back(k);
+    }
+    if (k + 1 < m) g.edges.emplace_back(k, k + 1);
+  }
+  g.children.assign(m, {});
+  g.parent_count.assign(m, 0);
+  for (const auto& [a, b] : g.edges) {
+    g.children[a].push_back(b);
+    ++g.parent_count[b];
+  }
+  d.paths.paths.push_back({});
+  for (int k = 0; k < m; ++k) d.paths.paths[0].push_back(k);
+  d.paths.total_paths = d.paths.longest_paths = 1;
+  d.paths.longest_length = m;
+
+  // "middle": d(n) is expected at half the traced length, not at the
+  // statistics' mu_d, so the cut falls mid-way between fruit and stem
+  // whatever the peduncle's length.
+  if (config.trace_cut == "middle") {
+    PeduncleStats centered = stats;
+    centered.mu_d = 0.5 * g.nodes[m - 1].distance;
+    for (SliceNode& node : g.nodes) node.mahalanobis = mahalanobis(centered, node.width, node.distance);
+  }
+  // Roles along the chain; the cut may only fall on a thin node clear of
+  // the stem (a cut at the junction wounds the plant).
+  d.node_roles.assign(m, NodeRole::Other);
+  d.node_roles[0] = NodeRole::Fruit;
+  d.node_roles[m - 1] = NodeRole::Stem;
+  std::vector<int> positions;
+  std::vector<float> widths;
+  for (int k = 1; k + 1 < m; ++k) {
+    const SliceNode& node = g.nodes[k];
+    if (stem.distance(node.center) - stem.radius < config.min_stem_clearance) continue;
+    positions.push_back(k);
+    widths.push_back(node.width);
+    // A node at the attachment is part of the free part (its width and
+    // length count) but no cut: it would cut the calyx.
+    if (node.width <= peduncle_max_width && node.mahalanobis <= config.peduncle_max_mahalanobis &&
+        node.distance >= config.min_fruit_clearance)
+      d.node_roles[k] = NodeRole::Peduncle;
+  }
+  g.axis = (at[m - 1] - at[0]).norm() > 1e-6f ? Eigen::Vector3f((at[m - 1] - at[0]).normalized()) : tangent[0];
+  g.width_axis = widthAxisFor(g.axis, in.view_axis);
+  d.choice.path = 0;
+  // The free part runs from the attachment (node 0, where the path leaves
+  // the fruit) to the last node clear of the stem: a short peduncle may hold
+  // a single clear node, and that node is a cut.
+  if (positions.empty() || g.nodes[positions.back()].distance + voxel < config.trace_min_free_length) {
+    d.choice.reason = "the traced peduncle is too short to cut clear of the stem";
+    return d;
+  }
+  d.choice.segment_begin = positions.front();
+  d.choice.segment_end = positions.back();
+  // The lower median: of a free part of two nodes, the one beside the calyx
+  // is widened by sepals, and the thinner one says whether a peduncle is
+  // there.
+  const auto lower_median = widths.begin() + static_cast<std::ptrdiff_t>((widths.size() - 1) / 2);
+  std::nth_element(widths.begin(), lower_median, widths.end());
+  if (*lower_median > peduncle_max_width) {
+    d.choice.reason = "peduncle not visible: the way from the fruit to the stem is wider than a peduncle";
+    return d;
+  }
+  std::vector<double> values;
+  for (int k : positions) values.push_back(g.nodes[k].mahalanobis);
+  if (config.trace_cut == "middle") {
+    // The node nearest the middle of the traced length; widths on a single
+    // view of a 3 mm voxel chain are too noisy to pull the cut off-centre.
+    const float middle = 0.5f * g.nodes[m - 1].distance;
+    int best = -1;
+    for (int k : positions)
+      if (d.node_roles[k] == NodeRole::Peduncle &&
+          (best < 0 || std::abs(g.nodes[k].distance - middle) <= std::abs(g.nodes[best].distance - middle)))
+        best = k;
+    if (best >= 0) {
+      d.choice.position = d.choice.node = best;
+      d.choice.mahalanobis = g.nodes[best].mahalanobis;
+      d.choice.accepted = true;
+      d.choice.local_minima = {best};
+      d.cutting_point = g.nodes[best].center;
+      g.axis = tangent[best];
+      g.width_axis = widthAxisFor(tangent[best], in.view_axis);
+      return d;
+    }
+  }
+  const HillClimbResult hc = hillClimbFirstMinimum(values, config.hill_climb_window, config.hill_climb_restarts, seed);
+  for (int q : hc.local_minima) d.choice.local_minima.push_back(positions[q]);
+  for (int q : hc.local_minima) {
+    if (config.trace_cut == "middle") break;
+    const int k = positions[q];
+    if (d.node_roles[k] != NodeRole::Peduncle) continue;
+    d.choice.position = d.choice.node = k;
+    d.choice.mahalanobis = g.nodes[k].mahalanobis;
+    d.choice.accepted = true;
+    d.cutting_point = g.nodes[k].center;
+    g.axis = tangent[k];
+    g.width_axis = widthAxisFor(tangent[k], in.view_axis);
+    return d;
+  }
+  char text[160];
+  std::snprintf(text, sizeof(text),
+                "no node of the traced peduncle, clear of the stem, matches the peduncle statistics (lowest D %.2f)",
+                *std::min_element(values.begin(), values.end()));
+  d.choice.reason = text;
+  return d;
+}
+
+}  // namespace cutpoint
