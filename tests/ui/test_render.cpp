@@ -9,9 +9,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "cutpoint/io/atomic_file.h"
 #include "cutpoint/io/errors.h"
@@ -275,6 +277,25 @@ TEST_F(RenderTest, CurveChartShowsTheCurveAndTheChosenNode) {
     }
   EXPECT_GT(chosen, 10) << "the chosen-node marker";
   EXPECT_GT(line, 50) << "the D(n) line";
+}
+
+TEST_F(RenderTest, AVectorCurveChartIsTheSameBytesWhenWrittenAgain) {
+  // GL2PS stamps the time of writing; a figure rerun a second later must
+  // not differ, or every regeneration of docs/img changes every SVG.
+  const fs::path dir = fs::temp_directory_path() / ("cutpoint_render_svg_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::vector<CurveData> curves = {curveFor(trace(), 0)};
+  const std::vector<std::string> exts = {".svg", ".eps"};
+  for (const std::string& ext : exts) renderer().renderCurvesToFile(curves, (dir / ("a" + ext)).string());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // the stamp has whole seconds
+  for (const std::string& ext : exts) {
+    renderer().renderCurvesToFile(curves, (dir / ("b" + ext)).string());
+    const std::string a = readFileText((dir / ("a" + ext)).string());
+    EXPECT_NE(a.find("GL2PS"), std::string::npos) << ext;
+    EXPECT_EQ(a.find("CreationDate"), std::string::npos) << ext;
+    EXPECT_TRUE(a == readFileText((dir / ("b" + ext)).string())) << ext;
+  }
+  fs::remove_all(dir);
 }
 
 TEST_F(RenderTest, FigureSheetTilesImagesWithCaptions) {

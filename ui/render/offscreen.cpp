@@ -54,6 +54,19 @@ Image grabWindow(vtkRenderWindow* window) {
   return image;
 }
 
+// GL2PS stamps SVG and PostScript with the time of writing; without it the
+// same figure is the same bytes, so a rerun of docs/make_figures.sh changes
+// only the figures whose content changed. (PDF keeps its stamp: its byte
+// offsets would move.)
+static std::string withoutCreationDate(const std::string& contents, const std::string& ext) {
+  const std::string key = ext == ".svg" ? "CreationDate: " : ext == ".pdf" ? "" : "%%CreationDate: ";
+  if (key.empty()) return contents;
+  const std::size_t at = contents.find(key);
+  if (at == std::string::npos || (at > 0 && contents[at - 1] != '\n')) return contents;
+  const std::size_t end = contents.find('\n', at);
+  return contents.substr(0, at) + (end == std::string::npos ? "" : contents.substr(end + 1));
+}
+
 // GL2PS writes `prefix.ext` itself; it goes to a private temp folder and is
 // then moved into place atomically, so a failed export leaves no file.
 void exportVector(vtkRenderWindow* window, const std::string& file) {
@@ -92,7 +105,7 @@ void exportVector(vtkRenderWindow* window, const std::string& file) {
   }
   std::filesystem::remove_all(dir, ec);
   if (contents.empty()) throw InputError(file, "the vector exporter (GL2PS) wrote an empty file");
-  writeFileAtomic(file, contents);
+  writeFileAtomic(file, withoutCreationDate(contents, ext));
 }
 
 struct OffscreenRenderer::Impl {
