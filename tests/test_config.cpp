@@ -39,6 +39,8 @@ TEST(Config, RoundTripsEveryKnob) {
   c.seed = 99;
   c.svm_file = "other.yml";
   c.max_paths = 17;
+  c.trace_contact_passes = 5;
+  c.trace_gap_voxels = 2;
   const std::string f = tempFile("rt.json", "");
   saveConfig(c, f);
   const DetectorConfig back = loadConfig(f);
@@ -66,6 +68,8 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"up": [0, 0]})", "3 numbers");
   expectError(R"({"up": [0, 0, 0]})", "non-zero");
   expectError(R"({"max_paths": 0})", "at least 1");
+  expectError(R"({"trace_contact_passes": -1})", "'trace_contact_passes' must be from 0 to 100");
+  expectError(R"({"trace_gap_voxels": 4})", "'trace_gap_voxels' must be from 0 to 3");
   expectError(R"({"seed": -3})", "whole number from 0 to 4294967295");
   expectError(R"({"search_vertical": false, "search_horizontal": false})", "direction");
   EXPECT_THROW(loadConfig("/nonexistent/cfg.json"), InputError);
@@ -82,6 +86,7 @@ TEST(Stats, LoadsSpecFileAndRejectsNonsense) {
                           R"({"mu_w": 0.0045, "sigma_w": 0.001, "mu_d": 0.012})", "[]"}) {
     const std::string f = tempFile("bad.json", bad);
     EXPECT_THROW(loadStats(f), InputError) << bad;
+    fs::remove(f);
   }
   // The shipped defaults load.
   EXPECT_NO_THROW(loadStats(std::string(CUTPOINT_SOURCE_DIR) + "/assets/stats.json"));
