@@ -561,6 +561,90 @@ TEST(VoxelGrid, BridgedNeighboursCrossADepthGapOnlyWhereTheColumnIsEmpty) {
   EXPECT_EQ(short_bridge, plain);  // 4 voxels deep is beyond a 2-voxel bridge
 }
 
+// The column index: voxels found by (x, y) column, then by z within it. On
+// random grids around the origin, at negative coordinates, against both ends
+// of the coordinate range and in tall columns with gaps along z, find()
+// agrees with the set of voxels built, and each neighbourhood (plain and
+// bridged) is the one find() gives offset by offset, in the same order.
+TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
+  const int lim = VoxelGrid::kCoordLimit;
+  const int box = 6;  // voxels per axis around each corner
+  const std::vector<Eigen::Vector3i> corners{
+      {0, 0, 0},           {-40, -3, 17}, {-lim, -lim, -lim}, {lim - box, 5, -lim}, {lim - box, lim - box, lim - box},
+      {-3, lim - box, 200}};
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> offset(0, box - 1);
+  std::set<std::array<int, 3>> truth;
+  Cloud c;
+  auto add = [&](const Eigen::Vector3i& v) {
+    truth.insert({v.x(), v.y(), v.z()});
+    c.points.emplace_back(static_cast<float>(v.x()) + 0.5f, static_cast<float>(v.y()) + 0.5f,
+                          static_cast<float>(v.z()) + 0.5f);
+    c.colors.push_back(kGreen);
+  };
+  for (const Eigen::Vector3i& corner : corners)
+    for (int k = 0; k < 120; ++k) add(corner + Eigen::Vector3i(offset(rng), offset(rng), offset(rng)));
+  // Tall columns: one voxel in three along 60 voxels of depth, some gaps
+  // wider than a bridge.
+  const Eigen::Vector3i tall(300, -200, 0);
+  std::uniform_int_distribution<int> depth_step(1, 12);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 3; ++x)
+      for (int z = depth_step(rng); z < 60; z += depth_step(rng)) add(tall + Eigen::Vector3i(x, y, z));
+  finish(c);
+  std::vector<Eigen::Vector3i> probed = corners;
+  probed.push_back(tall);
+  for (const auto numbering : {VoxelGrid::Numbering::Sort, VoxelGrid::Numbering::Hash}) {
+    const VoxelGrid g = VoxelGrid::build(c, 1.f, 1, nullptr, std::numeric_limits<float>::infinity(), numbering);
+    ASSERT_EQ(g.size(), static_cast<int>(truth.size()));
+    EXPECT_EQ(g.skippedPoints(), 0u);
+    for (const Eigen::Vector3i& corner : probed)
+      for (int z = -2; z <= 62; ++z)
+        for (int y = -2; y <= box + 1; ++y)
+          for (int x = -2; x <= box + 1; ++x) {
+            const Eigen::Vector3i q = corner + Eigen::Vector3i(x, y, z);
+            const int v = g.find(q);
+            EXPECT_EQ(v >= 0, truth.count({q.x(), q.y(), q.z()}) == 1) << q.transpose();
+            if (v >= 0) {
+              EXPECT_EQ(g.coord(v), q);
+            }
+          }
+    auto at = [&](const Eigen::Vector3i& q) { return g.find(q); };
+    for (int v = 0; v < g.size(); ++v) {
+      const Eigen::Vector3i q = g.coord(v);
+      std::vector<int> expected, got;
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            if ((dx || dy || dz) && at(q + Eigen::Vector3i(dx, dy, dz)) >= 0)
+              expected.push_back(at(q + Eigen::Vector3i(dx, dy, dz)));
+      g.forEachNeighbour(v, [&](int n) { got.push_back(n); });
+      EXPECT_EQ(got, expected) << q.transpose();
+      for (const int depth : {0, 2, 8}) {
+        expected.clear();
+        got.clear();
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            bool direct = false;
+            for (int dz = -1; dz <= 1; ++dz)
+              if ((dx || dy || dz) && at(q + Eigen::Vector3i(dx, dy, dz)) >= 0) {
+                expected.push_back(at(q + Eigen::Vector3i(dx, dy, dz)));
+                direct = true;
+              }
+            for (int side = -1; !direct && side <= 1; side += 2)
+              for (int k = 2; k <= depth + 1; ++k)
+                if (at(q + Eigen::Vector3i(dx, dy, side * k)) >= 0) {
+                  expected.push_back(at(q + Eigen::Vector3i(dx, dy, side * k)));
+                  break;
+                }
+          }
+        g.forEachBridgedNeighbour(v, depth, [&](int n) { got.push_back(n); });
+        EXPECT_EQ(got, expected) << q.transpose() << " depth " << depth;
+      }
+    }
+  }
+}
+
 TEST(Expansion, HalfSpaceGrowthFollowsASaggingLandscapePeduncle) {
   Cloud c;
   const Eigen::Vector3f up(0, -1, 0), top(0.f, -0.02f, 0.5f);

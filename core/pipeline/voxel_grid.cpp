@@ -195,6 +195,62 @@ Eigen::Vector3f meanOf(const Eigen::Vector3d& sum_p, std::uint64_t sum_r, std::u
   return (sum_p / n).cast<float>();
 }
 
+std::size_t powerOfTwoAtLeast(std::size_t n) {
+  std::size_t p = 16;
+  while (p < n) p <<= 1;
+  return p;
+}
+
+// The hash numbering's table from packed voxel keys to provisional ids:
+// open addressing with linear probing, at most half full.
+class KeyTable {
+ public:
+  void reset(std::size_t min_slots) {
+    const std::size_t slots = powerOfTwoAtLeast(min_slots);
+    slots_.assign(slots, Slot{kEmpty, -1});
+    shift_ = 64;
+    for (std::size_t s = slots; s > 1; s >>= 1) --shift_;
+  }
+  // The id stored under `key`, or `new_id` after storing it there (`stored`
+  // ids so far).
+  int findOrInsert(std::uint64_t key, int new_id, std::size_t stored) {
+    if (2 * (stored + 1) > slots_.size()) grow();
+    const std::size_t mask = slots_.size() - 1;
+    for (std::size_t s = slotOf(key);; s = (s + 1) & mask) {
+      Slot& slot = slots_[s];
+      if (slot.key == key) return slot.id;
+      if (slot.key == kEmpty) {
+        slot = {key, new_id};
+        return new_id;
+      }
+    }
+  }
+
+ private:
+  struct Slot {
+    std::uint64_t key;
+    int id;
+  };
+  static constexpr std::uint64_t kEmpty = ~0ULL;  // a packed key never has bit 63 set
+  std::size_t slotOf(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift_);
+  }
+  void grow() {
+    std::vector<Slot> old;
+    old.swap(slots_);
+    reset(old.size() * 2);
+    const std::size_t mask = slots_.size() - 1;
+    for (const Slot& slot : old) {
+      if (slot.key == kEmpty) continue;
+      std::size_t s = slotOf(slot.key);
+      while (slots_[s].key != kEmpty) s = (s + 1) & mask;
+      slots_[s] = slot;
+    }
+  }
+  std::vector<Slot> slots_;
+  int shift_ = 64;
+};
+
 // A growable array left uninitialized: the build writes every element it
 // reads, so zero-filling (what std::vector::resize does each time a buffer
 // grows back after a smaller build) is wasted work.
@@ -229,6 +285,10 @@ struct BuildScratch {
   std::vector<int> point_voxel;
   std::vector<std::uint64_t> keys;
   std::vector<int> counts, final_id;
+  KeyTable table;
+  // Then the kept voxels in key order, for the column index.
+  std::vector<std::pair<std::uint64_t, int>> kept_by_key;  // packed key and id of each kept voxel
+  std::vector<std::uint64_t> kept_keys;                    // the same keys, sorted
 };
 
 BuildScratch& buildScratch() {
@@ -289,44 +349,29 @@ std::uint64_t* radixSort(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, in
   return radixScatter(v, tmp, n, lo, d, histogram.data());
 }
 
-std::size_t powerOfTwoAtLeast(std::size_t n) {
-  std::size_t p = 16;
-  while (p < n) p <<= 1;
-  return p;
-}
-
 }  // namespace
 
-void VoxelGrid::resetTable(std::size_t min_slots) {
-  const std::size_t slots = powerOfTwoAtLeast(min_slots);
-  table_.assign(slots, Slot{kEmptyKey, -1});
-  shift_ = 64;
-  for (std::size_t s = slots; s > 1; s >>= 1) --shift_;
-}
-
-void VoxelGrid::growTable() {
-  std::vector<Slot> old;
-  old.swap(table_);
-  resetTable(old.size() * 2);
-  const std::size_t mask = table_.size() - 1;
-  for (const Slot& slot : old) {
-    if (slot.key == kEmptyKey) continue;
-    std::size_t s = slotOf(slot.key, shift_);
-    while (table_[s].key != kEmptyKey) s = (s + 1) & mask;
-    table_[s] = slot;
-  }
-}
-
-int VoxelGrid::findOrInsert(std::uint64_t key, int new_id, std::size_t stored) {
-  if (2 * (stored + 1) > table_.size()) growTable();  // keep probes short: at most half full
-  const std::size_t mask = table_.size() - 1;
-  for (std::size_t s = slotOf(key, shift_);; s = (s + 1) & mask) {
-    Slot& slot = table_[s];
-    if (slot.key == key) return slot.id;
-    if (slot.key == kEmptyKey) {
-      slot = {key, new_id};
-      return new_id;
-    }
+void VoxelGrid::indexColumns(const std::uint64_t* sorted_keys, std::size_t n) {
+  std::size_t column_count = 0;
+  for (std::size_t g = 0; g < n; ++g)
+    column_count += g == 0 || columnKeyOf(sorted_keys[g]) != columnKeyOf(sorted_keys[g - 1]);
+  const std::size_t slots = powerOfTwoAtLeast(2 * column_count);  // at most half full: short probes
+  columns_.assign(slots, Column{kEmptyKey, 0, 0});
+  column_shift_ = 64;
+  for (std::size_t s = slots; s > 1; s >>= 1) --column_shift_;
+  // Slots are computed a few voxels ahead and prefetched: the table may be
+  // larger than the cache and every insert would otherwise wait for memory.
+  constexpr std::size_t kAhead = 8;
+  const std::size_t mask = slots - 1;
+  for (std::size_t a = 0; a < n;) {
+    const std::uint64_t key = columnKeyOf(sorted_keys[a]);
+    if (a + kAhead < n) __builtin_prefetch(&columns_[slotOf(columnKeyOf(sorted_keys[a + kAhead]), column_shift_)], 1);
+    std::size_t b = a + 1;
+    while (b < n && columnKeyOf(sorted_keys[b]) == key) ++b;
+    std::size_t s = slotOf(key, column_shift_);
+    while (columns_[s].key != kEmptyKey) s = (s + 1) & mask;
+    columns_[s] = {key, static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a)};
+    a = b;
   }
 }
 
@@ -356,7 +401,8 @@ std::vector<int> VoxelGrid::neighbours(int v) const {
 // first point: first-seen order. Streams and small histograms only, where a
 // hash table misses the cache on every new voxel (a noisy far background
 // makes one per point). Also sums each voxel's points and colours, in index
-// order, while it copies them out. Returns false, touching nothing of
+// order, while it copies them out. Box order is key order, so the kept
+// voxels index their columns as they come. Returns false, touching nothing of
 // `grid`, when box and point number do not fit in 64 bits together.
 bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
                             float max_range) {
@@ -371,7 +417,6 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const std::size_t valid = keyed.valid;
   if (valid == 0) {
     grid.skipped_ = keyed.skipped;
-    grid.resetTable(16);
     return true;
   }
   const Eigen::Vector3i lo = keyed.lo.cast<int>().array() - kCoordLimit,
@@ -469,21 +514,18 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   std::size_t points_kept = 0;
   for (std::size_t f = 0; f < kept; ++f) points_kept += voxel_count[f];
   grid.indices_.resize(points_kept);
-  grid.resetTable(2 * kept);
-  // Slots are computed a few voxels ahead and prefetched: the table is
-  // larger than the cache and every insert would otherwise wait for memory.
+  grid.cells_.resize(kept);  // in box order, which is key order
   constexpr std::size_t kAhead = 8;
   const Rgb* colors = cloud.colors.data();
-  const std::size_t mask = grid.table_.size() - 1;
   int* out = grid.indices_.data();
-  // The same goes for each voxel's run of sorted words, which lie in box
-  // order, and (once the run is in cache) for every point the run names: a
+  // Each voxel's run of sorted words, which lie in box order, is prefetched
+  // a few voxels ahead, and (once the run is in cache) every point the run
+  // names: a
   // voxel's points lie rows apart in a range image, and waiting for each
   // but the first was the build's largest cost.
   for (std::size_t f = 0; f < kept; ++f) {
     if (f + kAhead < kept) {
       const std::size_t ahead = order[f + kAhead] & 0xffffffffu;
-      __builtin_prefetch(&grid.table_[slotOf(voxel_key[ahead], grid.shift_)], 1);
       __builtin_prefetch(sorted + voxel_first[ahead]);
     }
     if (f + kAhead / 2 < kept) {
@@ -499,9 +541,7 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
     const std::size_t g = order[f] & 0xffffffffu;
     const std::uint64_t key = voxel_key[g];
     grid.coords_[f] = unpack(key);
-    std::size_t slot = slotOf(key, grid.shift_);
-    while (grid.table_[slot].key != kEmptyKey) slot = (slot + 1) & mask;
-    grid.table_[slot] = {key, static_cast<int>(f)};
+    grid.cells_[g] = {grid.coords_[f].z(), static_cast<int>(f)};
     // Sums in index order, as the definition (a plain loop over the
     // voxel's points) adds them.
     Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
@@ -520,6 +560,7 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
     grid.offsets_[f + 1] = grid.offsets_[f] + static_cast<int>(count);
     grid.centroids_[f] = meanOf(sum_p, sum_r, sum_g, sum_b, count, grid.colors_[f]);
   }
+  grid.indexColumns(voxel_key, kept);
   return true;
 }
 // Hash numbering: provisional ids in first-seen order from an open-addressing
@@ -534,7 +575,8 @@ void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points,
   s.keys.clear();
   s.counts.clear();
   int* point_voxel = s.point_voxel.data();
-  grid.resetTable(1024);
+  constexpr std::size_t kFirstSlots = 1024;
+  s.table.reset(kFirstSlots);
   const std::size_t row =
       !subset && cloud.organized() && static_cast<std::size_t>(cloud.width) * cloud.height == cloud.points.size()
           ? static_cast<std::size_t>(cloud.width)
@@ -552,7 +594,7 @@ void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points,
         last_id = above;
       } else {
         const int fresh = static_cast<int>(s.keys.size());
-        last_id = grid.findOrInsert(key, fresh, s.keys.size());
+        last_id = s.table.findOrInsert(key, fresh, s.keys.size());
         if (last_id == fresh) {
           s.keys.push_back(key);
           s.counts.push_back(0);
@@ -564,8 +606,7 @@ void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points,
     ++s.counts[last_id];
   }
 
-  // Keep voxels with enough points, in first-seen order; the table maps
-  // dropped voxels to -1.
+  // Keep voxels with enough points, in first-seen order.
   const std::size_t provisional = s.keys.size();
   s.final_id.resize(provisional);
   int kept = 0;
@@ -579,8 +620,17 @@ void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points,
     grid.offsets_[f + 1] = s.counts[v];
   }
   for (int v = 0; v < kept; ++v) grid.offsets_[v + 1] += grid.offsets_[v];
-  for (Slot& slot : grid.table_)
-    if (slot.key != kEmptyKey) slot.id = s.final_id[slot.id];
+  s.kept_by_key.clear();
+  for (std::size_t v = 0; v < provisional; ++v)
+    if (s.final_id[v] >= 0) s.kept_by_key.emplace_back(s.keys[v], s.final_id[v]);
+  std::sort(s.kept_by_key.begin(), s.kept_by_key.end());
+  grid.cells_.resize(s.kept_by_key.size());
+  s.kept_keys.clear();
+  for (std::size_t g = 0; g < s.kept_by_key.size(); ++g) {
+    grid.cells_[g] = {unpack(s.kept_by_key[g].first).z(), s.kept_by_key[g].second};
+    s.kept_keys.push_back(s.kept_by_key[g].first);
+  }
+  grid.indexColumns(s.kept_keys.data(), s.kept_keys.size());
 
   // Point indices (CSR) in index order; counts become fill cursors.
   for (std::size_t v = 0; v < provisional; ++v) {

@@ -1,6 +1,8 @@
 // Step 1 (paper 3.1): a sparse voxel grid over a cloud. Each voxel knows its
-// integer coordinates, the indices of its points and its mean colour; its 26
-// neighbours are found in constant time through a hash of the coordinates.
+// integer coordinates, the indices of its points and its mean colour. Voxels
+// are indexed by column: a hash of (x, y) gives the column's voxels sorted
+// by z, so the 26 neighbours are nine column look-ups, not 26 voxel ones,
+// and a look past a depth gap along z reads the same columns.
 // All grids share the origin (0,0,0), so a dense voxel lies inside the sparse
 // voxel that contains its centre.
 //
@@ -48,30 +50,30 @@ class VoxelGrid {
 
   // Index of the voxel at integer coordinates `c`, or -1.
   int find(const Eigen::Vector3i& c) const {
-    if (table_.empty() || !inRange(c)) return -1;
-    const std::uint64_t key = pack(c);
-    const std::size_t mask = table_.size() - 1;
-    for (std::size_t s = slotOf(key, shift_);; s = (s + 1) & mask) {
-      const Slot& slot = table_[s];
-      if (slot.key == key) return slot.id;
-      if (slot.key == kEmptyKey) return -1;
-    }
+    const CellSpan column = columnAt(c.x(), c.y());
+    const Cell* cell = firstAtOrAbove(column, c.z());
+    return cell != column.end && cell->z == c.z() ? cell->id : -1;
   }
   // Voxel holding metric position `p`, or -1.
   int findPoint(const Eigen::Vector3f& p) const;
   Eigen::Vector3i coordOf(const Eigen::Vector3f& p) const;
 
-  // Calls f(neighbour_index) for each existing voxel among the 26 neighbours.
+  // Calls f(neighbour_index) for each existing voxel among the 26 neighbours,
+  // in order of dz, then dy, then dx.
   template <class F>
   void forEachNeighbour(int v, F&& f) const {
     const Eigen::Vector3i c = coords_[v];
+    CellSpan columns[kNeighbourColumns];
+    neighbourColumns(c, columns);
+    for (CellSpan& column : columns) column.begin = firstAtOrAbove(column, c.z() - 1);
+    // Each column's cursor walks up its voxels as dz does.
     for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const int n = find(c + Eigen::Vector3i(dx, dy, dz));
-          if (n >= 0) f(n);
-        }
+      for (int k = 0; k < kNeighbourColumns; ++k) {
+        CellSpan& column = columns[k];
+        if (column.begin == column.end || column.begin->z != c.z() + dz) continue;
+        if (dz != 0 || k != kOwnColumn) f(column.begin->id);
+        ++column.begin;
+      }
   }
   std::vector<int> neighbours(int v) const;
 
@@ -82,39 +84,33 @@ class VoxelGrid {
   // nine columns (dx, dy) whose three direct voxels (dz = -1..1) are all
   // empty, the nearest voxel within `depth_steps` further along z on either
   // side counts as a neighbour. depth_steps = 0 is the plain 26-neighbourhood.
+  // Order: column by column (dy, then dx), each column's direct voxels by z,
+  // then the one below the gap before the one above it.
   template <class F>
   void forEachBridgedNeighbour(int v, int depth_steps, F&& f) const {
     const Eigen::Vector3i c = coords_[v];
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        bool direct = false;
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const int n = find(c + Eigen::Vector3i(dx, dy, dz));
-          if (n >= 0) {
-            direct = true;
-            f(n);
-          }
-        }
-        if (direct || depth_steps <= 0) continue;
-        for (int side = -1; side <= 1; side += 2)
-          for (int k = 2; k <= depth_steps + 1; ++k) {
-            const int n = find(c + Eigen::Vector3i(dx, dy, side * k));
-            if (n >= 0) {
-              f(n);
-              break;
-            }
-          }
+    CellSpan columns[kNeighbourColumns];
+    neighbourColumns(c, columns);
+    for (int k = 0; k < kNeighbourColumns; ++k) {
+      const CellSpan& column = columns[k];
+      const Cell* const low = firstAtOrAbove(column, c.z() - 1);
+      const Cell* high = low;  // past the direct voxels
+      bool direct = false;
+      for (; high != column.end && high->z <= c.z() + 1; ++high) {
+        if (k == kOwnColumn && high->z == c.z()) continue;
+        direct = true;
+        f(high->id);
       }
+      if (direct || depth_steps <= 0) continue;
+      if (low != column.begin && low[-1].z >= c.z() - 1 - depth_steps) f(low[-1].id);
+      if (high != column.end && high->z <= c.z() + 1 + depth_steps) f(high->id);
+    }
   }
 
   static constexpr int kCoordLimit = 1 << 20;
 
  private:
   static constexpr int kBits = 21;
-  static bool inRange(const Eigen::Vector3i& c) {
-    return (c.array() >= -kCoordLimit).all() && (c.array() < kCoordLimit).all();
-  }
   // x, y, z biased into 21 bits each; a valid key never has bit 63 set.
   static std::uint64_t pack(const Eigen::Vector3i& c) {
     return (static_cast<std::uint64_t>(c.x() + kCoordLimit) << (2 * kBits)) |
@@ -125,21 +121,57 @@ class VoxelGrid {
     return Eigen::Vector3i(static_cast<int>((key >> (2 * kBits)) & m) - kCoordLimit,
                            static_cast<int>((key >> kBits) & m) - kCoordLimit, static_cast<int>(key & m) - kCoordLimit);
   }
-  // Open addressing with linear probing over packed keys: one 16-byte slot
+  static std::uint64_t columnKeyOf(std::uint64_t voxel_key) { return voxel_key >> kBits; }  // x and y
+
+  // A voxel of a column: its z and its id. A column's cells are sorted by z.
+  struct Cell {
+    int z;
+    int id;
+  };
+  struct CellSpan {
+    const Cell* begin;
+    const Cell* end;
+  };
+  // Open addressing with linear probing over column keys: one 16-byte slot
   // per probe, and Fibonacci hashing so neighbouring keys (which differ in
   // their low bits only) land on unrelated slots.
-  struct Slot {
+  struct Column {
     std::uint64_t key;
-    int id;  // -1: a voxel dropped for too few points
+    std::uint32_t first, count;  // into cells_
   };
   static constexpr std::uint64_t kEmptyKey = ~0ULL;
   static std::size_t slotOf(std::uint64_t key, int shift) {
     return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift);
   }
-  void resetTable(std::size_t min_slots);
-  void growTable();
-  // The id stored under `key`, or `new_id` after storing it there.
-  int findOrInsert(std::uint64_t key, int new_id, std::size_t stored);
+  CellSpan columnAt(int x, int y) const {
+    if (columns_.empty() || x < -kCoordLimit || x >= kCoordLimit || y < -kCoordLimit || y >= kCoordLimit)
+      return {nullptr, nullptr};
+    const std::uint64_t key =
+        (static_cast<std::uint64_t>(x + kCoordLimit) << kBits) | static_cast<std::uint64_t>(y + kCoordLimit);
+    const std::size_t mask = columns_.size() - 1;
+    for (std::size_t s = slotOf(key, column_shift_);; s = (s + 1) & mask) {
+      const Column& column = columns_[s];
+      if (column.key == key) return {cells_.data() + column.first, cells_.data() + column.first + column.count};
+      if (column.key == kEmptyKey) return {nullptr, nullptr};
+    }
+  }
+  // The first cell of `column` at z or above (its end if none). Columns are
+  // short (one surface per line of sight, mostly), so a linear walk.
+  static const Cell* firstAtOrAbove(const CellSpan& column, int z) {
+    const Cell* cell = column.begin;
+    while (cell != column.end && cell->z < z) ++cell;
+    return cell;
+  }
+  // The nine columns (dx, dy in -1..1) around c, dy-major.
+  static constexpr int kNeighbourColumns = 9;
+  static constexpr int kOwnColumn = 4;  // dx = dy = 0
+  void neighbourColumns(const Eigen::Vector3i& c, CellSpan* columns) const {
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) *columns++ = columnAt(c.x() + dx, c.y() + dy);
+  }
+  // Column index over cells_, already filled in key order (x, y, z) for the
+  // voxels whose packed keys are `sorted_keys`.
+  void indexColumns(const std::uint64_t* sorted_keys, std::size_t n);
   // The two ways to number the voxels (voxel_grid.cpp); both give the same grid.
   static bool buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
                           float max_range);
@@ -152,8 +184,9 @@ class VoxelGrid {
   std::vector<Rgb> colors_;
   std::vector<int> offsets_{0};  // CSR into indices_
   std::vector<int> indices_;
-  std::vector<Slot> table_;  // power-of-two size, at most half full
-  int shift_ = 64;           // 64 - log2(table_.size())
+  std::vector<Cell> cells_;      // by column, each column by z
+  std::vector<Column> columns_;  // power-of-two size, at most half full
+  int column_shift_ = 64;        // 64 - log2(columns_.size())
   std::size_t skipped_ = 0;
 };
 
