@@ -31,17 +31,13 @@ class StageClock {
 std::vector<int> denseRegionPoints(const Trace& t) {
   const DetectorConfig& c = t.config;
   const float margin = t.sparse.voxelSize() * 0.8661f + c.dense_voxel_size;  // half a sparse diagonal + a dense voxel
+  std::vector<Eigen::Vector3f> fruit_tops;
+  for (const TomatoCluster& cluster : t.clusters) fruit_tops.push_back(cluster.fruit_top);
+  const GrowthCylinders cylinders(fruit_tops, t.up, c, margin);
   std::vector<int> subset;
-  for (int v = 0; v < t.sparse.size(); ++v) {
-    bool near = t.sparse_cluster[v] >= 0;
-    for (std::size_t k = 0; !near && k < t.clusters.size(); ++k) {
-      const Eigen::Vector3f rel = t.sparse.center(v) - t.clusters[k].fruit_top;
-      const float h = rel.dot(t.up);
-      near = h >= -c.growth_floor_below_top - margin && h <= c.max_growth_height + margin &&
-             (rel - h * t.up).norm() <= c.max_growth_radius + margin;
-    }
-    if (near) subset.insert(subset.end(), t.sparse.pointsBegin(v), t.sparse.pointsEnd(v));
-  }
+  for (int v = 0; v < t.sparse.size(); ++v)
+    if (t.sparse_cluster[v] >= 0 || cylinders.contain(t.sparse.center(v)))
+      subset.insert(subset.end(), t.sparse.pointsBegin(v), t.sparse.pointsEnd(v));
   return subset;
 }
 

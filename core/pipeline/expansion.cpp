@@ -1,5 +1,6 @@
 #include "cutpoint/pipeline/expansion.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cutpoint/pipeline/voxel_scratch.h"
@@ -27,6 +28,40 @@ std::vector<int> denseVoxelsOfCluster(const VoxelGrid& sparse, const VoxelGrid& 
         }
   }
   return out;
+}
+
+namespace {
+// Added to the spheres' radius: the cylinder test's rounding (about 1e-7 m
+// at these sizes) must never put a position in a cylinder but outside its
+// sphere.
+constexpr float kSphereRoundingSlack = 1e-3f;
+}  // namespace
+
+GrowthCylinders::GrowthCylinders(const std::vector<Eigen::Vector3f>& fruit_tops, const Eigen::Vector3f& up,
+                                 const DetectorConfig& config, float margin)
+    : up_(up),
+      floor_(-config.growth_floor_below_top - margin),
+      ceiling_(config.max_growth_height + margin),
+      radius_(config.max_growth_radius + margin) {
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(up_[a]) < std::abs(up_[axis_])) axis_ = a;
+  const float half_height = 0.5f * (ceiling_ - floor_);
+  sphere_radius_ = std::sqrt(half_height * half_height + radius_ * radius_) + kSphereRoundingSlack;
+  for (const Eigen::Vector3f& top : fruit_tops) cylinders_.push_back({top, top + (floor_ + half_height) * up_});
+  std::sort(cylinders_.begin(), cylinders_.end(),
+            [&](const Cylinder& a, const Cylinder& b) { return a.sphere_center[axis_] < b.sphere_center[axis_]; });
+}
+
+bool GrowthCylinders::contain(const Eigen::Vector3f& p) const {
+  const auto first = std::lower_bound(cylinders_.begin(), cylinders_.end(), p[axis_] - sphere_radius_,
+                                      [&](const Cylinder& c, float lowest) { return c.sphere_center[axis_] < lowest; });
+  for (auto c = first; c != cylinders_.end() && c->sphere_center[axis_] <= p[axis_] + sphere_radius_; ++c) {
+    if ((p - c->sphere_center).squaredNorm() > sphere_radius_ * sphere_radius_) continue;
+    const Eigen::Vector3f rel = p - c->fruit_top;
+    const float h = rel.dot(up_);
+    if (h >= floor_ && h <= ceiling_ && (rel - h * up_).norm() <= radius_) return true;
+  }
+  return false;
 }
 
 Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,

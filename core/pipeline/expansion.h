@@ -19,6 +19,31 @@ struct Expansion {
   int cluster_voxel_count = 0;  // how many of `voxels` are the cluster's own
 };
 
+// The growth cylinders of many fruit tops at once (each widened by
+// `margin`: heights from -growth_floor_below_top to max_growth_height along
+// up, radius max_growth_radius), for asking whether a position lies in any.
+// A real frame has a hundred clusters and tens of thousands of sparse
+// voxels to ask about, so each cylinder also has a bounding sphere, and the
+// spheres are sorted along the cloud axis most across `up`: a position tests
+// only the cylinders whose spheres span its coordinate on that axis, and of
+// those only the ones whose sphere holds it.
+class GrowthCylinders {
+ public:
+  GrowthCylinders(const std::vector<Eigen::Vector3f>& fruit_tops, const Eigen::Vector3f& up,
+                  const DetectorConfig& config, float margin);
+  bool contain(const Eigen::Vector3f& p) const;
+
+ private:
+  struct Cylinder {
+    Eigen::Vector3f fruit_top, sphere_center;
+  };
+  Eigen::Vector3f up_;
+  float floor_, ceiling_, radius_;  // heights along up from the fruit top, and the radius
+  int axis_ = 0;                    // the sort axis
+  float sphere_radius_ = 0.f;
+  std::vector<Cylinder> cylinders_;  // by sphere_center[axis_]
+};
+
 Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,
                        const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const DetectorConfig& config);
 
