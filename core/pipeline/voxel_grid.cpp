@@ -279,7 +279,7 @@ struct BuildScratch {
   // first-seen order.
   RawBuffer<std::uint32_t> cells;  // per point: its biased voxel coordinates and number
   RawBuffer<std::uint64_t> words, sort_tmp, voxel_key, voxel_order, order_tmp;
-  RawBuffer<std::uint32_t> voxel_first, voxel_count;
+  RawBuffer<std::uint32_t> run_start, voxel_first, voxel_count;
   std::vector<std::uint32_t> histogram;
   // Hash numbering: per input point and per provisional voxel.
   std::vector<int> point_voxel;
@@ -483,26 +483,35 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const std::uint64_t point_mask = (1ULL << point_bits) - 1;  // point_bits < 64: box_bits >= 1 or n >= 1
 
   // Voxels with enough points: packed key, first word and count, and their
-  // first point for the order.
-  std::uint64_t* const voxel_key = s.voxel_key.get(valid);
-  std::uint64_t* const voxel_order = s.voxel_order.get(valid);
-  std::uint32_t* const voxel_first = s.voxel_first.get(valid);
-  std::uint32_t* const voxel_count = s.voxel_count.get(valid);
+  // first point for the order. Without a branch per word or per voxel: a
+  // far background makes voxels of one or two points, and a branch on where
+  // each run ends or whether it is kept would be mispredicted at almost
+  // every voxel. First where every run starts, then the runs kept, then
+  // their keys.
+  std::uint32_t* const run_start = s.run_start.get(valid + 1);
+  run_start[0] = 0;  // valid >= 1 here
+  std::size_t runs = 1;
+  for (std::size_t w = 1; w < valid; ++w) {
+    run_start[runs] = static_cast<std::uint32_t>(w);  // kept only where a run starts
+    runs += (sorted[w] >> point_bits) != (sorted[w - 1] >> point_bits);
+  }
+  run_start[runs] = static_cast<std::uint32_t>(valid);
+  std::uint64_t* const voxel_key = s.voxel_key.get(runs);
+  std::uint64_t* const voxel_order = s.voxel_order.get(runs);
+  std::uint32_t* const voxel_first = s.voxel_first.get(runs);
+  std::uint32_t* const voxel_count = s.voxel_count.get(runs);
   const std::uint64_t y_mask = (std::uint64_t(1) << by) - 1, z_mask = (std::uint64_t(1) << bz) - 1;
   std::size_t kept = 0;
-  for (std::size_t a = 0; a < valid;) {
-    const std::uint64_t box = sorted[a] >> point_bits;
-    std::size_t b = a + 1;
-    while (b < valid && (sorted[b] >> point_bits) == box) ++b;
-    if (static_cast<std::ptrdiff_t>(b - a) >= min_points) {
-      voxel_key[kept] =
-          lo_key + ((box >> (by + bz)) << (2 * kBits)) + (((box >> bz) & y_mask) << kBits) + (box & z_mask);
-      voxel_first[kept] = static_cast<std::uint32_t>(a);
-      voxel_count[kept] = static_cast<std::uint32_t>(b - a);
-      voxel_order[kept] = ((sorted[a] & point_mask) << 32) | kept;
-      ++kept;
-    }
-    a = b;
+  for (std::size_t r = 0; r < runs; ++r) {  // most runs of a far background are dropped: as little as can be
+    const std::uint32_t a = run_start[r], count = run_start[r + 1] - a;
+    voxel_first[kept] = a;
+    voxel_count[kept] = count;
+    kept += static_cast<std::ptrdiff_t>(count) >= min_points;
+  }
+  for (std::size_t k = 0; k < kept; ++k) {
+    const std::uint64_t first = sorted[voxel_first[k]], box = first >> point_bits;
+    voxel_key[k] = lo_key + ((box >> (by + bz)) << (2 * kBits)) + (((box >> bz) & y_mask) << kBits) + (box & z_mask);
+    voxel_order[k] = ((first & point_mask) << 32) | k;
   }
   const std::uint64_t* order = radixSort(voxel_order, s.order_tmp.get(kept), kept, 32, point_bits, s.histogram);
 
