@@ -67,17 +67,16 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
     bandFrame(d, view_axis, lateral, depth);
     in = 0;
     int left = 0, right = 0;
+    // Counted without branches: which band a voxel falls in is a coin toss
+    // to the branch predictor, and this runs for every hypothesis.
+    const float shell_edge = 2.f * band;
     for (int k = 0; k < n; k += stride) {
       const Eigen::Vector3f r = c[k] - p;
-      if (std::abs(r.dot(depth)) > depth_band) continue;
+      const bool in_depth = !(std::abs(r.dot(depth)) > depth_band);
       const float l = r.dot(lateral);
-      if (std::abs(l) <= band) {
-        ++in;
-      } else if (l > band && l <= 2.f * band) {
-        ++right;
-      } else if (l < -band && l >= -2.f * band) {
-        ++left;
-      }
+      in += in_depth & (std::abs(l) <= band);
+      right += in_depth & (l > band) & (l <= shell_edge);
+      left += in_depth & (l < -band) & (l >= -shell_edge);
     }
     shell = 2 * std::max(left, right);
   };
