@@ -46,10 +46,23 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       kind[i] = stem.distance(grid.centroid(v)) <= stem_core ? Kind::Stem : Kind::Free;
   }
   // Tomato-coloured voxels the expansion found touching the cluster's own
-  // (its fruit's top, above the sparse cluster's reach) are that fruit.
+  // (its fruit's top, above the sparse cluster's reach) are that fruit:
+  // every other-fruit voxel joined to a fruit voxel through other-fruit
+  // voxels. Grown from the other-fruit voxels beside the fruit, not from
+  // the fruit's voxels: there are far fewer of them.
   std::vector<int> grow;
-  for (int i = 0; i < n; ++i)
-    if (kind[i] == Kind::Fruit) grow.push_back(i);
+  for (int i = 0; i < n; ++i) {
+    if (kind[i] != Kind::OtherFruit) continue;
+    bool touches_fruit = false;
+    grid.forEachNeighbour(in.region[i], [&](int nb) {
+      const int j = local.get(nb);
+      if (j >= 0 && kind[j] == Kind::Fruit) touches_fruit = true;
+    });
+    if (touches_fruit) {
+      kind[i] = Kind::Fruit;
+      grow.push_back(i);
+    }
+  }
   while (!grow.empty()) {
     const int i = grow.back();
     grow.pop_back();
