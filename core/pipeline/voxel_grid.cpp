@@ -529,9 +529,8 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   int* out = grid.indices_.data();
   // Each voxel's run of sorted words, which lie in box order, is prefetched
   // a few voxels ahead, and (once the run is in cache) every point the run
-  // names: a
-  // voxel's points lie rows apart in a range image, and waiting for each
-  // but the first was the build's largest cost.
+  // names: a voxel's points lie rows apart in a range image, and waiting for
+  // each but the first was the build's largest cost.
   for (std::size_t f = 0; f < kept; ++f) {
     if (f + kAhead < kept) {
       const std::size_t ahead = order[f + kAhead] & 0xffffffffu;
