@@ -191,6 +191,15 @@ void expectCutOnThePeduncle(const BuiltScene& s, const char* direction, const De
   }
 }
 
+// The scene's one target is rejected, for a reason holding `reason`.
+void expectOneTargetRejected(const BuiltScene& s, const DetectorConfig& config, const char* reason) {
+  const Detector detector(config, shippedStats(), trainedRedModel());
+  const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
+  ASSERT_EQ(t.targets.size(), 1u);
+  EXPECT_FALSE(t.targets[0].accepted);
+  EXPECT_NE(t.targets[0].reason.find(reason), std::string::npos) << t.targets[0].reason;
+}
+
 TEST(TracedPeduncle, VerticalPeduncleToAStemBeside) {
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   expectCutOnThePeduncle(builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f}),
@@ -420,13 +429,7 @@ TEST(TracedPeduncle, APeduncleJoiningTheStemJustAboveTheContactIsFoundRoundIt) {
                                   {0.027f, 0.f, 0.45f});
   DetectorConfig config;
   config.trace_contact_passes = 0;
-  {
-    const Detector detector(config, shippedStats(), trainedRedModel());
-    const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
-    ASSERT_EQ(t.targets.size(), 1u);
-    EXPECT_FALSE(t.targets[0].accepted);
-    EXPECT_NE(t.targets[0].reason.find("touches the stem"), std::string::npos) << t.targets[0].reason;
-  }
+  expectOneTargetRejected(s, config, "touches the stem");
   config.trace_contact_passes = 2;
   expectCutOnThePeduncle(s, nullptr, config);
 }
@@ -449,13 +452,7 @@ TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
   s.cloud = holed;
   DetectorConfig config;
   config.trace_gap_voxels = 0;
-  {
-    const Detector detector(config, shippedStats(), trainedRedModel());
-    const Trace t = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
-    ASSERT_EQ(t.targets.size(), 1u);
-    EXPECT_FALSE(t.targets[0].accepted);
-    EXPECT_NE(t.targets[0].reason.find("no path"), std::string::npos) << t.targets[0].reason;
-  }
+  expectOneTargetRejected(s, config, "no path");
   config.trace_gap_voxels = DetectorConfig{}.trace_gap_voxels;
   expectCutOnThePeduncle(s, nullptr, config);
 }

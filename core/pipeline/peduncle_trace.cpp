@@ -86,14 +86,9 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   std::vector<char> barred(n, 0);  // free voxels of a contact, out of the search
   // Where no path exists, steps may jump up to trace_gap_voxels missing
   // voxels (a peduncle 3 to 5 pixels wide loses a voxel to noise or a thin
-  // occluder): the offsets beyond the 26-neighbourhood, up to that reach.
+  // occluder): the offsets beyond the 26-neighbourhood, up to that reach;
+  // filled only once no path exists (empty, the search jumps nothing).
   std::vector<Eigen::Vector3i> gap_offsets;
-  const int reach = 1 + config.trace_gap_voxels;
-  for (int dz = -reach; dz <= reach; ++dz)
-    for (int dy = -reach; dy <= reach; ++dy)
-      for (int dx = -reach; dx <= reach; ++dx)
-        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > 1) gap_offsets.emplace_back(dx, dy, dz);
-  bool jump_gaps = false;
   auto searchJunctions = [&](bool by_contact) {
     dist.assign(n, std::numeric_limits<float>::infinity());
     prev.assign(n, -1);
@@ -136,11 +131,10 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       };
       const int bridge = kind[i] == Kind::Fruit ? config.occlusionBridgeSteps() : config.traceFreeBridgeSteps();
       grid.forEachBridgedNeighbour(v, bridge, relax);
-      if (jump_gaps)
-        for (const Eigen::Vector3i& offset : gap_offsets) {
-          const int nb = grid.find(grid.coord(v) + offset);
-          if (nb >= 0) relax(nb);
-        }
+      for (const Eigen::Vector3i& offset : gap_offsets) {
+        const int nb = grid.find(grid.coord(v) + offset);
+        if (nb >= 0) relax(nb);
+      }
     }
   };
   // A path ends within trace_stem_contact of the stem's surface or, where
@@ -151,7 +145,11 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   };
   searchAll();
   if (touching.empty() && config.trace_gap_voxels > 0) {
-    jump_gaps = true;
+    const int reach = 1 + config.trace_gap_voxels;
+    for (int dz = -reach; dz <= reach; ++dz)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx)
+          if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > 1) gap_offsets.emplace_back(dx, dy, dz);
     searchAll();
   }
   if (touching.empty()) {
