@@ -137,6 +137,9 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
       p3 = load(k + 3);
     }
     _MM_TRANSPOSE4_PS(p0, p1, p2, p3);  // p0: x of the four, p1: y, p2: z
+    // Four holes in a row take no part: a range image's holes come in
+    // blocks (sky, a window, a dark surface), so this branch is predicted.
+    if (_mm_movemask_ps(_mm_cmpord_ps(p2, p2)) == 0) continue;
     four(k, p0, p1, p2);
   }
   if (k < n) {  // the last one to three points, as lanes of one more step (the unused lanes not ok)
