@@ -41,6 +41,13 @@ int bitsFor(std::uint64_t values) {  // bits to hold 0..values-1
   return b;
 }
 
+// The sort build keeps its per-point arrays in one buffer of 64-bit words:
+// the keyed points are read as 32-bit cells and overwritten, as they are
+// consumed, by the sort words, its scratch half and the run starts. One
+// buffer instead of four is 20 fewer fresh bytes per point for a cold run
+// (a fresh page costs far more than the work on it).
+using AliasedU32 = std::uint32_t __attribute__((may_alias));
+
 // The points of a build that take part, as four words each (voxel x, y, z
 // biased by VoxelGrid::kCoordLimit, then the point's number), and the box
 // of their voxels (biased too).
@@ -56,9 +63,9 @@ struct KeyedPoints {
 // past the valid ones. The box is kept in floats (the floored coordinates
 // are exact there): SSE2 has no 32-bit integer min/max.
 KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, std::size_t cloud_size, const int* subset,
-                      std::size_t n, std::uint32_t* cells) {
+                      std::size_t n, AliasedU32* cells) {
   KeyedPoints out;
-  std::uint32_t* cell = cells;
+  AliasedU32* cell = cells;
   const int bias = (1 << 20);
   static_assert(VoxelGrid::kCoordLimit == (1 << 20), "bias is kCoordLimit");
 #if defined(__SSE2__)
@@ -277,12 +284,13 @@ class RawBuffer {
 // of a capture, and every capture of a batch, reuse the same pages instead
 // of faulting in fresh ones (first touches are most of a cold run's cost).
 struct BuildScratch {
-  // Sort numbering: a word per point (box index, point number), and per
-  // kept voxel its packed key, its run in sorted order and its place in
-  // first-seen order.
-  RawBuffer<std::uint32_t> cells;  // per point: its biased voxel coordinates and number
-  RawBuffer<std::uint64_t> words, sort_tmp, voxel_key, voxel_order, order_tmp;
-  RawBuffer<std::uint32_t> run_start, voxel_first, voxel_count;
+  // Sort numbering: per point its cell (biased voxel coordinates and
+  // number), then in the same place its word (box index, point number), the
+  // sort's scratch and the run starts; per kept voxel its packed key, its
+  // run in sorted order and its place in first-seen order.
+  RawBuffer<std::uint64_t> per_point;
+  RawBuffer<std::uint64_t> voxel_key, voxel_order, order_tmp;
+  RawBuffer<std::uint32_t> voxel_first, voxel_count;
   std::vector<std::uint32_t> histogram;
   // Hash numbering: per input point and per provisional voxel.
   std::vector<int> point_voxel;
@@ -415,7 +423,9 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   BuildScratch& s = buildScratch();
   // One pass over the cloud: voxel and number of every point that takes
   // part, and the box of their voxels.
-  std::uint32_t* const cells = s.cells.get(4 * (n + 4));  // each step writes four cells at the cursor
+  // Each step writes four cells at the cursor; two words hold a cell.
+  std::uint64_t* const per_point = s.per_point.get(2 * (n + 4));
+  AliasedU32* const cells = reinterpret_cast<AliasedU32*>(per_point);
   const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, cells);
   const std::size_t valid = keyed.valid;
   if (valid == 0) {
@@ -441,10 +451,12 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const std::uint64_t digit_mask = buckets - 1;
   s.histogram.assign(std::max(1, digits.passes) * buckets, 0);
   std::uint32_t* const hist = s.histogram.data();
-  std::uint64_t* const words = s.words.get(valid);
+  // Word w overwrites the first half of cell w / 2, read long before (and
+  // word 0 the start of cell 0, read just before).
+  std::uint64_t* const words = per_point;
   const std::uint32_t lo_x = keyed.lo.x(), lo_y = keyed.lo.y(), lo_z = keyed.lo.z();
   auto boxWord = [&](std::size_t w) {
-    const std::uint32_t* cell = cells + 4 * w;
+    const AliasedU32* cell = cells + 4 * w;
     const std::uint64_t box = (static_cast<std::uint64_t>(cell[0] - lo_x) << (by + bz)) |
                               (static_cast<std::uint64_t>(cell[1] - lo_y) << bz) | (cell[2] - lo_z);
     return (box << point_bits) | cell[3];
@@ -481,7 +493,7 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
       countDigits(std::integral_constant<int, 6>());
       break;  // box_bits <= 64: at most 6 digits
   }
-  std::uint64_t* const tmp = s.sort_tmp.get(valid);
+  std::uint64_t* const tmp = per_point + valid;  // where the cells lay: all read by now
   const std::uint64_t* sorted = radixScatter(words, tmp, valid, point_bits, digits, hist);
   const std::uint64_t point_mask = (1ULL << point_bits) - 1;  // point_bits < 64: box_bits >= 1 or n >= 1
 
@@ -491,7 +503,8 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   // each run ends or whether it is kept would be mispredicted at almost
   // every voxel. First where every run starts, then the runs kept, then
   // their keys.
-  std::uint32_t* const run_start = s.run_start.get(valid + 1);
+  // In the half the sort left free (valid + 1 starts fit in valid words).
+  AliasedU32* const run_start = reinterpret_cast<AliasedU32*>(sorted == per_point ? per_point + valid : per_point);
   run_start[0] = 0;  // valid >= 1 here
   std::size_t runs = 1;
   for (std::size_t w = 1; w < valid; ++w) {
