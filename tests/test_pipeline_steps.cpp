@@ -167,8 +167,10 @@ void expectSameGrid(const VoxelGrid& g, const ReferenceGrid& ref, const char* wh
   }
 }
 
-// A noisy organized frame: a slanted surface, NaN holes, a far scattered
-// background, flying pixels, a point too far for a coordinate.
+// A noisy organized frame: a slanted surface, NaN holes (scattered, a band
+// of rows and a run of varying length in every row, as a range image's
+// holes come in blocks), a far scattered background, flying pixels, a point
+// too far for a coordinate.
 Cloud noisyFrame(int width, int height, unsigned seed, bool organized) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> noise(0.f, 1.f);
@@ -180,7 +182,8 @@ Cloud noisyFrame(int width, int height, unsigned seed, bool organized) {
       const float r = u(rng);
       const float px = static_cast<float>(x - width / 2) / 500.f, py = static_cast<float>(y - height / 2) / 500.f;
       Eigen::Vector3f p;
-      if (r < 0.15f)
+      const bool hole_block = (y >= 40 && y < 48) || (x >= 100 && x < 100 + y % 11);
+      if (r < 0.15f || hole_block)
         p = Eigen::Vector3f(nan, nan, nan);
       else if (r < 0.45f)  // background up to 3 m, centimetres of noise
         p = Eigen::Vector3f(px, py, 1.f) * (2.2f + 0.8f * u(rng) + 0.05f * noise(rng));
