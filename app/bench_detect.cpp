@@ -221,14 +221,28 @@ std::size_t pclVoxelGrid(const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& cloud, fl
   return out.size();
 }
 
+// Whether PCL refused the grid: where its voxel index would overflow 32
+// bits it warns and gives back the cloud itself. A grid of voxels that hold
+// at least two points each has at most half as many points as the cloud,
+// so with min_points >= 2 the sizes tell.
+bool pclRefused(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, int min_points,
+                const pcl::PointCloud<pcl::PointXYZRGB>& out) {
+  return min_points >= 2 && !cloud.empty() && out.size() == cloud.size();
+}
+
 // The paper's first steps in PCL: a sparse and a dense VoxelGrid within the
 // range, and Euclidean clustering of the sparse voxels (neighbours within
 // one and a half voxels, as our 26-neighbourhood).
-std::size_t pclFirstSteps(const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& cloud, const DetectorConfig& c) {
+// `refused`, when given, says whether PCL refused one of the two grids.
+std::size_t pclFirstSteps(const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& cloud, const DetectorConfig& c,
+                          bool* refused = nullptr) {
   auto sparse = std::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>();
   pcl::PointCloud<pcl::PointXYZRGB> dense;
   pclVoxelGrid(cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel, c.max_range, *sparse);
   pclVoxelGrid(cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, c.max_range, dense);
+  if (refused)
+    *refused = pclRefused(*cloud, c.min_points_per_sparse_voxel, *sparse) ||
+               pclRefused(*cloud, c.min_points_per_dense_voxel, dense);
   auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZRGB>>();
   pcl::EuclideanClusterExtraction<pcl::PointXYZRGB> ec;
   ec.setClusterTolerance(1.5 * c.sparse_voxel_size);
@@ -321,6 +335,8 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
   const Detector& det = detector();
   const DetectorConfig& c = det.config();
   SetRows warm, grids, process;
+  std::map<std::string, int> refused_captures;  // captures where PCL refused a grid, by row
+  std::vector<double> ours_dense_where_pcl_accepts;
   std::size_t points = 0;
   std::string size;
   for (const SetCapture& file : files) {
@@ -332,7 +348,8 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
     points += cloud->countFinite();
     const auto pcl_cloud = toPcl(*cloud);
     std::map<std::string, std::vector<double>> runs;
-    det.run(cloud, up);  // warm-up
+    std::map<std::string, int> refusals;  // runs where PCL refused a grid
+    det.run(cloud, up);                   // warm-up
     const float inf = std::numeric_limits<float>::infinity();
     for (int r = 0; r < repeat; ++r) {
       double t0 = cpuMs();
@@ -357,20 +374,27 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
           VoxelGrid::build(*cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, nullptr, c.max_range);
       runs["ours first steps (2 grids in range + colour clusters)"].push_back(cpuMs() - t0);
       t0 = cpuMs();
-      benchmark::DoNotOptimize(pclFirstSteps(pcl_cloud, c));
-      runs["PCL first steps (2 VoxelGrid in range + Euclidean)"].push_back(cpuMs() - t0);
+      bool refused = false;
+      benchmark::DoNotOptimize(pclFirstSteps(pcl_cloud, c, &refused));
+      // A refused grid costs PCL next to nothing: its time would flatter it.
+      if (!refused) runs["PCL first steps (2 VoxelGrid in range + Euclidean)"].push_back(cpuMs() - t0);
+      refusals["PCL first steps (2 VoxelGrid in range + Euclidean)"] += refused;
       t0 = cpuMs();
       const VoxelGrid whole_sparse = VoxelGrid::build(*cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel);
       runs["ours sparse grid, 12 mm, whole cloud"].push_back(cpuMs() - t0);
       t0 = cpuMs();
       pclVoxelGrid(pcl_cloud, c.sparse_voxel_size, c.min_points_per_sparse_voxel, inf, out);
-      runs["PCL VoxelGrid, 12 mm, whole cloud"].push_back(cpuMs() - t0);
+      refused = pclRefused(*pcl_cloud, c.min_points_per_sparse_voxel, out);
+      if (!refused) runs["PCL VoxelGrid, 12 mm, whole cloud"].push_back(cpuMs() - t0);
+      refusals["PCL VoxelGrid, 12 mm, whole cloud"] += refused;
       t0 = cpuMs();
       const VoxelGrid whole_dense = VoxelGrid::build(*cloud, c.dense_voxel_size, c.min_points_per_dense_voxel);
       runs["ours dense grid, dense voxel, whole cloud"].push_back(cpuMs() - t0);
       t0 = cpuMs();
       pclVoxelGrid(pcl_cloud, c.dense_voxel_size, c.min_points_per_dense_voxel, inf, out);
-      runs["PCL VoxelGrid, dense voxel, whole cloud"].push_back(cpuMs() - t0);
+      refused = pclRefused(*pcl_cloud, c.min_points_per_dense_voxel, out);
+      if (!refused) runs["PCL VoxelGrid, dense voxel, whole cloud"].push_back(cpuMs() - t0);
+      refusals["PCL VoxelGrid, dense voxel, whole cloud"] += refused;
       benchmark::DoNotOptimize(sparse.size() + dense.size() + clusters.size() + whole_sparse.size() +
                                whole_dense.size());
     }
@@ -380,8 +404,12 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
     for (const char* k :
          {"ours first steps (2 grids in range + colour clusters)", "PCL first steps (2 VoxelGrid in range + Euclidean)",
           "ours sparse grid, 12 mm, whole cloud", "PCL VoxelGrid, 12 mm, whole cloud",
-          "ours dense grid, dense voxel, whole cloud", "PCL VoxelGrid, dense voxel, whole cloud"})
-      grids.add(k, median(runs[k]));
+          "ours dense grid, dense voxel, whole cloud", "PCL VoxelGrid, dense voxel, whole cloud"}) {
+      if (!runs[k].empty()) grids.add(k, median(runs[k]));
+      if (refusals[k] > 0) refused_captures[k] += 1;
+    }
+    if (refusals["PCL VoxelGrid, dense voxel, whole cloud"] == 0)
+      ours_dense_where_pcl_accepts.push_back(median(runs["ours dense grid, dense voxel, whole cloud"]));
 
     if (processes) {
       std::vector<std::string> detect{(fs::path(self).parent_path() / "cutpoint").string(), "detect", file.file};
@@ -403,7 +431,10 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
         std::cerr << "bench_detect: " << detect[0] << " detect " << file.file << " exited " << ours.status << "\n";
       }
       const ProcessRun pcl = runProcess({self, "--pcl-first-steps", file.file});
-      if (pcl.status == 0) process.add("PCL first steps program (load + 2 VoxelGrid + clusters): CPU", pcl.cpu_ms);
+      // The program says "refused" after its count where PCL refused a grid.
+      const char* pcl_row = "PCL first steps program (load + 2 VoxelGrid + clusters): CPU";
+      if (pcl.status == 0 && pcl.out.find("refused") == std::string::npos) process.add(pcl_row, pcl.cpu_ms);
+      if (pcl.status == 0 && pcl.out.find("refused") != std::string::npos) refused_captures[pcl_row] += 1;
     }
   }
   const std::string head = name + ": " + std::to_string(files.size()) + " capture(s) (" + size + "), " +
@@ -412,15 +443,24 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
   printSet(head + "; detection stages (the detector's wall-clock timings_ms), warm, in-process, median of " +
                std::to_string(repeat) + " runs each",
            warm);
+  if (refused_captures.count("PCL VoxelGrid, dense voxel, whole cloud") && !ours_dense_where_pcl_accepts.empty())
+    for (double ms : ours_dense_where_pcl_accepts) grids.add("ours dense grid, on the captures PCL's accepts", ms);
   printSet(name + ": first steps and voxel grids, ours beside PCL, same clouds, same run (thread CPU time)", grids);
   if (processes) printSet(name + ": fresh processes, one per capture", process);
+  // PCL's refusals are left out of its rows (a refusal takes no time), and said.
+  for (const auto& [row, count] : refused_captures)
+    std::cout << "  " << row << ": PCL refused the grid on " << count << " of " << files.size()
+              << " captures (its voxel index would overflow 32 bits); those are left out of the row\n";
+  std::cout.flush();
 }
 
 int pclFirstStepsProcess(const std::string& file) {
   try {
     Capture cap = loadCapture(file);
     const auto cloud = toPcl(cap.cloud);
-    std::printf("%zu\n", pclFirstSteps(cloud, DetectorConfig{}));
+    bool refused = false;
+    const std::size_t count = pclFirstSteps(cloud, DetectorConfig{}, &refused);
+    std::printf("%zu%s\n", count, refused ? " refused" : "");
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
