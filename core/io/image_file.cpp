@@ -234,9 +234,21 @@ cv::Mat decodeImage(const std::string& bytes, ImageRead mode, const std::string&
 }
 
 cv::Mat readImageFile(const std::string& file, ImageRead mode) {
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(file, "cannot open the image");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // One read of the whole file into a buffer of its size: a character
+  // iterator grows the string by doubling, copying the file over again.
+  const std::streamoff size = in.tellg();
+  std::string bytes;
+  if (size >= 0) {
+    bytes.resize(static_cast<std::size_t>(size));
+    in.seekg(0);
+    in.read(bytes.data(), size);
+    if (in.gcount() != size) throw InputError(file, "cannot read the image");
+  } else {  // not seekable
+    in.clear();
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   if (in.bad()) throw InputError(file, "cannot read the image");
   return decodeImage(bytes, mode, file);
 }
