@@ -183,9 +183,16 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
   cloud.points.resize(n);
   cloud.colors.resize(n);
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Each pixel's ray, x / z and y / z, once per column and per row rather
+  // than two divisions per pixel.
+  std::vector<double> ray_x(static_cast<std::size_t>(color.cols)), ray_y(static_cast<std::size_t>(color.rows));
+  for (int u = 0; u < color.cols; ++u) ray_x[static_cast<std::size_t>(u)] = (u - k.cx) / k.fx;
+  for (int v = 0; v < color.rows; ++v) ray_y[static_cast<std::size_t>(v)] = (v - k.cy) / k.fy;
+  std::size_t with_depth = 0;
   for (int v = 0; v < color.rows; ++v) {
     const auto* c = color.ptr<cv::Vec3b>(v);
     const auto* d = depth.ptr<std::uint16_t>(v);
+    const double y_per_z = ray_y[static_cast<std::size_t>(v)];
     for (int u = 0; u < color.cols; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * color.cols + u;
       cloud.colors[i] = {c[u][2], c[u][1], c[u][0]};
@@ -193,12 +200,13 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
         cloud.points[i] = Eigen::Vector3f(nan, nan, nan);
         continue;
       }
+      ++with_depth;
       const double z = d[u] * k.depth_scale;
-      cloud.points[i] = Eigen::Vector3f(detail::toFloat((u - k.cx) * z / k.fx), detail::toFloat((v - k.cy) * z / k.fy),
-                                        static_cast<float>(z));
+      cloud.points[i] = Eigen::Vector3f(detail::toFloat(ray_x[static_cast<std::size_t>(u)] * z),
+                                        detail::toFloat(y_per_z * z), static_cast<float>(z));
     }
   }
-  if (cloud.countFinite() == 0) throw InputError(depth_file, "has zero valid points (all depth is 0)");
+  if (with_depth == 0) throw InputError(depth_file, "has zero valid points (all depth is 0)");
   // Absurd intrinsics (fx = 1e-300) reproject to infinity: say so, naming them.
   detail::checkLoadedCloud(cloud, intrinsics_file.empty() ? depth_file : intrinsics_file);
   return cloud;
