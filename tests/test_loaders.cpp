@@ -227,6 +227,17 @@ TEST_F(LoaderTest, BadInputsGiveClearErrors) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("16-bit"), std::string::npos) << e.what();
   }
+  // Absurd intrinsics reproject depth to infinity: the error names them.
+  cv::imwrite((dir_ / "d16.png").string(), cv::Mat(2, 2, CV_16UC1, cv::Scalar(700)));
+  const std::string tiny_fx =
+      write("tiny_fx.json", R"({"width": 2, "height": 2, "fx": 1e-300, "fy": 1, "cx": 0, "cy": 0})");
+  try {
+    loadRgbd((dir_ / "c8.png").string(), (dir_ / "d16.png").string(), loadIntrinsics(tiny_fx), tiny_fx);
+    ADD_FAILURE() << "infinite coordinates accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("infinite"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tiny_fx.json"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(LoaderTest, ListsCapturesInAFolderSorted) {

@@ -189,6 +189,7 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
   for (int u = 0; u < color.cols; ++u) ray_x[static_cast<std::size_t>(u)] = (u - k.cx) / k.fx;
   for (int v = 0; v < color.rows; ++v) ray_y[static_cast<std::size_t>(v)] = (v - k.cy) / k.fy;
   std::size_t with_depth = 0;
+  bool out_of_range = false;  // absurd intrinsics (fx = 1e-300) reproject to infinity
   for (int v = 0; v < color.rows; ++v) {
     const auto* c = color.ptr<cv::Vec3b>(v);
     const auto* d = depth.ptr<std::uint16_t>(v);
@@ -202,13 +203,18 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
       }
       ++with_depth;
       const double z = d[u] * k.depth_scale;
-      cloud.points[i] = Eigen::Vector3f(detail::toFloat(ray_x[static_cast<std::size_t>(u)] * z),
-                                        detail::toFloat(y_per_z * z), static_cast<float>(z));
+      const Eigen::Vector3f p(detail::toFloat(ray_x[static_cast<std::size_t>(u)] * z), detail::toFloat(y_per_z * z),
+                              static_cast<float>(z));
+      cloud.points[i] = p;
+      constexpr float kMax = std::numeric_limits<float>::max();
+      out_of_range |= !(std::abs(p.x()) <= kMax && std::abs(p.y()) <= kMax);  // NaN too; z is a depth unit's multiple
     }
   }
   if (with_depth == 0) throw InputError(depth_file, "has zero valid points (all depth is 0)");
-  // Absurd intrinsics (fx = 1e-300) reproject to infinity: say so, naming them.
-  detail::checkLoadedCloud(cloud, intrinsics_file.empty() ? depth_file : intrinsics_file);
+  // Checked in the loop above rather than by a pass of checkLoadedCloud.
+  if (out_of_range)
+    throw InputError(intrinsics_file.empty() ? depth_file : intrinsics_file,
+                     "contains infinite or out-of-range coordinates (only NaN may mark missing points)");
   return cloud;
 }
 
