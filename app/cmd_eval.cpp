@@ -105,6 +105,7 @@ std::string rejection(const Eigen::Vector3f& top, const std::string& reason) {
 struct MethodRun {
   std::vector<Eigen::Vector3d> points;
   std::vector<SceneScore::Rejection> rejections;
+  std::vector<SceneScore::FoundCluster> clusters;
   std::vector<std::string> notes;
   std::string written;  // detect JSON written to --out-pred, if any
 };
@@ -121,6 +122,20 @@ MethodRun collect(const Targets& targets) {
     }
   }
   return run;
+}
+
+// What each of the trace's fruit clusters holds: its top and its sparse
+// voxels' centres, for missReason.
+std::vector<SceneScore::FoundCluster> foundClusters(const Trace& trace) {
+  std::vector<SceneScore::FoundCluster> out;
+  for (const TomatoCluster& cluster : trace.clusters) {
+    SceneScore::FoundCluster c;
+    c.fruit_top = cluster.fruit_top.cast<double>();
+    c.voxel_size = trace.sparse.voxelSize();
+    for (int v : cluster.sparse_voxels) c.voxel_centers.push_back(trace.sparse.center(v).cast<double>());
+    out.push_back(std::move(c));
+  }
+  return out;
 }
 
 struct Detectors {
@@ -153,10 +168,12 @@ std::vector<SceneScore> runScene(const EvalScene& scene, const std::vector<Metho
       const Trace& trace = paperTrace();
       const LayersResult layers = runLayersBaseline(trace);
       run = collect(layers.targets);
+      run.clusters = foundClusters(trace);
       if (!o.out_pred_dir.empty()) json = layersDetectionJson(trace, layers, input);
     } else {
       const Trace& trace = m.name == "paper" ? paperTrace() : proposedTrace();
       run = collect(trace.targets);
+      run.clusters = foundClusters(trace);
       if (!o.out_pred_dir.empty()) json = detectionJson(trace, input);
     }
     SceneScore s = scoreScene(scene.gt, run.points);
@@ -165,6 +182,7 @@ std::vector<SceneScore> runScene(const EvalScene& scene, const std::vector<Metho
       writeFileAtomic(s.prediction_file, json);
     }
     s.rejections = std::move(run.rejections);
+    s.clusters = std::move(run.clusters);
     s.notes = std::move(run.notes);
     scores.push_back(std::move(s));
   }

@@ -88,6 +88,34 @@ TEST(EvalTable, MissesAreGroupedByReasonWithAFewExamples) {
   EXPECT_NE(csv.find("proposed,scene_3,target,0,short,missed,rejected: no node matches,"), std::string::npos) << csv;
 }
 
+// A target whose fruit lies in a cluster topped on another fruit (two
+// trusses grown into one) says so; a cluster whose top is its own fruit's,
+// or one that only touches the fruit, leaves "nothing reported".
+TEST(EvalTable, AFruitInsideAClusterToppedElsewhereIsToldApart) {
+  GroundTruth gt = straightTarget("short");
+  gt.targets[0].fruit_radius_m = 0.02;  // centre (0, 0.02, 0.4), top (0, 0, 0.4)
+  auto cluster = [](Vector3d top, std::vector<Vector3d> voxels) {
+    SceneScore::FoundCluster c;
+    c.fruit_top = top;
+    c.voxel_centers = std::move(voxels);
+    c.voxel_size = 0.012;
+    return c;
+  };
+  const std::vector<Vector3d> on_the_fruit{Vector3d(0, 0.005, 0.39), Vector3d(0.01, 0.01, 0.385),
+                                           Vector3d(-0.01, 0.02, 0.382)};
+  SceneScore merged = scoreScene(gt, {});
+  merged.clusters.push_back(cluster(Vector3d(0, -0.06, 0.38), on_the_fruit));  // top 60 mm away
+  EXPECT_EQ(missReason(merged, 0),
+            "its fruit is in a cluster whose top is another fruit's (two trusses in one cluster)");
+  SceneScore own = scoreScene(gt, {});
+  own.clusters.push_back(cluster(Vector3d(0, -0.01, 0.39), on_the_fruit));  // top 10 mm away: its own
+  EXPECT_EQ(missReason(own, 0), "nothing reported at this fruit (no tomato cluster found there)");
+  SceneScore touching = scoreScene(gt, {});
+  touching.clusters.push_back(
+      cluster(Vector3d(0, -0.06, 0.38), {Vector3d(0.026, 0.02, 0.4)}));  // one voxel at the edge
+  EXPECT_EQ(missReason(touching, 0), "nothing reported at this fruit (no tomato cluster found there)");
+}
+
 TEST(EvalCommand, OneTableForEveryMethod) {
   const fs::path root = freshDir("methods"), csv = root / "scenes.csv";
   const auto r = runCli("eval " + quoted(kData.string()) + " --run --jobs 2 --csv " + quoted(csv.string()), root);

@@ -201,6 +201,8 @@ SceneScore scoreScene(const GroundTruth& gt, const std::vector<Eigen::Vector3d>&
                                   : !t.fruit_center.isZero() ? t.fruit_center
                                                              : t.peduncle_centerline.front());
     s.target_depths.push_back(!t.fruit_center.isZero() ? t.fruit_center.z() : s.target_fruit_tops.back().z());
+    s.target_fruit_centers.push_back(t.fruit_center);
+    s.target_fruit_radii.push_back(t.fruit_radius_m);
   }
   for (const Eigen::Vector3d& p : points) {
     PointScore ps;
@@ -414,6 +416,27 @@ std::string countsLine(const EvalReport& r) {
 
 int targetCount(const EvalReport& r) { return r.bins[3].samples; }
 
+// The cluster holding target i's fruit: the one with the most voxel centres
+// inside the fruit's sphere grown by half a voxel (the visible surface's
+// voxels straddle it), at least kMinFruitVoxels of them; null if none.
+constexpr int kMinFruitVoxels = 2;
+const SceneScore::FoundCluster* clusterHolding(const SceneScore& s, int i) {
+  if (i >= static_cast<int>(s.target_fruit_radii.size()) || s.target_fruit_radii[i] <= 0) return nullptr;
+  const Eigen::Vector3d& center = s.target_fruit_centers[i];
+  const SceneScore::FoundCluster* best = nullptr;
+  int best_count = kMinFruitVoxels - 1;
+  for (const SceneScore::FoundCluster& c : s.clusters) {
+    const double reach = s.target_fruit_radii[i] + 0.5 * c.voxel_size;
+    int inside = 0;
+    for (const Eigen::Vector3d& v : c.voxel_centers) inside += (v - center).norm() <= reach;
+    if (inside > best_count) {
+      best_count = inside;
+      best = &c;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 std::string missReason(const SceneScore& s, int i, const MatchRules& rules) {
@@ -439,6 +462,9 @@ std::string missReason(const SceneScore& s, int i, const MatchRules& rules) {
       }
     }
     if (nearest) return "rejected: " + groupableReason(nearest->reason);
+    if (const SceneScore::FoundCluster* holder = clusterHolding(s, i);
+        holder && (holder->fruit_top - top).norm() > rules.rejected_fruit_radius_m)
+      return "its fruit is in a cluster whose top is another fruit's (two trusses in one cluster)";
   }
   return "nothing reported at this fruit (no tomato cluster found there)";
 }

@@ -81,14 +81,25 @@ struct SceneScore {
   // window is clear of every stem tolerance (no point can detect it).
   std::vector<bool> target_gt_cut_is_stem_cut, target_undetectable;
   std::vector<PointScore> points;
-  std::vector<std::string> notes;                  // free text from the producer, e.g. the detector's rejections
-  std::vector<Eigen::Vector3d> target_fruit_tops;  // per target, for matching rejections
-  std::vector<double> target_depths;               // per target, its fruit centre's camera z (metres)
+  std::vector<std::string> notes;                     // free text from the producer, e.g. the detector's rejections
+  std::vector<Eigen::Vector3d> target_fruit_tops;     // per target, for matching rejections
+  std::vector<double> target_depths;                  // per target, its fruit centre's camera z (metres)
+  std::vector<Eigen::Vector3d> target_fruit_centers;  // per target (zero when the ground truth has none)
+  std::vector<double> target_fruit_radii;             // per target, metres (0 when unknown)
   struct Rejection {
     Eigen::Vector3d fruit_top = Eigen::Vector3d::Zero();
     std::string reason;
   };
   std::vector<Rejection> rejections;  // fruits the producer found but gave no cut for
+  // The producer's fruit clusters, cut or not, where it says what they hold
+  // (`eval --run`): a target's fruit inside a cluster whose top lies on
+  // another fruit was missed for that (two trusses grown into one cluster).
+  struct FoundCluster {
+    Eigen::Vector3d fruit_top = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> voxel_centers;
+    double voxel_size = 0;
+  };
+  std::vector<FoundCluster> clusters;
   int detected() const;
   int count(PointOutcome outcome) const;
 };
