@@ -89,19 +89,8 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     tangent[k] = along.norm() > 1e-6f   ? along.normalized()
                  : chord.norm() > 1e-6f ? chord.normalized()
                                         : Eigen::Vector3f(in.up.normalized());
-    const Eigen::Vector3f width_axis = widthAxisFor(tangent[k], in.view_axis);
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    double count = 0;
-    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    for (int v : node.voxels) {
-      sum += grid.centroid(v).cast<double>() * grid.pointCount(v);
-      count += grid.pointCount(v);
-      for (const int* p = grid.pointsBegin(v); p != grid.pointsEnd(v); ++p) {
-        const float s = in.cloud->points[*p].dot(width_axis);
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-      }
-    }
+    measureCenterAndWidth(grid, *in.cloud, node.voxels, widthAxisFor(tangent[k], in.view_axis), node.center,
+                          node.width);
     // Across the line of sight, like the paper's d(n) here: a step across an
     // occlusion gap is mostly depth, not peduncle length.
     // A first step across an occlusion gap from a fruit voxel leaves the
@@ -115,8 +104,6 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
       const Eigen::Vector3f step = at[k] - at[k - 1];
       arc += (step - step.dot(in.view_axis) * in.view_axis).norm();
     }
-    node.center = (sum / count).cast<float>();
-    node.width = hi - lo;
     node.distance = arc;
     node.height = (node.center - in.fruit_top).dot(in.up);
     node.mahalanobis = mahalanobis(stats, node.width, node.distance);

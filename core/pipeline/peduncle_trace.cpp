@@ -50,19 +50,20 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // every other-fruit voxel joined to a fruit voxel through other-fruit
   // voxels. Grown from the other-fruit voxels beside the fruit, not from
   // the fruit's voxels: there are far fewer of them.
-  std::vector<int> grow;
-  for (int i = 0; i < n; ++i) {
-    if (kind[i] != Kind::OtherFruit) continue;
-    bool touches_fruit = false;
+  auto touchesFruit = [&](int i) {  // a fruit voxel, or one beside a fruit voxel
+    bool touches = kind[i] == Kind::Fruit;
     grid.forEachNeighbour(in.region[i], [&](int nb) {
       const int j = local.get(nb);
-      if (j >= 0 && kind[j] == Kind::Fruit) touches_fruit = true;
+      if (j >= 0 && kind[j] == Kind::Fruit) touches = true;
     });
-    if (touches_fruit) {
+    return touches;
+  };
+  std::vector<int> grow;
+  for (int i = 0; i < n; ++i)
+    if (kind[i] == Kind::OtherFruit && touchesFruit(i)) {
       kind[i] = Kind::Fruit;
       grow.push_back(i);
     }
-  }
   while (!grow.empty()) {
     const int i = grow.back();
     grow.pop_back();
@@ -156,14 +157,6 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     d.choice.reason = "peduncle not visible: no path of non-fruit voxels leads from the fruit to the stem";
     return d;
   }
-  auto touchesFruit = [&](int i) {
-    bool touches = kind[i] == Kind::Fruit;
-    grid.forEachNeighbour(in.region[i], [&](int nb) {
-      const int j = local.get(nb);
-      if (j >= 0 && kind[j] == Kind::Fruit) touches = true;
-    });
-    return touches;
-  };
   // Junctions in order of path length, at most trace_max_paths of them; of
   // the chains that hold a cut, the one with the longest free part wins. A
   // fruit hanging against the stem gives short paths beside the peduncle's,

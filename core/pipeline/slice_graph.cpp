@@ -118,23 +118,28 @@ SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxel
   return g;
 }
 
+void measureCenterAndWidth(const VoxelGrid& dense, const Cloud& cloud, const std::vector<int>& voxels,
+                           const Eigen::Vector3f& width_axis, Eigen::Vector3f& center, float& width) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double count = 0;
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (int v : voxels) {
+    sum += dense.centroid(v).cast<double>() * dense.pointCount(v);
+    count += dense.pointCount(v);
+    for (const int* p = dense.pointsBegin(v); p != dense.pointsEnd(v); ++p) {
+      const float s = cloud.points[*p].dot(width_axis);
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+  }
+  center = (sum / count).cast<float>();
+  width = hi - lo;
+}
+
 void measureNodes(SliceGraph& graph, const VoxelGrid& dense, const Cloud& cloud, const Eigen::Vector3f& fruit_top,
                   const Eigen::Vector3f& up, const PeduncleStats& stats) {
   for (SliceNode& node : graph.nodes) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    double count = 0;
-    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    for (int v : node.voxels) {
-      sum += dense.centroid(v).cast<double>() * dense.pointCount(v);
-      count += dense.pointCount(v);
-      for (const int* p = dense.pointsBegin(v); p != dense.pointsEnd(v); ++p) {
-        const float s = cloud.points[*p].dot(graph.width_axis);
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-      }
-    }
-    node.center = (sum / count).cast<float>();
-    node.width = hi - lo;
+    measureCenterAndWidth(dense, cloud, node.voxels, graph.width_axis, node.center, node.width);
     // Across the line of sight, like the width: from one view the fruit top
     // is measured on the fruit's front surface, about a fruit radius nearer
     // the camera than where the peduncle leaves it, so the depth component

@@ -41,6 +41,11 @@ struct SliceGraph {
 SliceGraph buildSliceGraph(const VoxelGrid& dense, const std::vector<int>& voxels, const Eigen::Vector3f& axis,
                            const Eigen::Vector3f& view_axis, float thickness, int bridge_steps = 0);
 
+// A node's centre (the point-weighted mean of its voxels' centroids) and
+// width (the extent of their points along `width_axis`).
+void measureCenterAndWidth(const VoxelGrid& dense, const Cloud& cloud, const std::vector<int>& voxels,
+                           const Eigen::Vector3f& width_axis, Eigen::Vector3f& center, float& width);
+
 // Fills width, distance and D of every node. Width is measured on the node's
 // points (not voxel counts) so it is not quantized to the voxel size.
 void measureNodes(SliceGraph& graph, const VoxelGrid& dense, const Cloud& cloud, const Eigen::Vector3f& fruit_top,
