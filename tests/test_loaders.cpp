@@ -96,6 +96,7 @@ TEST_F(LoaderTest, PcdBinaryOrganizedWithNaNAndUintRgbaAndExtraFields) {
   EXPECT_TRUE(c.organized());
   EXPECT_FALSE(c.points[2].allFinite());
   EXPECT_EQ(c.countFinite(), 5u);
+  EXPECT_EQ(c.finite_count, 5u);  // the loader's count, the voxel build's size hint
   EXPECT_EQ(c.colors[1], (Rgb{10, 20, 31}));
   ASSERT_EQ(c.labels.size(), 6u);
   EXPECT_EQ(c.labels[4], 7);
@@ -153,6 +154,7 @@ TEST_F(LoaderTest, PlyAsciiAndBinaryWithDoubles) {
   }
   const Cloud cb = loadCapture(write("b.ply", b)).cloud;
   ASSERT_EQ(cb.size(), 2u);
+  EXPECT_EQ(cb.finite_count, 2u);
   EXPECT_FLOAT_EQ(cb.points[1].x(), 0.25f);
   EXPECT_EQ(cb.colors[0], (Rgb{9, 8, 7}));
 }
@@ -174,6 +176,7 @@ TEST_F(LoaderTest, RgbdPairAndManifest) {
   EXPECT_FLOAT_EQ(cap.cloud.points[0].z(), 0.5f);
   EXPECT_NEAR(cap.cloud.points[0].x(), (0 - 1) * 0.5 / 100, 1e-7);
   EXPECT_FALSE(cap.cloud.points[5].allFinite());
+  EXPECT_EQ(cap.cloud.finite_count, 5u);
   EXPECT_EQ(cap.cloud.colors[0], (Rgb{30, 20, 10}));
   EXPECT_EQ(captureStem(m), "x");
 }

@@ -229,6 +229,26 @@ TEST(VoxelGrid, BothNumberingsMatchTheDefinitionOnNoisyFrames) {
   }
 }
 
+// A loader's count of finite points sizes the sort build's per-point
+// buffer. A count too small (or a cloud changed after loading) only makes
+// the buffer grow, in the pass, keeping the cells written before: the grid
+// is the definition's whatever the count. Each build runs on a fresh thread,
+// whose scratch starts empty, so the growth runs, and on a frame of several
+// blocks of points it keeps cells (the test fails when it drops them).
+TEST(VoxelGrid, AWrongFiniteCountOnlyCostsAGrowth) {
+  Cloud c = noisyFrame(320, 240, 5u, true);  // several blocks of points
+  const std::size_t finite = c.countFinite();
+  for (const std::size_t count : {std::size_t(0), std::size_t(1), finite / 2, finite, c.size()}) {
+    c.finite_count = count;
+    for (const float size : {0.012f, 0.003f}) {
+      const ReferenceGrid ref = referenceGrid(c, size, 1, nullptr, 2.0f);
+      VoxelGrid grid;
+      std::thread([&] { grid = VoxelGrid::build(c, size, 1, nullptr, 2.0f, VoxelGrid::Numbering::Sort); }).join();
+      expectSameGrid(grid, ref, ("finite_count " + std::to_string(count)).c_str());
+    }
+  }
+}
+
 // Coordinates across the whole 21-bit range do not fit a box index beside
 // the point numbers: the sort numbering falls back to the table.
 TEST(VoxelGrid, HugeExtentFallsBackToTheTable) {

@@ -20,6 +20,10 @@ struct Cloud {
   int width = 0;                        // organized: image width; otherwise points.size()
   int height = 1;                       // organized: image height; otherwise 1
   std::string source;                   // file it came from, for messages
+  // Points with finite coordinates, as the loader counted them (0: not
+  // counted). A size hint only: the voxel build sizes its per-point buffer
+  // by it, and grows the buffer should more points take part.
+  std::size_t finite_count = 0;
 
   std::size_t size() const { return points.size(); }
   bool organized() const { return height > 1; }

@@ -35,7 +35,7 @@ std::size_t Cloud::countFinite() const {
 
 namespace detail {
 
-void checkLoadedCloud(const Cloud& cloud, const std::string& file) {
+void checkLoadedCloud(Cloud& cloud, const std::string& file) {
   if (cloud.colors.size() != cloud.points.size()) throw InputError(file, "internal: colour count mismatch");
   std::size_t finite = 0;
   for (const auto& p : cloud.points) {
@@ -46,6 +46,7 @@ void checkLoadedCloud(const Cloud& cloud, const std::string& file) {
     }
   }
   if (finite == 0) throw InputError(file, "has zero valid points");
+  cloud.finite_count = finite;
 }
 
 MappedFile::MappedFile(const std::string& file) {
@@ -215,6 +216,7 @@ Cloud loadRgbd(const std::string& color_file, const std::string& depth_file, con
   if (out_of_range)
     throw InputError(intrinsics_file.empty() ? depth_file : intrinsics_file,
                      "contains infinite or out-of-range coordinates (only NaN may mark missing points)");
+  cloud.finite_count = with_depth;
   return cloud;
 }
 

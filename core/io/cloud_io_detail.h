@@ -13,8 +13,9 @@
 #include "cutpoint/io/cloud.h"
 
 namespace cutpoint::detail {
-// Throws if a loaded cloud has infinite coordinates or no finite point.
-void checkLoadedCloud(const Cloud& cloud, const std::string& file);
+// Throws if a loaded cloud has infinite coordinates or no finite point;
+// sets its finite_count.
+void checkLoadedCloud(Cloud& cloud, const std::string& file);
 // A double coordinate as float: beyond float range it becomes +-inf (which
 // checkLoadedCloud rejects) instead of the undefined behaviour of a cast.
 inline float toFloat(double v) {

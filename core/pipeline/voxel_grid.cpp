@@ -48,6 +48,38 @@ int bitsFor(std::uint64_t values) {  // bits to hold 0..values-1
 // (a fresh page costs far more than the work on it).
 using AliasedU32 = std::uint32_t __attribute__((may_alias));
 
+// A growable array left uninitialized: the build writes every element it
+// reads, so zero-filling (what std::vector::resize does each time a buffer
+// grows back after a smaller build) is wasted work.
+template <class T>
+class RawBuffer {
+ public:
+  T* get(std::size_t n) {
+    if (n > capacity_) {
+      capacity_ = std::max(n, capacity_ + capacity_ / 2);
+      data_.reset(new T[capacity_]);
+    }
+    return data_.get();
+  }
+  // As get, keeping the first `keep` elements.
+  T* growKeeping(std::size_t n, std::size_t keep) {
+    if (n > capacity_) {
+      const std::size_t grown = std::max(n, capacity_ + capacity_ / 2);
+      std::unique_ptr<T[]> bigger(new T[grown]);
+      std::copy_n(data_.get(), std::min(keep, capacity_), bigger.get());
+      data_ = std::move(bigger);
+      capacity_ = grown;
+    }
+    return data_.get();
+  }
+  T* data() { return data_.get(); }
+  std::size_t capacity() const { return capacity_; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  std::size_t capacity_ = 0;
+};
+
 // The points of a build that take part, as four words each (voxel x, y, z
 // biased by VoxelGrid::kCoordLimit, then the point's number), and the box
 // of their voxels (biased too).
@@ -62,10 +94,27 @@ struct KeyedPoints {
 // unpredictably, so every point's cell is written and the cursor only moves
 // past the valid ones. The box is kept in floats (the floored coordinates
 // are exact there): SSE2 has no 32-bit integer min/max.
+// The cells go to `buffer`, sized for `expected` points that take part (a
+// loader's count of finite points, else every point): a buffer for every
+// point of a 1280x720 frame with few returns lands on fresh pages, which a
+// cold run pays for. Should more take part, it grows, keeping what it holds;
+// it leaves the pass with room for the sort (two words a point taking part).
 KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, std::size_t cloud_size, const int* subset,
-                      std::size_t n, AliasedU32* cells) {
+                      std::size_t n, std::size_t expected, RawBuffer<std::uint64_t>& buffer) {
   KeyedPoints out;
+  // Two words hold a cell; a step of four points writes four cells at the
+  // cursor, whatever their fate, so a step needs room for four past it.
+  auto words_for = [](std::size_t count) { return 2 * (count + 4); };
+  AliasedU32* cells = reinterpret_cast<AliasedU32*>(buffer.get(words_for(std::min(expected, n))));
   AliasedU32* cell = cells;
+  const AliasedU32* cells_end = cells + 2 * buffer.capacity();
+  auto makeRoom = [&] {  // for one more step
+    if (cell + 16 <= cells_end) return;
+    const std::size_t used = static_cast<std::size_t>(cell - cells) / 4;
+    cells = reinterpret_cast<AliasedU32*>(buffer.growKeeping(words_for(used + 4), 2 * used));
+    cell = cells + 4 * used;
+    cells_end = cells + 2 * buffer.capacity();
+  };
   const int bias = (1 << 20);
   static_assert(VoxelGrid::kCoordLimit == (1 << 20), "bias is kCoordLimit");
 #if defined(__SSE2__)
@@ -131,6 +180,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
   };
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) {
+    makeRoom();  // one compare a step, predicted: the loader's count is right
     __m128 p0, p1, p2, p3;
     if (subset) {
       p0 = load(static_cast<std::size_t>(subset[k]));
@@ -150,6 +200,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     four(k, p0, p1, p2);
   }
   if (k < n) {  // the last one to three points, as lanes of one more step (the unused lanes not ok)
+    makeRoom();
     const __m128 nan = _mm_set1_ps(NAN);
     __m128 p[4] = {nan, nan, nan, nan};
     for (std::size_t j = 0; k + j < n; ++j) p[j] = load(subset ? static_cast<std::size_t>(subset[k + j]) : k + j);
@@ -178,6 +229,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
   out.lo.setConstant(~0u);
   out.hi.setConstant(0);
   for (std::size_t k = 0; k < n; ++k) {
+    makeRoom();
     Eigen::Vector3i c;
     if (!keyer(points[subset ? subset[k] : k], c, out.skipped)) continue;
     for (int a = 0; a < 3; ++a) {
@@ -259,25 +311,6 @@ class KeyTable {
   }
   std::vector<Slot> slots_;
   int shift_ = 64;
-};
-
-// A growable array left uninitialized: the build writes every element it
-// reads, so zero-filling (what std::vector::resize does each time a buffer
-// grows back after a smaller build) is wasted work.
-template <class T>
-class RawBuffer {
- public:
-  T* get(std::size_t n) {
-    if (n > capacity_) {
-      capacity_ = std::max(n, capacity_ + capacity_ / 2);
-      data_.reset(new T[capacity_]);
-    }
-    return data_.get();
-  }
-
- private:
-  std::unique_ptr<T[]> data_;
-  std::size_t capacity_ = 0;
 };
 
 // Working arrays of a build, kept per thread: the sparse and the dense grid
@@ -423,10 +456,10 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   BuildScratch& s = buildScratch();
   // One pass over the cloud: voxel and number of every point that takes
   // part, and the box of their voxels.
-  // Each step writes four cells at the cursor; two words hold a cell.
-  std::uint64_t* const per_point = s.per_point.get(2 * (n + 4));
-  AliasedU32* const cells = reinterpret_cast<AliasedU32*>(per_point);
-  const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, cells);
+  const std::size_t expected = !subset && cloud.finite_count > 0 ? cloud.finite_count : n;
+  const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, expected, s.per_point);
+  std::uint64_t* const per_point = s.per_point.data();
+  const AliasedU32* const cells = reinterpret_cast<const AliasedU32*>(per_point);
   const std::size_t valid = keyed.valid;
   if (valid == 0) {
     grid.skipped_ = keyed.skipped;
