@@ -102,6 +102,43 @@ TEST(StemModel, TheSameSeedGivesTheSameStem) {
   EXPECT_EQ(a.radius, b.radius);
 }
 
+// A longer, fuller line leaning 30 degrees (a neighbour's stem, a leaf's
+// midrib) beside an upright stem: one search over all lines to
+// stem_max_tilt_deg takes the leaning one, which holds more voxels; the
+// upright-first search takes the stem. Alone, the leaning line is still
+// found as the stem, by the wider search.
+TEST(StemModel, AnUprightStemWinsOverAFullerLeaningLine) {
+  const float lean = 30.f * static_cast<float>(M_PI) / 180.f;
+  const Eigen::Vector3f lean_dir(std::sin(lean), -std::cos(lean), 0.f);
+  const Eigen::Vector3f lean_bottom(0.03f, 0.05f, 0.45f), lean_top = lean_bottom + 0.18f * lean_dir;
+  Cloud both;
+  addVisibleTube(both, {-0.04f, 0.03f, 0.45f}, {-0.04f, -0.07f, 0.45f}, 0.005f, kGreen);
+  addVisibleTube(both, lean_bottom, lean_top, 0.006f, kGreen);
+  finish(both);
+  const VoxelGrid g = VoxelGrid::build(both, 0.0025f, 1);
+  const auto degreesOffUp = [](const StemModel& m) {
+    return std::acos(std::min(1.f, std::abs(m.direction.dot(kUp)))) * 180.f / static_cast<float>(M_PI);
+  };
+  DetectorConfig one_search;
+  one_search.stem_preferred_tilt_deg = one_search.stem_max_tilt_deg;
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const StemModel upright_first = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, seed);
+    const StemModel fullest = fitStem(g, allVoxels(g), kUp, kView, one_search, seed);
+    ASSERT_TRUE(upright_first.found) << upright_first.reason;
+    ASSERT_TRUE(fullest.found) << fullest.reason;
+    EXPECT_LT(degreesOffUp(upright_first), 2.f) << "seed " << seed;
+    EXPECT_LT(upright_first.distance(Eigen::Vector3f(-0.04f, -0.02f, 0.45f)), 0.0025f) << "seed " << seed;
+    EXPECT_NEAR(degreesOffUp(fullest), 30.f, 2.f) << "seed " << seed;
+  }
+  Cloud leaning_only;
+  addVisibleTube(leaning_only, lean_bottom, lean_top, 0.006f, kGreen);
+  finish(leaning_only);
+  const VoxelGrid lg = VoxelGrid::build(leaning_only, 0.0025f, 1);
+  const StemModel leaning = fitStem(lg, allVoxels(lg), kUp, kView, DetectorConfig{}, 1);
+  ASSERT_TRUE(leaning.found) << leaning.reason;
+  EXPECT_NEAR(degreesOffUp(leaning), 30.f, 2.f);
+}
+
 // A peduncle hanging in front of the stem's upper half, 14 mm in front of
 // its surface (inside the first band's 15 mm, outside the refit band's
 // 10 mm), pulls the first fit's axis 4 degrees off in depth; the refits to

@@ -49,6 +49,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("cut_search", c.cut_search);
   v("max_target_range", c.max_target_range);
   v("stem_max_tilt_deg", c.stem_max_tilt_deg);
+  v("stem_preferred_tilt_deg", c.stem_preferred_tilt_deg);
   v("stem_band_half_width", c.stem_band_half_width);
   v("stem_band_depth", c.stem_band_depth);
   v("stem_refit_band_depth", c.stem_refit_band_depth);
@@ -152,6 +153,9 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'cut_search' must be \"trace\" or \"dag\"");
   if (!(std::isfinite(c.stem_max_tilt_deg) && c.stem_max_tilt_deg >= 0.f && c.stem_max_tilt_deg <= 90.f))
     throw InputError(origin, "'stem_max_tilt_deg' must be from 0 to 90");
+  if (!(std::isfinite(c.stem_preferred_tilt_deg) && c.stem_preferred_tilt_deg >= 0.f &&
+        c.stem_preferred_tilt_deg <= 90.f))
+    throw InputError(origin, "'stem_preferred_tilt_deg' must be from 0 to 90");
   positive(c.stem_band_half_width, "stem_band_half_width");
   positive(c.stem_band_depth, "stem_band_depth");
   positive(c.stem_refit_band_depth, "stem_refit_band_depth");

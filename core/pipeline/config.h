@@ -84,7 +84,10 @@ struct DetectorConfig {
   float max_target_range = 0.75f;
   // The stem: a near-vertical line fitted by RANSAC to the non-tomato dense
   // voxels around the fruit; voxels within its radius are the stem.
-  float stem_max_tilt_deg = 35.f;       // stems lean up to 20 deg, cameras roll up to 8
+  float stem_max_tilt_deg = 35.f;  // stems lean up to 20 deg, cameras roll up to 8
+  // Lines within this tilt are searched first; the search widens to
+  // stem_max_tilt_deg only where none of them is a stem (stem_model.cpp).
+  float stem_preferred_tilt_deg = 20.f;
   float stem_band_half_width = 0.008f;  // RANSAC inlier band across the line of sight
   float stem_band_depth = 0.015f;       // ... and along it (a stem is seen as a half cylinder)
   // The line refitted to the band's voxels is refitted twice more to those

@@ -46,17 +46,16 @@ float StemModel::along(const Eigen::Vector3f& p) const { return (p - point).dot(
 
 StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, const Eigen::Vector3f& up,
                   const Eigen::Vector3f& view_axis, const DetectorConfig& config, std::uint32_t seed) {
-  StemModel m;
   const int n = static_cast<int>(candidates.size());
   if (n < kMinCandidates) {
-    m.reason = "too few non-fruit voxels around the fruit to look for a stem";
-    return m;
+    StemModel none;
+    none.reason = "too few non-fruit voxels around the fruit to look for a stem";
+    return none;
   }
   std::vector<Eigen::Vector3f> c(n);
   for (int i = 0; i < n; ++i) c[i] = dense.centroid(candidates[i]);
   const int step = std::max(1, n / kMaxScoredVoxels);
   const float band = config.stem_band_half_width, depth_band = config.stem_band_depth;
-  const float cos_tilt = std::cos(config.stem_max_tilt_deg * static_cast<float>(M_PI) / 180.f);
   const Eigen::Vector3f u = up.normalized();
 
   // Voxels in the band, and in the shells of the same width on either side
@@ -81,101 +80,118 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
     shell = 2 * std::max(left, right);
   };
 
-  std::mt19937 rng(seed);
-  int best_score = 0;
-  Eigen::Vector3f best_p = Eigen::Vector3f::Zero(), best_d = Eigen::Vector3f::Zero();
-  for (int it = 0; it < config.stem_fit_iterations; ++it) {
-    const int i = static_cast<int>(rng() % static_cast<std::uint32_t>(n));
-    const int j = static_cast<int>(rng() % static_cast<std::uint32_t>(n));
-    Eigen::Vector3f d = c[j] - c[i];
-    const float len = d.norm();
-    if (len < 0.5f * config.stem_min_length) continue;
-    d /= len;
-    if (d.dot(u) < 0.f) d = -d;
-    if (d.dot(u) < cos_tilt) continue;
-    int in = 0, shell = 0;
-    count(c[i], d, step, in, shell);
-    if (in - shell > best_score) {
-      best_score = in - shell;
-      best_p = c[i];
-      best_d = d;
+  // One search among the lines within a tilt of `u` (cosine cos_tilt).
+  auto fitWithin = [&](float cos_tilt) {
+    StemModel m;
+    std::mt19937 rng(seed);
+    int best_score = 0;
+    Eigen::Vector3f best_p = Eigen::Vector3f::Zero(), best_d = Eigen::Vector3f::Zero();
+    for (int it = 0; it < config.stem_fit_iterations; ++it) {
+      const int i = static_cast<int>(rng() % static_cast<std::uint32_t>(n));
+      const int j = static_cast<int>(rng() % static_cast<std::uint32_t>(n));
+      Eigen::Vector3f d = c[j] - c[i];
+      const float len = d.norm();
+      if (len < 0.5f * config.stem_min_length) continue;
+      d /= len;
+      if (d.dot(u) < 0.f) d = -d;
+      if (d.dot(u) < cos_tilt) continue;
+      int in = 0, shell = 0;
+      count(c[i], d, step, in, shell);
+      if (in - shell > best_score) {
+        best_score = in - shell;
+        best_p = c[i];
+        best_d = d;
+      }
     }
-  }
-  if (best_score == 0) {
-    m.reason = "no near-vertical line of voxels around the fruit (no stem in view)";
-    return m;
-  }
+    if (best_score == 0) {
+      m.reason = "no near-vertical line of voxels around the fruit (no stem in view)";
+      return m;
+    }
 
-  // Refit the axis direction to the inliers (principal axis), then to the
-  // inliers within the narrower refit band of that axis, then read the
-  // band's centre and half-width across the line of sight.
-  Eigen::Vector3f lateral, depth, mean, d = best_d;
-  std::vector<int> inliers;
-  std::vector<int> all(n);
-  for (int k = 0; k < n; ++k) all[k] = k;
-  // Keeps those of `from` within the band about the line through p along d.
-  auto refit = [&](const std::vector<int>& from, const Eigen::Vector3f& p, float depth_limit) {
+    // Refit the axis direction to the inliers (principal axis), then to the
+    // inliers within the narrower refit band of that axis, then read the
+    // band's centre and half-width across the line of sight.
+    Eigen::Vector3f lateral, depth, mean, d = best_d;
+    std::vector<int> inliers;
+    std::vector<int> all(n);
+    for (int k = 0; k < n; ++k) all[k] = k;
+    // Keeps those of `from` within the band about the line through p along d.
+    auto refit = [&](const std::vector<int>& from, const Eigen::Vector3f& p, float depth_limit) {
+      bandFrame(d, view_axis, lateral, depth);
+      std::vector<int> kept;
+      for (int k : from) {
+        const Eigen::Vector3f r = c[k] - p;
+        if (std::abs(r.dot(depth)) <= depth_limit && std::abs(r.dot(lateral)) <= band) kept.push_back(k);
+      }
+      if (kept.size() < kMinRefitInliers && !inliers.empty()) return false;  // keep the wider fit
+      inliers = std::move(kept);
+      mean = Eigen::Vector3f::Zero();
+      for (int k : inliers) mean += c[k];
+      mean /= static_cast<float>(inliers.size());
+      Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+      for (int k : inliers) cov += (c[k] - mean) * (c[k] - mean).transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig(cov);
+      Eigen::Vector3f axis = eig.eigenvectors().col(2).normalized();
+      if (axis.dot(u) < 0.f) axis = -axis;
+      if (axis.dot(u) >= cos_tilt) d = axis;  // else a short, wide band: keep the line
+      return true;
+    };
+    refit(all, best_p, depth_band);
+    for (int pass = 0; pass < kRefitPasses; ++pass)
+      if (!refit(std::vector<int>(inliers), mean, config.stem_refit_band_depth)) break;
     bandFrame(d, view_axis, lateral, depth);
-    std::vector<int> kept;
-    for (int k : from) {
-      const Eigen::Vector3f r = c[k] - p;
-      if (std::abs(r.dot(depth)) <= depth_limit && std::abs(r.dot(lateral)) <= band) kept.push_back(k);
+    std::vector<float> offsets;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (int k : inliers) {
+      const Eigen::Vector3f r = c[k] - mean;
+      offsets.push_back(r.dot(lateral));
+      lo = std::min(lo, r.dot(d));
+      hi = std::max(hi, r.dot(d));
     }
-    if (kept.size() < kMinRefitInliers && !inliers.empty()) return false;  // keep the wider fit
-    inliers = std::move(kept);
-    mean = Eigen::Vector3f::Zero();
-    for (int k : inliers) mean += c[k];
-    mean /= static_cast<float>(inliers.size());
-    Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-    for (int k : inliers) cov += (c[k] - mean) * (c[k] - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig(cov);
-    Eigen::Vector3f axis = eig.eigenvectors().col(2).normalized();
-    if (axis.dot(u) < 0.f) axis = -axis;
-    if (axis.dot(u) >= cos_tilt) d = axis;  // else a short, wide band: keep the line
-    return true;
+    std::sort(offsets.begin(), offsets.end());
+    const auto quantile = [&](float q) {
+      return offsets[std::min(offsets.size() - 1,
+                              static_cast<std::size_t>(q * static_cast<float>(offsets.size() - 1) + 0.5f))];
+    };
+    const float q05 = quantile(0.05f), q95 = quantile(0.95f);
+    m.radius = 0.5f * (q95 - q05) + kEdgeVoxelShare * dense.voxelSize();
+    m.direction = d;
+    m.point = mean + 0.5f * (q05 + q95) * lateral + kMeanFrontDepth * m.radius * depth;
+    m.length = hi - lo;
+    m.inliers = static_cast<int>(inliers.size());
+    if (m.length < config.stem_min_length) {
+      m.reason = "the most stem-like line of voxels is too short to be the stem";
+      return m;
+    }
+    if (m.radius > config.stem_max_radius) {
+      m.reason = "the most stem-like line of voxels is too wide to be a stem";
+      return m;
+    }
+    // The fitted band must stand free: voxels filling a shell beside it (at
+    // kMaxShellDensity of the band's density or more, over the whole candidate
+    // set) make it a strip of a leaf, not a stem.
+    int in = 0, shell = 0;
+    count(mean + 0.5f * (q05 + q95) * lateral, d, 1, in, shell);
+    if (static_cast<float>(shell) > kMaxShellDensity * static_cast<float>(in)) {
+      m.reason = "the most stem-like line of voxels has a surface beside it (a leaf, not a stem)";
+      return m;
+    }
+    m.found = true;
+    return m;
   };
-  refit(all, best_p, depth_band);
-  for (int pass = 0; pass < kRefitPasses; ++pass)
-    if (!refit(std::vector<int>(inliers), mean, config.stem_refit_band_depth)) break;
-  bandFrame(d, view_axis, lateral, depth);
-  std::vector<float> offsets;
-  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-  for (int k : inliers) {
-    const Eigen::Vector3f r = c[k] - mean;
-    offsets.push_back(r.dot(lateral));
-    lo = std::min(lo, r.dot(d));
-    hi = std::max(hi, r.dot(d));
+  // The most upright line that qualifies: the search among lines within
+  // stem_preferred_tilt_deg first, and only where it finds no stem among
+  // all up to stem_max_tilt_deg. A line leaning further across the
+  // candidates is more often a leaf's midrib, a peduncle or a neighbour's
+  // stem than the stem: table1 stems lean at most 20 degrees from `up`, and
+  // of the fits more than 10 degrees off the true axis (3 to 6 per seed),
+  // most lean 25 to 35 degrees.
+  const auto cosOf = [](float deg) { return std::cos(deg * static_cast<float>(M_PI) / 180.f); };
+  if (config.stem_preferred_tilt_deg < config.stem_max_tilt_deg) {
+    StemModel upright = fitWithin(cosOf(config.stem_preferred_tilt_deg));
+    if (upright.found) return upright;
   }
-  std::sort(offsets.begin(), offsets.end());
-  const auto quantile = [&](float q) {
-    return offsets[std::min(offsets.size() - 1,
-                            static_cast<std::size_t>(q * static_cast<float>(offsets.size() - 1) + 0.5f))];
-  };
-  const float q05 = quantile(0.05f), q95 = quantile(0.95f);
-  m.radius = 0.5f * (q95 - q05) + kEdgeVoxelShare * dense.voxelSize();
-  m.direction = d;
-  m.point = mean + 0.5f * (q05 + q95) * lateral + kMeanFrontDepth * m.radius * depth;
-  m.length = hi - lo;
-  m.inliers = static_cast<int>(inliers.size());
-  if (m.length < config.stem_min_length) {
-    m.reason = "the most stem-like line of voxels is too short to be the stem";
-    return m;
-  }
-  if (m.radius > config.stem_max_radius) {
-    m.reason = "the most stem-like line of voxels is too wide to be a stem";
-    return m;
-  }
-  // The fitted band must stand free: voxels filling a shell beside it (at
-  // kMaxShellDensity of the band's density or more, over the whole candidate
-  // set) make it a strip of a leaf, not a stem.
-  int in = 0, shell = 0;
-  count(mean + 0.5f * (q05 + q95) * lateral, d, 1, in, shell);
-  if (static_cast<float>(shell) > kMaxShellDensity * static_cast<float>(in)) {
-    m.reason = "the most stem-like line of voxels has a surface beside it (a leaf, not a stem)";
-    return m;
-  }
-  m.found = true;
-  return m;
+  return fitWithin(cosOf(config.stem_max_tilt_deg));
 }
 
 }  // namespace cutpoint
