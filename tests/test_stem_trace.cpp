@@ -494,6 +494,35 @@ TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
   expectCutOnThePeduncle(s, nullptr, config);
 }
 
+// Table1 seed 6, scene 139, target 1: a peduncle that runs along its stem's
+// side over its last third; the fit is 1.7 mm off and its radius 0.8 mm
+// small, so part of that stretch reads as clear of the stem. With it counted
+// in the free part, the cut fell 2.8 mm from the true surface: a stem cut.
+// Ending the free part where it first meets the stem cuts the peduncle.
+// (Made by the generator: if a generator change moves this scene, pick
+// another stem cut of a held-out seed from `eval --csv`.)
+TEST(TracedPeduncle, AFreePartEndsWhereItFirstMeetsTheStem) {
+  synth::PlanRequest request;
+  request.preset = "table1";
+  request.seed = 6;
+  const std::vector<synth::ScenePlan> plans = synth::planScenes(request);
+  ASSERT_GT(plans.size(), 139u);
+  const std::filesystem::path dir = freshDir("free_part_meets_stem");
+  const synth::GeneratedScene scene = synth::generateScene(plans[139]);
+  ASSERT_EQ(scene.gt.targets.size(), 2u);
+  synth::writeScene(scene, plans[139], dir.string());
+  const Capture capture = loadCapture((dir / (plans[139].name + ".rgbd.json")).string());
+  const Trace t = Detector::fromConfig(DetectorConfig{})
+                      .run(std::make_shared<const Cloud>(capture.cloud), capture.up.value_or(scene.up));
+  std::vector<Eigen::Vector3d> points;
+  for (const TargetTrace& target : t.targets)
+    if (target.accepted) points.push_back(target.cutting_point.cast<double>());
+  const SceneScore score = scoreScene(scene.gt, points);
+  EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(score.target_detected[1]);
+}
+
 // Table1 seed 3, scene 24: a fruit 1 mm from its stem, whose peduncle leaves
 // the top 10 mm from the stem. The nearest junction's path crosses a green
 // patch between fruit and stem, long enough to evaluate but with no node

@@ -100,8 +100,9 @@ struct DetectorConfig {
   float stem_min_length = 0.03f;   // inliers must span this much along the axis
   float stem_max_radius = 0.012f;  // wider is a leaf or a wall, not a stem
   int stem_fit_iterations = 300;   // RANSAC line hypotheses (seeded by `seed`)
-  // The peduncle trace's free part (from where it leaves the fruit to its
-  // last node clear of the stem, plus a voxel) must be this long, and thin:
+  // The peduncle trace's free part (from where it leaves the fruit to the
+  // last node of its first stretch clear of the stem, plus a voxel) must be
+  // this long, and thin:
   // lower median width at most mu_w + stem_min_width_sigmas sigma_w. Shorter free
   // parts are too short to cut clear of the stem.
   float trace_min_free_length = 0.003f;

@@ -142,7 +142,10 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   std::vector<float> widths;
   for (int k = 1; k + 1 < m; ++k) {
     const SliceNode& node = g.nodes[k];
-    if (stem.distance(node.center) - stem.radius < config.min_stem_clearance) continue;
+    if (stem.distance(node.center) - stem.radius < config.min_stem_clearance) {
+      if (!positions.empty()) break;  // the free part has met the stem
+      continue;
+    }
     positions.push_back(k);
     widths.push_back(node.width);
     // A node at the attachment is part of the free part (its width and
@@ -155,8 +158,11 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   g.width_axis = widthAxisFor(g.axis, in.view_axis);
   d.choice.path = 0;
   // The free part runs from the attachment (node 0, where the path leaves
-  // the fruit) to the last node clear of the stem: a short peduncle may hold
-  // a single clear node, and that node is a cut.
+  // the fruit) to the last node of its first stretch clear of the stem: a
+  // short peduncle may hold a single clear node, and that node is a cut.
+  // Nodes clear of the stem again after it (a trace running along the
+  // stem's side, a fit a little off) are no part of it: counted in, they
+  // made a longer free part and pulled the cut to the stem (table1 seed 6).
   if (positions.empty() || g.nodes[positions.back()].distance + voxel < config.trace_min_free_length) {
     d.choice.reason = "the traced peduncle is too short to cut clear of the stem";
     return d;
@@ -177,7 +183,10 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   if (config.trace_cut == "middle") {
     // The node nearest the middle of the traced length; widths on a single
     // view of a 3 mm voxel chain are too noisy to pull the cut off-centre.
-    const float middle = 0.5f * g.nodes[m - 1].distance;
+    // The middle of the way from the attachment to where the free part meets
+    // the stem, not of the whole trace: beyond that the trace may run along
+    // the stem's side, every node there within the clearance.
+    const float middle = 0.5f * g.nodes[positions.back() + 1].distance;
     int best = -1;
     for (int k : positions)
       if (d.node_roles[k] == NodeRole::Peduncle &&
