@@ -88,6 +88,26 @@ TEST(StemModel, ALeafAloneIsNoStem) {
   EXPECT_FALSE(stem.reason.empty());
 }
 
+// Isolated voxels a line happens to thread (leaf tips, background specks
+// every 6 mm over 10 cm) are no stem, however straight: too few inliers
+// per voxel length. Without that test the same voxels pass as one.
+TEST(StemModel, AScatterAlongALineIsNoStem) {
+  Cloud c;
+  for (float y = -0.06f; y <= 0.04f; y += 0.006f)
+    for (int k = 0; k < 3; ++k) {  // a few points in one voxel
+      c.points.emplace_back(0.02f + 0.0003f * static_cast<float>(k), y, 0.45f);
+      c.colors.push_back(kGreen);
+    }
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.0025f, 1);
+  const StemModel scatter = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, 1);
+  EXPECT_FALSE(scatter.found);
+  EXPECT_NE(scatter.reason.find("too sparse"), std::string::npos) << scatter.reason;
+  DetectorConfig any_density;
+  any_density.stem_min_inliers_per_voxel = 0.f;
+  EXPECT_TRUE(fitStem(g, allVoxels(g), kUp, kView, any_density, 1).found);
+}
+
 TEST(StemModel, TheSameSeedGivesTheSameStem) {
   Cloud c;
   addVisibleTube(c, {0.f, 0.03f, 0.4f}, {0.01f, -0.1f, 0.4f}, 0.005f, kGreen);

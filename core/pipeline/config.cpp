@@ -54,6 +54,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("stem_band_depth", c.stem_band_depth);
   v("stem_refit_band_depth", c.stem_refit_band_depth);
   v("stem_min_length", c.stem_min_length);
+  v("stem_min_inliers_per_voxel", c.stem_min_inliers_per_voxel);
   v("stem_max_radius", c.stem_max_radius);
   v("stem_fit_iterations", c.stem_fit_iterations);
   v("trace_min_free_length", c.trace_min_free_length);
@@ -160,6 +161,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   positive(c.stem_band_depth, "stem_band_depth");
   positive(c.stem_refit_band_depth, "stem_refit_band_depth");
   positive(c.stem_min_length, "stem_min_length");
+  if (!(std::isfinite(c.stem_min_inliers_per_voxel) && c.stem_min_inliers_per_voxel >= 0.f))
+    throw InputError(origin, "'stem_min_inliers_per_voxel' must be >= 0 (0 = any)");
   positive(c.stem_max_radius, "stem_max_radius");
   if (c.stem_fit_iterations < 1 || c.stem_fit_iterations > 100000)
     throw InputError(origin, "'stem_fit_iterations' must be from 1 to 100000");

@@ -97,9 +97,10 @@ struct DetectorConfig {
   // in depth (five table1 seeds: median angle error 1.0 -> 0.8 degrees,
   // 95th percentile 4.6 -> 3.1).
   float stem_refit_band_depth = 0.010f;
-  float stem_min_length = 0.03f;   // inliers must span this much along the axis
-  float stem_max_radius = 0.012f;  // wider is a leaf or a wall, not a stem
-  int stem_fit_iterations = 300;   // RANSAC line hypotheses (seeded by `seed`)
+  float stem_min_length = 0.03f;           // inliers must span this much along the axis
+  float stem_min_inliers_per_voxel = 3.f;  // inliers per dense voxel length along the axis, at least
+  float stem_max_radius = 0.012f;          // wider is a leaf or a wall, not a stem
+  int stem_fit_iterations = 300;           // RANSAC line hypotheses (seeded by `seed`)
   // The peduncle trace's free part (from where it leaves the fruit to the
   // last node of its first stretch clear of the stem, plus a voxel) must be
   // this long, and thin:

@@ -163,6 +163,14 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
       m.reason = "the most stem-like line of voxels is too short to be the stem";
       return m;
     }
+    // A stem's visible face is a surface several voxels wide: along its axis
+    // it holds several inliers per voxel length (table1: at least 5.3 for
+    // the fits on the true stem), a scatter of voxels across leaves and
+    // background a line happens to thread holds one or two.
+    if (static_cast<float>(m.inliers) < config.stem_min_inliers_per_voxel * m.length / dense.voxelSize()) {
+      m.reason = "the most stem-like line of voxels is too sparse to be the stem (a scatter, not a surface)";
+      return m;
+    }
     if (m.radius > config.stem_max_radius) {
       m.reason = "the most stem-like line of voxels is too wide to be a stem";
       return m;
