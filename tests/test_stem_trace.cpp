@@ -78,6 +78,22 @@ TEST(StemModel, FitsTheStemBesideALeafNotTheLeaf) {
   EXPECT_GT(stem.length, 0.1f);
 }
 
+// A leaf lying against the stem's side over 70 of its 130 mm fills the
+// shell beside the band more than the whole-band test allows; over the
+// rest the shells are free, so it is a stem beside a leaf, not a leaf
+// (without the test by stretches the fit is rejected as a leaf).
+TEST(StemModel, AStemWithALeafAgainstPartOfItIsTheStem) {
+  Cloud c;
+  const Eigen::Vector3f axis_top(0.02f, -0.10f, 0.45f), axis_bottom(0.02f, 0.03f, 0.45f);
+  addVisibleTube(c, axis_bottom, axis_top, 0.006f, kGreen);
+  addLeaf(c, {-0.004f, -0.09f, 0.444f}, 0.018f, 0.07f);  // 6 to 24 mm left of the axis, level with its front
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 0.0025f, 1);
+  const StemModel stem = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, 1);
+  ASSERT_TRUE(stem.found) << stem.reason;
+  EXPECT_LT(stem.distance(Eigen::Vector3f(0.02f, -0.03f, 0.45f)), 0.0025f);
+}
+
 TEST(StemModel, ALeafAloneIsNoStem) {
   Cloud c;
   addLeaf(c, {-0.03f, -0.05f, 0.44f}, 0.06f, 0.06f);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace cutpoint {
 
@@ -23,6 +24,15 @@ constexpr float kEdgeVoxelShare = 0.2f;
 // axis by a fraction of a degree, a third not at all (table1, five seeds).
 constexpr int kRefitPasses = 2;
 constexpr std::size_t kMinRefitInliers = 10;  // fewer: keep the wider band's fit
+// A leaf beside the stem fills a shell over part of the stem's length, a
+// strip of leaf taken for a stem over all of it: a band this long whose
+// shells are free over this share of its stretches is a stem beside a leaf,
+// whatever its shells hold in all (table1 seeds 1, 2, 3, 6: 6 fits on the
+// true stem, 80-100 mm long, free over 40-70 % of 10 mm stretches, against
+// 36 off any target's stem, of which 1 as long and as free).
+constexpr float kStretch = 0.01f;
+constexpr int kMinStretchesBesideLeaf = 8;
+constexpr float kMinFreeShareBesideLeaf = 0.4f;
 
 // Across the line of sight (`lateral`) and along it (`depth`), both
 // perpendicular to the line direction `d`.
@@ -78,6 +88,33 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
       left += in_depth & (l < -band) & (l >= -shell_edge);
     }
     shell = 2 * std::max(left, right);
+  };
+
+  // Whether the band about the line through p along d, from lo to hi along
+  // it, has both shells as free as the whole-band test asks over enough of
+  // its 10 mm stretches (kMinStretchesBesideLeaf, kMinFreeShareBesideLeaf).
+  auto freeOverEnoughStretches = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& d, float lo, float hi) {
+    Eigen::Vector3f lateral, depth;
+    bandFrame(d, view_axis, lateral, depth);
+    const int bins = std::max(1, static_cast<int>(std::ceil((hi - lo) / kStretch)));
+    std::vector<int> in(bins, 0), left(bins, 0), right(bins, 0);
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3f r = c[k] - p;
+      const int b = static_cast<int>(std::floor((r.dot(d) - lo) / kStretch));
+      if (b < 0 || b >= bins || std::abs(r.dot(depth)) > depth_band) continue;
+      const float l = r.dot(lateral);
+      in[b] += std::abs(l) <= band;
+      right[b] += l > band && l <= 2.f * band;
+      left[b] += l < -band && l >= -2.f * band;
+    }
+    int stretches = 0, free = 0;
+    for (int b = 0; b < bins; ++b) {
+      if (in[b] == 0) continue;
+      ++stretches;
+      free += 2.f * static_cast<float>(std::max(left[b], right[b])) <= kMaxShellDensity * static_cast<float>(in[b]);
+    }
+    return stretches >= kMinStretchesBesideLeaf &&
+           static_cast<float>(free) >= kMinFreeShareBesideLeaf * static_cast<float>(stretches);
   };
 
   // One search among the lines within a tilt of `u` (cosine cos_tilt).
@@ -179,8 +216,10 @@ StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, co
     // kMaxShellDensity of the band's density or more, over the whole candidate
     // set) make it a strip of a leaf, not a stem.
     int in = 0, shell = 0;
-    count(mean + 0.5f * (q05 + q95) * lateral, d, 1, in, shell);
-    if (static_cast<float>(shell) > kMaxShellDensity * static_cast<float>(in)) {
+    const Eigen::Vector3f on_axis = mean + 0.5f * (q05 + q95) * lateral;
+    count(on_axis, d, 1, in, shell);
+    if (static_cast<float>(shell) > kMaxShellDensity * static_cast<float>(in) &&
+        !freeOverEnoughStretches(on_axis, d, lo, hi)) {
       m.reason = "the most stem-like line of voxels has a surface beside it (a leaf, not a stem)";
       return m;
     }
