@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "cutpoint/eval/evaluation.h"
 #include "cutpoint/io/cloud_io.h"
@@ -52,6 +53,10 @@ std::vector<int> allVoxels(const VoxelGrid& g) {
   std::vector<int> v(g.size());
   for (int i = 0; i < g.size(); ++i) v[i] = i;
   return v;
+}
+
+float degreesOffUp(const StemModel& m) {
+  return std::acos(std::min(1.f, std::abs(m.direction.dot(kUp)))) * 180.f / static_cast<float>(M_PI);
 }
 
 float distanceToSegment(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
@@ -152,9 +157,6 @@ TEST(StemModel, AnUprightStemWinsOverAFullerLeaningLine) {
   addVisibleTube(both, lean_bottom, lean_top, 0.006f, kGreen);
   finish(both);
   const VoxelGrid g = VoxelGrid::build(both, 0.0025f, 1);
-  const auto degreesOffUp = [](const StemModel& m) {
-    return std::acos(std::min(1.f, std::abs(m.direction.dot(kUp)))) * 180.f / static_cast<float>(M_PI);
-  };
   DetectorConfig one_search;
   one_search.stem_preferred_tilt_deg = one_search.stem_max_tilt_deg;
   for (std::uint32_t seed = 1; seed <= 3; ++seed) {
@@ -188,9 +190,6 @@ TEST(StemModel, APeduncleInFrontOfTheStemDoesNotTiltItsAxis) {
   const VoxelGrid g = VoxelGrid::build(c, 0.0025f, 1);
   DetectorConfig without_refit;
   without_refit.stem_refit_band_depth = without_refit.stem_band_depth;
-  const auto degreesOffUp = [](const StemModel& m) {
-    return std::acos(std::min(1.f, std::abs(m.direction.dot(kUp)))) * 180.f / static_cast<float>(M_PI);
-  };
   for (std::uint32_t seed = 1; seed <= 3; ++seed) {
     const StemModel refitted = fitStem(g, allVoxels(g), kUp, kView, DetectorConfig{}, seed);
     const StemModel first = fitStem(g, allVoxels(g), kUp, kView, without_refit, seed);
@@ -530,6 +529,33 @@ TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
   expectCutOnThePeduncle(s, nullptr, config);
 }
 
+// A table1 scene made by the generator and read back through its files, as
+// `cutpoint detect` meets it (RGB-D PNGs).
+struct GeneratedCapture {
+  synth::GeneratedScene scene;
+  Capture capture;
+};
+GeneratedCapture generatedTable1Scene(std::uint64_t seed, std::size_t index, const char* dir_name) {
+  synth::PlanRequest request;
+  request.preset = "table1";
+  request.seed = seed;
+  const std::vector<synth::ScenePlan> plans = synth::planScenes(request);
+  if (plans.size() <= index) throw std::runtime_error("table1 plans fewer scenes than asked");
+  const std::filesystem::path dir = freshDir(dir_name);
+  GeneratedCapture out{synth::generateScene(plans[index]), {}};
+  synth::writeScene(out.scene, plans[index], dir.string());
+  out.capture = loadCapture((dir / (plans[index].name + ".rgbd.json")).string());
+  return out;
+}
+
+// The accepted cutting points of a trace, scored against the ground truth.
+SceneScore scoreAccepted(const Trace& t, const GroundTruth& gt) {
+  std::vector<Eigen::Vector3d> points;
+  for (const TargetTrace& target : t.targets)
+    if (target.accepted) points.push_back(target.cutting_point.cast<double>());
+  return scoreScene(gt, points);
+}
+
 // Table1 seed 6, scene 139, target 1: a peduncle that runs along its stem's
 // side over its last third; the fit is 1.7 mm off and its radius 0.8 mm
 // small, so part of that stretch reads as clear of the stem. With it counted
@@ -538,22 +564,11 @@ TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
 // (Made by the generator: if a generator change moves this scene, pick
 // another stem cut of a held-out seed from `eval --csv`.)
 TEST(TracedPeduncle, AFreePartEndsWhereItFirstMeetsTheStem) {
-  synth::PlanRequest request;
-  request.preset = "table1";
-  request.seed = 6;
-  const std::vector<synth::ScenePlan> plans = synth::planScenes(request);
-  ASSERT_GT(plans.size(), 139u);
-  const std::filesystem::path dir = freshDir("free_part_meets_stem");
-  const synth::GeneratedScene scene = synth::generateScene(plans[139]);
-  ASSERT_EQ(scene.gt.targets.size(), 2u);
-  synth::writeScene(scene, plans[139], dir.string());
-  const Capture capture = loadCapture((dir / (plans[139].name + ".rgbd.json")).string());
+  const GeneratedCapture g = generatedTable1Scene(6, 139, "free_part_meets_stem");
+  ASSERT_EQ(g.scene.gt.targets.size(), 2u);
   const Trace t = Detector::fromConfig(DetectorConfig{})
-                      .run(std::make_shared<const Cloud>(capture.cloud), capture.up.value_or(scene.up));
-  std::vector<Eigen::Vector3d> points;
-  for (const TargetTrace& target : t.targets)
-    if (target.accepted) points.push_back(target.cutting_point.cast<double>());
-  const SceneScore score = scoreScene(scene.gt, points);
+                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
+  const SceneScore score = scoreAccepted(t, g.scene.gt);
   EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
   EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
   EXPECT_TRUE(score.target_detected[1]);
@@ -566,30 +581,18 @@ TEST(TracedPeduncle, AFreePartEndsWhereItFirstMeetsTheStem) {
 // goes round by the peduncle. (Made by the generator: if a generator change
 // moves this scene, pick another "too short" miss from `eval --csv`.)
 TEST(TracedPeduncle, AChainTooShortToCutAtAContactIsBarredLikeTheContact) {
-  synth::PlanRequest request;
-  request.preset = "table1";
-  request.seed = 3;
-  const std::vector<synth::ScenePlan> plans = synth::planScenes(request);
-  ASSERT_GT(plans.size(), 24u);
-  // Through the files, as `cutpoint detect` meets the scene (RGB-D PNGs).
-  const std::filesystem::path dir = freshDir("too_short_at_contact");
-  const synth::GeneratedScene scene = synth::generateScene(plans[24]);
-  ASSERT_FALSE(scene.gt.targets.empty());
-  synth::writeScene(scene, plans[24], dir.string());
-  const Capture capture = loadCapture((dir / (plans[24].name + ".rgbd.json")).string());
-  const auto cloud = std::make_shared<const Cloud>(capture.cloud);
+  const GeneratedCapture g = generatedTable1Scene(3, 24, "too_short_at_contact");
+  ASSERT_FALSE(g.scene.gt.targets.empty());
+  const auto cloud = std::make_shared<const Cloud>(g.capture.cloud);
   // The shipped statistics and colour model, as `cutpoint detect` runs.
   auto detectedTargetZero = [&](const DetectorConfig& config, std::string& reason) {
-    const Trace t = Detector::fromConfig(config).run(cloud, capture.up.value_or(scene.up));
-    std::vector<Eigen::Vector3d> points;
-    for (const TargetTrace& target : t.targets)
-      if (target.accepted) points.push_back(target.cutting_point.cast<double>());
-    const SceneScore score = scoreScene(scene.gt, points);
+    const Trace t = Detector::fromConfig(config).run(cloud, g.capture.up.value_or(g.scene.up));
+    const SceneScore score = scoreAccepted(t, g.scene.gt);
     EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
     EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
     reason.clear();
     for (const TargetTrace& target : t.targets)
-      if ((target.fruit_top.cast<double>() - scene.gt.targets[0].fruit_top).norm() < 0.02) reason = target.reason;
+      if ((target.fruit_top.cast<double>() - g.scene.gt.targets[0].fruit_top).norm() < 0.02) reason = target.reason;
     return bool(score.target_detected[0]);
   };
   DetectorConfig config;
