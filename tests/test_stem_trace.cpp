@@ -574,6 +574,24 @@ TEST(TracedPeduncle, AFreePartEndsWhereItFirstMeetsTheStem) {
   EXPECT_TRUE(score.target_detected[1]);
 }
 
+// Table1 seed 7, scene 125: a ripe truss that is no target (too few
+// visible peduncle points) beside target 0. With d(n)'s expected value at
+// half the whole trace its chain held a node within the statistics and
+// was cut, a false positive; centred, as the cut is, on half the way to
+// where the free part meets the stem, its lowest D is 9.35, over the 9.21
+// limit. (A marginal case made by the generator: if a generator change
+// moves it, pick another from `eval --csv`.)
+TEST(TracedPeduncle, DIsCentredWhereTheCutAims) {
+  const GeneratedCapture g = generatedTable1Scene(7, 125, "d_centred_on_free_part");
+  ASSERT_FALSE(g.scene.gt.targets.empty());
+  const Trace t = Detector::fromConfig(DetectorConfig{})
+                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
+  const SceneScore score = scoreAccepted(t, g.scene.gt);
+  EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(score.target_detected[0]);
+}
+
 // Table1 seed 3, scene 24: a fruit 1 mm from its stem, whose peduncle leaves
 // the top 10 mm from the stem. The nearest junction's path crosses a green
 // patch between fruit and stem, long enough to evaluate but with no node

@@ -125,12 +125,30 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   d.paths.total_paths = d.paths.longest_paths = 1;
   d.paths.longest_length = m;
 
-  // "middle": d(n) is expected at half the traced length, not at the
-  // statistics' mu_d, so the cut falls mid-way between fruit and stem
-  // whatever the peduncle's length.
+  // The nodes clear of the stem, and where the free part meets it: the
+  // first node within min_stem_clearance after a clear one (the stem node
+  // when none is). Nodes clear again after it (a trace running along the
+  // stem's side, a fit a little off) are no part of the free part: counted
+  // in, they made a longer free part and pulled the cut to the stem (table1
+  // seed 6).
+  std::vector<bool> clear(m, false);
+  int meets = m - 1;
+  bool clear_seen = false;
+  for (int k = 1; k + 1 < m; ++k) {
+    clear[k] = stem.distance(g.nodes[k].center) - stem.radius >= config.min_stem_clearance;
+    if (!clear[k] && clear_seen) {
+      meets = k;
+      break;
+    }
+    clear_seen = clear_seen || clear[k];
+  }
+  // "middle": d(n) is expected at half the way from the attachment to where
+  // the free part meets the stem, not at the statistics' mu_d, so the cut
+  // falls mid-way between fruit and stem whatever the peduncle's length.
+  const float middle = 0.5f * g.nodes[meets].distance;
   if (config.trace_cut == "middle") {
     PeduncleStats centered = stats;
-    centered.mu_d = 0.5 * g.nodes[m - 1].distance;
+    centered.mu_d = 0.5 * g.nodes[meets].distance;
     for (SliceNode& node : g.nodes) node.mahalanobis = mahalanobis(centered, node.width, node.distance);
   }
   // Roles along the chain; the cut may only fall on a thin node clear of
@@ -140,12 +158,9 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   d.node_roles[m - 1] = NodeRole::Stem;
   std::vector<int> positions;
   std::vector<float> widths;
-  for (int k = 1; k + 1 < m; ++k) {
+  for (int k = 1; k < meets; ++k) {
+    if (!clear[k]) continue;
     const SliceNode& node = g.nodes[k];
-    if (stem.distance(node.center) - stem.radius < config.min_stem_clearance) {
-      if (!positions.empty()) break;  // the free part has met the stem
-      continue;
-    }
     positions.push_back(k);
     widths.push_back(node.width);
     // A node at the attachment is part of the free part (its width and
@@ -158,11 +173,8 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   g.width_axis = widthAxisFor(g.axis, in.view_axis);
   d.choice.path = 0;
   // The free part runs from the attachment (node 0, where the path leaves
-  // the fruit) to the last node of its first stretch clear of the stem: a
-  // short peduncle may hold a single clear node, and that node is a cut.
-  // Nodes clear of the stem again after it (a trace running along the
-  // stem's side, a fit a little off) are no part of it: counted in, they
-  // made a longer free part and pulled the cut to the stem (table1 seed 6).
+  // the fruit) to the last clear node before it meets the stem: a short
+  // peduncle may hold a single clear node, and that node is a cut.
   if (positions.empty() || g.nodes[positions.back()].distance + voxel < config.trace_min_free_length) {
     d.choice.reason = "the traced peduncle is too short to cut clear of the stem";
     return d;
@@ -181,12 +193,8 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   std::vector<double> values;
   for (int k : positions) values.push_back(g.nodes[k].mahalanobis);
   if (config.trace_cut == "middle") {
-    // The node nearest the middle of the traced length; widths on a single
-    // view of a 3 mm voxel chain are too noisy to pull the cut off-centre.
-    // The middle of the way from the attachment to where the free part meets
-    // the stem, not of the whole trace: beyond that the trace may run along
-    // the stem's side, every node there within the clearance.
-    const float middle = 0.5f * g.nodes[positions.back() + 1].distance;
+    // The node nearest that middle; widths on a single view of a 3 mm
+    // voxel chain are too noisy to pull the cut off-centre.
     int best = -1;
     for (int k : positions)
       if (d.node_roles[k] == NodeRole::Peduncle &&
