@@ -556,6 +556,19 @@ SceneScore scoreAccepted(const Trace& t, const GroundTruth& gt) {
   return scoreScene(gt, points);
 }
 
+// The default detector on a generated table1 scene: no stem cut, no false
+// positive, and ground-truth target `target` detected.
+void expectDetectedCleanly(std::uint64_t seed, std::size_t index, const char* dir_name, std::size_t target) {
+  const GeneratedCapture g = generatedTable1Scene(seed, index, dir_name);
+  ASSERT_GT(g.scene.gt.targets.size(), target);
+  const Trace t = Detector::fromConfig(DetectorConfig{})
+                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
+  const SceneScore score = scoreAccepted(t, g.scene.gt);
+  EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(score.target_detected[target]);
+}
+
 // Table1 seed 6, scene 139, target 1: a peduncle that runs along its stem's
 // side over its last third; the fit is 1.7 mm off and its radius 0.8 mm
 // small, so part of that stretch reads as clear of the stem. With it counted
@@ -564,14 +577,7 @@ SceneScore scoreAccepted(const Trace& t, const GroundTruth& gt) {
 // (Made by the generator: if a generator change moves this scene, pick
 // another stem cut of a held-out seed from `eval --csv`.)
 TEST(TracedPeduncle, AFreePartEndsWhereItFirstMeetsTheStem) {
-  const GeneratedCapture g = generatedTable1Scene(6, 139, "free_part_meets_stem");
-  ASSERT_EQ(g.scene.gt.targets.size(), 2u);
-  const Trace t = Detector::fromConfig(DetectorConfig{})
-                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
-  const SceneScore score = scoreAccepted(t, g.scene.gt);
-  EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
-  EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
-  EXPECT_TRUE(score.target_detected[1]);
+  expectDetectedCleanly(6, 139, "free_part_meets_stem", 1);
 }
 
 // Table1 seed 7, scene 125: a ripe truss that is no target (too few
@@ -581,16 +587,7 @@ TEST(TracedPeduncle, AFreePartEndsWhereItFirstMeetsTheStem) {
 // where the free part meets the stem, its lowest D is 9.35, over the 9.21
 // limit. (A marginal case made by the generator: if a generator change
 // moves it, pick another from `eval --csv`.)
-TEST(TracedPeduncle, DIsCentredWhereTheCutAims) {
-  const GeneratedCapture g = generatedTable1Scene(7, 125, "d_centred_on_free_part");
-  ASSERT_FALSE(g.scene.gt.targets.empty());
-  const Trace t = Detector::fromConfig(DetectorConfig{})
-                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
-  const SceneScore score = scoreAccepted(t, g.scene.gt);
-  EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
-  EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
-  EXPECT_TRUE(score.target_detected[0]);
-}
+TEST(TracedPeduncle, DIsCentredWhereTheCutAims) { expectDetectedCleanly(7, 125, "d_centred_on_free_part", 0); }
 
 // Table1 seed 3, scene 24: a fruit 1 mm from its stem, whose peduncle leaves
 // the top 10 mm from the stem. The nearest junction's path crosses a green
