@@ -433,8 +433,10 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
       const ProcessRun pcl = runProcess({self, "--pcl-first-steps", file.file});
       // The program says "refused" after its count where PCL refused a grid.
       const char* pcl_row = "PCL first steps program (load + 2 VoxelGrid + clusters): CPU";
-      if (pcl.status == 0 && pcl.out.find("refused") == std::string::npos) process.add(pcl_row, pcl.cpu_ms);
-      if (pcl.status == 0 && pcl.out.find("refused") != std::string::npos) refused_captures[pcl_row] += 1;
+      if (pcl.status == 0 && pcl.out.find("refused") == std::string::npos)
+        process.add(pcl_row, pcl.cpu_ms);
+      else if (pcl.status == 0)
+        refused_captures[pcl_row] += 1;
     }
   }
   const std::string head = name + ": " + std::to_string(files.size()) + " capture(s) (" + size + "), " +

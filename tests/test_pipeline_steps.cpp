@@ -233,10 +233,10 @@ TEST(VoxelGrid, BothNumberingsMatchTheDefinitionOnNoisyFrames) {
 // buffer. A count too small (or a cloud changed after loading) only makes
 // the buffer grow, in the pass, keeping the cells written before: the grid
 // is the definition's whatever the count. Each build runs on a fresh thread,
-// whose scratch starts empty, so the growth runs, and on a frame of several
-// blocks of points it keeps cells (the test fails when it drops them).
+// whose scratch starts empty, so the growth runs, and with cells already
+// written when it does (the test fails when the growth drops them).
 TEST(VoxelGrid, AWrongFiniteCountOnlyCostsAGrowth) {
-  Cloud c = noisyFrame(320, 240, 5u, true);  // several blocks of points
+  Cloud c = noisyFrame(320, 240, 5u, true);
   const std::size_t finite = c.countFinite();
   for (const std::size_t count : {std::size_t(0), std::size_t(1), finite / 2, finite, c.size()}) {
     c.finite_count = count;
