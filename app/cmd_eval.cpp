@@ -159,6 +159,7 @@ std::vector<SceneScore> runScene(const EvalScene& scene, const std::vector<Metho
     if (!paper) paper = d.paper->run(cloud, up);
     return *paper;
   };
+  const std::vector<int> fruit_points = fruitPointsInView(scene.gt, cloud->points);
   std::vector<SceneScore> scores;
   for (const Method& m : methods) {
     MethodRun run;
@@ -183,6 +184,7 @@ std::vector<SceneScore> runScene(const EvalScene& scene, const std::vector<Metho
     }
     s.rejections = std::move(run.rejections);
     s.clusters = std::move(run.clusters);
+    s.target_fruit_points = fruit_points;
     s.notes = std::move(run.notes);
     scores.push_back(std::move(s));
   }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "cli_run.h"
@@ -114,6 +115,32 @@ TEST(EvalTable, AFruitInsideAClusterToppedElsewhereIsToldApart) {
   touching.clusters.push_back(
       cluster(Vector3d(0, -0.06, 0.38), {Vector3d(0.026, 0.02, 0.4)}));  // one voxel at the edge
   EXPECT_EQ(missReason(touching, 0), "nothing reported at this fruit (no tomato cluster found there)");
+}
+
+// A target whose fruit has hardly a point of the cloud inside it (below the
+// frame's edge, or behind a leaf) is told apart from a fruit in view that
+// no cluster holds; points outside the sphere and NaN points do not count.
+TEST(EvalTable, AFruitOutOfViewIsToldApart) {
+  GroundTruth gt = straightTarget("short");
+  gt.targets[0].fruit_radius_m = 0.02;  // centre (0, 0.02, 0.4)
+  GroundTruthTarget no_sphere = gt.targets[0];
+  no_sphere.fruit_radius_m = 0;
+  gt.targets.push_back(no_sphere);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Eigen::Vector3f> points{Eigen::Vector3f(0, 0.02f, 0.39f),    // inside
+                                      Eigen::Vector3f(0.019f, 0.02f, 0.4f),  // inside, near the surface
+                                      Eigen::Vector3f(0.021f, 0.02f, 0.4f),  // just outside
+                                      Eigen::Vector3f(nan, nan, nan), Eigen::Vector3f(0, -0.05f, 0.4f)};
+  EXPECT_EQ(fruitPointsInView(gt, points), (std::vector<int>{2, -1}));
+
+  SceneScore hidden = scoreScene(gt, {});
+  hidden.target_fruit_points = {kMinFruitPointsInView - 1, -1};
+  EXPECT_EQ(missReason(hidden, 0),
+            "its fruit is out of view: hardly a point of the cloud inside it (outside the image or hidden)");
+  EXPECT_EQ(missReason(hidden, 1), "nothing reported at this fruit (no tomato cluster found there)");
+  SceneScore seen = scoreScene(gt, {});
+  seen.target_fruit_points = {kMinFruitPointsInView, -1};
+  EXPECT_EQ(missReason(seen, 0), "nothing reported at this fruit (no tomato cluster found there)");
 }
 
 TEST(EvalCommand, OneTableForEveryMethod) {

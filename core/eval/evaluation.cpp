@@ -439,6 +439,22 @@ const SceneScore::FoundCluster* clusterHolding(const SceneScore& s, int i) {
 
 }  // namespace
 
+std::vector<int> fruitPointsInView(const GroundTruth& gt, const std::vector<Eigen::Vector3f>& points) {
+  std::vector<int> counts;
+  for (const GroundTruthTarget& t : gt.targets) {
+    if (t.fruit_radius_m <= 0 || t.fruit_center.isZero()) {
+      counts.push_back(-1);
+      continue;
+    }
+    const Eigen::Vector3f center = t.fruit_center.cast<float>();
+    const float reach = static_cast<float>(t.fruit_radius_m);
+    int inside = 0;
+    for (const Eigen::Vector3f& p : points) inside += (p - center).squaredNorm() <= reach * reach;  // NaN: false
+    counts.push_back(inside);
+  }
+  return counts;
+}
+
 std::string missReason(const SceneScore& s, int i, const MatchRules& rules) {
   if (i < 0 || i >= static_cast<int>(s.target_detected.size()) || s.target_detected[i]) return "";
   if (s.prediction_missing) return "no prediction file";
@@ -466,6 +482,9 @@ std::string missReason(const SceneScore& s, int i, const MatchRules& rules) {
         holder && (holder->fruit_top - top).norm() > rules.rejected_fruit_radius_m)
       return "its fruit is in a cluster whose top is another fruit's (two trusses in one cluster)";
   }
+  if (i < static_cast<int>(s.target_fruit_points.size()) && s.target_fruit_points[i] >= 0 &&
+      s.target_fruit_points[i] < kMinFruitPointsInView)
+    return "its fruit is out of view: hardly a point of the cloud inside it (outside the image or hidden)";
   return "nothing reported at this fruit (no tomato cluster found there)";
 }
 

@@ -53,6 +53,15 @@ struct PolylineProjection {
 PolylineProjection projectOntoPolyline(const std::vector<Eigen::Vector3d>& polyline, const Eigen::Vector3d& p);
 double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p);
 
+// Per target of `gt`, how many of `points` (a cloud's, NaN where no return)
+// lie inside its fruit's sphere (fruit_radius_m around fruit_center); -1
+// for a target with no fruit sphere. A visible fruit's surface points fall
+// inside it about half the time (depth noise); a fruit with fewer than
+// kMinFruitPointsInView is outside the image or hidden (a few calyx or
+// peduncle points reach into the sphere of a fruit below the frame's edge).
+constexpr int kMinFruitPointsInView = 10;
+std::vector<int> fruitPointsInView(const GroundTruth& gt, const std::vector<Eigen::Vector3f>& points);
+
 // Reported cutting points of one `cutpoint detect` JSON (targets[].cutting_point).
 // Throws InputError naming `file` when it is unreadable or not that shape.
 std::vector<Eigen::Vector3d> loadPredictedPoints(const std::string& file);
@@ -100,6 +109,10 @@ struct SceneScore {
     double voxel_size = 0;
   };
   std::vector<FoundCluster> clusters;
+  // Per target, the cloud's points inside its fruit (fruitPointsInView;
+  // empty when the cloud was not at hand): a fruit with hardly any is
+  // outside the image or hidden, where a fruit-first method cannot start.
+  std::vector<int> target_fruit_points;
   int detected() const;
   int count(PointOutcome outcome) const;
 };
@@ -146,8 +159,10 @@ void writeReportMarkdown(const EvalReport& report, const std::string& file);  //
 // --- Table 1 over several methods, as the paper prints it -------------------
 // Why target `target` of a scored scene was missed, in words that group
 // (numbers dropped): no prediction file, undetectable by the rules, a cut on
-// the stem, a point off the peduncle, the producer's rejection reason, or
-// nothing reported near the fruit. "" when it was detected.
+// the stem, a point off the peduncle, the producer's rejection reason, the
+// fruit in another fruit's cluster, the fruit out of view (where
+// target_fruit_points says so), or nothing reported near the fruit. "" when
+// it was detected.
 std::string missReason(const SceneScore& scene, int target, const MatchRules& rules = {});
 struct MissGroup {
   std::string reason;
