@@ -127,7 +127,7 @@ TEST(EvalTable, AFruitOutOfViewIsToldApart) {
   no_sphere.fruit_radius_m = 0;
   gt.targets.push_back(no_sphere);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::vector<Eigen::Vector3f> points{Eigen::Vector3f(0, 0.02f, 0.39f),    // inside
+  std::vector<Eigen::Vector3f> points{Eigen::Vector3f(0, 0.02f, 0.39f),      // inside
                                       Eigen::Vector3f(0.019f, 0.02f, 0.4f),  // inside, near the surface
                                       Eigen::Vector3f(0.021f, 0.02f, 0.4f),  // just outside
                                       Eigen::Vector3f(nan, nan, nan), Eigen::Vector3f(0, -0.05f, 0.4f)};
