@@ -41,6 +41,7 @@ TEST(Config, RoundTripsEveryKnob) {
   c.max_paths = 17;
   c.trace_contact_passes = 5;
   c.trace_gap_voxels = 2;
+  c.stem_clearance_full_range = 0.6f;
   const std::string f = tempFile("rt.json", "");
   saveConfig(c, f);
   const DetectorConfig back = loadConfig(f);
@@ -70,6 +71,7 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"max_paths": 0})", "at least 1");
   expectError(R"({"trace_contact_passes": -1})", "'trace_contact_passes' must be from 0 to 100");
   expectError(R"({"trace_gap_voxels": 4})", "'trace_gap_voxels' must be from 0 to 3");
+  expectError(R"({"stem_clearance_full_range": -0.5})", "'stem_clearance_full_range' must be >= 0");
   expectError(R"({"seed": -3})", "whole number from 0 to 4294967295");
   expectError(R"({"search_vertical": false, "search_horizontal": false})", "direction");
   EXPECT_THROW(loadConfig("/nonexistent/cfg.json"), InputError);

@@ -618,3 +618,38 @@ TEST(TracedPeduncle, AChainTooShortToCutAtAContactIsBarredLikeTheContact) {
   config.trace_contact_passes = DetectorConfig{}.trace_contact_passes;
   EXPECT_TRUE(detectedTargetZero(config, reason)) << reason;
 }
+
+// No stem cut and no false positive in generated table1 scene `index` of
+// `seed` (whatever its targets' fate).
+void expectNoWrongCut(std::uint64_t seed, std::size_t index, const char* dir_name) {
+  const GeneratedCapture g = generatedTable1Scene(seed, index, dir_name);
+  const Trace t = Detector::fromConfig(DetectorConfig{})
+                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
+  const SceneScore score = scoreAccepted(t, g.scene.gt);
+  EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
+}
+
+// Table1 seed 23, scene 4: a fruit against its stem whose traced path
+// leaves it 2.7 mm from the fitted stem surface and runs up the stem's
+// flank; one node of it read 7 mm clear (the fit a little narrow) and was
+// cut, a false positive. A chain that leaves the fruit where it already
+// meets the stem is no peduncle. (Made by the generator: if a generator
+// change moves this scene, pick another such false positive from `eval
+// --csv`.)
+TEST(TracedPeduncle, AChainLeavingTheFruitAtTheStemIsNotCut) { expectNoWrongCut(23, 4, "leaves_at_the_stem"); }
+
+// Table1 seed 22, scene 120, at 0.61 m: the trace follows a peduncle along
+// the stem's side and its one clear node lies 4.2 mm from the fitted
+// surface but 1.6 mm from the true one (fit radius 5.9 mm against 6.7):
+// at that range the 4 mm clearance must grow with depth
+// (stem_clearance_full_range), or it is a stem cut.
+TEST(TracedPeduncle, StemClearanceGrowsWithRange) {
+  expectNoWrongCut(22, 120, "clearance_by_range");
+  const GeneratedCapture g = generatedTable1Scene(22, 120, "clearance_by_range_off");
+  DetectorConfig fixed;
+  fixed.stem_clearance_full_range = 0.f;
+  const Trace t = Detector::fromConfig(fixed).run(std::make_shared<const Cloud>(g.capture.cloud),
+                                                  g.capture.up.value_or(g.scene.up));
+  EXPECT_EQ(scoreAccepted(t, g.scene.gt).count(PointOutcome::StemCut), 1) << "the case this test guards moved";
+}

@@ -46,6 +46,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("calyx_height", c.calyx_height);
   v("min_stem_clearance", c.min_stem_clearance);
   v("min_fruit_clearance", c.min_fruit_clearance);
+  v("stem_clearance_full_range", c.stem_clearance_full_range);
   v("cut_search", c.cut_search);
   v("max_target_range", c.max_target_range);
   v("stem_max_tilt_deg", c.stem_max_tilt_deg);
@@ -146,6 +147,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'min_stem_clearance' must be >= 0");
   if (!(std::isfinite(c.min_fruit_clearance) && c.min_fruit_clearance >= 0.f))
     throw InputError(origin, "'min_fruit_clearance' must be >= 0");
+  if (!(std::isfinite(c.stem_clearance_full_range) && c.stem_clearance_full_range >= 0.f))
+    throw InputError(origin, "'stem_clearance_full_range' must be >= 0 (0 = never)");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
   if (!(std::isfinite(c.max_target_range) && c.max_target_range >= 0.f))

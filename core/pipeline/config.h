@@ -122,6 +122,12 @@ struct DetectorConfig {
   // the fruit (d(n)): a node at the attachment cuts the calyx, not the
   // peduncle.
   float min_fruit_clearance = 0.001f;
+  // Beyond this depth the trace's stem clearance (min_stem_clearance) grows
+  // in proportion to depth: the fitted radius comes out small by a growing
+  // margin with range (median 0.4 mm at 0.55 to 0.6 m, 1.1 mm at the 5th
+  // percentile beyond 0.6 m), and 4 mm over radius + 3 mm leaves 1 mm for
+  // it (docs/method.md, "Clear of the stem"). 0 = never.
+  float stem_clearance_full_range = 0.55f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
   // Where no path leads from the fruit to the stem, the search runs again
   // with steps that jump up to this many missing dense voxels. 0 = none.

@@ -7,10 +7,21 @@
 #include <limits>
 
 #include "cutpoint/pipeline/cut_selection.h"
+#include "cutpoint/pipeline/geometry.h"
 
 namespace cutpoint {
 
 namespace {
+
+// The clearance a node at `p` keeps from the fitted stem's surface: the
+// configured one, grown in proportion to depth beyond
+// stem_clearance_full_range.
+float stemClearanceAt(const DetectorConfig& config, const Eigen::Vector3f& p) {
+  const float depth = p.dot(kViewAxis);
+  if (config.stem_clearance_full_range <= 0.f || depth <= config.stem_clearance_full_range)
+    return config.min_stem_clearance;
+  return config.min_stem_clearance * depth / config.stem_clearance_full_range;
+}
 
 Eigen::Vector3f widthAxisFor(const Eigen::Vector3f& tangent, const Eigen::Vector3f& view_axis) {
   Eigen::Vector3f w = tangent.cross(view_axis);
@@ -135,7 +146,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   int meets = m - 1;
   bool clear_seen = false;
   for (int k = 1; k + 1 < m; ++k) {
-    clear[k] = stem.distance(g.nodes[k].center) - stem.radius >= config.min_stem_clearance;
+    clear[k] = stem.distance(g.nodes[k].center) - stem.radius >= stemClearanceAt(config, g.nodes[k].center);
     if (!clear[k] && clear_seen) {
       meets = k;
       break;
@@ -175,6 +186,16 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   // The free part runs from the attachment (node 0, where the path leaves
   // the fruit) to the last clear node before it meets the stem: a short
   // peduncle may hold a single clear node, and that node is a cut.
+  // A chain that leaves the fruit where it already meets the stem (its
+  // attachment within trace_stem_contact of the fitted surface, where a
+  // path ends) runs along the stem's side: a fruit against the stem, its
+  // clear nodes the stem's flank where the fit is a little narrow (table1
+  // seeds 1-23: 4 false positives, no hit).
+  if (config.trace_stem_contact > 0.f &&
+      stem.distance(g.nodes[0].center) - stem.radius < config.trace_stem_contact) {
+    d.choice.reason = "the fruit touches the stem where the traced path leaves it";
+    return d;
+  }
   if (positions.empty() || g.nodes[positions.back()].distance + voxel < config.trace_min_free_length) {
     d.choice.reason = "the traced peduncle is too short to cut clear of the stem";
     return d;
