@@ -191,8 +191,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   // path ends) runs along the stem's side: a fruit against the stem, its
   // clear nodes the stem's flank where the fit is a little narrow (table1
   // seeds 1-23: 4 false positives, no hit).
-  if (config.trace_stem_contact > 0.f &&
-      stem.distance(g.nodes[0].center) - stem.radius < config.trace_stem_contact) {
+  if (config.trace_stem_contact > 0.f && stem.distance(g.nodes[0].center) - stem.radius < config.trace_stem_contact) {
     d.choice.reason = "the fruit touches the stem where the traced path leaves it";
     return d;
   }
