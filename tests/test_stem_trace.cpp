@@ -589,14 +589,17 @@ TEST(TracedPeduncle, AFreePartEndsWhereItFirstMeetsTheStem) {
 // moves it, pick another from `eval --csv`.)
 TEST(TracedPeduncle, DIsCentredWhereTheCutAims) { expectDetectedCleanly(7, 125, "d_centred_on_free_part", 0); }
 
-// Table1 seed 3, scene 24: a fruit 1 mm from its stem, whose peduncle leaves
-// the top 10 mm from the stem. The nearest junction's path crosses a green
-// patch between fruit and stem, long enough to evaluate but with no node
-// clear of the stem. Treated as a contact too, it is barred and the search
-// goes round by the peduncle. (Made by the generator: if a generator change
-// moves this scene, pick another "too short" miss from `eval --csv`.)
+// Table1 seed 3, scene 30: a fruit 1 mm from its stem, with an 11 mm
+// peduncle leaving its top 22 mm from the stem's surface. Without the
+// contact passes the chains found leave the fruit's side near the contact
+// (the one reported 15 mm from the top) and reach the stem within a
+// millimetre of trace: too short to cut clear of it. Treated as a contact
+// too, such a chain is barred and the search goes round by the peduncle. (Made by the generator
+// and the shipped colour model: if a change to either moves this scene,
+// pick another target that `eval --csv` reports "too short" with
+// trace_contact_passes 0 and detected with the default.)
 TEST(TracedPeduncle, AChainTooShortToCutAtAContactIsBarredLikeTheContact) {
-  const GeneratedCapture g = generatedTable1Scene(3, 24, "too_short_at_contact");
+  const GeneratedCapture g = generatedTable1Scene(3, 30, "too_short_at_contact");
   ASSERT_FALSE(g.scene.gt.targets.empty());
   const auto cloud = std::make_shared<const Cloud>(g.capture.cloud);
   // The shipped statistics and colour model, as `cutpoint detect` runs.
