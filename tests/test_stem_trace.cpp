@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "cutpoint/eval/evaluation.h"
+#include "cutpoint/io/assets.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/detector.h"
@@ -655,4 +656,27 @@ TEST(TracedPeduncle, StemClearanceGrowsWithRange) {
   const Trace t = Detector::fromConfig(fixed).run(std::make_shared<const Cloud>(g.capture.cloud),
                                                   g.capture.up.value_or(g.scene.up));
   EXPECT_EQ(scoreAccepted(t, g.scene.gt).count(PointOutcome::StemCut), 1) << "the case this test guards moved";
+}
+
+// Table1 seed 12, scene 22: a trace that runs about 65 mm from one fruit
+// to the stem, its middle 32 mm from that fruit and 3 mm from another's
+// surface, was cut there: a false positive. The peduncle
+// statistics put a cut within mu_d + 3 sigma_d (24.8 mm) of the fruit, and
+// a middle beyond that is no peduncle's. With sigma_d widened tenfold the
+// bound no longer holds it and the cut comes back.
+TEST(TracedPeduncle, AWayLongerThanAPeduncleIsNotCut) {
+  const GeneratedCapture g = generatedTable1Scene(12, 22, "longer_than_a_peduncle");
+  const DetectorConfig config;
+  const ColorModel color = ColorModel::load(resolveAsset(config.svm_file), config.color_lut_bits);
+  PeduncleStats stats = loadStats(resolveAsset(config.stats_file));
+  auto falsePositives = [&](const PeduncleStats& s) {
+    const Trace t = Detector(config, s, color)
+                        .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
+    const SceneScore score = scoreAccepted(t, g.scene.gt);
+    EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
+    return score.count(PointOutcome::FalsePositive);
+  };
+  EXPECT_EQ(falsePositives(stats), 0);
+  stats.sigma_d *= 10.0;
+  EXPECT_EQ(falsePositives(stats), 1) << "the case this test guards moved";
 }

@@ -210,6 +210,16 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     d.choice.reason = "peduncle not visible: the way from the fruit to the stem is wider than a peduncle";
     return d;
   }
+  // Centred on the middle, D(n) no longer says how far from the fruit a
+  // peduncle is cut; the statistics still bound that: a middle beyond
+  // mu_d + sqrt(peduncle_max_mahalanobis) sigma_d (24.8 mm for the shipped
+  // ones) is a way longer than a peduncle, round a leaf or over a
+  // neighbouring fruit (table1 seeds 1-12: no hit cut beyond 19.9 mm).
+  if (config.trace_cut == "middle" &&
+      middle - stats.mu_d > std::sqrt(config.peduncle_max_mahalanobis) * stats.sigma_d) {
+    d.choice.reason = "the way from the fruit to the stem is longer than a peduncle (peduncle statistics, mu_d)";
+    return d;
+  }
   std::vector<double> values;
   for (int k : positions) values.push_back(g.nodes[k].mahalanobis);
   if (config.trace_cut == "middle") {
