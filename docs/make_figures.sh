@@ -63,17 +63,28 @@ TABLE1_TMP=$(mktemp -d)
 trap 'rm -rf "$TABLE1_TMP"; case "$DATA" in "$ROOT/data") ;; *) rm -rf "$DATA" ;; esac' EXIT
 TABLE1="$TABLE1_TMP/table1_seed1"  # the figure titles name this folder
 "$CUTPOINT" generate --preset table1 --seed 1 --count 40 --out "$TABLE1" --quiet
-"$CUTPOINT" eval "$TABLE1" --run --method proposed --csv "$TABLE1/eval.csv" >/dev/null
-hit_scene() {  # the first scene whose reported points are all hits, one at least on a $1 target
-  awk -F, -v bin="$1" '$3 == "point" { seen[$2] = 1; if ($6 != "hit") bad[$2] = 1; else if ($5 == bin) ok[$2] = 1 }
-    END { for (s in seen) if (ok[s] && !bad[s]) print s }' "$TABLE1/eval.csv" | sort | head -n 1
+"$CUTPOINT" eval "$TABLE1" --run --method proposed --csv "$TABLE1/eval.csv" --out-pred "$TABLE1/pred" >/dev/null
+hit_scenes() {  # the scenes whose reported points are all hits, one at least on a $1 target ("" = any bin)
+  awk -F, -v bin="$1" '$3 == "point" { seen[$2] = 1; if ($6 != "hit") bad[$2] = 1; else if (bin == "" || $5 == bin) ok[$2] = 1 }
+    END { for (s in seen) if (ok[s] && !bad[s]) print s }' "$TABLE1/eval.csv" | sort
 }
+hit_scene() { hit_scenes "$1" | head -n 1; }
+horizontal_hit_scene() {  # the first all-hit scene, not in $USED, with a cut found in the horizontal direction
+  for s in $(hit_scenes ""); do
+    case " $USED " in *" $s "*) continue ;; esac
+    if grep -q '"direction": "horizontal"' "$TABLE1/pred/proposed/$s.json"; then echo "$s"; return; fi
+  done
+}
+USED=""
 for pair in short:fig11_cut_short medium:fig12_cut_medium long:fig13_cut_long; do
   name=$(hit_scene "${pair%%:*}")
+  USED="$USED $name"
   [ -n "$name" ] || { echo "make_figures.sh: no ${pair%%:*} hit in the table1 draw" >&2; exit 1; }
   close "$TABLE1/$name.rgbd.json" --stage cut --labels --out "$IMG/${pair#*:}.png"
 done
-close "$S3" --stage cut --labels --out "$IMG/fig13b_cut_horizontal.png"
+name=$(horizontal_hit_scene)
+[ -n "$name" ] || { echo "make_figures.sh: no horizontal hit in the table1 draw" >&2; exit 1; }
+close "$TABLE1/$name.rgbd.json" --stage cut --labels --out "$IMG/fig13b_cut_horizontal.png"
 # Mahalanobis curves D(n), w(n), d(n) along the kept path, both directions.
 render "$S1" --stage curve --out "$IMG/curve_medium.png"
 render "$S3" --stage curve --out "$IMG/curve_horizontal.png"
