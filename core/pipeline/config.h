@@ -126,7 +126,7 @@ struct DetectorConfig {
   // in proportion to depth: the fitted radius comes out small by a growing
   // margin with range (median 0.4 mm at 0.55 to 0.6 m, 1.1 mm at the 5th
   // percentile beyond 0.6 m), and 4 mm over radius + 3 mm leaves 1 mm for
-  // it (docs/method.md, "Clear of the stem"). 0 = never.
+  // it (docs/method.md, "Guards on the chain"). 0 = never.
   float stem_clearance_full_range = 0.55f;
   int trace_max_paths = 12;  // junctions with the stem tried, nearest first
   // Where no path leads from the fruit to the stem, the search runs again

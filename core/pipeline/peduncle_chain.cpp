@@ -183,18 +183,18 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   g.axis = (at[m - 1] - at[0]).norm() > 1e-6f ? Eigen::Vector3f((at[m - 1] - at[0]).normalized()) : tangent[0];
   g.width_axis = widthAxisFor(g.axis, in.view_axis);
   d.choice.path = 0;
-  // The free part runs from the attachment (node 0, where the path leaves
-  // the fruit) to the last clear node before it meets the stem: a short
-  // peduncle may hold a single clear node, and that node is a cut.
   // A chain that leaves the fruit where it already meets the stem (its
   // attachment within trace_stem_contact of the fitted surface, where a
   // path ends) runs along the stem's side: a fruit against the stem, its
   // clear nodes the stem's flank where the fit is a little narrow (table1
-  // seeds 1-23: 4 false positives, no hit).
+  // seeds 1-23: 3 false positives fewer, no detection lost).
   if (config.trace_stem_contact > 0.f && stem.distance(g.nodes[0].center) - stem.radius < config.trace_stem_contact) {
     d.choice.reason = "the fruit touches the stem where the traced path leaves it";
     return d;
   }
+  // The free part runs from the attachment (node 0, where the path leaves
+  // the fruit) to the last clear node before it meets the stem: a short
+  // peduncle may hold a single clear node, and that node is a cut.
   if (positions.empty() || g.nodes[positions.back()].distance + voxel < config.trace_min_free_length) {
     d.choice.reason = "the traced peduncle is too short to cut clear of the stem";
     return d;
