@@ -595,10 +595,10 @@ TEST(TracedPeduncle, DIsCentredWhereTheCutAims) { expectDetectedCleanly(7, 125, 
 // contact passes the chains found leave the fruit's side near the contact
 // (the one reported 15 mm from the top) and reach the stem within a
 // millimetre of trace: too short to cut clear of it. Treated as a contact
-// too, such a chain is barred and the search goes round by the peduncle. (Made by the generator
-// and the shipped colour model: if a change to either moves this scene,
-// pick another target that `eval --csv` reports "too short" with
-// trace_contact_passes 0 and detected with the default.)
+// too, such a chain is barred and the search goes round by the peduncle.
+// (Made by the generator and the shipped colour model: if a change to
+// either moves this scene, pick another target that `eval --csv` reports
+// "too short" with trace_contact_passes 0 and detected with the default.)
 TEST(TracedPeduncle, AChainTooShortToCutAtAContactIsBarredLikeTheContact) {
   const GeneratedCapture g = generatedTable1Scene(3, 30, "too_short_at_contact");
   ASSERT_FALSE(g.scene.gt.targets.empty());

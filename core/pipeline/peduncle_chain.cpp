@@ -146,7 +146,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   int meets = m - 1;
   bool clear_seen = false;
   for (int k = 1; k + 1 < m; ++k) {
-    clear[k] = stem.distance(g.nodes[k].center) - stem.radius >= stemClearanceAt(config, g.nodes[k].center);
+    clear[k] = stem.surfaceDistance(g.nodes[k].center) >= stemClearanceAt(config, g.nodes[k].center);
     if (!clear[k] && clear_seen) {
       meets = k;
       break;
@@ -188,7 +188,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   // path ends) runs along the stem's side: a fruit against the stem, its
   // clear nodes the stem's flank where the fit is a little narrow (table1
   // seeds 1-23: 3 false positives fewer, no detection lost).
-  if (config.trace_stem_contact > 0.f && stem.distance(g.nodes[0].center) - stem.radius < config.trace_stem_contact) {
+  if (config.trace_stem_contact > 0.f && stem.surfaceDistance(g.nodes[0].center) < config.trace_stem_contact) {
     d.choice.reason = "the fruit touches the stem where the traced path leaves it";
     return d;
   }

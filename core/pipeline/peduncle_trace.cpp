@@ -110,7 +110,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       const int v = in.region[i];
       bool at_stem = false;
       if (kind[i] == Kind::Free && by_contact)
-        at_stem = stem.distance(grid.centroid(v)) - stem.radius < config.trace_stem_contact;
+        at_stem = stem.surfaceDistance(grid.centroid(v)) < config.trace_stem_contact;
       else if (kind[i] == Kind::Free)
         grid.forEachNeighbour(v, [&](int nb) {
           const int j = local.get(nb);

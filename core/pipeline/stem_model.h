@@ -25,6 +25,8 @@ struct StemModel {
 
   // Distance from `p` to the axis.
   float distance(const Eigen::Vector3f& p) const;
+  // Distance from `p` to the fitted surface (negative inside the stem).
+  float surfaceDistance(const Eigen::Vector3f& p) const { return distance(p) - radius; }
   // Position of `p` along the axis, from `point`.
   float along(const Eigen::Vector3f& p) const;
 };
