@@ -19,6 +19,8 @@ add_library(cutpoint_core
   pipeline/color_model.cpp
   pipeline/config.cpp
   pipeline/cut_selection.cpp
+  pipeline/cut_surroundings.cpp
+  pipeline/depth_smoothing.cpp
   pipeline/detector.cpp
   pipeline/expansion.cpp
   pipeline/geometry.cpp

@@ -42,6 +42,12 @@ TEST(Config, RoundTripsEveryKnob) {
   c.trace_contact_passes = 5;
   c.trace_gap_voxels = 2;
   c.stem_clearance_full_range = 0.6f;
+  c.far_from = 0.8f;
+  c.far_smoothing_tolerance = 0.02f;
+  c.surface_test_band = 0.005f;
+  c.surface_depth_gap = 0.012f;
+  c.surface_open_share = 0.4f;
+  c.surface_stem_margin = 0.002f;
   const std::string f = tempFile("rt.json", "");
   saveConfig(c, f);
   const DetectorConfig back = loadConfig(f);
@@ -72,6 +78,10 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"trace_contact_passes": -1})", "'trace_contact_passes' must be from 0 to 100");
   expectError(R"({"trace_gap_voxels": 4})", "'trace_gap_voxels' must be from 0 to 3");
   expectError(R"({"stem_clearance_full_range": -0.5})", "'stem_clearance_full_range' must be >= 0");
+  expectError(R"({"far_from": -1})", "'far_from' must be >= 0");
+  expectError(R"({"far_smoothing_tolerance": 0})", "positive");
+  expectError(R"({"surface_open_share": 1.5})", "'surface_open_share' must be from 0 to 1");
+  expectError(R"({"surface_depth_gap": -0.01})", "'surface_depth_gap' must be >= 0");
   expectError(R"({"seed": -3})", "whole number from 0 to 4294967295");
   expectError(R"({"search_vertical": false, "search_horizontal": false})", "direction");
   EXPECT_THROW(loadConfig("/nonexistent/cfg.json"), InputError);

@@ -16,9 +16,12 @@
 #include "cutpoint/io/errors.h"
 #include "cutpoint/pipeline/color_model.h"
 #include "cutpoint/pipeline/cut_selection.h"
+#include "cutpoint/pipeline/cut_surroundings.h"
+#include "cutpoint/pipeline/depth_smoothing.h"
 #include "cutpoint/pipeline/expansion.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/slice_graph.h"
+#include "cutpoint/pipeline/stem_model.h"
 #include "cutpoint/pipeline/tomato_clusters.h"
 #include "cutpoint/pipeline/voxel_grid.h"
 #include "scratch_dir.h"
@@ -814,4 +817,141 @@ TEST(CutSelection, TheCutKeepsClearOfTheStemNode) {
   EXPECT_EQ(at_junction.position, at_junction.segment_end);  // right under the stem
   EXPECT_LT(clear.position, at_junction.position);
   EXPECT_LT(g.nodes[clear.node].height, g.nodes[at_junction.node].height);
+}
+
+// --- Far targets: the organized image grid.
+
+namespace {
+
+constexpr float kFx = 600.f, kFy = 590.f, kCx = 40.5f, kCy = 30.25f;  // not the generator's, on purpose
+constexpr int kWidth = 80, kHeight = 60;
+
+// An organized cloud seen through the pinhole above, depth per pixel from
+// `depth` (NaN or <= 0: no return).
+Cloud organizedCloud(const std::function<float(int, int)>& depth) {
+  Cloud c;
+  c.width = kWidth;
+  c.height = kHeight;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < kHeight; ++v)
+    for (int u = 0; u < kWidth; ++u) {
+      const float z = depth(u, v);
+      c.points.push_back(
+          z > 0.f ? Eigen::Vector3f((static_cast<float>(u) - kCx) / kFx * z, (static_cast<float>(v) - kCy) / kFy * z, z)
+                  : Eigen::Vector3f(nan, nan, nan));
+      c.colors.push_back(kGreen);
+    }
+  return c;
+}
+
+std::size_t pixelIndex(int u, int v) { return static_cast<std::size_t>(v) * kWidth + static_cast<std::size_t>(u); }
+
+}  // namespace
+
+TEST(DepthSmoothing, AFarPixelTakesItsNeighboursMedianAnEdgeAndANearPixelKeepTheirs) {
+  // Left of column 40 a plane at 0.9 m with one pixel 6 mm nearer (noise,
+  // within the 14.6 mm tolerance there); right of it a wall at 1.2 m; below
+  // row 30 a plane at 0.5 m with one pixel 6 mm nearer.
+  const Cloud c = organizedCloud([](int u, int v) {
+    if (v >= 30) return u == 10 && v == 40 ? 0.494f : 0.5f;
+    if (u == 10 && v == 10) return 0.894f;
+    return u < 40 ? 0.9f : 1.2f;
+  });
+  std::vector<int> all(c.points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  EXPECT_TRUE(anyFartherThan(c, all, 0.7f));
+  EXPECT_FALSE(anyFartherThan(c, {static_cast<int>(pixelIndex(10, 40))}, 0.7f));
+  const Cloud s = smoothFarDepth(c, all, 0.7f, 0.018f);
+  const Eigen::Vector3f& spike = s.points[pixelIndex(10, 10)];
+  EXPECT_FLOAT_EQ(spike.z(), 0.9f);
+  // Moved along its ray: x / z unchanged.
+  EXPECT_NEAR(spike.x() / spike.z(), c.points[pixelIndex(10, 10)].x() / c.points[pixelIndex(10, 10)].z(), 1e-6f);
+  // Its neighbours keep their depth (the spike is one of nine), and so do
+  // the plane's edge beside the wall and the wall's beside the plane: 300 mm
+  // apart, beyond the tolerance.
+  EXPECT_FLOAT_EQ(s.points[pixelIndex(11, 10)].z(), 0.9f);
+  EXPECT_FLOAT_EQ(s.points[pixelIndex(39, 10)].z(), 0.9f);
+  EXPECT_FLOAT_EQ(s.points[pixelIndex(40, 10)].z(), 1.2f);
+  // Near pixels, and far pixels not asked for, are left as they are.
+  EXPECT_EQ(s.points[pixelIndex(10, 40)], c.points[pixelIndex(10, 40)]);
+  const Cloud others = smoothFarDepth(c, {static_cast<int>(pixelIndex(11, 10))}, 0.7f, 0.018f);
+  EXPECT_EQ(others.points[pixelIndex(10, 10)], c.points[pixelIndex(10, 10)]);
+  // Unorganized: nothing to take neighbours from.
+  Cloud unorganized = c;
+  unorganized.width = static_cast<int>(c.points.size());
+  unorganized.height = 1;
+  EXPECT_EQ(smoothFarDepth(unorganized, all, 0.7f, 0.018f).points[pixelIndex(10, 10)].z(), 0.894f);
+}
+
+TEST(PixelProjection, ReadsThePinholeOfAnOrganizedCloudFromItsPoints) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> depth(0.3f, 1.5f);
+  const Cloud c = organizedCloud([&](int u, int v) { return (u * 7 + v * 3) % 5 == 0 ? 0.f : depth(rng); });
+  const PixelProjection p = PixelProjection::of(c);
+  ASSERT_TRUE(p.valid);
+  EXPECT_NEAR(p.fx, kFx, 0.05f);
+  EXPECT_NEAR(p.fy, kFy, 0.05f);
+  EXPECT_NEAR(p.cx, kCx, 0.01f);
+  EXPECT_NEAR(p.cy, kCy, 0.01f);
+  const Eigen::Vector2f px = p.pixel(c.points[pixelIndex(17, 23)]);
+  EXPECT_NEAR(px.x(), 17.f, 1e-3f);
+  EXPECT_NEAR(px.y(), 23.f, 1e-3f);
+  Cloud unorganized = c;
+  unorganized.width = static_cast<int>(c.points.size());
+  unorganized.height = 1;
+  EXPECT_FALSE(PixelProjection::of(unorganized).valid);
+}
+
+TEST(SurfaceBeside, APeduncleStandsFreeALeafsFaceDoesNotAndTheStemBesideItIsLeftOut) {
+  // A horizontal strip 3 pixels high (rows 29-31, 4.5 mm at 0.9 m) at 0.9 m.
+  const auto strip = [](int v) { return v >= 29 && v <= 31; };
+  const DetectorConfig config;
+  const Eigen::Vector3f along = Eigen::Vector3f::UnitX(), across = Eigen::Vector3f::UnitY();
+  const float offset = 0.00375f;  // the widest peduncle's half width
+  auto test = [&](const Cloud& c, const StemModel& stem) {
+    const PixelProjection p = PixelProjection::of(c);
+    const Eigen::Vector3f center = c.points[pixelIndex(40, 30)];
+    return surfaceBeside(c, p, stem, center, along, across, offset, config);
+  };
+  const StemModel no_stem;
+  // In front of a wall 0.3 m behind, or of nothing: free on both sides.
+  const SurfaceBeside free = test(organizedCloud([&](int, int v) { return strip(v) ? 0.9f : 1.2f; }), no_stem);
+  EXPECT_FALSE(free.inside_surface);
+  EXPECT_GT(free.sampled_left, 0);
+  EXPECT_EQ(free.open_left, free.sampled_left);
+  EXPECT_FALSE(test(organizedCloud([&](int, int v) { return strip(v) ? 0.9f : 0.f; }), no_stem).inside_surface);
+  // A leaf's face: the same depth above the strip, or tilting nearer below it.
+  EXPECT_TRUE(
+      test(organizedCloud([&](int, int v) { return strip(v) || v < 29 ? 0.9f : 1.2f; }), no_stem).inside_surface);
+  EXPECT_TRUE(test(organizedCloud([&](int, int v) {
+                     return strip(v) ? 0.9f : v > 31 ? 0.9f - 0.002f * static_cast<float>(v - 31) : 1.2f;
+                   }),
+                   no_stem)
+                  .inside_surface);
+  // The surface above is the stem's face: those samples are left out.
+  const Cloud beside_stem = organizedCloud([&](int, int v) { return strip(v) || v < 29 ? 0.9f : 1.2f; });
+  StemModel stem;
+  stem.found = true;
+  stem.direction = Eigen::Vector3f::UnitX();
+  stem.radius = 0.006f;
+  stem.point = beside_stem.points[pixelIndex(40, 25)] + Eigen::Vector3f(0.f, 0.f, 0.006f);  // axis behind its face
+  const SurfaceBeside s = test(beside_stem, stem);
+  EXPECT_FALSE(s.inside_surface);
+  EXPECT_EQ(s.sampled_left + s.sampled_right, s.open_left + s.open_right);
+}
+
+TEST(StemModel, SilhouetteDistanceIsAcrossTheLineOfSightOnly) {
+  StemModel stem;
+  stem.found = true;
+  stem.point = Eigen::Vector3f(0.f, 0.f, 1.f);
+  stem.direction = Eigen::Vector3f::UnitY();
+  stem.radius = 0.005f;
+  // 8 mm in front of the axis, on its line of sight: 3 mm clear in 3D, on the silhouette.
+  const Eigen::Vector3f in_front(0.f, 0.02f, 0.992f);
+  EXPECT_NEAR(stem.surfaceDistance(in_front), 0.003f, 1e-6f);
+  EXPECT_NEAR(stem.silhouetteDistance(in_front), -0.005f, 1e-6f);
+  // 9 mm to its side at its depth: 4 mm clear either way.
+  const Eigen::Vector3f beside(0.009f, 0.02f, 1.f);
+  EXPECT_NEAR(stem.surfaceDistance(beside), 0.004f, 1e-6f);
+  EXPECT_NEAR(stem.silhouetteDistance(beside), 0.004f, 1e-4f);
 }

@@ -143,3 +143,14 @@ TEST(RealFrames, TheLeafCheckCatchesThePaperMethodsCuts) {
   EXPECT_GT(r.cuts, 0);
   EXPECT_GT(r.on_leaf_or_fruit, 0);
 }
+
+// What keeps the far steps' cuts off these frames' leaves is the surface
+// test: without it (no side ever "inside a surface") the detector cuts
+// leaves between 0.85 and 0.93 m here (three cuts, all on leaf pixels).
+TEST(RealFrames, WithoutTheSurfaceTestFarCutsFallOnLeaves) {
+  if (!fs::exists(kReal)) GTEST_SKIP() << kReal << " is absent: real-frame test skipped";
+  DetectorConfig no_surface_test;
+  no_surface_test.surface_open_share = 0.f;
+  const CutsOnLabels r = cutsOnLabels(no_surface_test);
+  EXPECT_GT(r.on_leaf_or_fruit, 0);
+}

@@ -457,10 +457,11 @@ TEST(TracedPeduncle, RejectsWithAReasonWhenNoPeduncleJoinsFruitAndStem) {
 }
 
 TEST(TracedPeduncle, AFruitBeyondTheTargetRangeIsRejectedAsNotVisible) {
-  // The vertical scene, 0.5 m farther away: where a peduncle is a few pixels wide.
+  // The vertical scene, 0.6 m farther away (1.05 m, beyond max_target_range):
+  // where a peduncle is a pixel or two wide.
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
-  for (auto& p : s.cloud.points) p.z() += 0.5f;
+  for (auto& p : s.cloud.points) p.z() += 0.6f;
   const Detector detector(DetectorConfig{}, shippedStats(), trainedRedModel());
   const Trace far = detector.run(std::make_shared<const Cloud>(s.cloud), kUp);
   ASSERT_EQ(far.targets.size(), 1u);
@@ -481,6 +482,7 @@ TEST(TracedPeduncle, PaperMethodStaysSelectable) {
   EXPECT_FLOAT_EQ(paper.growth_floor_below_top, 0.003f);
   EXPECT_FLOAT_EQ(paper.occlusion_bridge_depth, 0.f);
   EXPECT_FLOAT_EQ(paper.max_target_range, 0.f);
+  EXPECT_FLOAT_EQ(paper.far_from, 0.f);  // no far steps: the paper's voxels everywhere
   EXPECT_EQ(DetectorConfig{}.cut_search, "trace");
   // A config file can select either; anything else is an error.
   EXPECT_EQ(configFromJsonText(R"({"cut_search": "dag"})", "x.json").cut_search, "dag");
@@ -679,4 +681,28 @@ TEST(TracedPeduncle, AWayLongerThanAPeduncleIsNotCut) {
   EXPECT_EQ(falsePositives(stats), 0);
   stats.sigma_d *= 10.0;
   EXPECT_EQ(falsePositives(stats), 1) << "the case this test guards moved";
+}
+
+// Table1 seed 3, scene 78, target 1: a fruit 0.88 m away, where one view's
+// depth noise (3.6 mm there) leaves hardly a 2.5 mm dense voxel two points
+// of its peduncle. The far steps (depth smoothed over 3x3 pixels, dense
+// voxels of a single point, the stem clearance across the line of sight,
+// the surface test) find and cut it; without them (far_from 0) it is
+// rejected.
+TEST(TracedPeduncle, AFarFruitIsCutWithTheFarSteps) {
+  const GeneratedCapture g = generatedTable1Scene(3, 78, "far_fruit");
+  ASSERT_GT(g.scene.gt.targets.size(), 1u);
+  ASSERT_GT(g.scene.gt.targets[1].fruit_top.z(), 0.85);
+  const auto cloud = std::make_shared<const Cloud>(g.capture.cloud);
+  auto detected = [&](const DetectorConfig& config) {
+    const Trace t = Detector::fromConfig(config).run(cloud, g.capture.up.value_or(g.scene.up));
+    const SceneScore score = scoreAccepted(t, g.scene.gt);
+    EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
+    EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
+    return bool(score.target_detected[1]);
+  };
+  EXPECT_TRUE(detected(DetectorConfig{}));
+  DetectorConfig near_steps;
+  near_steps.far_from = 0.f;
+  EXPECT_FALSE(detected(near_steps));
 }

@@ -49,6 +49,12 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("stem_clearance_full_range", c.stem_clearance_full_range);
   v("cut_search", c.cut_search);
   v("max_target_range", c.max_target_range);
+  v("far_from", c.far_from);
+  v("far_smoothing_tolerance", c.far_smoothing_tolerance);
+  v("surface_test_band", c.surface_test_band);
+  v("surface_depth_gap", c.surface_depth_gap);
+  v("surface_open_share", c.surface_open_share);
+  v("surface_stem_margin", c.surface_stem_margin);
   v("stem_max_tilt_deg", c.stem_max_tilt_deg);
   v("stem_preferred_tilt_deg", c.stem_preferred_tilt_deg);
   v("stem_band_half_width", c.stem_band_half_width);
@@ -151,6 +157,16 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'stem_clearance_full_range' must be >= 0 (0 = never)");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
+  if (!(std::isfinite(c.far_from) && c.far_from >= 0.f))
+    throw InputError(origin, "'far_from' must be >= 0 (0 = never)");
+  positive(c.far_smoothing_tolerance, "far_smoothing_tolerance");
+  positive(c.surface_test_band, "surface_test_band");
+  if (!(std::isfinite(c.surface_depth_gap) && c.surface_depth_gap >= 0.f))
+    throw InputError(origin, "'surface_depth_gap' must be >= 0");
+  if (!(std::isfinite(c.surface_open_share) && c.surface_open_share >= 0.f && c.surface_open_share <= 1.f))
+    throw InputError(origin, "'surface_open_share' must be from 0 to 1");
+  if (!(std::isfinite(c.surface_stem_margin) && c.surface_stem_margin >= 0.f))
+    throw InputError(origin, "'surface_stem_margin' must be >= 0");
   if (!(std::isfinite(c.max_target_range) && c.max_target_range >= 0.f))
     throw InputError(origin, "'max_target_range' must be >= 0 (0 = no limit)");
   if (c.cut_search != "trace" && c.cut_search != "dag")
@@ -214,6 +230,7 @@ DetectorConfig paperMethodConfig() {
   c.cut_search = "dag";
   c.dense_voxel_size = 0.003f;
   c.max_target_range = 0.f;
+  c.far_from = 0.f;
   c.growth_floor_below_top = 0.003f;
   c.occlusion_bridge_depth = 0.0f;
   return c;

@@ -78,10 +78,29 @@ struct DetectorConfig {
   std::string cut_search = "trace";
   // Fruit farther from the camera than this (along the line of sight) are
   // rejected as "peduncle not visible at this range": beyond it a peduncle is
-  // 2 to 4 pixels wide and a 3 mm voxel chain cannot tell it from a leaf's
-  // edge (on the real frames 14 of the 18 cuts made, all beyond 0.78 m, fell
-  // on a leaf or a fruit). 0 = no limit, the paper's method.
-  float max_target_range = 0.75f;
+  // 2 pixels wide, its depth noise (table1: 0.5 + 4 z^2 mm, partly
+  // correlated over pixels) larger than the peduncle, and the far steps below
+  // find a third of the targets between 0.75 and 1 m with a false positive
+  // for every three hits, and more beyond. 0 = no limit, the paper's method.
+  float max_target_range = 1.0f;
+  // --- Beyond the paper: far targets (docs/method.md, "Far fruit"). Beyond
+  // far_from, on organized clouds: the dense grid is built from depths
+  // smoothed over 3x3 pixels (depth_smoothing.h), its voxels keep a single
+  // point, the cut's stem clearance is measured across the line of sight
+  // (stem_model.h, silhouetteDistance), and a cut inside a surface is
+  // rejected (cut_surroundings.h). 0 = never: the steps as near the camera.
+  float far_from = 0.7f;
+  float far_smoothing_tolerance = 0.018f;  // neighbours within this times z^2 of a pixel's depth (3 sigma of table1's)
+  // The surface test: pixels from the widest peduncle's half width
+  // (mu_w + stem_min_width_sigmas sigma_w) / 2 to this much further beside
+  // the cut, on both sides; a sample is open when it has no return or lies
+  // more than surface_depth_gap behind the cut; a side with less than
+  // surface_open_share open is a surface. Samples within surface_stem_margin
+  // of the fitted stem's surface are left out.
+  float surface_test_band = 0.004f;
+  float surface_depth_gap = 0.01f;
+  float surface_open_share = 0.5f;
+  float surface_stem_margin = 0.003f;
   // The stem: a near-vertical line fitted by RANSAC to the non-tomato dense
   // voxels around the fruit; voxels within its radius are the stem.
   float stem_max_tilt_deg = 35.f;  // stems lean up to 20 deg, cameras roll up to 8

@@ -1,9 +1,12 @@
 #include "cutpoint/pipeline/detector.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
 #include "cutpoint/io/assets.h"
+#include "cutpoint/pipeline/cut_surroundings.h"
+#include "cutpoint/pipeline/depth_smoothing.h"
 #include "cutpoint/pipeline/expansion.h"
 #include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/peduncle_trace.h"
@@ -39,6 +42,34 @@ std::vector<int> denseRegionPoints(const Trace& t) {
     if (t.sparse_cluster[v] >= 0 || cylinders.contain(t.sparse.center(v)))
       subset.insert(subset.end(), t.sparse.pointsBegin(v), t.sparse.pointsEnd(v));
   return subset;
+}
+
+// Leaves in `region` the points of dense voxels with at least
+// min_points_per_dense_voxel points, and of those farther than far_from with
+// fewer: there one view's noise leaves a peduncle's voxels a point each.
+void keepFarSinglePoints(const Cloud& cloud, std::vector<int>& region, const DetectorConfig& c) {
+  const VoxelGrid all = VoxelGrid::build(cloud, c.dense_voxel_size, 1, &region);
+  region.clear();
+  for (int v = 0; v < all.size(); ++v)
+    if (all.pointCount(v) >= c.min_points_per_dense_voxel || all.center(v).z() > c.far_from)
+      region.insert(region.end(), all.pointsBegin(v), all.pointsEnd(v));
+  std::sort(region.begin(), region.end());
+}
+
+// A far cut inside a surface (cut_surroundings.h) is rejected.
+void rejectCutInsideSurface(Trace& t, const TargetTrace& target, const PeduncleStats& stats, DirectionTrace& traced) {
+  const DetectorConfig& c = t.config;
+  if (!traced.choice.accepted || c.far_from <= 0.f || !t.cloud->organized() ||
+      !(traced.cutting_point.dot(kViewAxis) > c.far_from))
+    return;
+  if (!t.projection.valid) t.projection = PixelProjection::of(*t.cloud);
+  const float offset = 0.5f * static_cast<float>(stats.mu_w + c.stem_min_width_sigmas * stats.sigma_w);
+  if (surfaceBeside(*t.cloud, t.projection, target.stem, traced.cutting_point, traced.graph.axis,
+                    traced.graph.width_axis, offset, c)
+          .inside_surface) {
+    traced.choice.accepted = false;
+    traced.choice.reason = "peduncle not visible: the cut lies inside a surface (a leaf's face, not a peduncle)";
+  }
 }
 
 std::string combineReasons(const std::vector<DirectionTrace>& directions) {
@@ -80,8 +111,16 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   t.timings.cluster += clock.lap();
 
   // Step 1 (dense half), only where step 3 can reach.
-  const std::vector<int> region = denseRegionPoints(t);
-  t.dense = VoxelGrid::build(*cloud, config_.dense_voxel_size, config_.min_points_per_dense_voxel, &region);
+  std::vector<int> region = denseRegionPoints(t);
+  const bool far = config_.far_from > 0.f && cloud->organized() && anyFartherThan(*cloud, region, config_.far_from);
+  if (far) {
+    // The trace reads the points the dense grid holds: from here on the
+    // trace's cloud is the smoothed one.
+    t.cloud = std::make_shared<const Cloud>(
+        smoothFarDepth(*cloud, region, config_.far_from, config_.far_smoothing_tolerance));
+    keepFarSinglePoints(*t.cloud, region, config_);
+  }
+  t.dense = VoxelGrid::build(*t.cloud, config_.dense_voxel_size, far ? 1 : config_.min_points_per_dense_voxel, &region);
   t.timings.voxelize += clock.lap();
   t.dense_is_tomato = classifyVoxels(t.dense, color_);
   t.timings.classify += clock.lap();
@@ -134,6 +173,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
     in.up = t.up;
     in.view_axis = kViewAxis;
     target.directions.push_back(tracePeduncle(in, target.stem, stats_, config_, target_seed ^ 0x165667B1u));
+    rejectCutInsideSurface(t, target, stats_, target.directions.back());
     t.timings.paths += clock.lap();
   } else {
     // The paper: the graph is built above the fruit top; lower cluster voxels

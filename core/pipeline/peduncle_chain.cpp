@@ -23,6 +23,16 @@ float stemClearanceAt(const DetectorConfig& config, const Eigen::Vector3f& p) {
   return config.min_stem_clearance * depth / config.stem_clearance_full_range;
 }
 
+// A node's clearance from the fitted stem's surface; for a far one across
+// the line of sight only: there depth noise can put a peduncle's node in
+// front of the stem, or the stem's face in front of its fit, by more than
+// the clearance (table1 seed 27: a cut 9 mm clear of the fit in 3D lay on
+// the stem's silhouette, 2 mm in front of its surface).
+float stemClearance(const StemModel& stem, const DetectorConfig& config, const Eigen::Vector3f& p) {
+  const bool far = config.far_from > 0.f && p.dot(kViewAxis) > config.far_from;
+  return far ? stem.silhouetteDistance(p) : stem.surfaceDistance(p);
+}
+
 Eigen::Vector3f widthAxisFor(const Eigen::Vector3f& tangent, const Eigen::Vector3f& view_axis) {
   Eigen::Vector3f w = tangent.cross(view_axis);
   if (w.norm() < 1e-6f) w = tangent.unitOrthogonal();
@@ -146,7 +156,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   int meets = m - 1;
   bool clear_seen = false;
   for (int k = 1; k + 1 < m; ++k) {
-    clear[k] = stem.surfaceDistance(g.nodes[k].center) >= stemClearanceAt(config, g.nodes[k].center);
+    clear[k] = stemClearance(stem, config, g.nodes[k].center) >= stemClearanceAt(config, g.nodes[k].center);
     if (!clear[k] && clear_seen) {
       meets = k;
       break;

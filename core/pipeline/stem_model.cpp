@@ -248,6 +248,13 @@ float StemModel::distance(const Eigen::Vector3f& p) const {
   return (r - r.dot(direction) * direction).norm();
 }
 
+float StemModel::silhouetteDistance(const Eigen::Vector3f& p) const {
+  const Eigen::Vector3f normal = p.cross(direction);  // perpendicular to both the ray and the axis
+  const float n = normal.norm();
+  if (n < 1e-9f) return -radius;  // looking along the axis
+  return std::abs((p - point).dot(normal)) / n - radius;
+}
+
 float StemModel::along(const Eigen::Vector3f& p) const { return (p - point).dot(direction); }
 
 StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, const Eigen::Vector3f& up,

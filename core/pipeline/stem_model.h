@@ -27,6 +27,11 @@ struct StemModel {
   float distance(const Eigen::Vector3f& p) const;
   // Distance from `p` to the fitted surface (negative inside the stem).
   float surfaceDistance(const Eigen::Vector3f& p) const { return distance(p) - radius; }
+  // The distance from the fitted surface across the line of sight only:
+  // from the camera's ray through `p` (the camera at the origin) to the axis,
+  // less the radius; negative where p lies on the stem's silhouette, in front
+  // of it or behind it.
+  float silhouetteDistance(const Eigen::Vector3f& p) const;
   // Position of `p` along the axis, from `point`.
   float along(const Eigen::Vector3f& p) const;
 };

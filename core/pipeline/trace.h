@@ -10,6 +10,7 @@
 #include "cutpoint/io/cloud.h"
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/cut_selection.h"
+#include "cutpoint/pipeline/cut_surroundings.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/slice_graph.h"
 #include "cutpoint/pipeline/stem_model.h"
@@ -49,6 +50,8 @@ struct StageTimings {
 };
 
 struct Trace {
+  // The points the dense grid was built from: the capture, with the depths
+  // of far points near the fruit smoothed (depth_smoothing.h) when any are.
   std::shared_ptr<const Cloud> cloud;
   DetectorConfig config;
   PeduncleStats stats;
@@ -61,6 +64,7 @@ struct Trace {
   std::vector<std::uint8_t> dense_is_tomato;  // SVM label per dense voxel
   std::vector<TargetTrace> targets;           // one per cluster, same order
   StageTimings timings;
+  PixelProjection projection;  // of an organized cloud, read when the surface test first needs it
 };
 
 // The `cutpoint detect` JSON (docs/format.md "Detect output"), with our extra
