@@ -15,9 +15,15 @@ namespace {
 
 // The clearance a node at `p` keeps from the fitted stem's surface: the
 // configured one, grown in proportion to depth beyond
-// stem_clearance_full_range.
+// stem_clearance_full_range up to far_from. Beyond far_from it is measured
+// across the line of sight (stemClearance), where the depth noise that
+// grows with range no longer enters it; grown further (6.5 mm at 0.9 m),
+// it made 18 more far peduncles too short to cut clear of the stem
+// (table1 seeds 1-29: 4630 detected with the cap, 4618 without, 0 stem
+// cuts either way, 65 and 64 false positives).
 float stemClearanceAt(const DetectorConfig& config, const Eigen::Vector3f& p) {
-  const float depth = p.dot(kViewAxis);
+  float depth = p.dot(kViewAxis);
+  if (config.far_from > 0.f) depth = std::min(depth, config.far_from);
   if (config.stem_clearance_full_range <= 0.f || depth <= config.stem_clearance_full_range)
     return config.min_stem_clearance;
   return config.min_stem_clearance * depth / config.stem_clearance_full_range;
