@@ -178,27 +178,48 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     if (i + 1 < cloud_size) return _mm_loadu_ps(f);
     return _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(f))), _mm_load_ss(f + 2));
   };
-  std::size_t k = 0;
-  for (; k + 4 <= n; k += 4) {
-    makeRoom();  // one compare a step, predicted: the loader's count is right
-    __m128 p0, p1, p2, p3;
-    if (subset) {
-      p0 = load(static_cast<std::size_t>(subset[k]));
-      p1 = load(static_cast<std::size_t>(subset[k + 1]));
-      p2 = load(static_cast<std::size_t>(subset[k + 2]));
-      p3 = load(static_cast<std::size_t>(subset[k + 3]));
-    } else {
-      p0 = load(k);
-      p1 = load(k + 1);
-      p2 = load(k + 2);
-      p3 = load(k + 3);
+  // Four holes in a row take no part (a range image's holes come in blocks:
+  // sky, a window, a dark surface), but a branch per step on it was
+  // mispredicted at every edge of a hole: a quarter of a real frame's pass.
+  // So, a block at a time, the steps holding a coordinate that is not NaN
+  // are listed without a branch, then keyed while the block is in L1. A
+  // subset lists every step (its points are finite, as a rule).
+  constexpr std::size_t kBlock = 1024;  // points
+  std::uint32_t steps[kBlock / 4];      // a step's first point, from the block's first
+  const std::size_t whole = n & ~std::size_t(3);
+  auto ordered = [](const float* f) { return _mm_cmpord_ps(_mm_loadu_ps(f), _mm_loadu_ps(f)); };
+  for (std::size_t block = 0; block < whole; block += kBlock) {
+    const std::size_t block_end = std::min(whole, block + kBlock);
+    std::size_t listed = 0;
+    for (std::size_t k = block; k < block_end; k += 4) {
+      steps[listed] = static_cast<std::uint32_t>(k - block);
+      if (subset) {
+        ++listed;
+        continue;
+      }
+      const float* f = points[k].data();  // the four points' 12 floats
+      listed += _mm_movemask_ps(_mm_or_ps(_mm_or_ps(ordered(f), ordered(f + 4)), ordered(f + 8))) != 0;
     }
-    _MM_TRANSPOSE4_PS(p0, p1, p2, p3);  // p0: x of the four, p1: y, p2: z
-    // Four holes in a row take no part: a range image's holes come in
-    // blocks (sky, a window, a dark surface), so this branch is predicted.
-    if (_mm_movemask_ps(_mm_cmpord_ps(p2, p2)) == 0) continue;
-    four(k, p0, p1, p2);
+    for (std::size_t s = 0; s < listed; ++s) {
+      const std::size_t k = block + steps[s];
+      makeRoom();  // one compare a step, predicted: the loader's count is right
+      __m128 p0, p1, p2, p3;
+      if (subset) {
+        p0 = load(static_cast<std::size_t>(subset[k]));
+        p1 = load(static_cast<std::size_t>(subset[k + 1]));
+        p2 = load(static_cast<std::size_t>(subset[k + 2]));
+        p3 = load(static_cast<std::size_t>(subset[k + 3]));
+      } else {
+        p0 = load(k);
+        p1 = load(k + 1);
+        p2 = load(k + 2);
+        p3 = load(k + 3);
+      }
+      _MM_TRANSPOSE4_PS(p0, p1, p2, p3);  // p0: x of the four, p1: y, p2: z
+      four(k, p0, p1, p2);
+    }
   }
+  const std::size_t k = whole;
   if (k < n) {  // the last one to three points, as lanes of one more step (the unused lanes not ok)
     makeRoom();
     const __m128 nan = _mm_set1_ps(NAN);
