@@ -364,10 +364,11 @@ BuildScratch& buildScratch() {
 // Digits of a radix sort of `bits` bits: at most 12 bits each, so each
 // histogram stays in L1 and a pass scatters to at most 4096 places.
 struct RadixDigits {
+  static constexpr int kMaxWidth = 12;
   int passes = 0, width = 0;
   explicit RadixDigits(int bits) {
     if (bits <= 0) return;
-    passes = (bits + 11) / 12;
+    passes = (bits + kMaxWidth - 1) / kMaxWidth;
     width = (bits + passes - 1) / passes;
   }
   std::size_t buckets() const { return std::size_t(1) << width; }
@@ -377,11 +378,16 @@ struct RadixDigits {
 // passes * width), with each pass's histogram already counted in
 // `histogram` (passes x buckets); returns the buffer (v or tmp) that holds
 // the result. A digit every element shares is skipped.
+// Neighbouring elements mostly share a digit (a voxel's points come in
+// runs), and each then waits for the previous one's cursor to be stored:
+// the first half is placed from each bucket's start forward, the second
+// from its end backward, two independent chains (still stable).
 std::uint64_t* radixScatter(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, const RadixDigits& d,
                             std::uint32_t* histogram) {
   if (n < 2) return v;
   const std::size_t buckets = d.buckets();
   const std::uint64_t mask = buckets - 1;
+  std::uint32_t end[std::size_t(1) << RadixDigits::kMaxWidth];
   for (int p = 0; p < d.passes; ++p) {
     std::uint32_t* h = histogram + p * buckets;
     const int shift = lo + p * d.width;
@@ -391,8 +397,15 @@ std::uint64_t* radixScatter(std::uint64_t* v, std::uint64_t* tmp, std::size_t n,
       const std::uint32_t c = h[b];
       h[b] = sum;
       sum += c;
+      end[b] = sum;
     }
-    for (std::size_t i = 0; i < n; ++i) tmp[h[(v[i] >> shift) & mask]++] = v[i];
+    const std::size_t half = n / 2;
+    for (std::size_t i = 0; i < half; ++i) {
+      const std::uint64_t front = v[i], back = v[n - 1 - i];
+      tmp[h[(front >> shift) & mask]++] = front;
+      tmp[--end[(back >> shift) & mask]] = back;
+    }
+    if (n % 2) tmp[h[(v[half] >> shift) & mask]] = v[half];  // the middle one
     std::swap(v, tmp);
   }
   return v;
