@@ -516,10 +516,10 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const RadixDigits digits(box_bits);
   const std::size_t buckets = digits.buckets();
   const std::uint64_t digit_mask = buckets - 1;
-  s.histogram.assign(std::max(1, digits.passes) * buckets, 0);
+  s.histogram.assign(2 * std::max(1, digits.passes) * buckets, 0);  // two sets
   std::uint32_t* const hist = s.histogram.data();
-  // Word w overwrites the first half of cell w / 2, read long before (and
-  // word 0 the start of cell 0, read just before).
+  // Words w and w + 1 (w even) overwrite cell w / 2, read long before (and
+  // words 0 and 1 cell 0, read just before).
   std::uint64_t* const words = per_point;
   const std::uint32_t lo_x = keyed.lo.x(), lo_y = keyed.lo.y(), lo_z = keyed.lo.z();
   auto boxWord = [&](std::size_t w) {
@@ -529,13 +529,28 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
     return (box << point_bits) | cell[3];
   };
   // The common digit counts (2: 12 mm over a frame, 3: 2.5 mm) unrolled.
+  // Words two by two, counted in two sets of histograms: neighbouring words
+  // mostly share every digit, and one set would have each count wait for
+  // the one before it.
   auto countDigits = [&](auto passes) {
     constexpr int kPasses = decltype(passes)::value;
-    for (std::size_t w = 0; w < valid; ++w) {
-      const std::uint64_t v = boxWord(w);
+    std::uint32_t* const hist2 = hist + kPasses * buckets;
+    auto count = [&](std::uint32_t* h, std::uint64_t v) {
+      for (int p = 0; p < kPasses; ++p) ++h[p * buckets + ((v >> (point_bits + p * digits.width)) & digit_mask)];
+    };
+    std::size_t w = 0;
+    for (; w + 2 <= valid; w += 2) {
+      const std::uint64_t v = boxWord(w), u = boxWord(w + 1);  // both cells read before either word is stored
       words[w] = v;
-      for (int p = 0; p < kPasses; ++p) ++hist[p * buckets + ((v >> (point_bits + p * digits.width)) & digit_mask)];
+      words[w + 1] = u;
+      count(hist, v);
+      count(hist2, u);
     }
+    if (w < valid) {
+      words[w] = boxWord(w);
+      count(hist, words[w]);
+    }
+    for (std::size_t b = 0; b < kPasses * buckets; ++b) hist[b] += hist2[b];
   };
   switch (digits.passes) {
     case 0:
