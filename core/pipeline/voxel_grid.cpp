@@ -362,13 +362,16 @@ BuildScratch& buildScratch() {
 }
 
 // Digits of a radix sort of `bits` bits: at most 12 bits each, so each
-// histogram stays in L1 and a pass scatters to at most 4096 places.
+// histogram stays in L1 and a pass scatters to at most 4096 places; or 13
+// where that saves a pass (the 25 and 26 bits of the 12 mm grid of some
+// real frames: a pass costs more than the larger histograms).
 struct RadixDigits {
-  static constexpr int kMaxWidth = 12;
+  static constexpr int kMaxWidth = 13;
   int passes = 0, width = 0;
   explicit RadixDigits(int bits) {
     if (bits <= 0) return;
-    passes = (bits + kMaxWidth - 1) / kMaxWidth;
+    passes = (bits + 11) / 12;
+    if (passes > 1 && bits <= kMaxWidth * (passes - 1)) --passes;
     width = (bits + passes - 1) / passes;
   }
   std::size_t buckets() const { return std::size_t(1) << width; }
