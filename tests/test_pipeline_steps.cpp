@@ -217,7 +217,7 @@ TEST(VoxelGrid, BothNumberingsMatchTheDefinitionOnNoisyFrames) {
     std::vector<int> subset;  // every third point, then a reversed block: any order
     for (int i = 0; i < static_cast<int>(c.size()); i += 3) subset.push_back(i);
     for (int i = static_cast<int>(c.size()) - 1; i > static_cast<int>(c.size()) - 200; --i) subset.push_back(i);
-    for (const float size : {0.012f, 0.003f})
+    for (const float size : {0.012f, 0.005f, 0.003f})  // 5 mm: a 26-bit box, sorted on two 13-bit digits
       for (const int min_points : {1, 2, 4})
         for (const float range : {2.0f, std::numeric_limits<float>::infinity()})
           for (const std::vector<int>* sub : std::array<const std::vector<int>*, 2>{nullptr, &subset}) {
