@@ -92,8 +92,8 @@ struct KeyedPoints {
 // four points at a time, one coordinate per vector. No branch on a point's
 // fate: on a noisy frame valid points, holes and far points alternate
 // unpredictably, so every point's cell is written and the cursor only moves
-// past the valid ones. The box is kept in floats (the floored coordinates
-// are exact there): SSE2 has no 32-bit integer min/max.
+// past the valid ones. The box is kept in floats (of the scaled points,
+// floored at the end): SSE2 has no 32-bit integer min/max.
 // The cells go to `buffer`, sized for `expected` points that take part (a
 // loader's count of finite points, else every point): a buffer for every
 // point of a 1280x720 frame with few returns lands on fresh pages, which a
@@ -126,7 +126,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
   const __m128i vbias = _mm_set1_epi32(bias);
   __m128 lo_x = _mm_set1_ps(4.f * bias), lo_y = lo_x, lo_z = lo_x;
   __m128 hi_x = _mm_set1_ps(-4.f * bias), hi_y = hi_x, hi_z = hi_x;
-  std::size_t in_range_count = 0;  // finite and within max_range: the valid ones and the skipped ones
+  std::size_t skipped = 0;  // finite and within max_range, but too far for a coordinate
   static constexpr std::uint8_t kBitCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
   auto floorOf = [](__m128 q) {
     const __m128i t = _mm_cvttps_epi32(q);
@@ -140,16 +140,21 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
         _mm_cmplt_ps(_mm_and_ps(qz, abs_mask), limit));
     const __m128 z_in_range = _mm_cmple_ps(z, range);
     const __m128 ok = _mm_and_ps(in_limit, z_in_range);
-    const __m128 finite = _mm_and_ps(
-        _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(x, abs_mask), infinity), _mm_cmplt_ps(_mm_and_ps(y, abs_mask), infinity)),
-        _mm_cmplt_ps(_mm_and_ps(z, abs_mask), infinity));
-    in_range_count += kBitCount[_mm_movemask_ps(_mm_and_ps(finite, z_in_range))];
+    // A point in range but not within the limit is rare: it alone pays
+    // for the finiteness test that tells whether it counts as skipped.
+    const __m128 beyond = _mm_andnot_ps(in_limit, z_in_range);
+    if (_mm_movemask_ps(beyond) != 0) {
+      const __m128 finite = _mm_and_ps(
+          _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(x, abs_mask), infinity), _mm_cmplt_ps(_mm_and_ps(y, abs_mask), infinity)),
+          _mm_cmplt_ps(_mm_and_ps(z, abs_mask), infinity));
+      skipped += kBitCount[_mm_movemask_ps(_mm_and_ps(finite, beyond))];
+    }
     const __m128i ix = floorOf(qx), iy = floorOf(qy), iz = floorOf(qz);
-    // A point that is not ok enters the box as NaN, which min and max pass
-    // over (they return their second operand then).
+    // The box of the scaled points, floored at the end (floor is monotonic).
+    // A point that is not ok enters it as NaN, which min and max pass over
+    // (they return their second operand then).
     const __m128 not_ok = _mm_xor_ps(ok, all_ones);
-    const __m128 fx = _mm_or_ps(_mm_cvtepi32_ps(ix), not_ok), fy = _mm_or_ps(_mm_cvtepi32_ps(iy), not_ok),
-                 fz = _mm_or_ps(_mm_cvtepi32_ps(iz), not_ok);
+    const __m128 fx = _mm_or_ps(qx, not_ok), fy = _mm_or_ps(qy, not_ok), fz = _mm_or_ps(qz, not_ok);
     lo_x = _mm_min_ps(fx, lo_x);
     lo_y = _mm_min_ps(fy, lo_y);
     lo_z = _mm_min_ps(fz, lo_z);
@@ -229,7 +234,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     four(k, p[0], p[1], p[2]);
   }
   out.valid = static_cast<std::size_t>(cell - cells) / 4;
-  out.skipped = in_range_count - out.valid;
+  out.skipped = skipped;
   auto lowest = [](__m128 v) {
     alignas(16) float f[4];
     _mm_store_ps(f, v);
@@ -240,12 +245,12 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     _mm_store_ps(f, v);
     return std::max(std::max(f[0], f[1]), std::max(f[2], f[3]));
   };
-  out.lo = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(static_cast<int>(lowest(lo_x)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(lowest(lo_y)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(lowest(lo_z)) + bias));
-  out.hi = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(static_cast<int>(highest(hi_x)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(highest(hi_y)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(highest(hi_z)) + bias));
+  out.lo = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(fastFloor(lowest(lo_x)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(lowest(lo_y)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(lowest(lo_z)) + bias));
+  out.hi = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(fastFloor(highest(hi_x)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(highest(hi_y)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(highest(hi_z)) + bias));
 #else
   out.lo.setConstant(~0u);
   out.hi.setConstant(0);
