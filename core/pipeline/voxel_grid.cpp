@@ -653,14 +653,17 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
       }
     }
     const std::size_t g = order[f] & 0xffffffffu;
-    const std::uint64_t key = voxel_key[g];
-    grid.coords_[f] = unpack(key);
-    grid.cells_[g] = {grid.coords_[f].z(), static_cast<int>(f)};
+    const std::uint64_t* run = sorted + voxel_first[g];
+    const std::uint64_t box = run[0] >> point_bits;  // the voxel's coordinates, from its run, already at hand
+    const Eigen::Vector3i c =
+        lo + Eigen::Vector3i(static_cast<int>(box >> (by + bz)), static_cast<int>((box >> bz) & y_mask),
+                             static_cast<int>(box & z_mask));
+    grid.coords_[f] = c;
+    grid.cells_[g] = {c.z(), static_cast<int>(f)};
     // Sums in index order, as the definition (a plain loop over the
     // voxel's points) adds them.
     Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
     std::uint64_t sum_r = 0, sum_g = 0, sum_b = 0;
-    const std::uint64_t* run = sorted + voxel_first[g];
     const std::uint32_t count = voxel_count[g];
     for (std::uint32_t j = 0; j < count; ++j) {
       const std::size_t k = run[j] & point_mask;
