@@ -630,7 +630,7 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   for (std::size_t f = 0; f < kept; ++f) points_kept += voxel_count[f];
   grid.indices_.resize(points_kept);
   grid.cells_.resize(kept);  // in box order, which is key order
-  constexpr std::size_t kAhead = 8;
+  constexpr std::size_t kAhead = 16;
   const Rgb* colors = cloud.colors.data();
   int* out = grid.indices_.data();
   // Each voxel's run of sorted words, which lie in box order, is prefetched
