@@ -100,7 +100,7 @@ struct KeyedPoints {
 // cold run pays for. Should more take part, it grows, keeping what it holds;
 // it leaves the pass with room for the sort (two words a point taking part).
 KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, std::size_t cloud_size, const int* subset,
-                      std::size_t n, std::size_t expected, RawBuffer<std::uint64_t>& buffer) {
+                      std::size_t n, std::size_t expected, bool list_all, RawBuffer<std::uint64_t>& buffer) {
   KeyedPoints out;
   // Two words hold a cell; a step of four points writes four cells at the
   // cursor, whatever their fate, so a step needs room for four past it.
@@ -187,8 +187,9 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
   // sky, a window, a dark surface), but a branch per step on it was
   // mispredicted at every edge of a hole: a quarter of a real frame's pass.
   // So, a block at a time, the steps holding a coordinate that is not NaN
-  // are listed without a branch, then keyed while the block is in L1. A
-  // subset lists every step (its points are finite, as a rule).
+  // are listed without a branch, then keyed while the block is in L1; with
+  // `list_all` (a subset, whose points are finite as a rule, or a cloud with
+  // few holes: the test would cost more than the steps it saves) every step.
   constexpr std::size_t kBlock = 1024;  // points
   std::uint32_t steps[kBlock / 4];      // a step's first point, from the block's first
   const std::size_t whole = n & ~std::size_t(3);
@@ -198,7 +199,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     std::size_t listed = 0;
     for (std::size_t k = block; k < block_end; k += 4) {
       steps[listed] = static_cast<std::uint32_t>(k - block);
-      if (subset) {
+      if (list_all) {
         ++listed;
         continue;
       }
@@ -252,6 +253,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
                                               static_cast<std::uint32_t>(fastFloor(highest(hi_y)) + bias),
                                               static_cast<std::uint32_t>(fastFloor(highest(hi_z)) + bias));
 #else
+  static_cast<void>(list_all);  // one point at a time here
   out.lo.setConstant(~0u);
   out.hi.setConstant(0);
   for (std::size_t k = 0; k < n; ++k) {
@@ -499,7 +501,8 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   // One pass over the cloud: voxel and number of every point that takes
   // part, and the box of their voxels.
   const std::size_t expected = !subset && cloud.finite_count > 0 ? cloud.finite_count : n;
-  const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, expected, s.per_point);
+  const bool list_all = subset || (cloud.finite_count > 0 && cloud.finite_count >= n - n / 10);
+  const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, expected, list_all, s.per_point);
   std::uint64_t* const per_point = s.per_point.data();
   const AliasedU32* const cells = reinterpret_cast<const AliasedU32*>(per_point);
   const std::size_t valid = keyed.valid;
