@@ -92,15 +92,15 @@ struct KeyedPoints {
 // four points at a time, one coordinate per vector. No branch on a point's
 // fate: on a noisy frame valid points, holes and far points alternate
 // unpredictably, so every point's cell is written and the cursor only moves
-// past the valid ones. The box is kept in floats (the floored coordinates
-// are exact there): SSE2 has no 32-bit integer min/max.
+// past the valid ones. The box is kept in floats (of the scaled points,
+// floored at the end): SSE2 has no 32-bit integer min/max.
 // The cells go to `buffer`, sized for `expected` points that take part (a
 // loader's count of finite points, else every point): a buffer for every
 // point of a 1280x720 frame with few returns lands on fresh pages, which a
 // cold run pays for. Should more take part, it grows, keeping what it holds;
 // it leaves the pass with room for the sort (two words a point taking part).
 KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, std::size_t cloud_size, const int* subset,
-                      std::size_t n, std::size_t expected, RawBuffer<std::uint64_t>& buffer) {
+                      std::size_t n, std::size_t expected, bool list_all, RawBuffer<std::uint64_t>& buffer) {
   KeyedPoints out;
   // Two words hold a cell; a step of four points writes four cells at the
   // cursor, whatever their fate, so a step needs room for four past it.
@@ -126,7 +126,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
   const __m128i vbias = _mm_set1_epi32(bias);
   __m128 lo_x = _mm_set1_ps(4.f * bias), lo_y = lo_x, lo_z = lo_x;
   __m128 hi_x = _mm_set1_ps(-4.f * bias), hi_y = hi_x, hi_z = hi_x;
-  std::size_t in_range_count = 0;  // finite and within max_range: the valid ones and the skipped ones
+  std::size_t skipped = 0;  // finite and within max_range, but too far for a coordinate
   static constexpr std::uint8_t kBitCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
   auto floorOf = [](__m128 q) {
     const __m128i t = _mm_cvttps_epi32(q);
@@ -140,16 +140,21 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
         _mm_cmplt_ps(_mm_and_ps(qz, abs_mask), limit));
     const __m128 z_in_range = _mm_cmple_ps(z, range);
     const __m128 ok = _mm_and_ps(in_limit, z_in_range);
-    const __m128 finite = _mm_and_ps(
-        _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(x, abs_mask), infinity), _mm_cmplt_ps(_mm_and_ps(y, abs_mask), infinity)),
-        _mm_cmplt_ps(_mm_and_ps(z, abs_mask), infinity));
-    in_range_count += kBitCount[_mm_movemask_ps(_mm_and_ps(finite, z_in_range))];
+    // A point in range but not within the limit is rare: it alone pays
+    // for the finiteness test that tells whether it counts as skipped.
+    const __m128 beyond = _mm_andnot_ps(in_limit, z_in_range);
+    if (_mm_movemask_ps(beyond) != 0) {
+      const __m128 finite = _mm_and_ps(
+          _mm_and_ps(_mm_cmplt_ps(_mm_and_ps(x, abs_mask), infinity), _mm_cmplt_ps(_mm_and_ps(y, abs_mask), infinity)),
+          _mm_cmplt_ps(_mm_and_ps(z, abs_mask), infinity));
+      skipped += kBitCount[_mm_movemask_ps(_mm_and_ps(finite, beyond))];
+    }
     const __m128i ix = floorOf(qx), iy = floorOf(qy), iz = floorOf(qz);
-    // A point that is not ok enters the box as NaN, which min and max pass
-    // over (they return their second operand then).
+    // The box of the scaled points, floored at the end (floor is monotonic).
+    // A point that is not ok enters it as NaN, which min and max pass over
+    // (they return their second operand then).
     const __m128 not_ok = _mm_xor_ps(ok, all_ones);
-    const __m128 fx = _mm_or_ps(_mm_cvtepi32_ps(ix), not_ok), fy = _mm_or_ps(_mm_cvtepi32_ps(iy), not_ok),
-                 fz = _mm_or_ps(_mm_cvtepi32_ps(iz), not_ok);
+    const __m128 fx = _mm_or_ps(qx, not_ok), fy = _mm_or_ps(qy, not_ok), fz = _mm_or_ps(qz, not_ok);
     lo_x = _mm_min_ps(fx, lo_x);
     lo_y = _mm_min_ps(fy, lo_y);
     lo_z = _mm_min_ps(fz, lo_z);
@@ -178,27 +183,49 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     if (i + 1 < cloud_size) return _mm_loadu_ps(f);
     return _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(f))), _mm_load_ss(f + 2));
   };
-  std::size_t k = 0;
-  for (; k + 4 <= n; k += 4) {
-    makeRoom();  // one compare a step, predicted: the loader's count is right
-    __m128 p0, p1, p2, p3;
-    if (subset) {
-      p0 = load(static_cast<std::size_t>(subset[k]));
-      p1 = load(static_cast<std::size_t>(subset[k + 1]));
-      p2 = load(static_cast<std::size_t>(subset[k + 2]));
-      p3 = load(static_cast<std::size_t>(subset[k + 3]));
-    } else {
-      p0 = load(k);
-      p1 = load(k + 1);
-      p2 = load(k + 2);
-      p3 = load(k + 3);
+  // Four holes in a row take no part (a range image's holes come in blocks:
+  // sky, a window, a dark surface), but a branch per step on it was
+  // mispredicted at every edge of a hole: a quarter of a real frame's pass.
+  // So, a block at a time, the steps holding a coordinate that is not NaN
+  // are listed without a branch, then keyed while the block is in L1; with
+  // `list_all` (a subset, whose points are finite as a rule, or a cloud with
+  // few holes: the test would cost more than the steps it saves) every step.
+  constexpr std::size_t kBlock = 1024;  // points
+  std::uint32_t steps[kBlock / 4];      // a step's first point, from the block's first
+  const std::size_t whole = n & ~std::size_t(3);
+  auto ordered = [](const float* f) { return _mm_cmpord_ps(_mm_loadu_ps(f), _mm_loadu_ps(f)); };
+  for (std::size_t block = 0; block < whole; block += kBlock) {
+    const std::size_t block_end = std::min(whole, block + kBlock);
+    std::size_t listed = 0;
+    for (std::size_t k = block; k < block_end; k += 4) {
+      steps[listed] = static_cast<std::uint32_t>(k - block);
+      if (list_all) {
+        ++listed;
+        continue;
+      }
+      const float* f = points[k].data();  // the four points' 12 floats
+      listed += _mm_movemask_ps(_mm_or_ps(_mm_or_ps(ordered(f), ordered(f + 4)), ordered(f + 8))) != 0;
     }
-    _MM_TRANSPOSE4_PS(p0, p1, p2, p3);  // p0: x of the four, p1: y, p2: z
-    // Four holes in a row take no part: a range image's holes come in
-    // blocks (sky, a window, a dark surface), so this branch is predicted.
-    if (_mm_movemask_ps(_mm_cmpord_ps(p2, p2)) == 0) continue;
-    four(k, p0, p1, p2);
+    for (std::size_t s = 0; s < listed; ++s) {
+      const std::size_t k = block + steps[s];
+      makeRoom();  // one compare a step, predicted: the loader's count is right
+      __m128 p0, p1, p2, p3;
+      if (subset) {
+        p0 = load(static_cast<std::size_t>(subset[k]));
+        p1 = load(static_cast<std::size_t>(subset[k + 1]));
+        p2 = load(static_cast<std::size_t>(subset[k + 2]));
+        p3 = load(static_cast<std::size_t>(subset[k + 3]));
+      } else {
+        p0 = load(k);
+        p1 = load(k + 1);
+        p2 = load(k + 2);
+        p3 = load(k + 3);
+      }
+      _MM_TRANSPOSE4_PS(p0, p1, p2, p3);  // p0: x of the four, p1: y, p2: z
+      four(k, p0, p1, p2);
+    }
   }
+  const std::size_t k = whole;
   if (k < n) {  // the last one to three points, as lanes of one more step (the unused lanes not ok)
     makeRoom();
     const __m128 nan = _mm_set1_ps(NAN);
@@ -208,7 +235,7 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     four(k, p[0], p[1], p[2]);
   }
   out.valid = static_cast<std::size_t>(cell - cells) / 4;
-  out.skipped = in_range_count - out.valid;
+  out.skipped = skipped;
   auto lowest = [](__m128 v) {
     alignas(16) float f[4];
     _mm_store_ps(f, v);
@@ -219,13 +246,14 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
     _mm_store_ps(f, v);
     return std::max(std::max(f[0], f[1]), std::max(f[2], f[3]));
   };
-  out.lo = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(static_cast<int>(lowest(lo_x)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(lowest(lo_y)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(lowest(lo_z)) + bias));
-  out.hi = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(static_cast<int>(highest(hi_x)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(highest(hi_y)) + bias),
-                                              static_cast<std::uint32_t>(static_cast<int>(highest(hi_z)) + bias));
+  out.lo = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(fastFloor(lowest(lo_x)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(lowest(lo_y)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(lowest(lo_z)) + bias));
+  out.hi = Eigen::Matrix<std::uint32_t, 3, 1>(static_cast<std::uint32_t>(fastFloor(highest(hi_x)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(highest(hi_y)) + bias),
+                                              static_cast<std::uint32_t>(fastFloor(highest(hi_z)) + bias));
 #else
+  static_cast<void>(list_all);  // one point at a time here
   out.lo.setConstant(~0u);
   out.hi.setConstant(0);
   for (std::size_t k = 0; k < n; ++k) {
@@ -341,12 +369,16 @@ BuildScratch& buildScratch() {
 }
 
 // Digits of a radix sort of `bits` bits: at most 12 bits each, so each
-// histogram stays in L1 and a pass scatters to at most 4096 places.
+// histogram stays in L1 and a pass scatters to at most 4096 places; or 13
+// where that saves a pass (the 25 and 26 bits of the 12 mm grid of some
+// real frames: a pass costs more than the larger histograms).
 struct RadixDigits {
+  static constexpr int kMaxWidth = 13;
   int passes = 0, width = 0;
   explicit RadixDigits(int bits) {
     if (bits <= 0) return;
     passes = (bits + 11) / 12;
+    if (passes > 1 && bits <= kMaxWidth * (passes - 1)) --passes;
     width = (bits + passes - 1) / passes;
   }
   std::size_t buckets() const { return std::size_t(1) << width; }
@@ -356,11 +388,16 @@ struct RadixDigits {
 // passes * width), with each pass's histogram already counted in
 // `histogram` (passes x buckets); returns the buffer (v or tmp) that holds
 // the result. A digit every element shares is skipped.
+// Neighbouring elements mostly share a digit (a voxel's points come in
+// runs), and each then waits for the previous one's cursor to be stored:
+// the first half is placed from each bucket's start forward, the second
+// from its end backward, two independent chains (still stable).
 std::uint64_t* radixScatter(std::uint64_t* v, std::uint64_t* tmp, std::size_t n, int lo, const RadixDigits& d,
                             std::uint32_t* histogram) {
   if (n < 2) return v;
   const std::size_t buckets = d.buckets();
   const std::uint64_t mask = buckets - 1;
+  std::uint32_t end[std::size_t(1) << RadixDigits::kMaxWidth];
   for (int p = 0; p < d.passes; ++p) {
     std::uint32_t* h = histogram + p * buckets;
     const int shift = lo + p * d.width;
@@ -370,8 +407,15 @@ std::uint64_t* radixScatter(std::uint64_t* v, std::uint64_t* tmp, std::size_t n,
       const std::uint32_t c = h[b];
       h[b] = sum;
       sum += c;
+      end[b] = sum;
     }
-    for (std::size_t i = 0; i < n; ++i) tmp[h[(v[i] >> shift) & mask]++] = v[i];
+    const std::size_t half = n / 2;
+    for (std::size_t i = 0; i < half; ++i) {
+      const std::uint64_t front = v[i], back = v[n - 1 - i];
+      tmp[h[(front >> shift) & mask]++] = front;
+      tmp[--end[(back >> shift) & mask]] = back;
+    }
+    if (n % 2) tmp[h[(v[half] >> shift) & mask]] = v[half];  // the middle one
     std::swap(v, tmp);
   }
   return v;
@@ -457,7 +501,8 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   // One pass over the cloud: voxel and number of every point that takes
   // part, and the box of their voxels.
   const std::size_t expected = !subset && cloud.finite_count > 0 ? cloud.finite_count : n;
-  const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, expected, s.per_point);
+  const bool list_all = subset || (cloud.finite_count > 0 && cloud.finite_count >= n - n / 10);
+  const KeyedPoints keyed = keyPoints(keyer, points, cloud.points.size(), subset, n, expected, list_all, s.per_point);
   std::uint64_t* const per_point = s.per_point.data();
   const AliasedU32* const cells = reinterpret_cast<const AliasedU32*>(per_point);
   const std::size_t valid = keyed.valid;
@@ -482,10 +527,10 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const RadixDigits digits(box_bits);
   const std::size_t buckets = digits.buckets();
   const std::uint64_t digit_mask = buckets - 1;
-  s.histogram.assign(std::max(1, digits.passes) * buckets, 0);
+  s.histogram.assign(2 * std::max(1, digits.passes) * buckets, 0);  // two sets
   std::uint32_t* const hist = s.histogram.data();
-  // Word w overwrites the first half of cell w / 2, read long before (and
-  // word 0 the start of cell 0, read just before).
+  // Words w and w + 1 (w even) overwrite cell w / 2, read long before (and
+  // words 0 and 1 cell 0, read just before).
   std::uint64_t* const words = per_point;
   const std::uint32_t lo_x = keyed.lo.x(), lo_y = keyed.lo.y(), lo_z = keyed.lo.z();
   auto boxWord = [&](std::size_t w) {
@@ -495,13 +540,28 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
     return (box << point_bits) | cell[3];
   };
   // The common digit counts (2: 12 mm over a frame, 3: 2.5 mm) unrolled.
+  // Words two by two, counted in two sets of histograms: neighbouring words
+  // mostly share every digit, and one set would have each count wait for
+  // the one before it.
   auto countDigits = [&](auto passes) {
     constexpr int kPasses = decltype(passes)::value;
-    for (std::size_t w = 0; w < valid; ++w) {
-      const std::uint64_t v = boxWord(w);
+    std::uint32_t* const hist2 = hist + kPasses * buckets;
+    auto count = [&](std::uint32_t* h, std::uint64_t v) {
+      for (int p = 0; p < kPasses; ++p) ++h[p * buckets + ((v >> (point_bits + p * digits.width)) & digit_mask)];
+    };
+    std::size_t w = 0;
+    for (; w + 2 <= valid; w += 2) {
+      const std::uint64_t v = boxWord(w), u = boxWord(w + 1);  // both cells read before either word is stored
       words[w] = v;
-      for (int p = 0; p < kPasses; ++p) ++hist[p * buckets + ((v >> (point_bits + p * digits.width)) & digit_mask)];
+      words[w + 1] = u;
+      count(hist, v);
+      count(hist2, u);
     }
+    if (w < valid) {
+      words[w] = boxWord(w);
+      count(hist, words[w]);
+    }
+    for (std::size_t b = 0; b < kPasses * buckets; ++b) hist[b] += hist2[b];
   };
   switch (digits.passes) {
     case 0:
@@ -573,7 +633,7 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   for (std::size_t f = 0; f < kept; ++f) points_kept += voxel_count[f];
   grid.indices_.resize(points_kept);
   grid.cells_.resize(kept);  // in box order, which is key order
-  constexpr std::size_t kAhead = 8;
+  constexpr std::size_t kAhead = 16;
   const Rgb* colors = cloud.colors.data();
   int* out = grid.indices_.data();
   // Each voxel's run of sorted words, which lie in box order, is prefetched
@@ -596,14 +656,17 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
       }
     }
     const std::size_t g = order[f] & 0xffffffffu;
-    const std::uint64_t key = voxel_key[g];
-    grid.coords_[f] = unpack(key);
-    grid.cells_[g] = {grid.coords_[f].z(), static_cast<int>(f)};
+    const std::uint64_t* run = sorted + voxel_first[g];
+    const std::uint64_t box = run[0] >> point_bits;  // the voxel's coordinates, from its run, already at hand
+    const Eigen::Vector3i c =
+        lo + Eigen::Vector3i(static_cast<int>(box >> (by + bz)), static_cast<int>((box >> bz) & y_mask),
+                             static_cast<int>(box & z_mask));
+    grid.coords_[f] = c;
+    grid.cells_[g] = {c.z(), static_cast<int>(f)};
     // Sums in index order, as the definition (a plain loop over the
     // voxel's points) adds them.
     Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
     std::uint64_t sum_r = 0, sum_g = 0, sum_b = 0;
-    const std::uint64_t* run = sorted + voxel_first[g];
     const std::uint32_t count = voxel_count[g];
     for (std::uint32_t j = 0; j < count; ++j) {
       const std::size_t k = run[j] & point_mask;
