@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cutpoint/io/assets.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/pipeline/detector.h"
 
@@ -144,13 +145,17 @@ TEST(RealFrames, TheLeafCheckCatchesThePaperMethodsCuts) {
   EXPECT_GT(r.on_leaf_or_fruit, 0);
 }
 
-// What keeps the far steps' cuts off these frames' leaves is the surface
-// test: without it (no side ever "inside a surface") the detector cuts
-// leaves between 0.85 and 0.93 m here (three cuts, all on leaf pixels).
-TEST(RealFrames, WithoutTheSurfaceTestFarCutsFallOnLeaves) {
+// The far steps (assets/far_fruit.json) trace fruit up to 1 m, 25 more of
+// these frames' fruit: still no cut on a leaf or a fruit. What keeps them
+// off the leaves is the surface test: without it (no side ever "inside a
+// surface") they cut leaves between 0.85 and 0.93 m here.
+TEST(RealFrames, TheFarStepsCutNoLeafAndTheSurfaceTestIsWhy) {
   if (!fs::exists(kReal)) GTEST_SKIP() << kReal << " is absent: real-frame test skipped";
-  DetectorConfig no_surface_test;
-  no_surface_test.surface_open_share = 0.f;
-  const CutsOnLabels r = cutsOnLabels(no_surface_test);
-  EXPECT_GT(r.on_leaf_or_fruit, 0);
+  DetectorConfig far = loadConfig(resolveAsset("far_fruit.json"));
+  ASSERT_GT(far.far_from, 0.f);
+  const CutsOnLabels r = cutsOnLabels(far);
+  EXPECT_EQ(r.on_leaf_or_fruit, 0);
+  EXPECT_EQ(r.rejected_without_reason, 0);
+  far.surface_open_share = 0.f;
+  EXPECT_GT(cutsOnLabels(far).on_leaf_or_fruit, 0);
 }

@@ -685,10 +685,10 @@ TEST(TracedPeduncle, AWayLongerThanAPeduncleIsNotCut) {
 
 // Table1 seed 3, scene 78, target 1: a fruit 0.88 m away, where one view's
 // depth noise (3.6 mm there) leaves hardly a 2.5 mm dense voxel two points
-// of its peduncle. The far steps (depth smoothed over 3x3 pixels, dense
-// voxels of a single point, the stem clearance across the line of sight,
-// the surface test) find and cut it; without them (far_from 0) it is
-// rejected.
+// of its peduncle. The far steps of assets/far_fruit.json (depth smoothed
+// over 3x3 pixels, dense voxels of a single point, the stem clearance
+// across the line of sight, the surface test) find and cut it; with the
+// same range and without them (far_from 0) it is rejected.
 TEST(TracedPeduncle, AFarFruitIsCutWithTheFarSteps) {
   const GeneratedCapture g = generatedTable1Scene(3, 78, "far_fruit");
   ASSERT_GT(g.scene.gt.targets.size(), 1u);
@@ -701,8 +701,9 @@ TEST(TracedPeduncle, AFarFruitIsCutWithTheFarSteps) {
     EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
     return bool(score.target_detected[1]);
   };
-  EXPECT_TRUE(detected(DetectorConfig{}));
-  DetectorConfig near_steps;
-  near_steps.far_from = 0.f;
-  EXPECT_FALSE(detected(near_steps));
+  DetectorConfig far = loadConfig(resolveAsset("far_fruit.json"));
+  EXPECT_TRUE(detected(far));
+  far.far_from = 0.f;
+  EXPECT_FALSE(detected(far));
+  EXPECT_FALSE(detected(DetectorConfig{}));  // the default: beyond max_target_range
 }

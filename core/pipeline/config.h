@@ -78,18 +78,21 @@ struct DetectorConfig {
   std::string cut_search = "trace";
   // Fruit farther from the camera than this (along the line of sight) are
   // rejected as "peduncle not visible at this range": beyond it a peduncle is
-  // 2 pixels wide, its depth noise (table1: 0.5 + 4 z^2 mm, partly
-  // correlated over pixels) larger than the peduncle, and the far steps below
-  // find a third of the targets between 0.75 and 1 m with a false positive
-  // for every three hits, and more beyond. 0 = no limit, the paper's method.
-  float max_target_range = 1.0f;
+  // 2 to 4 pixels wide and a 2.5 mm voxel chain holds too few of its points
+  // (on the real frames, before the range limit, 14 of the 18 cuts made, all
+  // beyond 0.78 m, fell on a leaf or a fruit). With the far steps below,
+  // 1.0 m (assets/far_fruit.json). 0 = no limit, the paper's method.
+  float max_target_range = 0.75f;
   // --- Beyond the paper: far targets (docs/method.md, "Far fruit"). Beyond
   // far_from, on organized clouds: the dense grid is built from depths
   // smoothed over 3x3 pixels (depth_smoothing.h), its voxels keep a single
   // point, the cut's stem clearance is measured across the line of sight
   // (stem_model.h, silhouetteDistance), and a cut inside a surface is
-  // rejected (cut_surroundings.h). 0 = never: the steps as near the camera.
-  float far_from = 0.7f;
+  // rejected (cut_surroundings.h). 0 = never: the steps as near the camera,
+  // the default, as they cost more than the 10 ms budget on the real frames
+  // (warm, in-process: 7.4 -> 31 ms at the most); assets/far_fruit.json
+  // turns them on (0.7 m) with max_target_range 1.0 m.
+  float far_from = 0.f;
   float far_smoothing_tolerance = 0.018f;  // neighbours within this times z^2 of a pixel's depth (3 sigma of table1's)
   // The surface test: pixels from the widest peduncle's half width
   // (mu_w + stem_min_width_sigmas sigma_w) / 2 to this much further beside

@@ -16,6 +16,10 @@ namespace cutpoint {
 
 namespace {
 
+bool beyondTargetRange(const DetectorConfig& c, const Eigen::Vector3f& fruit_top) {
+  return c.max_target_range > 0.f && fruit_top.dot(kViewAxis) > c.max_target_range;
+}
+
 class StageClock {
  public:
   double lap() {  // milliseconds since the previous lap
@@ -30,16 +34,23 @@ class StageClock {
 };
 
 // Points the dense grid needs: those of sparse voxels that are in a cluster
-// or close enough to a cluster's growth cylinder to hold a voxel of it.
+// or close enough to a cluster's growth cylinder to hold a voxel of it, for
+// the clusters within max_target_range (a farther one is rejected before
+// step 3: on the real frames 65 of 90 clusters, whose dense voxels, far
+// steps and all, cost up to 20 ms).
 std::vector<int> denseRegionPoints(const Trace& t) {
   const DetectorConfig& c = t.config;
   const float margin = t.sparse.voxelSize() * 0.8661f + c.dense_voxel_size;  // half a sparse diagonal + a dense voxel
+  std::vector<std::uint8_t> in_range(t.clusters.size(), 1);
   std::vector<Eigen::Vector3f> fruit_tops;
-  for (const TomatoCluster& cluster : t.clusters) fruit_tops.push_back(cluster.fruit_top);
+  for (std::size_t k = 0; k < t.clusters.size(); ++k) {
+    in_range[k] = !beyondTargetRange(c, t.clusters[k].fruit_top);
+    if (in_range[k]) fruit_tops.push_back(t.clusters[k].fruit_top);
+  }
   const GrowthCylinders cylinders(fruit_tops, t.up, c, margin);
   std::vector<int> subset;
   for (int v = 0; v < t.sparse.size(); ++v)
-    if (t.sparse_cluster[v] >= 0 || cylinders.contain(t.sparse.center(v)))
+    if ((t.sparse_cluster[v] >= 0 && in_range[t.sparse_cluster[v]]) || cylinders.contain(t.sparse.center(v)))
       subset.insert(subset.end(), t.sparse.pointsBegin(v), t.sparse.pointsEnd(v));
   return subset;
 }
@@ -138,7 +149,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
   TargetTrace target;
   target.cluster = k;
   target.fruit_top = cluster.fruit_top;
-  if (config_.max_target_range > 0.f && cluster.fruit_top.dot(kViewAxis) > config_.max_target_range) {
+  if (beyondTargetRange(config_, cluster.fruit_top)) {
     // One wording for every such fruit, so reports group them; the fruit
     // top in the result says how far it is.
     char text[160];
