@@ -36,8 +36,8 @@ class StageClock {
 // Points the dense grid needs: those of sparse voxels that are in a cluster
 // or close enough to a cluster's growth cylinder to hold a voxel of it, for
 // the clusters within max_target_range (a farther one is rejected before
-// step 3: on the real frames 65 of 90 clusters, whose dense voxels, far
-// steps and all, cost up to 20 ms).
+// step 3: on the real frames 65 of 90 clusters, whose surroundings cost
+// about 8 ms a frame with the far steps).
 std::vector<int> denseRegionPoints(const Trace& t) {
   const DetectorConfig& c = t.config;
   const float margin = t.sparse.voxelSize() * 0.8661f + c.dense_voxel_size;  // half a sparse diagonal + a dense voxel
