@@ -145,7 +145,7 @@ TEST(RealFrames, TheLeafCheckCatchesThePaperMethodsCuts) {
   EXPECT_GT(r.on_leaf_or_fruit, 0);
 }
 
-// The far steps (assets/far_fruit.json) trace fruit up to 1 m, 25 more of
+// The far steps (assets/far_fruit.json) trace fruit up to 1 m, 22 more of
 // these frames' fruit: still no cut on a leaf or a fruit. What keeps them
 // off the leaves is the surface test: without it (no side ever "inside a
 // surface") they cut leaves between 0.85 and 0.93 m here.

@@ -73,7 +73,6 @@ void rejectCutInsideSurface(Trace& t, const TargetTrace& target, const PeduncleS
   if (!traced.choice.accepted || c.far_from <= 0.f || !t.cloud->organized() ||
       !(traced.cutting_point.dot(kViewAxis) > c.far_from))
     return;
-  if (!t.projection.valid) t.projection = PixelProjection::of(*t.cloud);
   const float offset = 0.5f * static_cast<float>(stats.mu_w + c.stem_min_width_sigmas * stats.sigma_w);
   if (surfaceBeside(*t.cloud, t.projection, target.stem, traced.cutting_point, traced.graph.axis,
                     traced.graph.width_axis, offset, c)
@@ -130,6 +129,9 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
     t.cloud = std::make_shared<const Cloud>(
         smoothFarDepth(*cloud, region, config_.far_from, config_.far_smoothing_tolerance));
     keepFarSinglePoints(*t.cloud, region, config_);
+    // Only a far dense voxel can hold a far cut, so only here can the
+    // surface test need the projection.
+    t.projection = PixelProjection::of(*t.cloud);
   }
   t.dense = VoxelGrid::build(*t.cloud, config_.dense_voxel_size, far ? 1 : config_.min_points_per_dense_voxel, &region);
   t.timings.voxelize += clock.lap();

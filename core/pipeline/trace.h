@@ -64,7 +64,7 @@ struct Trace {
   std::vector<std::uint8_t> dense_is_tomato;  // SVM label per dense voxel
   std::vector<TargetTrace> targets;           // one per cluster, same order
   StageTimings timings;
-  PixelProjection projection;  // of an organized cloud, read when the surface test first needs it
+  PixelProjection projection;  // of the organized cloud, read where the far steps run (else not valid)
 };
 
 // The `cutpoint detect` JSON (docs/format.md "Detect output"), with our extra
