@@ -125,6 +125,21 @@ TEST(Detector, DeterministicAndSpecJson) {
     EXPECT_TRUE(j["timings_ms"].contains(key)) << key;
 }
 
+TEST(Detector, StageTimingsAddUpToNoMoreThanTheTotal) {
+  // Each stage's time is counted once: the stages are disjoint laps inside
+  // the total, for the paper's method and the default trace.
+  Scene s = scene(false);
+  auto cloud = std::make_shared<const Cloud>(s.cloud);
+  for (const DetectorConfig& config : {paperMethodConfig(), DetectorConfig{}}) {
+    const Trace t = Detector(config, shippedStats(), trainedRedModel()).run(cloud, {0, -1, 0});
+    ASSERT_FALSE(t.targets.empty()) << config.cut_search;
+    const StageTimings& m = t.timings;
+    const double stages = m.voxelize + m.classify + m.cluster + m.expand + m.graph + m.paths + m.select;
+    EXPECT_GT(m.expand + m.graph + m.paths, 0.0) << config.cut_search;
+    EXPECT_LE(stages, m.total * (1 + 1e-9)) << config.cut_search;
+  }
+}
+
 TEST(Detector, HorizontalSearchAlsoRunsOnRolledCamera) {
   // The same vertical scene seen by a camera rolled 90 degrees: up = -x.
   Scene s = scene(false);

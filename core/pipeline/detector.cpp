@@ -139,8 +139,9 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   t.timings.classify += clock.lap();
 
   // Steps 3-5, one target per cluster.
+  // Each target's time goes to its own stages (expand ... select) inside
+  // detectTarget; the loop's lap is not added again.
   for (std::size_t k = 0; k < t.clusters.size(); ++k) t.targets.push_back(detectTarget(t, static_cast<int>(k)));
-  t.timings.select += clock.lap();
   t.timings.total = total.lap();
   return t;
 }
@@ -205,6 +206,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
         const std::uint32_t seed = config_.seed ^ static_cast<std::uint32_t>(0x27D4EB2Fu * (k + 1) + 0x165667B1u * di);
         target.directions.push_back(searchDirection(t, cluster, graph_voxels, directions[di], seed));
       }
+      clock.lap();  // searchDirection counted its time in its own stages
     }
   }
   chooseDirection(target);
