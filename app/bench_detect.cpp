@@ -7,7 +7,10 @@
 //     cloud; our first steps beside PCL's (two VoxelGrid passes + Euclidean
 //     clustering); and fresh processes: `cutpoint detect CAPTURE` (CPU time
 //     and its cold timings_ms.total) beside a PCL program doing the first
-//     steps (`bench_detect --pcl-first-steps CAPTURE`). One core.
+//     steps (`bench_detect --pcl-first-steps CAPTURE`), each run N times
+//     (`--process-runs N`, default 3; 0 as --no-process) and the median of a
+//     capture's runs taken, so one descheduling does not stand for a
+//     capture's cold time. One core.
 //   bench_detect --capture FILE[@UP]... [benchmark flags]
 //     Google Benchmark per capture, as before.
 #include <benchmark/benchmark.h>
@@ -330,8 +333,9 @@ void ensurePreset(const std::string& preset, const fs::path& dir) {
   if (f) std::fclose(f);
 }
 
-void benchSet(const std::string& name, const std::vector<SetCapture>& files, int repeat, bool processes,
+void benchSet(const std::string& name, const std::vector<SetCapture>& files, int repeat, int process_runs,
               const std::string& self) {
+  const bool processes = process_runs > 0;
   const Detector& det = detector();
   const DetectorConfig& c = det.config();
   SetRows warm, grids, process;
@@ -419,24 +423,37 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
         detect.push_back("--up");
         detect.push_back(u.str());
       }
-      const ProcessRun ours = runProcess(detect);
-      if (ours.status == 0) {
-        process.add("cutpoint detect CAPTURE: CPU (user + system)", ours.cpu_ms);
-        try {
-          process.add("  its timings_ms.total (cold, fresh process)",
-                      nlohmann::json::parse(ours.out).at("timings_ms").at("total").get<double>());
-        } catch (const std::exception&) {
+      std::vector<double> cpu, cold, pcl_cpu;
+      bool pcl_refused = false;
+      for (int r = 0; r < process_runs; ++r) {
+        const ProcessRun ours = runProcess(detect);
+        if (ours.status == 0) {
+          cpu.push_back(ours.cpu_ms);
+          try {
+            cold.push_back(nlohmann::json::parse(ours.out).at("timings_ms").at("total").get<double>());
+          } catch (const std::exception&) {
+          }
+        } else {
+          std::cerr << "bench_detect: " << detect[0] << " detect " << file.file << " exited " << ours.status << "\n";
         }
-      } else {
-        std::cerr << "bench_detect: " << detect[0] << " detect " << file.file << " exited " << ours.status << "\n";
+        const ProcessRun pcl = runProcess({self, "--pcl-first-steps", file.file});
+        // The program says "refused" after its count where PCL refused a grid.
+        if (pcl.status == 0 && pcl.out.find("refused") == std::string::npos)
+          pcl_cpu.push_back(pcl.cpu_ms);
+        else if (pcl.status == 0)
+          pcl_refused = true;
       }
-      const ProcessRun pcl = runProcess({self, "--pcl-first-steps", file.file});
-      // The program says "refused" after its count where PCL refused a grid.
+      if (!cpu.empty()) process.add("cutpoint detect CAPTURE: CPU (user + system)", median(cpu));
+      if (!cold.empty()) {
+        process.add("  its timings_ms.total (cold, fresh process)", median(cold));
+        // Against the same capture's warm in-process total (the 1.5x).
+        process.add("  cold / warm total, same capture (ratio, not ms)", median(cold) / median(runs["total"]));
+      }
       const char* pcl_row = "PCL first steps program (load + 2 VoxelGrid + clusters): CPU";
-      if (pcl.status == 0 && pcl.out.find("refused") == std::string::npos)
-        process.add(pcl_row, pcl.cpu_ms);
-      else if (pcl.status == 0)
+      if (pcl_refused)
         refused_captures[pcl_row] += 1;
+      else if (!pcl_cpu.empty())
+        process.add(pcl_row, median(pcl_cpu));
     }
   }
   const std::string head = name + ": " + std::to_string(files.size()) + " capture(s) (" + size + "), " +
@@ -448,7 +465,10 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
   if (refused_captures.count("PCL VoxelGrid, dense voxel, whole cloud") && !ours_dense_where_pcl_accepts.empty())
     for (double ms : ours_dense_where_pcl_accepts) grids.add("ours dense grid, on the captures PCL's accepts", ms);
   printSet(name + ": first steps and voxel grids, ours beside PCL, same clouds, same run (thread CPU time)", grids);
-  if (processes) printSet(name + ": fresh processes, one per capture", process);
+  if (processes)
+    printSet(name + ": fresh processes, " + std::to_string(process_runs) +
+                 " per capture (each row: the median of a capture's runs)",
+             process);
   // PCL's refusals are left out of its rows (a refusal takes no time), and said.
   for (const auto& [row, count] : refused_captures)
     std::cout << "  " << row << ": PCL refused the grid on " << count << " of " << files.size()
@@ -470,7 +490,7 @@ int pclFirstStepsProcess(const std::string& file) {
   }
 }
 
-int runSets(const std::vector<std::string>& dirs, int repeat, bool processes, const std::string& self) {
+int runSets(const std::vector<std::string>& dirs, int repeat, int process_runs, const std::string& self) {
   std::vector<std::pair<std::string, std::vector<SetCapture>>> sets;
   auto addFolder = [&](const std::string& name, const std::string& dir) {
     std::vector<SetCapture> files;
@@ -502,7 +522,7 @@ int runSets(const std::vector<std::string>& dirs, int repeat, bool processes, co
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) == 3) std::cout << load[0] << " " << load[1] << " " << load[2];
   std::cout << "\n";
-  for (const auto& [name, files] : sets) benchSet(name, files, repeat, processes, self);
+  for (const auto& [name, files] : sets) benchSet(name, files, repeat, process_runs, self);
   if (getloadavg(load, 3) == 3)
     std::cout << "\nload average at end: " << load[0] << " " << load[1] << " " << load[2] << "\n";
   return 0;
@@ -517,12 +537,19 @@ int main(int argc, char** argv) {
   cutpoint::app::useHugePageHeap();
   std::vector<std::string> specs, set_dirs;
   std::vector<char*> rest{argv[0]};
-  int repeat = 5;
-  bool processes = true;
+  int repeat = 5, process_runs = 3;
   std::error_code self_ec;
   const std::string self = fs::read_symlink("/proc/self/exe", self_ec).string();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << "usage: bench_detect [--set DIR]... [--repeat N] [--process-runs N] [--no-process]\n"
+                   "       bench_detect --capture FILE[@UP]... [Google Benchmark flags]\n"
+                   "Without --set: the table1 and fullrange presets (generated into build/bench_sets/)\n"
+                   "and ../shared/real/ when present. --repeat: warm runs per capture (5);\n"
+                   "--process-runs: fresh processes per capture (3; 0 = --no-process).\n";
+      return 0;
+    }
     if (a == "--pcl-first-steps" && i + 1 < argc) return pclFirstStepsProcess(argv[i + 1]);
     if (a == "--capture" && i + 1 < argc)
       specs.push_back(argv[++i]);
@@ -530,15 +557,17 @@ int main(int argc, char** argv) {
       set_dirs.push_back(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc)
       repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--process-runs" && i + 1 < argc)
+      process_runs = std::max(0, std::atoi(argv[++i]));
     else if (a == "--no-process")
-      processes = false;
+      process_runs = 0;
     else
       rest.push_back(argv[i]);
   }
   if (specs.empty()) {
     try {
       detector();  // load the default stats and SVM before timing
-      return runSets(set_dirs, repeat, processes, self);
+      return runSets(set_dirs, repeat, process_runs, self);
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 2;
