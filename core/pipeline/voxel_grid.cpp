@@ -253,7 +253,8 @@ KeyedPoints keyPoints(const PointKeyer& keyer, const Eigen::Vector3f* points, st
                                               static_cast<std::uint32_t>(fastFloor(highest(hi_y)) + bias),
                                               static_cast<std::uint32_t>(fastFloor(highest(hi_z)) + bias));
 #else
-  static_cast<void>(list_all);  // one point at a time here
+  static_cast<void>(list_all);    // one point at a time here
+  static_cast<void>(cloud_size);  // no 16-byte loads to keep inside the cloud
   out.lo.setConstant(~0u);
   out.hi.setConstant(0);
   for (std::size_t k = 0; k < n; ++k) {
