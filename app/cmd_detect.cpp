@@ -229,7 +229,7 @@ JobResult runJob(const Job& job, Capture capture, const Detector& detector, cons
   if (!job.trace.empty()) writeOutput(job.trace, traceJson(trace, job.input));
   if (!job.ply.empty()) writePointsPly(trace, job.ply);
   std::ostringstream log;
-  log << job.input << ": " << trace.targets.size() << " cluster(s), "
+  log << job.input << ": " << trace.clusters.size() << " cluster(s), "
       << std::count_if(trace.targets.begin(), trace.targets.end(), [](const TargetTrace& t) { return t.accepted; })
       << " cutting point(s), " << trace.timings.total << " ms\n";
   r.log = log.str();

@@ -23,6 +23,7 @@ add_library(cutpoint_core
   pipeline/depth_smoothing.cpp
   pipeline/detector.cpp
   pipeline/expansion.cpp
+  pipeline/fruit_tops.cpp
   pipeline/geometry.cpp
   pipeline/layers_baseline.cpp
   pipeline/peduncle_stats.cpp

@@ -19,6 +19,7 @@
 #include "cutpoint/pipeline/cut_surroundings.h"
 #include "cutpoint/pipeline/depth_smoothing.h"
 #include "cutpoint/pipeline/expansion.h"
+#include "cutpoint/pipeline/fruit_tops.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/slice_graph.h"
 #include "cutpoint/pipeline/stem_model.h"
@@ -392,6 +393,60 @@ TEST(TomatoClusters, TouchingSpheresMergeIntoOneTruss) {
   const VoxelGrid g = VoxelGrid::build(c, 0.012f, 1);
   const auto clusters = growTomatoClusters(c, g, classifyVoxels(g, model), model, {0, -1, 0}, 3, nullptr);
   EXPECT_EQ(clusters.size(), 1u);
+}
+
+// Two trusses' fruit grown into one cluster: each fruit's top is a target
+// (second_top_min_distance); one fruit alone has one top, and a fruit far
+// below the cluster's top (second_top_max_drop) gives none.
+TEST(TomatoClusters, ASecondFruitTopInOneClusterIsFound) {
+  const ColorModel model = trainedRedModel();
+  const Eigen::Vector3f up(0, -1, 0);
+  auto otherTops = [&](float second_y, float min_distance, float max_drop, bool second) {
+    Cloud c;
+    addSphere(c, {0.f, 0.f, 0.5f}, 0.02f, kRed);
+    if (second) addSphere(c, {0.042f, second_y, 0.5f}, 0.02f, kRed);
+    finish(c);
+    const VoxelGrid g = VoxelGrid::build(c, 0.012f, 1);
+    auto clusters = growTomatoClusters(c, g, classifyVoxels(g, model), model, up, 3, nullptr);
+    EXPECT_EQ(clusters.size(), 1u);
+    std::vector<Eigen::Vector3f> tops;
+    if (clusters.empty()) return tops;
+    findOtherFruitTops(c, g, model, up, min_distance, max_drop, clusters[0]);
+    for (int p : clusters[0].other_top_points) tops.push_back(c.points[p] - clusters[0].fruit_top);
+    return tops;
+  };
+  const auto side_by_side = otherTops(0.f, 0.03f, 0.02f, true);
+  ASSERT_EQ(side_by_side.size(), 1u);
+  EXPECT_NEAR(std::abs(side_by_side[0].x()), 0.042f, 0.004f);  // the other sphere's top
+  EXPECT_NEAR(side_by_side[0].y(), 0.f, 0.0015f);
+  EXPECT_TRUE(otherTops(0.f, 0.f, 0.02f, true).empty());         // 0: one target per cluster
+  EXPECT_TRUE(otherTops(0.f, 0.05f, 0.02f, true).empty());       // the tops lie nearer than that
+  EXPECT_TRUE(otherTops(0.f, 0.03f, 0.02f, false).empty());      // one fruit, one top
+  EXPECT_TRUE(otherTops(0.008f, 0.025f, 0.005f, true).empty());  // 8 mm below the cluster's top
+  EXPECT_EQ(otherTops(0.008f, 0.025f, 0.01f, true).size(), 1u);
+}
+
+// A further top's trace that leaves the cluster's fruit beside another top
+// is that top's peduncle (or a way off its fruit), not this top's.
+TEST(FruitTops, AChainLeavingBesideAnotherTopIsNotThisTops) {
+  Cloud c;
+  c.points = {{0.f, 0.f, 0.5f}, {0.04f, 0.f, 0.5f}};
+  TomatoCluster cluster;
+  cluster.fruit_top_point = 0;
+  cluster.fruit_top = c.points[0];
+  cluster.other_top_points = {1};
+  TargetTrace target;  // the further top's
+  target.fruit_top = c.points[1];
+  target.accepted = true;
+  target.chosen_direction = 0;
+  target.directions.resize(1);
+  target.directions[0].graph.nodes.resize(1);
+  Eigen::Vector3f& attachment = target.directions[0].graph.nodes[0].center;
+  const Eigen::Vector3f up(0, -1, 0);
+  attachment = {0.005f, -0.01f, 0.5f};  // beside the cluster's first top
+  EXPECT_TRUE(leavesNearerAnotherTop(c, up, cluster, target));
+  attachment = {0.035f, -0.03f, 0.51f};  // beside its own, however high above it
+  EXPECT_FALSE(leavesNearerAnotherTop(c, up, cluster, target));
 }
 
 TEST(Expansion, GrowsUpTheStemAndNeverBelowTheFruitTop) {

@@ -71,6 +71,8 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("trace_contact_passes", c.trace_contact_passes);
   v("trace_gap_voxels", c.trace_gap_voxels);
   v("trace_cut", c.trace_cut);
+  v("second_top_min_distance", c.second_top_min_distance);
+  v("second_top_max_drop", c.second_top_max_drop);
 }
 
 // Numbers must fit their field: a cast of 1e300 to float is undefined and
@@ -191,6 +193,10 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'trace_max_paths' must be from 1 to 10000");
   if (c.trace_contact_passes < 0 || c.trace_contact_passes > 100)
     throw InputError(origin, "'trace_contact_passes' must be from 0 to 100");
+  if (!(std::isfinite(c.second_top_min_distance) && c.second_top_min_distance >= 0.f))
+    throw InputError(origin, "'second_top_min_distance' must be >= 0 (0 = one target per cluster)");
+  if (!(std::isfinite(c.second_top_max_drop) && c.second_top_max_drop >= 0.f))
+    throw InputError(origin, "'second_top_max_drop' must be >= 0");
   if (c.trace_gap_voxels < 0 || c.trace_gap_voxels > 3)
     throw InputError(origin, "'trace_gap_voxels' must be from 0 to 3");
   if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))

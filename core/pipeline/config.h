@@ -164,6 +164,22 @@ struct DetectorConfig {
   // traced length, lowest node) or "first_minimum" (the paper's: first local
   // minimum of D with the statistics' mu_d, by hill climbing).
   std::string trace_cut = "middle";
+  // A cluster's further fruit tops (two trusses' fruit grown into one
+  // cluster in 12 mm voxels): the highest tomato point of a cluster voxel
+  // with no higher one within this distance across up, nor any top already
+  // taken, is one more target (tomato_clusters.h). It must exceed a sparse
+  // voxel's diagonal across up (17 mm), or one fruit's flank is a top.
+  // table1 seeds 1-29: 4562 -> 4567 detected, 0 stem cuts, 51 false
+  // positives either way (25 mm: 2 more false positives; 40 mm: 4566).
+  // 0 = one target per cluster (its highest point).
+  float second_top_min_distance = 0.03f;
+  // ... and lies at most this far below the cluster's highest point: trusses
+  // side by side in the row give tops at about one height, while a top far
+  // below is mostly a lower fruit of the same truss, with no peduncle of its
+  // own to trace (seeds 1-29: the further tops that added false positives
+  // lay 33 to 84 mm below, those that found a truss 1 to 11 mm; 15 to
+  // 30 mm give the same).
+  float second_top_max_drop = 0.02f;
 
   int occlusionBridgeSteps() const { return bridgeSteps(occlusion_bridge_depth); }  // in dense voxels
   int traceFreeBridgeSteps() const { return bridgeSteps(std::min(trace_free_bridge_depth, occlusion_bridge_depth)); }

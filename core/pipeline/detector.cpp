@@ -8,6 +8,7 @@
 #include "cutpoint/pipeline/cut_surroundings.h"
 #include "cutpoint/pipeline/depth_smoothing.h"
 #include "cutpoint/pipeline/expansion.h"
+#include "cutpoint/pipeline/fruit_tops.h"
 #include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/peduncle_trace.h"
 #include "cutpoint/pipeline/stem_model.h"
@@ -46,6 +47,11 @@ std::vector<int> denseRegionPoints(const Trace& t) {
   for (std::size_t k = 0; k < t.clusters.size(); ++k) {
     in_range[k] = !beyondTargetRange(c, t.clusters[k].fruit_top);
     if (in_range[k]) fruit_tops.push_back(t.clusters[k].fruit_top);
+    for (int p : t.clusters[k].other_top_points)
+      if (!beyondTargetRange(c, t.cloud->points[p])) {
+        in_range[k] = 1;
+        fruit_tops.push_back(t.cloud->points[p]);
+      }
   }
   const GrowthCylinders cylinders(fruit_tops, t.up, c, margin);
   std::vector<int> subset;
@@ -118,6 +124,12 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   t.timings.classify += clock.lap();
   t.clusters = growTomatoClusters(*cloud, t.sparse, t.sparse_is_tomato, color_, t.up, config_.min_cluster_voxels,
                                   &t.sparse_cluster);
+  // Further fruit tops only for the traced peduncle: the paper's method makes
+  // one target per cluster.
+  if (config_.cut_search == "trace")
+    for (TomatoCluster& c : t.clusters)
+      findOtherFruitTops(*cloud, t.sparse, color_, t.up, config_.second_top_min_distance, config_.second_top_max_drop,
+                         c);
   t.timings.cluster += clock.lap();
 
   // Step 1 (dense half), only where step 3 can reach.
@@ -138,20 +150,37 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   t.dense_is_tomato = classifyVoxels(t.dense, color_);
   t.timings.classify += clock.lap();
 
-  // Steps 3-5, one target per cluster.
-  for (std::size_t k = 0; k < t.clusters.size(); ++k) t.targets.push_back(detectTarget(t, static_cast<int>(k)));
+  // Steps 3-5, one target per cluster (at its highest point), then one per
+  // further fruit top: the first t.clusters.size() targets are the clusters'
+  // in order.
+  for (std::size_t k = 0; k < t.clusters.size(); ++k) {
+    t.targets.push_back(detectTarget(t, static_cast<int>(k), t.clusters[k].fruit_top));
+    t.targets.back().fruit_top_point = t.clusters[k].fruit_top_point;
+  }
+  for (std::size_t k = 0; k < t.clusters.size(); ++k)
+    for (int p : t.clusters[k].other_top_points) {
+      t.targets.push_back(detectTarget(t, static_cast<int>(k), cloud->points[p]));
+      t.targets.back().fruit_top_point = p;
+      TargetTrace& target = t.targets.back();
+      if (target.accepted && leavesNearerAnotherTop(*cloud, t.up, t.clusters[k], target)) {
+        target.accepted = false;
+        target.chosen_direction = -1;
+        target.reason =
+            "the traced peduncle leaves the cluster's fruit nearer another of its tops (that top's to trace)";
+      }
+    }
   t.timings.select += clock.lap();
   t.timings.total = total.lap();
   return t;
 }
 
-TargetTrace Detector::detectTarget(Trace& t, int k) const {
+TargetTrace Detector::detectTarget(Trace& t, int k, const Eigen::Vector3f& fruit_top) const {
   StageClock clock;
   const TomatoCluster& cluster = t.clusters[k];
   TargetTrace target;
   target.cluster = k;
-  target.fruit_top = cluster.fruit_top;
-  if (beyondTargetRange(config_, cluster.fruit_top)) {
+  target.fruit_top = fruit_top;
+  if (beyondTargetRange(config_, fruit_top)) {
     // One wording for every such fruit, so reports group them; the fruit
     // top in the result says how far it is.
     char text[160];
@@ -163,7 +192,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
   }
   // Step 3.
   target.cluster_dense_voxels = denseVoxelsOfCluster(t.sparse, t.dense, cluster.sparse_voxels);
-  const Expansion expansion = expandUpward(t.dense, target.cluster_dense_voxels, cluster.fruit_top, t.up, config_);
+  const Expansion expansion = expandUpward(t.dense, target.cluster_dense_voxels, fruit_top, t.up, config_);
   target.expanded_voxels = expansion.voxels;
   target.expanded_cluster_count = expansion.cluster_voxel_count;
   t.timings.expand += clock.lap();
@@ -182,7 +211,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
     in.dense_is_tomato = &t.dense_is_tomato;
     in.region = target.expanded_voxels;
     in.cluster_voxel_count = target.expanded_cluster_count;
-    in.fruit_top = cluster.fruit_top;
+    in.fruit_top = fruit_top;
     in.up = t.up;
     in.view_axis = kViewAxis;
     target.directions.push_back(tracePeduncle(in, target.stem, stats_, config_, target_seed ^ 0x165667B1u));
@@ -193,8 +222,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
     // are the fruit's body, which the search must not start inside.
     std::vector<int> graph_voxels;
     for (int v : target.expanded_voxels)
-      if ((t.dense.center(v) - cluster.fruit_top).dot(t.up) >= -config_.growth_floor_below_top)
-        graph_voxels.push_back(v);
+      if ((t.dense.center(v) - fruit_top).dot(t.up) >= -config_.growth_floor_below_top) graph_voxels.push_back(v);
     if (target.cluster_dense_voxels.empty()) {
       target.reason = "cluster has no dense voxels (too few points per dense voxel)";
     } else if (graph_voxels.empty()) {
@@ -203,7 +231,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
       const auto directions = searchDirections(config_, t.up);
       for (std::size_t di = 0; di < directions.size(); ++di) {
         const std::uint32_t seed = config_.seed ^ static_cast<std::uint32_t>(0x27D4EB2Fu * (k + 1) + 0x165667B1u * di);
-        target.directions.push_back(searchDirection(t, cluster, graph_voxels, directions[di], seed));
+        target.directions.push_back(searchDirection(t, fruit_top, graph_voxels, directions[di], seed));
       }
     }
   }
@@ -215,15 +243,16 @@ TargetTrace Detector::detectTarget(Trace& t, int k) const {
   return target;
 }
 
-DirectionTrace Detector::searchDirection(Trace& t, const TomatoCluster& cluster, const std::vector<int>& graph_voxels,
-                                         const SearchDirection& direction, std::uint32_t seed) const {
+DirectionTrace Detector::searchDirection(Trace& t, const Eigen::Vector3f& fruit_top,
+                                         const std::vector<int>& graph_voxels, const SearchDirection& direction,
+                                         std::uint32_t seed) const {
   StageClock clock;
   DirectionTrace d;
   d.name = direction.name;
   // Step 4.
   d.graph = buildSliceGraph(t.dense, graph_voxels, direction.axis, kViewAxis, config_.effectiveSliceThickness(),
                             config_.occlusionBridgeSteps());
-  measureNodes(d.graph, t.dense, *t.cloud, cluster.fruit_top, t.up, stats_);
+  measureNodes(d.graph, t.dense, *t.cloud, fruit_top, t.up, stats_);
   std::vector<std::uint8_t> node_is_fruit(d.graph.nodes.size(), 0);
   for (std::size_t n = 0; n < d.graph.nodes.size(); ++n)
     for (int v : d.graph.nodes[n].voxels)

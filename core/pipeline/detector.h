@@ -28,9 +28,9 @@ class Detector {
  private:
   // Steps 3-5 for one cluster: expansion, then the stem and the traced
   // peduncle (cut_search "trace") or the paper's search along each direction.
-  TargetTrace detectTarget(Trace& t, int cluster) const;
+  TargetTrace detectTarget(Trace& t, int cluster, const Eigen::Vector3f& fruit_top) const;
   // Steps 4-5 of the paper along one search direction.
-  DirectionTrace searchDirection(Trace& t, const TomatoCluster& cluster, const std::vector<int>& graph_voxels,
+  DirectionTrace searchDirection(Trace& t, const Eigen::Vector3f& fruit_top, const std::vector<int>& graph_voxels,
                                  const SearchDirection& direction, std::uint32_t seed) const;
   static void chooseDirection(TargetTrace& target);
 

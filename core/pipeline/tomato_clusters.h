@@ -15,6 +15,9 @@ struct TomatoCluster {
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
   Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();  // its highest point along up
   int fruit_top_point = -1;                             // index into the cloud
+  // Further fruit tops (second_top_min_distance, fruit_tops.h), cloud
+  // indices, highest first.
+  std::vector<int> other_top_points;
 };
 
 std::vector<std::uint8_t> classifyVoxels(const VoxelGrid& grid, const ColorModel& model);

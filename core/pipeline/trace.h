@@ -30,7 +30,8 @@ struct DirectionTrace {
 
 struct TargetTrace {
   int cluster = -1;
-  Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();
+  Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();  // the cluster's, or one of its other_top_points
+  int fruit_top_point = -1;                             // index into the cloud
   std::vector<int> cluster_dense_voxels;
   std::vector<int> expanded_voxels;        // dense ids; the cluster's own first
   int expanded_cluster_count = 0;          // the first this many of expanded_voxels
@@ -62,7 +63,7 @@ struct Trace {
   std::vector<TomatoCluster> clusters;
   VoxelGrid dense;                            // only where expansion can reach (around the clusters)
   std::vector<std::uint8_t> dense_is_tomato;  // SVM label per dense voxel
-  std::vector<TargetTrace> targets;           // one per cluster, same order
+  std::vector<TargetTrace> targets;           // one per cluster, same order; then one per further top
   StageTimings timings;
   PixelProjection projection;  // of the organized cloud, read where the far steps run (else not valid)
 };

@@ -104,7 +104,11 @@ std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options)
     const Color color = palette::cluster(c);
     for (int v : trace.clusters[c].sparse_voxels)
       if (v >= 0 && v < grid.size()) push(s, grid.center(v), color, {PickKind::SparseVoxel, v, t});
-    push(tops, trace.clusters[c].fruit_top, color, {PickKind::Point, trace.clusters[c].fruit_top_point, t});
+    // A cluster's further tops are targets of their own (second_top_min_distance).
+    const TargetTrace& target = trace.targets[t];
+    const bool own_top = target.fruit_top_point >= 0;
+    push(tops, own_top ? target.fruit_top : trace.clusters[c].fruit_top, color,
+         {PickKind::Point, own_top ? target.fruit_top_point : trace.clusters[c].fruit_top_point, t});
   }
   return {s, tops};
 }
