@@ -69,7 +69,11 @@ TEST(RealFrames, EveryFrameLoadsAndRuns) {
     const Capture cap = loadCapture(manifest.string());
     ASSERT_TRUE(cap.up.has_value()) << manifest;
     const Trace t = detector.run(std::make_shared<const Cloud>(cap.cloud), *cap.up);
-    EXPECT_EQ(t.targets.size(), t.clusters.size());
+    // A target per cluster, in order, then one per further fruit top.
+    std::size_t further = 0;
+    for (const auto& c : t.clusters) further += c.other_top_points.size();
+    ASSERT_EQ(t.targets.size(), t.clusters.size() + further);
+    for (std::size_t k = 0; k < t.clusters.size(); ++k) EXPECT_EQ(t.targets[k].cluster, static_cast<int>(k));
     for (const auto& target : t.targets) EXPECT_TRUE(target.accepted || !target.reason.empty());
     ++frames;
   }
