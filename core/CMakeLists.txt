@@ -32,6 +32,7 @@ add_library(cutpoint_core
   pipeline/stem_model.cpp
   pipeline/tomato_clusters.cpp
   pipeline/trace.cpp
+  pipeline/voxel_chroma.cpp
   pipeline/voxel_grid.cpp
   labels/annotation.cpp
   labels/annotation_detection.cpp

@@ -41,6 +41,7 @@ TEST(Config, RoundTripsEveryKnob) {
   c.max_paths = 17;
   c.trace_contact_passes = 5;
   c.trace_gap_voxels = 2;
+  c.trace_max_stem_chroma_gap = 0.05f;
   c.stem_clearance_full_range = 0.6f;
   c.far_from = 0.8f;
   c.far_smoothing_tolerance = 0.02f;
@@ -77,6 +78,7 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"max_paths": 0})", "at least 1");
   expectError(R"({"trace_contact_passes": -1})", "'trace_contact_passes' must be from 0 to 100");
   expectError(R"({"trace_gap_voxels": 4})", "'trace_gap_voxels' must be from 0 to 3");
+  expectError(R"({"trace_max_stem_chroma_gap": -0.1})", "'trace_max_stem_chroma_gap' must be >= 0");
   expectError(R"({"stem_clearance_full_range": -0.5})", "'stem_clearance_full_range' must be >= 0");
   expectError(R"({"far_from": -1})", "'far_from' must be >= 0");
   expectError(R"({"far_smoothing_tolerance": 0})", "positive");

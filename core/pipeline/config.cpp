@@ -70,6 +70,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("trace_max_paths", c.trace_max_paths);
   v("trace_contact_passes", c.trace_contact_passes);
   v("trace_gap_voxels", c.trace_gap_voxels);
+  v("trace_max_stem_chroma_gap", c.trace_max_stem_chroma_gap);
   v("trace_cut", c.trace_cut);
 }
 
@@ -193,6 +194,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'trace_contact_passes' must be from 0 to 100");
   if (c.trace_gap_voxels < 0 || c.trace_gap_voxels > 3)
     throw InputError(origin, "'trace_gap_voxels' must be from 0 to 3");
+  if (!(std::isfinite(c.trace_max_stem_chroma_gap) && c.trace_max_stem_chroma_gap >= 0.f))
+    throw InputError(origin, "'trace_max_stem_chroma_gap' must be >= 0");
   if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))
     throw InputError(origin, "'trace_min_free_length' must be >= 0");
   if (!(std::isfinite(c.trace_free_bridge_depth) && c.trace_free_bridge_depth >= 0.f))

@@ -160,6 +160,12 @@ struct DetectorConfig {
   // paths' free voxels at the fruit barred, to find the peduncle's way
   // round. 0 = the contact ends the trace.
   int trace_contact_passes = 2;
+  // A cut whose chromaticity (r, g, b over their sum) lies farther than this
+  // from the stem's is on another organ: a peduncle is a branch of the stem,
+  // the same tissue, while the calyx's sepals are a darker green, a leaf's
+  // edge and an unripe fruit other colours. Such a chain is rejected and the
+  // next junction tried. 0 = no colour test.
+  float trace_max_stem_chroma_gap = 0.075f;
   // Where on the traced peduncle to cut: "middle" (D with mu_d at half the
   // traced length, lowest node) or "first_minimum" (the paper's: first local
   // minimum of D with the statistics' mu_d, by hill climbing).

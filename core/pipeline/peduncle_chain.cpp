@@ -8,6 +8,7 @@
 
 #include "cutpoint/pipeline/cut_selection.h"
 #include "cutpoint/pipeline/geometry.h"
+#include "cutpoint/pipeline/voxel_chroma.h"
 
 namespace cutpoint {
 
@@ -238,6 +239,19 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   }
   std::vector<double> values;
   for (int k : positions) values.push_back(g.nodes[k].mahalanobis);
+  // A peduncle is a branch of the stem and has its colour; the wrong chains
+  // that hold a cut run over a sepal (the calyx's darker green), a leaf's
+  // edge or an unripe fruit. Rejected, the next junction is tried (table1
+  // seeds 1-29: 4562 detected, 51 false positives -> 4567, 38, 0 stem cuts
+  // either way; docs/method.md, "Traced peduncle").
+  auto stemColoured = [&](int k) {
+    if (config.trace_max_stem_chroma_gap <= 0.f) return true;
+    std::vector<int> stem_voxels;
+    for (int i = 0; i < n; ++i)
+      if (kind[i] == TraceVoxelKind::Stem) stem_voxels.push_back(in.region[i]);
+    return chromaticityGap(grid, g.nodes[k].voxels, stem_voxels) <= config.trace_max_stem_chroma_gap;
+  };
+  const char* const off_colour = "the cut's colour is not the stem's (a sepal, a leaf or an unripe fruit)";
   if (config.trace_cut == "middle") {
     // The node nearest that middle; widths on a single view of a 3 mm
     // voxel chain are too noisy to pull the cut off-centre.
@@ -246,6 +260,10 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
       if (d.node_roles[k] == NodeRole::Peduncle &&
           (best < 0 || std::abs(g.nodes[k].distance - middle) <= std::abs(g.nodes[best].distance - middle)))
         best = k;
+    if (best >= 0 && !stemColoured(best)) {
+      d.choice.reason = off_colour;
+      return d;
+    }
     if (best >= 0) {
       d.choice.position = d.choice.node = best;
       d.choice.mahalanobis = g.nodes[best].mahalanobis;
@@ -263,6 +281,10 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     if (config.trace_cut == "middle") break;
     const int k = positions[q];
     if (d.node_roles[k] != NodeRole::Peduncle) continue;
+    if (!stemColoured(k)) {
+      d.choice.reason = off_colour;
+      return d;
+    }
     d.choice.position = d.choice.node = k;
     d.choice.mahalanobis = g.nodes[k].mahalanobis;
     d.choice.accepted = true;

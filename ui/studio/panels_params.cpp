@@ -223,6 +223,9 @@ const std::vector<Knob>& knobs() {
        "Where no path exists, steps may jump this many missing voxels (0 = none)."},
       {"trace_contact_passes", "trace contact passes", "6 Stem, trace", IntKnob{&C::trace_contact_passes, 0, 100},
        "Searches again with a fruit-stem contact barred when every path crosses it (0 = none)."},
+      {"trace_max_stem_chroma_gap", "trace max stem colour gap", "6 Stem, trace",
+       FloatKnob{&C::trace_max_stem_chroma_gap, 0.f, 0.3f, "%.3f", 1.f},
+       "A cut whose chromaticity lies farther than this from the stem's is on a sepal or a leaf (0 = no test)."},
       {"trace_cut", "trace cut", "6 Stem, trace", FileKnob{&C::trace_cut},
        "middle (default) or first_minimum (the paper's hill climbing); Enter applies."},
   };
