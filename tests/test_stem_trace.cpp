@@ -707,3 +707,29 @@ TEST(TracedPeduncle, AFarFruitIsCutWithTheFarSteps) {
   EXPECT_FALSE(detected(far));
   EXPECT_FALSE(detected(DetectorConfig{}));  // the default: beyond max_target_range
 }
+
+// Table1 seed 2, scene 33: of the chains the trace tries, the one with the
+// longest free part steps off the fruit onto the peduncle's base and runs on
+// along a sepal to the stem; its middle, on the sepal, lies 11 mm beside the
+// peduncle (a false positive, and the target missed). A sepal is the
+// calyx's darker green, not the stem's colour: with the colour test that
+// chain is rejected and the next one cuts the peduncle. (Made by the
+// generator: if a generator change moves this scene, pick another cut on
+// a calyx from `eval --csv`.)
+TEST(TracedPeduncle, ACutOffTheStemsColourIsNoPeduncle) {
+  const GeneratedCapture g = generatedTable1Scene(2, 33, "cut_off_stem_colour");
+  ASSERT_FALSE(g.scene.gt.targets.empty());
+  const auto cloud = std::make_shared<const Cloud>(g.capture.cloud);
+  auto score = [&](const DetectorConfig& config) {
+    return scoreAccepted(Detector::fromConfig(config).run(cloud, g.capture.up.value_or(g.scene.up)), g.scene.gt);
+  };
+  const SceneScore with = score(DetectorConfig{});
+  EXPECT_EQ(with.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(with.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(with.target_detected[0]);
+  DetectorConfig no_colour;
+  no_colour.trace_max_stem_chroma_gap = 0.f;
+  const SceneScore without = score(no_colour);
+  EXPECT_EQ(without.count(PointOutcome::FalsePositive), 1);
+  EXPECT_FALSE(without.target_detected[0]);
+}
