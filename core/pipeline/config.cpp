@@ -70,6 +70,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("trace_max_paths", c.trace_max_paths);
   v("trace_contact_passes", c.trace_contact_passes);
   v("trace_gap_voxels", c.trace_gap_voxels);
+  v("trace_max_stem_chroma_gap", c.trace_max_stem_chroma_gap);
   v("trace_cut", c.trace_cut);
   v("second_top_min_distance", c.second_top_min_distance);
   v("second_top_max_drop", c.second_top_max_drop);
@@ -199,6 +200,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'second_top_max_drop' must be >= 0");
   if (c.trace_gap_voxels < 0 || c.trace_gap_voxels > 3)
     throw InputError(origin, "'trace_gap_voxels' must be from 0 to 3");
+  if (!(std::isfinite(c.trace_max_stem_chroma_gap) && c.trace_max_stem_chroma_gap >= 0.f))
+    throw InputError(origin, "'trace_max_stem_chroma_gap' must be >= 0");
   if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))
     throw InputError(origin, "'trace_min_free_length' must be >= 0");
   if (!(std::isfinite(c.trace_free_bridge_depth) && c.trace_free_bridge_depth >= 0.f))
