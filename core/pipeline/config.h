@@ -173,7 +173,7 @@ struct DetectorConfig {
   // A cluster's further fruit tops (two trusses' fruit grown into one
   // cluster in 12 mm voxels): the highest tomato point of a cluster voxel
   // with no higher one within this distance across up, nor any top already
-  // taken, is one more target (tomato_clusters.h). It must exceed a sparse
+  // taken, is one more target (fruit_tops.h). It must exceed a sparse
   // voxel's diagonal across up (17 mm), or one fruit's flank is a top.
   // table1 seeds 1-29: 4562 -> 4567 detected, 0 stem cuts, 51 false
   // positives either way (25 mm: 2 more false positives; 40 mm: 4566).

@@ -17,8 +17,9 @@ namespace cutpoint {
 // Fills cluster.other_top_points: each cluster voxel's highest tomato point
 // that has no higher such point within `min_distance` across `up`, lies
 // that far across `up` from every top taken before it (the cluster's own
-// first) and at most `max_drop` below the cluster's top. A fruit's surface falls away from its top on every side, so
-// one fruit gives one such peak; two trusses' fruit grown into one cluster give two.
+// first) and at most `max_drop` below the cluster's top. A fruit's surface
+// falls away from its top on every side, so one fruit gives one such peak;
+// two trusses' fruit grown into one cluster give two.
 void findOtherFruitTops(const Cloud& cloud, const VoxelGrid& grid, const ColorModel& model, const Eigen::Vector3f& up,
                         float min_distance, float max_drop, TomatoCluster& cluster);
 

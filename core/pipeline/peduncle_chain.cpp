@@ -243,7 +243,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   // that hold a cut run over a sepal (the calyx's darker green), a leaf's
   // edge or an unripe fruit. Rejected, the next junction is tried (table1
   // seeds 1-29: 4562 detected, 51 false positives -> 4567, 38, 0 stem cuts
-  // either way; docs/method.md, "Traced peduncle").
+  // either way; docs/method.md, "A cut of the stem's colour").
   auto stemColoured = [&](int k) {
     if (config.trace_max_stem_chroma_gap <= 0.f) return true;
     std::vector<int> stem_voxels;

@@ -2,7 +2,7 @@
 // their mean colours weighted by their points: a colour with the light's
 // brightness divided out, so a sunlit and a shaded part of one organ read
 // alike. The traced peduncle compares a cut's with the stem's
-// (trace_max_stem_chroma_gap, docs/method.md "Traced peduncle").
+// (trace_max_stem_chroma_gap, docs/method.md "A cut of the stem's colour").
 #pragma once
 #include <Eigen/Core>
 #include <vector>
