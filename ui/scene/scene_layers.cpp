@@ -98,12 +98,16 @@ std::vector<Structure> clusters(const Trace& trace, const SceneOptions& options)
   Structure s = makeStructure("clusters", StructureKind::Cubes, grid.voxelSize() * options.voxel_scale, kVoxelPriority);
   Structure tops = makeStructure("fruit_tops", StructureKind::Markers, options.marker_size * kFruitTopMarkerScale,
                                  kVoxelPriority + 1);
+  std::vector<char> drawn(trace.clusters.size(), 0);
   for (int t : shownTargets(trace, options)) {
     const int c = trace.targets[t].cluster;
     if (!validCluster(trace, c)) continue;
     const Color color = palette::cluster(c);
-    for (int v : trace.clusters[c].sparse_voxels)
-      if (v >= 0 && v < grid.size()) push(s, grid.center(v), color, {PickKind::SparseVoxel, v, t});
+    // A cluster with further tops has several targets: its voxels once.
+    if (!drawn[c])
+      for (int v : trace.clusters[c].sparse_voxels)
+        if (v >= 0 && v < grid.size()) push(s, grid.center(v), color, {PickKind::SparseVoxel, v, t});
+    drawn[c] = 1;
     // A cluster's further tops are targets of their own (second_top_min_distance).
     const TargetTrace& target = trace.targets[t];
     const bool own_top = target.fruit_top_point >= 0;
