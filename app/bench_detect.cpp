@@ -333,12 +333,24 @@ void ensurePreset(const std::string& preset, const fs::path& dir) {
   if (f) std::fclose(f);
 }
 
+// The bytes of `file`, read whole into a buffer: what "at disk speed" means
+// for a loader (the file in the page cache, as for the loader beside it).
+std::size_t readBytes(const std::string& file) {
+  std::FILE* f = std::fopen(file.c_str(), "rb");
+  if (!f) return 0;
+  std::vector<char> buffer(std::size_t(1) << 20);
+  std::size_t total = 0;
+  for (std::size_t n; (n = std::fread(buffer.data(), 1, buffer.size(), f)) > 0;) total += n;
+  std::fclose(f);
+  return total;
+}
+
 void benchSet(const std::string& name, const std::vector<SetCapture>& files, int repeat, int process_runs,
               const std::string& self) {
   const bool processes = process_runs > 0;
   const Detector& det = detector();
   const DetectorConfig& c = det.config();
-  SetRows warm, grids, process;
+  SetRows warm, grids, process, loading;
   std::map<std::string, int> refused_captures;  // captures where PCL refused a grid, by row
   std::vector<double> ours_dense_where_pcl_accepts;
   std::size_t points = 0;
@@ -353,7 +365,22 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
     const auto pcl_cloud = toPcl(*cloud);
     std::map<std::string, std::vector<double>> runs;
     std::map<std::string, int> refusals;  // runs where PCL refused a grid
-    det.run(cloud, up);                   // warm-up
+    // Loading, the files in the page cache (read once above): a binary PCD
+    // or PLY beside reading its bytes; an RGB-D pair is its PNGs decoded.
+    const bool one_file = file.file.size() > 4 && (file.file.compare(file.file.size() - 4, 4, ".pcd") == 0 ||
+                                                   file.file.compare(file.file.size() - 4, 4, ".ply") == 0);
+    for (int r = 0; r < repeat; ++r) {
+      double t0 = cpuMs();
+      benchmark::DoNotOptimize(loadCapture(file.file).cloud.size());
+      runs["ours: load the capture (loadCapture)"].push_back(cpuMs() - t0);
+      if (!one_file) continue;
+      t0 = cpuMs();
+      benchmark::DoNotOptimize(readBytes(file.file));
+      runs["reading the file's bytes, for reference"].push_back(cpuMs() - t0);
+    }
+    for (const char* k : {"ours: load the capture (loadCapture)", "reading the file's bytes, for reference"})
+      if (!runs[k].empty()) loading.add(k, median(runs[k]));
+    det.run(cloud, up);  // warm-up
     const float inf = std::numeric_limits<float>::infinity();
     for (int r = 0; r < repeat; ++r) {
       double t0 = cpuMs();
@@ -465,6 +492,9 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
   if (refused_captures.count("PCL VoxelGrid, dense voxel, whole cloud") && !ours_dense_where_pcl_accepts.empty())
     for (double ms : ours_dense_where_pcl_accepts) grids.add("ours dense grid, on the captures PCL's accepts", ms);
   printSet(name + ": first steps and voxel grids, ours beside PCL, same clouds, same run (thread CPU time)", grids);
+  printSet(name + ": loading, files in the page cache, median of " + std::to_string(repeat) +
+               " loads each (thread CPU time)",
+           loading);
   if (processes)
     printSet(name + ": fresh processes, " + std::to_string(process_runs) +
                  " per capture (each row: the median of a capture's runs)",
