@@ -125,6 +125,10 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     if (!(std::isfinite(v) && v > 0.f))
       throw InputError(origin, std::string("'") + name + "' must be a positive number of metres");
   };
+  // `note` follows the message as it is ("(0 = never)").
+  auto nonNegative = [&](float v, const char* name, const char* note = "") {
+    if (!(std::isfinite(v) && v >= 0.f)) throw InputError(origin, std::string("'") + name + "' must be >= 0" + note);
+  };
   positive(c.sparse_voxel_size, "sparse_voxel_size");
   positive(c.dense_voxel_size, "dense_voxel_size");
   positive(c.max_growth_height, "max_growth_height");
@@ -134,12 +138,10 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'dense_voxel_size' must not exceed 'sparse_voxel_size'");
   if (c.sparse_voxel_size / c.dense_voxel_size > 64.f)
     throw InputError(origin, "'sparse_voxel_size' / 'dense_voxel_size' must be at most 64");
-  if (!(std::isfinite(c.slice_thickness) && c.slice_thickness >= 0.f))
-    throw InputError(origin, "'slice_thickness' must be >= 0 (0 = dense voxel size)");
+  nonNegative(c.slice_thickness, "slice_thickness", " (0 = dense voxel size)");
   if (!(std::isfinite(c.occlusion_bridge_depth) && c.occlusion_bridge_depth >= 0.f && c.occlusion_bridge_depth <= 0.1f))
     throw InputError(origin, "'occlusion_bridge_depth' must be from 0 to 0.1 m");
-  if (!(std::isfinite(c.growth_floor_below_top) && c.growth_floor_below_top >= 0.f))
-    throw InputError(origin, "'growth_floor_below_top' must be >= 0");
+  nonNegative(c.growth_floor_below_top, "growth_floor_below_top");
   if (!std::isfinite(c.end_effector_angle_deg)) throw InputError(origin, "'end_effector_angle_deg' must be finite");
   if (!c.up.allFinite() || c.up.norm() < 1e-6f) throw InputError(origin, "'up' must be a non-zero finite vector");
   if (c.min_points_per_sparse_voxel < 1 || c.min_points_per_dense_voxel < 1)
@@ -150,28 +152,20 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   if (c.hill_climb_window < 1) throw InputError(origin, "'hill_climb_window' must be at least 1");
   if (c.hill_climb_restarts < 1) throw InputError(origin, "'hill_climb_restarts' must be at least 1");
   if (!(c.peduncle_max_mahalanobis > 0.f)) throw InputError(origin, "'peduncle_max_mahalanobis' must be positive");
-  if (!(std::isfinite(c.calyx_height) && c.calyx_height >= 0.f))
-    throw InputError(origin, "'calyx_height' must be >= 0");
-  if (!(std::isfinite(c.min_stem_clearance) && c.min_stem_clearance >= 0.f))
-    throw InputError(origin, "'min_stem_clearance' must be >= 0");
-  if (!(std::isfinite(c.min_fruit_clearance) && c.min_fruit_clearance >= 0.f))
-    throw InputError(origin, "'min_fruit_clearance' must be >= 0");
-  if (!(std::isfinite(c.stem_clearance_full_range) && c.stem_clearance_full_range >= 0.f))
-    throw InputError(origin, "'stem_clearance_full_range' must be >= 0 (0 = never)");
+  nonNegative(c.calyx_height, "calyx_height");
+  nonNegative(c.min_stem_clearance, "min_stem_clearance");
+  nonNegative(c.min_fruit_clearance, "min_fruit_clearance");
+  nonNegative(c.stem_clearance_full_range, "stem_clearance_full_range", " (0 = never)");
   if (!(c.stem_min_width_sigmas > 0.f)) throw InputError(origin, "'stem_min_width_sigmas' must be positive");
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
-  if (!(std::isfinite(c.far_from) && c.far_from >= 0.f))
-    throw InputError(origin, "'far_from' must be >= 0 (0 = never)");
+  nonNegative(c.far_from, "far_from", " (0 = never)");
   positive(c.far_smoothing_tolerance, "far_smoothing_tolerance");
   positive(c.surface_test_band, "surface_test_band");
-  if (!(std::isfinite(c.surface_depth_gap) && c.surface_depth_gap >= 0.f))
-    throw InputError(origin, "'surface_depth_gap' must be >= 0");
+  nonNegative(c.surface_depth_gap, "surface_depth_gap");
   if (!(std::isfinite(c.surface_open_share) && c.surface_open_share >= 0.f && c.surface_open_share <= 1.f))
     throw InputError(origin, "'surface_open_share' must be from 0 to 1");
-  if (!(std::isfinite(c.surface_stem_margin) && c.surface_stem_margin >= 0.f))
-    throw InputError(origin, "'surface_stem_margin' must be >= 0");
-  if (!(std::isfinite(c.max_target_range) && c.max_target_range >= 0.f))
-    throw InputError(origin, "'max_target_range' must be >= 0 (0 = no limit)");
+  nonNegative(c.surface_stem_margin, "surface_stem_margin");
+  nonNegative(c.max_target_range, "max_target_range", " (0 = no limit)");
   if (c.cut_search != "trace" && c.cut_search != "dag")
     throw InputError(origin, "'cut_search' must be \"trace\" or \"dag\"");
   if (!(std::isfinite(c.stem_max_tilt_deg) && c.stem_max_tilt_deg >= 0.f && c.stem_max_tilt_deg <= 90.f))
@@ -183,8 +177,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   positive(c.stem_band_depth, "stem_band_depth");
   positive(c.stem_refit_band_depth, "stem_refit_band_depth");
   positive(c.stem_min_length, "stem_min_length");
-  if (!(std::isfinite(c.stem_min_inliers_per_voxel) && c.stem_min_inliers_per_voxel >= 0.f))
-    throw InputError(origin, "'stem_min_inliers_per_voxel' must be >= 0 (0 = any)");
+  nonNegative(c.stem_min_inliers_per_voxel, "stem_min_inliers_per_voxel", " (0 = any)");
   positive(c.stem_max_radius, "stem_max_radius");
   if (c.stem_fit_iterations < 1 || c.stem_fit_iterations > 100000)
     throw InputError(origin, "'stem_fit_iterations' must be from 1 to 100000");
@@ -194,20 +187,14 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
     throw InputError(origin, "'trace_max_paths' must be from 1 to 10000");
   if (c.trace_contact_passes < 0 || c.trace_contact_passes > 100)
     throw InputError(origin, "'trace_contact_passes' must be from 0 to 100");
-  if (!(std::isfinite(c.second_top_min_distance) && c.second_top_min_distance >= 0.f))
-    throw InputError(origin, "'second_top_min_distance' must be >= 0 (0 = one target per cluster)");
-  if (!(std::isfinite(c.second_top_max_drop) && c.second_top_max_drop >= 0.f))
-    throw InputError(origin, "'second_top_max_drop' must be >= 0");
+  nonNegative(c.second_top_min_distance, "second_top_min_distance", " (0 = one target per cluster)");
+  nonNegative(c.second_top_max_drop, "second_top_max_drop");
   if (c.trace_gap_voxels < 0 || c.trace_gap_voxels > 3)
     throw InputError(origin, "'trace_gap_voxels' must be from 0 to 3");
-  if (!(std::isfinite(c.trace_max_stem_chroma_gap) && c.trace_max_stem_chroma_gap >= 0.f))
-    throw InputError(origin, "'trace_max_stem_chroma_gap' must be >= 0");
-  if (!(std::isfinite(c.trace_min_free_length) && c.trace_min_free_length >= 0.f))
-    throw InputError(origin, "'trace_min_free_length' must be >= 0");
-  if (!(std::isfinite(c.trace_free_bridge_depth) && c.trace_free_bridge_depth >= 0.f))
-    throw InputError(origin, "'trace_free_bridge_depth' must be >= 0");
-  if (!(std::isfinite(c.trace_stem_contact) && c.trace_stem_contact >= 0.f))
-    throw InputError(origin, "'trace_stem_contact' must be >= 0 (0 = adjacent to a stem voxel)");
+  nonNegative(c.trace_max_stem_chroma_gap, "trace_max_stem_chroma_gap");
+  nonNegative(c.trace_min_free_length, "trace_min_free_length");
+  nonNegative(c.trace_free_bridge_depth, "trace_free_bridge_depth");
+  nonNegative(c.trace_stem_contact, "trace_stem_contact", " (0 = adjacent to a stem voxel)");
   if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");
 }
 
