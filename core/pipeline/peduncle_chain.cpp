@@ -58,7 +58,8 @@ DirectionTrace emptyTracedDirection(const PeduncleTraceInput& in) {
 
 DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
                              const DetectorConfig& config, std::uint32_t seed, const std::vector<TraceVoxelKind>& kind,
-                             const VoxelScratch& local, const std::vector<int>& chain) {
+                             const VoxelScratch& local, const std::vector<int>& chain,
+                             const Eigen::Vector3f& stem_chromaticity) {
   DirectionTrace d = emptyTracedDirection(in);
   const VoxelGrid& grid = *in.dense;
   const float voxel = grid.voxelSize();
@@ -245,11 +246,9 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   // seeds 1-29: 4562 detected, 51 false positives -> 4567, 38, 0 stem cuts
   // either way; docs/method.md, "A cut of the stem's colour").
   auto stemColoured = [&](int k) {
-    if (config.trace_max_stem_chroma_gap <= 0.f) return true;
-    std::vector<int> stem_voxels;
-    for (int i = 0; i < n; ++i)
-      if (kind[i] == TraceVoxelKind::Stem) stem_voxels.push_back(in.region[i]);
-    return chromaticityGap(grid, g.nodes[k].voxels, stem_voxels) <= config.trace_max_stem_chroma_gap;
+    return config.trace_max_stem_chroma_gap <= 0.f ||
+           chromaticityGap(voxelChromaticity(grid, g.nodes[k].voxels), stem_chromaticity) <=
+               config.trace_max_stem_chroma_gap;
   };
   const char* const off_colour = "the cut's colour is not the stem's (a sepal, a leaf or an unripe fruit)";
   if (config.trace_cut == "middle") {

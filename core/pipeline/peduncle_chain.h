@@ -21,9 +21,12 @@ DirectionTrace emptyTracedDirection(const PeduncleTraceInput& in);
 
 // `chain`: path voxels (local ids into in.region, through `local`), from the
 // attachment to the stem; `kind` per local id. The graph, its roles and the
-// cut, or the reason there is none.
+// cut, or the reason there is none. `stem_chromaticity`: that of the
+// region's stem voxels (voxel_chroma.h), the same for every chain of a
+// target.
 DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
                              const DetectorConfig& config, std::uint32_t seed, const std::vector<TraceVoxelKind>& kind,
-                             const VoxelScratch& local, const std::vector<int>& chain);
+                             const VoxelScratch& local, const std::vector<int>& chain,
+                             const Eigen::Vector3f& stem_chromaticity);
 
 }  // namespace cutpoint

@@ -9,6 +9,7 @@
 #include <queue>
 
 #include "cutpoint/pipeline/peduncle_chain.h"
+#include "cutpoint/pipeline/voxel_chroma.h"
 
 namespace cutpoint {
 
@@ -74,6 +75,16 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         grow.push_back(j);
       }
     });
+  }
+
+  // The stem's colour, which a cut must share (trace_max_stem_chroma_gap),
+  // read once for all the chains tried.
+  Eigen::Vector3f stem_chromaticity = Eigen::Vector3f::Zero();
+  if (config.trace_max_stem_chroma_gap > 0.f) {
+    std::vector<int> stem_voxels;
+    for (int i = 0; i < n; ++i)
+      if (kind[i] == Kind::Stem) stem_voxels.push_back(in.region[i]);
+    stem_chromaticity = voxelChromaticity(grid, stem_voxels);
   }
 
   // Shortest paths of free voxels from the fruit to the stem's surface. A
@@ -197,8 +208,8 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         barAtTheFruit(path, leave);
         continue;
       }
-      DirectionTrace candidate =
-          evaluateChain(in, stem, stats, config, seed, kind, local, std::vector<int>(path.begin() + leave, path.end()));
+      DirectionTrace candidate = evaluateChain(in, stem, stats, config, seed, kind, local,
+                                               std::vector<int>(path.begin() + leave, path.end()), stem_chromaticity);
       if (candidate.choice.accepted) {
         const float free_length = candidate.graph.nodes[candidate.choice.segment_end].distance;
         if (!any_accepted || free_length > best_free_length) {

@@ -12,9 +12,8 @@ Eigen::Vector3f voxelChromaticity(const VoxelGrid& grid, const std::vector<int>&
   return total > 0.0 ? Eigen::Vector3f((sum / total).cast<float>()) : Eigen::Vector3f::Zero();
 }
 
-float chromaticityGap(const VoxelGrid& grid, const std::vector<int>& a, const std::vector<int>& b) {
-  const Eigen::Vector3f ca = voxelChromaticity(grid, a), cb = voxelChromaticity(grid, b);
-  return ca.isZero() || cb.isZero() ? 0.f : (ca - cb).norm();
+float chromaticityGap(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  return a.isZero() || b.isZero() ? 0.f : (a - b).norm();
 }
 
 }  // namespace cutpoint

@@ -14,8 +14,8 @@ namespace cutpoint {
 // Zero when the voxels hold no point or only black ones.
 Eigen::Vector3f voxelChromaticity(const VoxelGrid& grid, const std::vector<int>& voxels);
 
-// The distance between two voxel sets' chromaticities; 0 when either holds
-// no colour (nothing to tell them apart by).
-float chromaticityGap(const VoxelGrid& grid, const std::vector<int>& a, const std::vector<int>& b);
+// The distance between two chromaticities (voxelChromaticity); 0 when
+// either is zero, a set with no colour (nothing to tell them apart by).
+float chromaticityGap(const Eigen::Vector3f& a, const Eigen::Vector3f& b);
 
 }  // namespace cutpoint
