@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <utility>
@@ -446,4 +447,60 @@ TEST(LoaderFuzzRegressions, OddButValidPcdFilesLoad) {
   const Intrinsics k =
       loadIntrinsics(std::string(CUTPOINT_SOURCE_DIR) + "/tests/fuzz/regressions/intrinsics/open3d-pinhole.json");
   EXPECT_DOUBLE_EQ(k.cx, 639.2);
+}
+
+// Binary bodies are read a buffer of whole points at a time (256 kB): every
+// point of a body several buffers long, with a point size that does not
+// divide the buffer, lands where it belongs; the float colours' scale is
+// decided over the whole file (the one 0..255 value is in the last buffer);
+// the finite count and an infinity are seen in any buffer.
+TEST_F(LoaderTest, BinaryBodiesOfSeveralReadBuffersLoadEveryPoint) {
+  constexpr int n = 40001;  // 18-byte PCD points: 14563 to a buffer
+  auto coordinate = [](int i, int axis) { return 0.001f * static_cast<float>(i) + static_cast<float>(axis); };
+  auto color = [](int i) { return Rgb{static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(i >> 8), 7}; };
+  auto pcdBody = [&](float last_z) {
+    std::string body;
+    for (int i = 0; i < n; ++i) {
+      const bool missing = i % 1000 == 999;  // NaN points spread over every buffer
+      for (int axis = 0; axis < 3; ++axis) {
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        put<float>(body, missing ? nan : (i == n - 1 && axis == 2 ? last_z : coordinate(i, axis)));
+      }
+      const Rgb c = color(i);
+      put<std::uint32_t>(body, (std::uint32_t{c[0]} << 16) | (std::uint32_t{c[1]} << 8) | c[2]);
+      put<std::uint16_t>(body, static_cast<std::uint16_t>(i % 65536));
+    }
+    return pcdHeader("x y z rgb label", "4 4 4 4 2", "F F F U U", n, 1, "binary") + body;
+  };
+  const Cloud pcd = loadCapture(write("long.pcd", pcdBody(coordinate(n - 1, 2)))).cloud;
+  ASSERT_EQ(pcd.size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(pcd.finite_count, static_cast<std::size_t>(n - n / 1000));
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(pcd.colors[i], color(i)) << "point " << i;
+    ASSERT_EQ(pcd.labels[i], i % 65536) << "point " << i;
+    if (i % 1000 == 999) {
+      ASSERT_TRUE(pcd.points[i].array().isNaN().all()) << "point " << i;
+    } else {
+      ASSERT_EQ(pcd.points[i], Eigen::Vector3f(coordinate(i, 0), coordinate(i, 1), coordinate(i, 2))) << "point " << i;
+    }
+  }
+  expectError(write("inf.pcd", pcdBody(std::numeric_limits<float>::infinity())), "contains infinite");
+
+  // PLY, float colours, 22 bytes a vertex: 0..1 but for the last vertex's 255.
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(n) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nproperty float red\nproperty float green\n"
+                    "property ushort blue\nend_header\n";
+  for (int i = 0; i < n; ++i) {
+    for (int axis = 0; axis < 3; ++axis) put<float>(ply, coordinate(i, axis));
+    put<float>(ply, i == n - 1 ? 255.f : 1.f);
+    put<float>(ply, 0.f);
+    put<std::uint16_t>(ply, 9);
+  }
+  const Cloud p = loadCapture(write("long.ply", ply)).cloud;
+  ASSERT_EQ(p.size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(p.finite_count, static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(p.points[i], Eigen::Vector3f(coordinate(i, 0), coordinate(i, 1), coordinate(i, 2))) << "vertex " << i;
+    ASSERT_EQ(p.colors[i], (Rgb{static_cast<std::uint8_t>(i == n - 1 ? 255 : 1), 0, 9})) << "vertex " << i;
+  }
 }

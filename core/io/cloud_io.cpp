@@ -35,45 +35,72 @@ std::size_t Cloud::countFinite() const {
 
 namespace detail {
 
-void checkLoadedCloud(Cloud& cloud, const std::string& file) {
-  if (cloud.colors.size() != cloud.points.size()) throw InputError(file, "internal: colour count mismatch");
-  std::size_t finite = 0;
-  for (const auto& p : cloud.points) {
-    if (p.allFinite()) {
-      ++finite;
-    } else if (!p.array().isNaN().any()) {
-      throw InputError(file, "contains infinite or out-of-range coordinates (only NaN may mark missing points)");
-    }
+void FiniteTally::add(const Eigen::Vector3f* points, std::size_t n) {
+  std::size_t count = 0;
+  bool any_infinite = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (points[i].allFinite())
+      ++count;
+    else if (!points[i].array().isNaN().any())  // NaN marks a missing point; an infinity alone is an error
+      any_infinite = true;
   }
-  if (finite == 0) throw InputError(file, "has zero valid points");
-  cloud.finite_count = finite;
+  finite += count;
+  infinite = infinite || any_infinite;
 }
 
-MappedFile::MappedFile(const std::string& file) {
-  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw InputError(file, std::string("cannot open for reading: ") + std::strerror(errno));
+void checkLoadedCloud(Cloud& cloud, const std::string& file) {
+  FiniteTally tally;
+  tally.add(cloud.points.data(), cloud.points.size());
+  checkLoadedCloud(cloud, file, tally);
+}
+
+void checkLoadedCloud(Cloud& cloud, const std::string& file, const FiniteTally& tally) {
+  if (cloud.colors.size() != cloud.points.size()) throw InputError(file, "internal: colour count mismatch");
+  if (tally.infinite)
+    throw InputError(file, "contains infinite or out-of-range coordinates (only NaN may mark missing points)");
+  if (tally.finite == 0) throw InputError(file, "has zero valid points");
+  cloud.finite_count = tally.finite;
+}
+
+MappedFile::MappedFile(const std::string& file) : file_(file) {
+  fd_ = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw InputError(file, std::string("cannot open for reading: ") + std::strerror(errno));
   struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
     throw InputError(file, "not a regular file");
   }
   size_ = static_cast<std::size_t>(st.st_size);
   if (size_ > 0) {
-    // MAP_POPULATE maps the whole file in one call instead of one page fault
-    // per 4 kB: the body is read from start to end anyway.
-    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    // Not populated: a binary body is never read through the mapping, and a
+    // text body faults its pages in as the parser reaches them.
+    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd_, 0);
     if (p == MAP_FAILED) {
       const std::string why = std::strerror(errno);
-      ::close(fd);
+      ::close(fd_);
       throw InputError(file, "cannot read: " + why);
     }
     data_ = static_cast<const unsigned char*>(p);
   }
-  ::close(fd);
 }
 
 MappedFile::~MappedFile() {
   if (data_) ::munmap(const_cast<unsigned char*>(data_), size_);
+  ::close(fd_);
+}
+
+void MappedFile::read(std::size_t offset, std::size_t length, unsigned char* out) const {
+  while (length > 0) {
+    const ssize_t got = ::pread(fd_, out, length, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw InputError(file_, std::string("cannot read: ") + std::strerror(errno));
+    // The size was checked against fstat: a short read means the file
+    // shrank while we read it.
+    if (got == 0) throw InputError(file_, "truncated while being read");
+    out += got;
+    offset += static_cast<std::size_t>(got);
+    length -= static_cast<std::size_t>(got);
+  }
 }
 
 namespace {

@@ -9,13 +9,23 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "cutpoint/io/cloud.h"
 
 namespace cutpoint::detail {
+// Finite points, and whether any coordinate is infinite, counted a piece of
+// the cloud at a time: a binary loader counts each piece while it is still
+// in cache, instead of a pass of its own over the whole cloud.
+struct FiniteTally {
+  std::size_t finite = 0;
+  bool infinite = false;
+  void add(const Eigen::Vector3f* points, std::size_t n);
+};
 // Throws if a loaded cloud has infinite coordinates or no finite point;
-// sets its finite_count.
+// sets its finite_count. The first form tallies the whole cloud.
 void checkLoadedCloud(Cloud& cloud, const std::string& file);
+void checkLoadedCloud(Cloud& cloud, const std::string& file, const FiniteTally& tally);
 // A double coordinate as float: beyond float range it becomes +-inf (which
 // checkLoadedCloud rejects) instead of the undefined behaviour of a cast.
 inline float toFloat(double v) {
@@ -26,9 +36,13 @@ inline float toFloat(double v) {
 // Largest point count a header may claim (a 16k x 16k organized cloud).
 constexpr unsigned long long kMaxPoints = 16384ULL * 16384ULL;
 
-// A whole file mapped read-only: the loaders decode from it straight into
-// the cloud's arrays, so a capture is never held twice in memory. Throws
-// InputError naming the file.
+// A whole file mapped read-only, for headers and text bodies, which the
+// loaders parse straight from it. Binary bodies are read instead with pread,
+// a buffer of whole records at a time, and decoded from that buffer into the
+// cloud's arrays: reading a page-cache file through a mapping cost 5x a copy
+// into a cache-sized buffer on our VMs (1.1 against 0.2 ms for 3.8 MB, the
+// mapping's page-table work), and the buffer is never a second copy of the
+// file. Throws InputError naming the file.
 class MappedFile {
  public:
   explicit MappedFile(const std::string& file);
@@ -39,7 +53,26 @@ class MappedFile {
   std::size_t size() const { return size_; }
   std::string_view view() const { return {reinterpret_cast<const char*>(data_), size_}; }
 
+  // `length` bytes from `offset` into `out`; throws if the file is shorter.
+  void read(std::size_t offset, std::size_t length, unsigned char* out) const;
+  // `count` records of `step` bytes from `offset`, handed on a buffer at a
+  // time: fn(records, index of the first, how many).
+  template <class Fn>
+  void forEachRecords(std::size_t offset, std::size_t count, std::size_t step, Fn&& fn) const {
+    const std::size_t per_buffer = std::max<std::size_t>(1, kReadBufferBytes / step);
+    std::vector<unsigned char> buffer(std::min(count, per_buffer) * step);
+    for (std::size_t first = 0; first < count; first += per_buffer) {
+      const std::size_t n = std::min(per_buffer, count - first);
+      read(offset + first * step, n * step, buffer.data());
+      fn(static_cast<const unsigned char*>(buffer.data()), first, n);
+    }
+  }
+
  private:
+  // Small enough to stay in a core's L2 between the read and the decode.
+  static constexpr std::size_t kReadBufferBytes = 256 * 1024;
+  std::string file_;
+  int fd_ = -1;
   const unsigned char* data_ = nullptr;
   std::size_t size_ = 0;
 };

@@ -207,46 +207,64 @@ struct Column {
   bool isFloat32() const { return field->type == 'F' && field->size == 4; }
 };
 
-void decodeBinary(const unsigned char* base, bool by_field, const PcdHeader& h, const PcdFields& f, Cloud& cloud) {
-  const std::size_t n = h.points;
-  auto column = [&](const PcdField* field) {
-    return by_field ? Column{base + n * field->offset, field->bytes(), field}
-                    : Column{base + field->offset, h.point_step, field};
-  };
-  const Column x = column(f.x), y = column(f.y), z = column(f.z);
-  if (x.isFloat32() && y.isFloat32() && z.isFloat32()) {  // what every tool writes: no conversion
-    for (std::size_t i = 0; i < n; ++i)
-      cloud.points[i] =
-          Eigen::Vector3f(detail::load<float>(x.at(i)), detail::load<float>(y.at(i)), detail::load<float>(z.at(i)));
-  } else {
-    for (std::size_t i = 0; i < n; ++i)
-      cloud.points[i] =
-          Eigen::Vector3f(detail::toFloat(x.value(i)), detail::toFloat(y.value(i)), detail::toFloat(z.value(i)));
+// Decodes a binary body a piece at a time: points [first, first + n) from
+// `base`, which holds just those points (interleaved) or the whole body
+// (by field). Separate float colours are scaled once all are read (finish).
+class BinaryDecoder {
+ public:
+  BinaryDecoder(const PcdHeader& h, const PcdFields& f, Cloud& cloud) : h_(h), f_(f), cloud_(cloud) {
+    if (!f.packed && separateFloatColor(f)) floats_.values.resize(3 * h.points);
   }
-  if (f.packed) {
-    const Column c = column(f.packed);
-    for (std::size_t i = 0; i < n; ++i) cloud.colors[i] = unpack(detail::load<std::uint32_t>(c.at(i)));
-  } else {
-    const Column r = column(f.r), g = column(f.g), b = column(f.b);
-    if (separateFloatColor(f)) {
-      FloatColors floats;
-      floats.values.resize(3 * n);
-      for (std::size_t i = 0; i < n; ++i) floats.set(i, r.value(i), g.value(i), b.value(i));
-      floats.apply(cloud);
+
+  void decode(const unsigned char* base, std::size_t first, std::size_t n, bool by_field) {
+    auto column = [&](const PcdField* field) {
+      return by_field ? Column{base + h_.points * field->offset, field->bytes(), field}
+                      : Column{base + field->offset, h_.point_step, field};
+    };
+    Cloud& cloud = cloud_;
+    const Column x = column(f_.x), y = column(f_.y), z = column(f_.z);
+    if (x.isFloat32() && y.isFloat32() && z.isFloat32()) {  // what every tool writes: no conversion
+      for (std::size_t i = 0; i < n; ++i)
+        cloud.points[first + i] =
+            Eigen::Vector3f(detail::load<float>(x.at(i)), detail::load<float>(y.at(i)), detail::load<float>(z.at(i)));
     } else {
       for (std::size_t i = 0; i < n; ++i)
-        cloud.colors[i] = {detail::colorByte(r.value(i)), detail::colorByte(g.value(i)), detail::colorByte(b.value(i))};
+        cloud.points[first + i] =
+            Eigen::Vector3f(detail::toFloat(x.value(i)), detail::toFloat(y.value(i)), detail::toFloat(z.value(i)));
     }
-  }
-  if (f.label) {
-    const Column l = column(f.label);
-    if (l.field->type == 'U' && l.field->size == 2) {
-      for (std::size_t i = 0; i < n; ++i) cloud.labels[i] = detail::load<std::uint16_t>(l.at(i));
+    if (f_.packed) {
+      const Column c = column(f_.packed);
+      for (std::size_t i = 0; i < n; ++i) cloud.colors[first + i] = unpack(detail::load<std::uint32_t>(c.at(i)));
     } else {
-      for (std::size_t i = 0; i < n; ++i) cloud.labels[i] = toLabel(l.value(i));
+      const Column r = column(f_.r), g = column(f_.g), b = column(f_.b);
+      if (!floats_.values.empty()) {
+        for (std::size_t i = 0; i < n; ++i) floats_.set(first + i, r.value(i), g.value(i), b.value(i));
+      } else {
+        for (std::size_t i = 0; i < n; ++i)
+          cloud.colors[first + i] = {detail::colorByte(r.value(i)), detail::colorByte(g.value(i)),
+                                     detail::colorByte(b.value(i))};
+      }
+    }
+    if (f_.label) {
+      const Column l = column(f_.label);
+      if (l.field->type == 'U' && l.field->size == 2) {
+        for (std::size_t i = 0; i < n; ++i) cloud.labels[first + i] = detail::load<std::uint16_t>(l.at(i));
+      } else {
+        for (std::size_t i = 0; i < n; ++i) cloud.labels[first + i] = toLabel(l.value(i));
+      }
     }
   }
-}
+
+  void finish() {
+    if (!floats_.values.empty()) floats_.apply(cloud_);
+  }
+
+ private:
+  const PcdHeader& h_;
+  const PcdFields& f_;
+  Cloud& cloud_;
+  FloatColors floats_;
+};
 
 std::string bytesText(unsigned long long n) { return std::to_string(n) + " bytes"; }
 
@@ -306,14 +324,17 @@ void checkBody(const detail::MappedFile& map, const PcdHeader& h, const std::str
 
 void readCompressed(const detail::MappedFile& map, const PcdHeader& h, const PcdFields& f, const std::string& file,
                     Cloud& cloud) {
-  const unsigned char* block = map.data() + h.data_offset;
-  const std::uint32_t packed = detail::load<std::uint32_t>(block);
+  const std::uint32_t packed = detail::load<std::uint32_t>(map.data() + h.data_offset);
+  std::vector<unsigned char> block(packed);
+  map.read(h.data_offset + 8, packed, block.data());
   std::vector<unsigned char> body(h.points * h.point_step);
-  const unsigned int got = lzf_decompress(block + 8, packed, body.data(), static_cast<unsigned int>(body.size()));
+  const unsigned int got = lzf_decompress(block.data(), packed, body.data(), static_cast<unsigned int>(body.size()));
   if (got != body.size())
     throw InputError(file, "the compressed block is corrupt (LZF unpacked " + bytesText(got) + " of " +
                                bytesText(body.size()) + ")");
-  decodeBinary(body.data(), true, h, f, cloud);
+  BinaryDecoder decoder(h, f, cloud);
+  decoder.decode(body.data(), 0, h.points, true);
+  decoder.finish();
 }
 
 // One ascii row, value by value, into the cloud; errors name the line.
@@ -443,12 +464,21 @@ Cloud loadPcd(const std::string& file) {
   if (header.data == "ascii") {
     AsciiRows rows(header, fields, file, cloud);
     rows.read(map.view().substr(header.data_offset));
+    detail::checkLoadedCloud(cloud, file);
   } else if (header.data == "binary") {
-    decodeBinary(map.data() + header.data_offset, false, header, fields, cloud);
+    BinaryDecoder decoder(header, fields, cloud);
+    detail::FiniteTally tally;
+    map.forEachRecords(header.data_offset, header.points, header.point_step,
+                       [&](const unsigned char* points, std::size_t first, std::size_t n) {
+                         decoder.decode(points, first, n, false);
+                         tally.add(cloud.points.data() + first, n);
+                       });
+    decoder.finish();
+    detail::checkLoadedCloud(cloud, file, tally);
   } else {
     readCompressed(map, header, fields, file, cloud);
+    detail::checkLoadedCloud(cloud, file);
   }
-  detail::checkLoadedCloud(cloud, file);
   return cloud;
 }
 

@@ -221,37 +221,42 @@ struct VertexSink {
   }
 };
 
-// Binary vertices, one pass per array of the cloud; the layouts every tool
-// writes (float x y z, uchar colours) are copied without conversion.
-void decodeBinaryVertices(const unsigned char* body, const PlyElement& vertex, const VertexLayout& layout,
-                          VertexSink& sink) {
+// Binary vertices [first, first + n), held in `records`, one pass per array
+// of the cloud; the layouts every tool writes (float x y z, uchar colours)
+// are copied without conversion.
+void decodeBinaryVertices(const unsigned char* records, std::size_t first, std::size_t n, const PlyElement& vertex,
+                          const VertexLayout& layout, VertexSink& sink) {
   Cloud& cloud = sink.cloud;
-  const std::size_t n = cloud.size(), step = layout.size;
-  auto at = [&](int k, std::size_t i) { return body + i * step + layout.offsets[k]; };
+  const std::size_t step = layout.size;
+  auto at = [&](int k, std::size_t i) { return records + i * step + layout.offsets[k]; };
   auto value = [&](int k, std::size_t i) {
     return detail::scalar(at(k, i), vertex.props[k].type, vertex.props[k].size);
   };
   auto is = [&](int k, char type, int size) { return vertex.props[k].type == type && vertex.props[k].size == size; };
   if (is(layout.x, 'F', 4) && is(layout.y, 'F', 4) && is(layout.z, 'F', 4)) {
     for (std::size_t i = 0; i < n; ++i)
-      cloud.points[i] = Eigen::Vector3f(detail::load<float>(at(layout.x, i)), detail::load<float>(at(layout.y, i)),
-                                        detail::load<float>(at(layout.z, i)));
+      cloud.points[first + i] =
+          Eigen::Vector3f(detail::load<float>(at(layout.x, i)), detail::load<float>(at(layout.y, i)),
+                          detail::load<float>(at(layout.z, i)));
   } else {
     for (std::size_t i = 0; i < n; ++i)
-      cloud.points[i] = Eigen::Vector3f(detail::toFloat(value(layout.x, i)), detail::toFloat(value(layout.y, i)),
-                                        detail::toFloat(value(layout.z, i)));
+      cloud.points[first + i] =
+          Eigen::Vector3f(detail::toFloat(value(layout.x, i)), detail::toFloat(value(layout.y, i)),
+                          detail::toFloat(value(layout.z, i)));
   }
   if (is(layout.r, 'U', 1) && is(layout.g, 'U', 1) && is(layout.b, 'U', 1)) {
-    for (std::size_t i = 0; i < n; ++i) cloud.colors[i] = {*at(layout.r, i), *at(layout.g, i), *at(layout.b, i)};
+    for (std::size_t i = 0; i < n; ++i)
+      cloud.colors[first + i] = {*at(layout.r, i), *at(layout.g, i), *at(layout.b, i)};
   } else if (layout.float_color) {
-    for (std::size_t i = 0; i < n; ++i) sink.putColor(i, value(layout.r, i), value(layout.g, i), value(layout.b, i));
+    for (std::size_t i = 0; i < n; ++i)
+      sink.putColor(first + i, value(layout.r, i), value(layout.g, i), value(layout.b, i));
   } else {
     for (std::size_t i = 0; i < n; ++i)
-      cloud.colors[i] = {detail::colorByte(value(layout.r, i)), detail::colorByte(value(layout.g, i)),
-                         detail::colorByte(value(layout.b, i))};
+      cloud.colors[first + i] = {detail::colorByte(value(layout.r, i)), detail::colorByte(value(layout.g, i)),
+                                 detail::colorByte(value(layout.b, i))};
   }
   if (layout.label >= 0)
-    for (std::size_t i = 0; i < n; ++i) sink.putLabel(i, value(layout.label, i));
+    for (std::size_t i = 0; i < n; ++i) sink.putLabel(first + i, value(layout.label, i));
 }
 
 }  // namespace
@@ -308,8 +313,12 @@ Cloud loadPly(const std::string& file) {
   std::vector<double> values(vertex.props.size());
   const std::size_t props = vertex.props.size();
 
+  detail::FiniteTally tally;  // binary: counted piece by piece as they are read
   if (header.binary) {
-    decodeBinaryVertices(map.data() + pos, vertex, layout, sink);
+    map.forEachRecords(pos, n, layout.size, [&](const unsigned char* records, std::size_t first, std::size_t count) {
+      decodeBinaryVertices(records, first, count, vertex, layout, sink);
+      tally.add(cloud.points.data() + first, count);
+    });
     pos += n * layout.size;
     for (std::size_t e = vertex_element + 1; e < elements.size(); ++e) pos = skipBinary(map, pos, elements[e], file);
     if (pos != map.size()) {
@@ -339,7 +348,10 @@ Cloud loadPly(const std::string& file) {
     }
   }
   sink.finish();
-  detail::checkLoadedCloud(cloud, file);
+  if (header.binary)
+    detail::checkLoadedCloud(cloud, file, tally);
+  else
+    detail::checkLoadedCloud(cloud, file);
   return cloud;
 }
 
