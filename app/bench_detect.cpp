@@ -20,7 +20,9 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/region_growing_rgb.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -345,12 +347,39 @@ std::size_t readBytes(const std::string& file) {
   return total;
 }
 
+double wallMs() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Drops `file` from the page cache, so that the next read comes from the
+// disk; false where the kernel kept some of it (dirty or locked pages, or a
+// file system that ignores the advice): no "from disk" figure then.
+bool evictFromPageCache(const std::string& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  ::fdatasync(fd);
+  ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+  struct stat st {};
+  bool evicted = ::fstat(fd, &st) == 0 && st.st_size > 0;
+  if (evicted) {
+    void* map = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_SHARED, fd, 0);
+    const long page = ::sysconf(_SC_PAGESIZE);
+    std::vector<unsigned char> resident((static_cast<std::size_t>(st.st_size) + page - 1) / page);
+    evicted = map != MAP_FAILED && ::mincore(map, static_cast<std::size_t>(st.st_size), resident.data()) == 0 &&
+              std::none_of(resident.begin(), resident.end(), [](unsigned char r) { return r & 1; });
+    if (map != MAP_FAILED) ::munmap(map, static_cast<std::size_t>(st.st_size));
+  }
+  ::close(fd);
+  return evicted;
+}
+
 void benchSet(const std::string& name, const std::vector<SetCapture>& files, int repeat, int process_runs,
               const std::string& self) {
   const bool processes = process_runs > 0;
   const Detector& det = detector();
   const DetectorConfig& c = det.config();
-  SetRows warm, grids, process, loading;
+  SetRows warm, grids, process, loading, from_disk;
+  bool eviction_refused = false;
   std::map<std::string, int> refused_captures;  // captures where PCL refused a grid, by row
   std::vector<double> ours_dense_where_pcl_accepts;
   std::size_t points = 0;
@@ -380,6 +409,30 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
     }
     for (const char* k : {"ours: load the capture (loadCapture)", "reading the file's bytes, for reference"})
       if (!runs[k].empty()) loading.add(k, median(runs[k]));
+    // The same from the disk: the file dropped from the page cache before
+    // each load (wall-clock time: the load waits for the disk).
+    for (int r = 0; one_file && !eviction_refused && r < repeat; ++r) {
+      const char* ours = "ours: load the capture (loadCapture), from disk";
+      const char* bytes = "reading the file's bytes, from disk, for reference";
+      if (!evictFromPageCache(file.file)) {
+        eviction_refused = true;
+        break;
+      }
+      double t0 = wallMs();
+      benchmark::DoNotOptimize(loadCapture(file.file).cloud.size());
+      runs[ours].push_back(wallMs() - t0);
+      if (!evictFromPageCache(file.file)) {
+        eviction_refused = true;
+        break;
+      }
+      t0 = wallMs();
+      benchmark::DoNotOptimize(readBytes(file.file));
+      runs[bytes].push_back(wallMs() - t0);
+      if (r == repeat - 1) {
+        from_disk.add(ours, median(runs[ours]));
+        from_disk.add(bytes, median(runs[bytes]));
+      }
+    }
     det.run(cloud, up);  // warm-up
     const float inf = std::numeric_limits<float>::infinity();
     for (int r = 0; r < repeat; ++r) {
@@ -495,6 +548,12 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
   printSet(name + ": loading, files in the page cache, median of " + std::to_string(repeat) +
                " loads each (thread CPU time)",
            loading);
+  if (eviction_refused)
+    std::cout << name << ": loading from disk: not measured (the kernel kept the files in the page cache)\n";
+  else if (!from_disk.order.empty())
+    printSet(name + ": loading from disk, each file dropped from the page cache before each load, median of " +
+                 std::to_string(repeat) + " loads each (wall-clock time)",
+             from_disk);
   if (processes)
     printSet(name + ": fresh processes, " + std::to_string(process_runs) +
                  " per capture (each row: the median of a capture's runs)",
