@@ -223,6 +223,24 @@ class BinaryDecoder {
     };
     Cloud& cloud = cloud_;
     const Column x = column(f_.x), y = column(f_.y), z = column(f_.z);
+    if (!by_field && x.isFloat32() && y.isFloat32() && z.isFloat32() && f_.packed &&
+        (!f_.label || (f_.label->type == 'U' && f_.label->size == 2))) {
+      // The layout our writer, PCL's and Open3D's write: every array in one
+      // pass over the buffer.
+      const unsigned char* p = base;
+      const std::size_t step = h_.point_step, ox = f_.x->offset, oy = f_.y->offset, oz = f_.z->offset,
+                        oc = f_.packed->offset, ol = f_.label ? f_.label->offset : 0;
+      Eigen::Vector3f* points = cloud.points.data() + first;
+      Rgb* colors = cloud.colors.data() + first;
+      std::uint16_t* labels = f_.label ? cloud.labels.data() + first : nullptr;
+      for (std::size_t i = 0; i < n; ++i, p += step) {
+        points[i] =
+            Eigen::Vector3f(detail::load<float>(p + ox), detail::load<float>(p + oy), detail::load<float>(p + oz));
+        colors[i] = unpack(detail::load<std::uint32_t>(p + oc));
+        if (labels) labels[i] = detail::load<std::uint16_t>(p + ol);
+      }
+      return;
+    }
     if (x.isFloat32() && y.isFloat32() && z.isFloat32()) {  // what every tool writes: no conversion
       for (std::size_t i = 0; i < n; ++i)
         cloud.points[first + i] =
