@@ -14,6 +14,8 @@ add_library(cutpoint_core
   io/ground_truth.cpp
   io/image_file.cpp
   io/json_file.cpp
+  io/pcd_ascii.cpp
+  io/pcd_header.cpp
   io/pcd_io.cpp
   io/ply_io.cpp
   pipeline/color_model.cpp
