@@ -42,6 +42,7 @@ add_library(cutpoint_core
   labels/annotation_document.cpp
   labels/color_samples.cpp
   eval/color_validation.cpp
+  eval/eval_report.cpp
   eval/evaluation.cpp
   eval/stats_fit.cpp)
 cutpoint_target_defaults(cutpoint_core)

@@ -1,0 +1,435 @@
+// Reports of an evaluation: text, CSV and Markdown tables (the paper's
+// Table 1 and the misses by cause); the scoring is evaluation.cpp.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cutpoint/eval/evaluation.h"
+#include "cutpoint/io/atomic_file.h"
+#include "cutpoint/io/cloud_io.h"
+#include "cutpoint/io/errors.h"
+#include "cutpoint/io/json_file.h"
+#include "cutpoint/labels/annotation.h"
+
+namespace cutpoint {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr std::array<const char*, 4> kBinTitles{"Short", "Medium", "Long", "All"};
+// Peduncle lengths of the bins as Table 1 prints them.
+constexpr std::array<const char*, 4> kBinLengths{"11-23", "23-26", "27-42", "11-42"};
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+std::string percentText(const BinTally& t) { return t.samples > 0 ? fixed(t.percent(), 1) : "-"; }
+
+std::string legend(const MatchRules& r) {
+  std::ostringstream s;
+  s << "A target is detected when a reported point lies within peduncle radius + "
+    << fixed(r.peduncle_margin_m * 1000, 1) << " mm of its centerline and projects between "
+    << fixed(r.min_fraction * 100, 0) << " % and " << fixed(r.max_fraction * 100, 0)
+    << " % of its length. Each reported point counts once: within stem radius + " << fixed(r.stem_margin_m * 1000, 1)
+    << " mm of a stem axis it is a stem cut (even if it is also on a peduncle; it detects nothing);"
+       " else a hit on the nearest matching peduncle (further hits on a detected target are"
+       " duplicates); else a false positive. A missing prediction file counts as no points.";
+  return s.str();
+}
+
+std::string pointSummary(const SceneScore& s, const PointScore& p) {
+  std::ostringstream o;
+  o << outcomeName(p.outcome);
+  if (p.target >= 0) o << " t" << p.target << " (" << s.target_bins[p.target] << ")";
+  if (p.outcome == PointOutcome::Hit || p.outcome == PointOutcome::Duplicate)
+    o << " " << fixed(p.distance_m * 1000, 1) << " mm, " << fixed(p.fraction * 100, 0) << " %";
+  else if (p.outcome == PointOutcome::StemCut) {
+    o << " " << fixed(p.distance_m * 1000, 1) << " mm from the axis";
+    if (p.peduncle_target >= 0) o << ", also on t" << p.peduncle_target << "'s peduncle";
+  }
+  return o.str();
+}
+
+bool notable(const SceneScore& s) {
+  return s.prediction_missing || s.detected() < static_cast<int>(s.target_detected.size()) ||
+         s.count(PointOutcome::StemCut) > 0 || s.count(PointOutcome::FalsePositive) > 0;
+}
+
+}  // namespace
+std::string reportText(const EvalReport& r, bool all_scenes) {
+  std::ostringstream o;
+  char line[256];
+  auto row = [&](const char* title, auto cell) {
+    std::snprintf(line, sizeof line, "%-26s", title);
+    o << line;
+    for (int b = 0; b < 4; ++b) {
+      std::snprintf(line, sizeof line, "%9s", cell(b).c_str());
+      o << line;
+    }
+    o << "\n";
+  };
+  o << "Table 1: " << r.label << ", " << r.scenes.size() << " scenes\n";
+  row("", [&](int b) { return std::string(kBinTitles[b]); });
+  row("Length of peduncles [mm]", [&](int b) { return std::string(kBinLengths[b]); });
+  row("Number of samples", [&](int b) { return std::to_string(r.bins[b].samples); });
+  row("Detected", [&](int b) { return std::to_string(r.bins[b].detected); });
+  row("Detected [%]", [&](int b) { return percentText(r.bins[b]); });
+  row("Stem cuts", [&](int b) { return std::to_string(r.bins[b].stem_cuts); });
+  o << "Stem cuts: " << r.stem_cuts << "   False positives: " << r.false_positives
+    << "   Duplicate hits: " << r.duplicates << "   Reported points: " << r.reported_points
+    << "   Missing prediction files: " << r.missing_predictions << "\n";
+  o << "Stem cuts also inside a peduncle's window: " << r.stem_cuts_on_peduncle
+    << "   Ground truth: cutting points that are stem cuts: " << r.gt_cuts_are_stem_cuts
+    << ", undetectable targets: " << r.gt_undetectable << "\n";
+  o << "Legend: " << legend(r.rules) << "\n";
+  bool header = false;
+  for (const SceneScore& s : r.scenes) {
+    if (!all_scenes && !notable(s)) continue;
+    if (!header) o << (all_scenes ? "Scenes:\n" : "Scenes with a miss, stem cut, false positive or missing file:\n");
+    header = true;
+    o << "  " << s.name << ": " << s.detected() << "/" << s.target_detected.size() << " detected";
+    if (s.prediction_missing) o << ", no prediction file " << s.prediction_file;
+    for (const PointScore& p : s.points) o << "; " << pointSummary(s, p);
+    o << "\n";
+    for (const std::string& note : s.notes) o << "      " << note << "\n";
+  }
+  return o.str();
+}
+
+std::string reportCsv(const EvalReport& r) {
+  std::ostringstream o;
+  o << "metric,short,medium,long,all\n";
+  auto perBin = [&](const char* name, auto value) {
+    o << name;
+    for (int b = 0; b < 4; ++b) o << "," << value(r.bins[b]);
+    o << "\n";
+  };
+  perBin("samples", [](const BinTally& t) { return std::to_string(t.samples); });
+  perBin("detected", [](const BinTally& t) { return std::to_string(t.detected); });
+  perBin("detected_pct", [](const BinTally& t) { return t.samples > 0 ? fixed(t.percent(), 2) : std::string(); });
+  perBin("stem_cuts", [](const BinTally& t) { return std::to_string(t.stem_cuts); });
+  auto total = [&](const char* name, long v) { o << name << ",,,," << v << "\n"; };
+  total("false_positives", r.false_positives);
+  total("duplicates", r.duplicates);
+  total("reported_points", r.reported_points);
+  total("missing_predictions", r.missing_predictions);
+  total("stem_cuts_on_peduncle", r.stem_cuts_on_peduncle);
+  total("gt_cuts_are_stem_cuts", r.gt_cuts_are_stem_cuts);
+  total("gt_undetectable", r.gt_undetectable);
+  total("scenes", static_cast<long>(r.scenes.size()));
+  return o.str();
+}
+
+std::string reportMarkdown(const EvalReport& r) {
+  std::ostringstream o;
+  o << "# Table 1: " << r.label << "\n\n";
+  o << "| | Short | Medium | Long | All |\n|---|---:|---:|---:|---:|\n";
+  auto row = [&](const char* title, auto cell) {
+    o << "| " << title;
+    for (int b = 0; b < 4; ++b) o << " | " << cell(b);
+    o << " |\n";
+  };
+  row("Length of peduncles [mm]", [&](int b) { return std::string(kBinLengths[b]); });
+  row("Number of samples", [&](int b) { return std::to_string(r.bins[b].samples); });
+  row("Detected", [&](int b) { return std::to_string(r.bins[b].detected); });
+  row("Detected [%]", [&](int b) { return percentText(r.bins[b]); });
+  row("Stem cuts", [&](int b) { return std::to_string(r.bins[b].stem_cuts); });
+  o << "\n- Scenes: " << r.scenes.size() << "\n- Stem cuts: " << r.stem_cuts
+    << "\n- False positives: " << r.false_positives << "\n- Duplicate hits: " << r.duplicates
+    << "\n- Reported points: " << r.reported_points << "\n- Missing prediction files: " << r.missing_predictions
+    << "\n- Stem cuts also inside a peduncle's window: " << r.stem_cuts_on_peduncle
+    << "\n- Ground-truth cutting points that are stem cuts: " << r.gt_cuts_are_stem_cuts
+    << "\n- Undetectable targets (no window point clear of the stems): " << r.gt_undetectable << "\n\n"
+    << legend(r.rules) << "\n\n";
+  o << "| Scene | Targets | Detected | Stem cuts | False positives | Points |\n"
+       "|---|---:|---:|---:|---:|---|\n";
+  for (const SceneScore& s : r.scenes) {
+    o << "| " << s.name << " | " << s.target_detected.size() << " | " << s.detected() << " | "
+      << s.count(PointOutcome::StemCut) << " | " << s.count(PointOutcome::FalsePositive) << " | ";
+    if (s.prediction_missing) o << "no prediction file";
+    for (std::size_t i = 0; i < s.points.size(); ++i) o << (i ? "; " : "") << pointSummary(s, s.points[i]);
+    for (const std::string& note : s.notes) o << "<br>" << note;
+    o << " |\n";
+  }
+  return o.str();
+}
+
+void writeReportCsv(const EvalReport& r, const std::string& file) { writeFileAtomic(file, reportCsv(r)); }
+void writeReportMarkdown(const EvalReport& r, const std::string& file) { writeFileAtomic(file, reportMarkdown(r)); }
+
+namespace {
+
+// "no node ... statistics (lowest D = 12.31)" and "... (lowest D = 9.80)"
+// are one reason: a trailing parenthesis holding a number is dropped.
+std::string withoutNumbers(std::string reason) {
+  const std::size_t open = reason.rfind(" (");
+  if (open != std::string::npos && !reason.empty() && reason.back() == ')' &&
+      reason.find_first_of("0123456789", open) != std::string::npos)
+    reason.erase(open);
+  return reason;
+}
+
+// The detector gives one reason per search direction ("vertical: X;
+// horizontal+: X; horizontal-: Y"): each said once, numbers dropped, in one
+// order, so the same failure in every direction reads as that failure.
+std::string groupableReason(const std::string& reason) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = reason.find("; ", start);
+    std::string part = reason.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    for (const char* direction : {"vertical: ", "horizontal+: ", "horizontal-: "})
+      if (part.rfind(direction, 0) == 0) part.erase(0, std::strlen(direction));
+    part = withoutNumbers(part);
+    if (std::find(parts.begin(), parts.end(), part) == parts.end()) parts.push_back(part);
+    if (end == std::string::npos) break;
+    start = end + 2;
+  }
+  std::sort(parts.begin(), parts.end());  // "A; B" and "B; A" are one group
+  std::string joined;
+  for (const std::string& part : parts) joined += (joined.empty() ? "" : "; ") + part;
+  return joined;
+}
+
+std::string cell(const BinTally& t) {
+  if (t.samples == 0) return "-";
+  return std::to_string(t.detected) + " (" + fixed(t.percent(), 1) + "%)";
+}
+
+std::string plural(int n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
+
+std::string countsLine(const EvalReport& r) {
+  std::string line = plural(r.stem_cuts, "stem cut", "stem cuts") + ", " +
+                     plural(r.false_positives, "false positive", "false positives") + ", " +
+                     plural(r.duplicates, "duplicate hit", "duplicate hits") + " of " +
+                     plural(r.reported_points, "reported point", "reported points");
+  if (r.missing_predictions > 0)
+    line += "; " + plural(r.missing_predictions, "scene", "scenes") + " without a prediction file";
+  return line;
+}
+
+int targetCount(const EvalReport& r) { return r.bins[3].samples; }
+
+// The cluster holding target i's fruit: the one with the most voxel centres
+// inside the fruit's sphere grown by half a voxel (the visible surface's
+// voxels straddle it), at least kMinFruitVoxels of them; null if none.
+constexpr int kMinFruitVoxels = 2;
+const SceneScore::FoundCluster* clusterHolding(const SceneScore& s, int i) {
+  if (i >= static_cast<int>(s.target_fruit_radii.size()) || s.target_fruit_radii[i] <= 0) return nullptr;
+  const Eigen::Vector3d& center = s.target_fruit_centers[i];
+  const SceneScore::FoundCluster* best = nullptr;
+  int best_count = kMinFruitVoxels - 1;
+  for (const SceneScore::FoundCluster& c : s.clusters) {
+    const double reach = s.target_fruit_radii[i] + 0.5 * c.voxel_size;
+    int inside = 0;
+    for (const Eigen::Vector3d& v : c.voxel_centers) inside += (v - center).norm() <= reach;
+    if (inside > best_count) {
+      best_count = inside;
+      best = &c;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<int> fruitPointsInView(const GroundTruth& gt, const std::vector<Eigen::Vector3f>& points) {
+  std::vector<int> counts;
+  for (const GroundTruthTarget& t : gt.targets) {
+    if (t.fruit_radius_m <= 0 || t.fruit_center.isZero()) {
+      counts.push_back(-1);
+      continue;
+    }
+    const Eigen::Vector3f center = t.fruit_center.cast<float>();
+    const float reach = static_cast<float>(t.fruit_radius_m);
+    int inside = 0;
+    for (const Eigen::Vector3f& p : points) inside += (p - center).squaredNorm() <= reach * reach;  // NaN: false
+    counts.push_back(inside);
+  }
+  return counts;
+}
+
+std::string missReason(const SceneScore& s, int i, const MatchRules& rules) {
+  if (i < 0 || i >= static_cast<int>(s.target_detected.size()) || s.target_detected[i]) return "";
+  if (s.prediction_missing) return "no prediction file";
+  if (i < static_cast<int>(s.target_undetectable.size()) && s.target_undetectable[i])
+    return "undetectable by the rules (no point of the window is clear of the stem)";
+  for (const PointScore& p : s.points)
+    if (p.outcome == PointOutcome::StemCut && (p.target == i || p.peduncle_target == i)) return "cut on the stem";
+  const bool have_top = i < static_cast<int>(s.target_fruit_tops.size());
+  if (have_top) {
+    const Eigen::Vector3d& top = s.target_fruit_tops[i];
+    for (const PointScore& p : s.points)
+      if (p.outcome == PointOutcome::FalsePositive && (p.point - top).norm() <= rules.stray_point_radius_m)
+        return "cutting point off the peduncle (outside the tolerance)";
+    const SceneScore::Rejection* nearest = nullptr;
+    double best = rules.rejected_fruit_radius_m;
+    for (const SceneScore::Rejection& r : s.rejections) {
+      const double d = (r.fruit_top - top).norm();
+      if (d <= best) {
+        best = d;
+        nearest = &r;
+      }
+    }
+    if (nearest) return "rejected: " + groupableReason(nearest->reason);
+    if (const SceneScore::FoundCluster* holder = clusterHolding(s, i);
+        holder && (holder->fruit_top - top).norm() > rules.rejected_fruit_radius_m)
+      return "its fruit is in a cluster whose top is another fruit's (two trusses in one cluster)";
+  }
+  if (i < static_cast<int>(s.target_fruit_points.size()) && s.target_fruit_points[i] >= 0 &&
+      s.target_fruit_points[i] < kMinFruitPointsInView)
+    return "its fruit is out of view: hardly a point of the cloud inside it (outside the image or hidden)";
+  return "nothing reported at this fruit (no tomato cluster found there)";
+}
+
+std::vector<MissGroup> missSummary(const EvalReport& r, std::size_t max_examples) {
+  std::vector<MissGroup> groups;
+  for (const SceneScore& s : r.scenes) {
+    for (int i = 0; i < static_cast<int>(s.target_detected.size()); ++i) {
+      const std::string reason = missReason(s, i, r.rules);
+      if (reason.empty()) continue;
+      auto g = std::find_if(groups.begin(), groups.end(), [&](const MissGroup& m) { return m.reason == reason; });
+      if (g == groups.end()) g = groups.insert(groups.end(), MissGroup{reason, 0, {}});
+      ++g->count;
+      if (g->examples.size() < max_examples &&
+          std::find(g->examples.begin(), g->examples.end(), s.name) == g->examples.end())
+        g->examples.push_back(s.name);
+    }
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const MissGroup& a, const MissGroup& b) { return a.count > b.count; });
+  return groups;
+}
+
+std::string table1Text(const std::vector<EvalReport>& methods, const std::string& title, std::size_t max_examples) {
+  std::ostringstream o;
+  if (methods.empty()) return "";
+  char line[256];
+  auto row = [&](const std::string& head, auto value) {
+    std::snprintf(line, sizeof line, "%-28s", head.c_str());
+    o << line;
+    for (int b = 0; b < 4; ++b) {
+      std::snprintf(line, sizeof line, "%14s", value(b).c_str());
+      o << line;
+    }
+    o << "\n";
+  };
+  const EvalReport& first = methods.front();
+  o << "Table 1: " << title << "\n";
+  row("", [&](int b) { return std::string(kBinTitles[b]); });
+  row("Length of peduncles [mm]", [&](int b) { return std::string(kBinLengths[b]); });
+  row("Number of samples", [&](int b) { return std::to_string(first.bins[b].samples); });
+  for (const EvalReport& m : methods) row("Detected: " + m.label, [&](int b) { return cell(m.bins[b]); });
+  for (const EvalReport& m : methods)
+    row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
+  o << "\n";
+  auto depthRow = [&](const std::string& head, auto value) {
+    std::snprintf(line, sizeof line, "%-28s", head.c_str());
+    o << line;
+    for (std::size_t b = 0; b < EvalReport::kDepthBands.size(); ++b) {
+      std::snprintf(line, sizeof line, "%14s", value(b).c_str());
+      o << line;
+    }
+    o << "\n";
+  };
+  depthRow("Fruit depth", [&](std::size_t b) { return std::string(EvalReport::kDepthBands[b]); });
+  depthRow("Targets at that depth", [&](std::size_t b) { return std::to_string(first.depths[b].samples); });
+  for (const EvalReport& m : methods)
+    depthRow("Detected: " + m.label, [&](std::size_t b) { return cell(m.depths[b]); });
+  o << "\n";
+  for (const EvalReport& m : methods) o << m.label << ": " << countsLine(m) << "\n";
+  if (first.gt_cuts_are_stem_cuts > 0 || first.gt_undetectable > 0)
+    o << "Ground truth: " << plural(first.gt_cuts_are_stem_cuts, "cutting point is a", "cutting points are")
+      << " stem cut, " << plural(first.gt_undetectable, "target is", "targets are") << " undetectable by the rules\n";
+  for (const EvalReport& m : methods) {
+    const std::vector<MissGroup> groups = missSummary(m, max_examples);
+    int misses = 0;
+    for (const MissGroup& g : groups) misses += g.count;
+    o << "\nMisses of " << m.label << ": " << misses << " of " << targetCount(m) << " targets\n";
+    for (const MissGroup& g : groups) {
+      std::snprintf(line, sizeof line, "  %4d  ", g.count);
+      o << line << g.reason << "  (e.g. ";
+      for (std::size_t k = 0; k < g.examples.size(); ++k) o << (k ? ", " : "") << g.examples[k];
+      o << ")\n";
+    }
+  }
+  o << "\nLegend: " << legend(first.rules) << "\n";
+  return o.str();
+}
+
+std::string table1Markdown(const std::vector<EvalReport>& methods, const std::string& title, std::size_t max_examples) {
+  std::ostringstream o;
+  if (methods.empty()) return "";
+  const EvalReport& first = methods.front();
+  o << "# Table 1: " << title << "\n\n";
+  o << "| | Short | Medium | Long | All |\n|---|---:|---:|---:|---:|\n";
+  auto row = [&](const std::string& head, auto value) {
+    o << "| " << head;
+    for (int b = 0; b < 4; ++b) o << " | " << value(b);
+    o << " |\n";
+  };
+  row("Length of peduncles [mm]", [&](int b) { return std::string(kBinLengths[b]); });
+  row("Number of samples", [&](int b) { return std::to_string(first.bins[b].samples); });
+  for (const EvalReport& m : methods) row("Detected: " + m.label, [&](int b) { return cell(m.bins[b]); });
+  for (const EvalReport& m : methods)
+    row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
+  o << "\n| Fruit depth";
+  for (const char* band : EvalReport::kDepthBands) o << " | " << band;
+  o << " |\n|---|---:|---:|---:|\n| Targets at that depth";
+  for (const BinTally& t : first.depths) o << " | " << t.samples;
+  o << " |\n";
+  for (const EvalReport& m : methods) {
+    o << "| Detected: " << m.label;
+    for (const BinTally& t : m.depths) o << " | " << cell(t);
+    o << " |\n";
+  }
+  o << "\n";
+  for (const EvalReport& m : methods) o << "- " << m.label << ": " << countsLine(m) << "\n";
+  for (const EvalReport& m : methods) {
+    o << "\n## Misses of " << m.label << "\n\n| Targets | Reason | Examples |\n|---:|---|---|\n";
+    for (const MissGroup& g : missSummary(m, max_examples)) {
+      o << "| " << g.count << " | " << g.reason << " | ";
+      for (std::size_t k = 0; k < g.examples.size(); ++k) o << (k ? ", " : "") << g.examples[k];
+      o << " |\n";
+    }
+  }
+  o << "\n" << legend(first.rules) << "\n";
+  return o.str();
+}
+
+std::string sceneListCsv(const std::vector<EvalReport>& methods) {
+  auto field = [](const std::string& v) {
+    if (v.find_first_of(",\"\n") == std::string::npos) return v;
+    std::string q = "\"";
+    for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  };
+  std::ostringstream o;
+  o << "method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z\n";
+  for (const EvalReport& m : methods) {
+    for (const SceneScore& s : m.scenes) {
+      for (int i = 0; i < static_cast<int>(s.target_detected.size()); ++i)
+        o << field(m.label) << "," << field(s.name) << ",target," << i << "," << field(s.target_bins[i]) << ","
+          << (s.target_detected[i] ? "detected" : "missed") << "," << field(missReason(s, i, m.rules)) << ",,,,\n";
+      for (const PointScore& p : s.points) {
+        o << field(m.label) << "," << field(s.name) << ",point,";
+        if (p.target >= 0)
+          o << p.target << "," << field(s.target_bins[p.target]);
+        else
+          o << ",";
+        o << "," << outcomeName(p.outcome) << ",,";
+        if (p.outcome != PointOutcome::FalsePositive) o << fixed(p.distance_m * 1000, 2);
+        o << "," << fixed(p.point.x(), 5) << "," << fixed(p.point.y(), 5) << "," << fixed(p.point.z(), 5) << "\n";
+      }
+    }
+  }
+  return o.str();
+}
+
+}  // namespace cutpoint
