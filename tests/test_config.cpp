@@ -47,6 +47,7 @@ TEST(Config, RoundTripsEveryKnob) {
   c.stem_clearance_full_range = 0.6f;
   c.far_from = 0.8f;
   c.far_smoothing_tolerance = 0.02f;
+  c.far_width_pixels = 0.5f;
   c.surface_test_band = 0.005f;
   c.surface_depth_gap = 0.012f;
   c.surface_open_share = 0.4f;
@@ -86,6 +87,7 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"stem_clearance_full_range": -0.5})", "'stem_clearance_full_range' must be >= 0");
   expectError(R"({"far_from": -1})", "'far_from' must be >= 0");
   expectError(R"({"far_smoothing_tolerance": 0})", "positive");
+  expectError(R"({"far_width_pixels": -1})", "'far_width_pixels' must be >= 0");
   expectError(R"({"surface_open_share": 1.5})", "'surface_open_share' must be from 0 to 1");
   expectError(R"({"surface_depth_gap": -0.01})", "'surface_depth_gap' must be >= 0");
   expectError(R"({"seed": -3})", "whole number from 0 to 4294967295");

@@ -733,3 +733,37 @@ TEST(TracedPeduncle, ACutOffTheStemsColourIsNoPeduncle) {
   EXPECT_EQ(without.count(PointOutcome::FalsePositive), 1);
   EXPECT_FALSE(without.target_detected[0]);
 }
+
+// A generated table1 scene scored with the far config, and with one knob of
+// it changed by `change`.
+struct FarScores {
+  SceneScore far, changed;
+};
+template <class Change>
+FarScores farScores(std::uint64_t seed, std::size_t index, const char* dir_name, Change change) {
+  const GeneratedCapture g = generatedTable1Scene(seed, index, dir_name);
+  const auto cloud = std::make_shared<const Cloud>(g.capture.cloud);
+  const Eigen::Vector3f up = g.capture.up.value_or(g.scene.up);
+  DetectorConfig far = loadConfig(resolveAsset("far_fruit.json"));
+  FarScores out;
+  out.far = scoreAccepted(Detector::fromConfig(far).run(cloud, up), g.scene.gt);
+  change(far);
+  out.changed = scoreAccepted(Detector::fromConfig(far).run(cloud, up), g.scene.gt);
+  return out;
+}
+
+// Table1 seed 6, scene 106, target 1 (at 0.98 m): a peduncle 3.6 mm wide
+// is 2 to 3 pixels (1.6 mm each) there, and its nodes clear of the stem
+// read 0 to 2 mm (the points' extent, a pixel short of the strip): D(n)
+// lies past the limit on every one ("no node ... matches the peduncle
+// statistics"). Read a pixel wider, the node at 30 % of the peduncle is a
+// peduncle's width and is cut. (Made by the generator: if
+// a generator change moves this scene, pick another far target that
+// far_width_pixels 0 rejects that way from `eval --csv`.)
+TEST(TracedPeduncle, AFarNodesWidthCountsItsLastPixel) {
+  const FarScores s = farScores(6, 106, "far_width_pixel", [](DetectorConfig& c) { c.far_width_pixels = 0.f; });
+  EXPECT_EQ(s.far.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(s.far.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(s.far.target_detected[1]);
+  EXPECT_FALSE(s.changed.target_detected[1]);
+}

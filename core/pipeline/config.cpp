@@ -51,6 +51,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("max_target_range", c.max_target_range);
   v("far_from", c.far_from);
   v("far_smoothing_tolerance", c.far_smoothing_tolerance);
+  v("far_width_pixels", c.far_width_pixels);
   v("surface_test_band", c.surface_test_band);
   v("surface_depth_gap", c.surface_depth_gap);
   v("surface_open_share", c.surface_open_share);
@@ -160,6 +161,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   if (!c.search_vertical && !c.search_horizontal) throw InputError(origin, "at least one search direction must be on");
   nonNegative(c.far_from, "far_from", " (0 = never)");
   positive(c.far_smoothing_tolerance, "far_smoothing_tolerance");
+  nonNegative(c.far_width_pixels, "far_width_pixels", " (0 = off)");
   positive(c.surface_test_band, "surface_test_band");
   nonNegative(c.surface_depth_gap, "surface_depth_gap");
   if (!(std::isfinite(c.surface_open_share) && c.surface_open_share >= 0.f && c.surface_open_share <= 1.f))

@@ -94,6 +94,13 @@ struct DetectorConfig {
   // turns them on (0.7 m) with max_target_range 1.0 m.
   float far_from = 0.f;
   float far_smoothing_tolerance = 0.018f;  // neighbours within this times z^2 of a pixel's depth (3 sigma of table1's)
+  // A far node's width is its points' extent plus this many pixel pitches
+  // (at its depth, along its width axis): the extent runs from the first
+  // pixel's centre to the last's, a pixel short of the strip it samples,
+  // which at 0.9 m is a third of a peduncle's width (there most peduncle
+  // nodes read 0-1.5 mm wide, D(n) rose past peduncle_max_mahalanobis and
+  // the only candidate left was the widened node at the calyx). 0 = off.
+  float far_width_pixels = 1.f;
   // The surface test: pixels from the widest peduncle's half width
   // (mu_w + stem_min_width_sigmas sigma_w) / 2 to this much further beside
   // the cut, on both sides; a sample is open when it has no return or lies

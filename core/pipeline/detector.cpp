@@ -214,6 +214,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k, const Eigen::Vector3f& fruit
     in.fruit_top = fruit_top;
     in.up = t.up;
     in.view_axis = kViewAxis;
+    in.projection = t.projection;
     target.directions.push_back(tracePeduncle(in, target.stem, stats_, config_, target_seed ^ 0x165667B1u));
     rejectCutInsideSurface(t, target, stats_, target.directions.back());
     t.timings.paths += clock.lap();

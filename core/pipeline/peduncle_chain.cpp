@@ -14,6 +14,11 @@ namespace cutpoint {
 
 namespace {
 
+// Where the far steps run (config.h, far_from).
+bool isFar(const DetectorConfig& config, const Eigen::Vector3f& p) {
+  return config.far_from > 0.f && p.dot(kViewAxis) > config.far_from;
+}
+
 // The clearance a node at `p` keeps from the fitted stem's surface: the
 // configured one, grown in proportion to depth beyond
 // stem_clearance_full_range up to far_from. Beyond far_from it is measured
@@ -36,8 +41,14 @@ float stemClearanceAt(const DetectorConfig& config, const Eigen::Vector3f& p) {
 // the clearance (table1 seed 27: a cut 9 mm clear of the fit in 3D lay on
 // the stem's silhouette, 2 mm in front of its surface).
 float stemClearance(const StemModel& stem, const DetectorConfig& config, const Eigen::Vector3f& p) {
-  const bool far = config.far_from > 0.f && p.dot(kViewAxis) > config.far_from;
-  return far ? stem.silhouetteDistance(p) : stem.surfaceDistance(p);
+  return isFar(config, p) ? stem.silhouetteDistance(p) : stem.surfaceDistance(p);
+}
+
+// A far node's width: its points' extent runs from the first pixel's centre
+// to the last's, one pixel short of the strip they sample; at 0.9 m that
+// is a third of a peduncle's width (config.h, far_width_pixels).
+float pixelPitchAlong(const PixelProjection& projection, const Eigen::Vector3f& p, const Eigen::Vector3f& axis) {
+  return p.z() * std::hypot(axis.x() / projection.fx, axis.y() / projection.fy);
 }
 
 Eigen::Vector3f widthAxisFor(const Eigen::Vector3f& tangent, const Eigen::Vector3f& view_axis) {
@@ -118,8 +129,10 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
     tangent[k] = along.norm() > 1e-6f   ? along.normalized()
                  : chord.norm() > 1e-6f ? chord.normalized()
                                         : Eigen::Vector3f(in.up.normalized());
-    measureCenterAndWidth(grid, *in.cloud, node.voxels, widthAxisFor(tangent[k], in.view_axis), node.center,
-                          node.width);
+    const Eigen::Vector3f width_axis = widthAxisFor(tangent[k], in.view_axis);
+    measureCenterAndWidth(grid, *in.cloud, node.voxels, width_axis, node.center, node.width);
+    if (in.projection.valid && isFar(config, node.center))
+      node.width += config.far_width_pixels * pixelPitchAlong(in.projection, node.center, width_axis);
     // Across the line of sight, like the paper's d(n) here: a step across an
     // occlusion gap is mostly depth, not peduncle length.
     // A first step across an occlusion gap from a fruit voxel leaves the

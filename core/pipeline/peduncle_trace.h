@@ -12,6 +12,7 @@
 
 #include "cutpoint/io/cloud.h"
 #include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/cut_surroundings.h"
 #include "cutpoint/pipeline/peduncle_stats.h"
 #include "cutpoint/pipeline/stem_model.h"
 #include "cutpoint/pipeline/trace.h"
@@ -28,6 +29,9 @@ struct PeduncleTraceInput {
   Eigen::Vector3f fruit_top = Eigen::Vector3f::Zero();
   Eigen::Vector3f up = Eigen::Vector3f(0, -1, 0);
   Eigen::Vector3f view_axis = Eigen::Vector3f::UnitZ();
+  // The organized cloud's pinhole, where the far steps run (else not valid):
+  // far nodes' widths are read in pixels too (far_width_pixels).
+  PixelProjection projection;
 };
 
 // Fills a DirectionTrace named "traced": the chain graph, its one path, the

@@ -212,6 +212,8 @@ const std::vector<Knob>& knobs() {
       {"far_smoothing_tolerance", "far smoothing tolerance", "6 Stem, trace",
        FloatKnob{&C::far_smoothing_tolerance, 0.001f, 0.1f, "%.3f m/m2", 1.f},
        "Far depth smoothing: neighbours within this times z^2 of a pixel's depth."},
+      {"far_width_pixels", "far width pixels", "6 Stem, trace", FloatKnob{&C::far_width_pixels, 0.f, 3.f, "%.2f", 1.f},
+       "A far node's width is its points' extent plus this many pixels (the extent is a pixel short). 0 = off."},
       {"surface_test_band", "surface test band", "6 Stem, trace",
        FloatKnob{&C::surface_test_band, 0.001f, 0.02f, "%.1f mm", kMm},
        "Far cuts: pixels this wide beside the widest peduncle are sampled on both sides."},
