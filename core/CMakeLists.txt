@@ -22,6 +22,7 @@ add_library(cutpoint_core
   pipeline/cut_surroundings.cpp
   pipeline/depth_smoothing.cpp
   pipeline/detector.cpp
+  pipeline/far_cut_depth.cpp
   pipeline/expansion.cpp
   pipeline/fruit_tops.cpp
   pipeline/geometry.cpp

@@ -48,6 +48,7 @@ TEST(Config, RoundTripsEveryKnob) {
   c.far_from = 0.8f;
   c.far_smoothing_tolerance = 0.02f;
   c.far_width_pixels = 0.5f;
+  c.far_cut_depth_from_free_part = false;
   c.surface_test_band = 0.005f;
   c.surface_depth_gap = 0.012f;
   c.surface_open_share = 0.4f;

@@ -767,3 +767,20 @@ TEST(TracedPeduncle, AFarNodesWidthCountsItsLastPixel) {
   EXPECT_TRUE(s.far.target_detected[1]);
   EXPECT_FALSE(s.changed.target_detected[1]);
 }
+
+// Table1 seed 7, scene 41, target 1 (at 0.86 m): the trace follows the
+// peduncle, but the smooth part of the depth noise puts the middle node
+// 8 mm in front of its centreline (the tolerance is 6 mm), while the free
+// part's nodes together lie 4.5 mm in front, the visible face's 1.8 of it.
+// At their mean depth, moved back to the axis, the cut is a hit. (Made by
+// the generator: if a generator change moves this scene, pick another far
+// false positive off the centreline in depth from `eval --csv`.)
+TEST(TracedPeduncle, AFarCutTakesItsFreePartsDepth) {
+  const FarScores s =
+      farScores(7, 41, "far_cut_depth", [](DetectorConfig& c) { c.far_cut_depth_from_free_part = false; });
+  EXPECT_EQ(s.far.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(s.far.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(s.far.target_detected[1]);
+  EXPECT_EQ(s.changed.count(PointOutcome::FalsePositive), 1);
+  EXPECT_FALSE(s.changed.target_detected[1]);
+}

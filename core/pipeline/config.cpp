@@ -52,6 +52,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("far_from", c.far_from);
   v("far_smoothing_tolerance", c.far_smoothing_tolerance);
   v("far_width_pixels", c.far_width_pixels);
+  v("far_cut_depth_from_free_part", c.far_cut_depth_from_free_part);
   v("surface_test_band", c.surface_test_band);
   v("surface_depth_gap", c.surface_depth_gap);
   v("surface_open_share", c.surface_open_share);

@@ -101,6 +101,10 @@ struct DetectorConfig {
   // nodes read 0-1.5 mm wide, D(n) rose past peduncle_max_mahalanobis and
   // the only candidate left was the widened node at the calyx). 0 = off.
   float far_width_pixels = 1.f;
+  // A far cut's depth is its free part's mean, moved back to the peduncle's
+  // axis (far_cut_depth.h): the chosen node alone is off by up to 11 mm
+  // where the smooth part of the depth noise shifts it.
+  bool far_cut_depth_from_free_part = true;
   // The surface test: pixels from the widest peduncle's half width
   // (mu_w + stem_min_width_sigmas sigma_w) / 2 to this much further beside
   // the cut, on both sides; a sample is open when it has no return or lies

@@ -8,6 +8,7 @@
 #include "cutpoint/pipeline/cut_surroundings.h"
 #include "cutpoint/pipeline/depth_smoothing.h"
 #include "cutpoint/pipeline/expansion.h"
+#include "cutpoint/pipeline/far_cut_depth.h"
 #include "cutpoint/pipeline/fruit_tops.h"
 #include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/peduncle_trace.h"
@@ -86,6 +87,15 @@ void rejectCutInsideSurface(Trace& t, const TargetTrace& target, const PeduncleS
     traced.choice.accepted = false;
     traced.choice.reason = "peduncle not visible: the cut lies inside a surface (a leaf's face, not a peduncle)";
   }
+}
+
+// A far cut that stands is placed at its free part's depth (far_cut_depth.h).
+void placeFarCutOnAxis(const Trace& t, const PeduncleStats& stats, DirectionTrace& traced) {
+  const DetectorConfig& c = t.config;
+  if (!traced.choice.accepted || !c.far_cut_depth_from_free_part || c.far_from <= 0.f || !t.cloud->organized() ||
+      !(traced.cutting_point.dot(kViewAxis) > c.far_from))
+    return;
+  traced.cutting_point = farCutOnAxis(traced, stats);
 }
 
 std::string combineReasons(const std::vector<DirectionTrace>& directions) {
@@ -217,6 +227,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k, const Eigen::Vector3f& fruit
     in.projection = t.projection;
     target.directions.push_back(tracePeduncle(in, target.stem, stats_, config_, target_seed ^ 0x165667B1u));
     rejectCutInsideSurface(t, target, stats_, target.directions.back());
+    placeFarCutOnAxis(t, stats_, target.directions.back());
     t.timings.paths += clock.lap();
   } else {
     // The paper: the graph is built above the fruit top; lower cluster voxels

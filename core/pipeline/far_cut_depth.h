@@ -1,0 +1,26 @@
+// Beyond the paper (far targets): the depth of a far cut. Beyond 0.7 m the
+// depth noise that stays after the 3x3 smoothing (table1: half of it
+// spatially smooth over about 6 pixels, as wide as a peduncle is long
+// there) shifts a node's points together, so the chosen node's depth is off
+// by 5 to 11 mm where the cut's other coordinates hold (9 of the far
+// config's 14 false positives beyond the default's, table1 seeds 1-29, all
+// on peduncle pixels of the generator's labels). The free part's nodes
+// together span several noise cells: their mean depth is the cut's, moved
+// back from the visible face to the peduncle's axis.
+#pragma once
+#include <Eigen/Core>
+
+#include "cutpoint/pipeline/config.h"
+#include "cutpoint/pipeline/peduncle_stats.h"
+#include "cutpoint/pipeline/trace.h"
+
+namespace cutpoint {
+
+// The cut of an accepted `traced` direction on the ray through it, at the
+// free part's mean range (its nodes weighted by their voxels, one point each
+// there) plus pi/4 of mu_w / 2: the mean depth of a cylinder's visible half
+// lies that far in front of its axis. A move along the ray changes no
+// clearance the far steps test (measured across the line of sight).
+Eigen::Vector3f farCutOnAxis(const DirectionTrace& traced, const PeduncleStats& stats);
+
+}  // namespace cutpoint
