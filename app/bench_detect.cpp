@@ -1,5 +1,5 @@
 // bench_detect: the detector over whole sets of captures, beside PCL.
-//   bench_detect [--set DIR]... [--repeat N] [--no-process]
+//   bench_detect [--set DIR]... [--repeat N] [--no-process] [--config FILE]
 //     Each set (default: the table1 and fullrange presets, generated into
 //     build/bench_sets/ when absent, and ../shared/real/ when present): per
 //     stage median, p95 and max over the captures (each the median of N warm
@@ -11,6 +11,8 @@
 //     (`--process-runs N`, default 3; 0 as --no-process) and the median of a
 //     capture's runs taken, so one descheduling does not stand for a
 //     capture's cold time. One core.
+//     --config FILE: every run (and the `cutpoint detect` processes) with that
+//     detector config instead of the default.
 //   bench_detect --capture FILE[@UP]... [benchmark flags]
 //     Google Benchmark per capture, as before.
 #include <benchmark/benchmark.h>
@@ -60,8 +62,19 @@ std::vector<BenchCapture>& captures() {
   return list;
 }
 
+// The config every benchmark runs with (--config FILE, else the default),
+// read before the first detector() call.
+DetectorConfig& benchConfig() {
+  static DetectorConfig config;
+  return config;
+}
+std::string& benchConfigFile() {  // passed on to `cutpoint detect` in the process rows
+  static std::string file;
+  return file;
+}
+
 const Detector& detector() {
-  static const Detector d = Detector::fromConfig(DetectorConfig{});
+  static const Detector d = Detector::fromConfig(benchConfig());
   return d;
 }
 
@@ -450,6 +463,10 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
         detect.push_back("--up");
         detect.push_back(u.str());
       }
+      if (!benchConfigFile().empty()) {
+        detect.push_back("--config");
+        detect.push_back(benchConfigFile());
+      }
       std::vector<double> cpu, cold, pcl_cpu;
       bool pcl_refused = false;
       for (int r = 0; r < process_runs; ++r) {
@@ -573,11 +590,12 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::cout << "usage: bench_detect [--set DIR]... [--repeat N] [--process-runs N] [--no-process]\n"
+      std::cout << "usage: bench_detect [--set DIR]... [--repeat N] [--process-runs N] [--no-process] [--config FILE]\n"
                    "       bench_detect --capture FILE[@UP]... [Google Benchmark flags]\n"
                    "Without --set: the table1 and fullrange presets (generated into build/bench_sets/)\n"
                    "and ../shared/real/ when present. --repeat: warm runs per capture (5);\n"
-                   "--process-runs: fresh processes per capture (3; 0 = --no-process).\n";
+                   "--process-runs: fresh processes per capture (3; 0 = --no-process);\n"
+                   "--config: the detector config (JSON, as `cutpoint detect --config`) for every run.\n";
       return 0;
     }
     if (a == "--pcl-first-steps" && i + 1 < argc) return pclFirstStepsProcess(argv[i + 1]);
@@ -591,8 +609,16 @@ int main(int argc, char** argv) {
       process_runs = std::max(0, std::atoi(argv[++i]));
     else if (a == "--no-process")
       process_runs = 0;
+    else if (a == "--config" && i + 1 < argc)
+      benchConfigFile() = argv[++i];
     else
       rest.push_back(argv[i]);
+  }
+  try {
+    if (!benchConfigFile().empty()) benchConfig() = loadConfig(benchConfigFile());
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
   }
   if (specs.empty()) {
     try {
