@@ -647,12 +647,11 @@ TEST(VoxelGrid, BridgedNeighboursCrossADepthGapOnlyWhereTheColumnIsEmpty) {
 // of the coordinate range and in tall columns with gaps along z, find()
 // agrees with the set of voxels built, and each neighbourhood (plain and
 // bridged) is the one find() gives offset by offset, in the same order.
-TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
-  const int lim = VoxelGrid::kCoordLimit;
+// Both column indexes: the hash (corners at the coordinate limits) and the
+// table over the columns' box (corners side by side).
+namespace {
+void checkColumnIndex(const std::vector<Eigen::Vector3i>& corners, const Eigen::Vector3i& tall, bool in_box) {
   const int box = 6;  // voxels per axis around each corner
-  const std::vector<Eigen::Vector3i> corners{
-      {0, 0, 0},           {-40, -3, 17}, {-lim, -lim, -lim}, {lim - box, 5, -lim}, {lim - box, lim - box, lim - box},
-      {-3, lim - box, 200}};
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> offset(0, box - 1);
   std::set<std::array<int, 3>> truth;
@@ -667,7 +666,6 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
     for (int k = 0; k < 120; ++k) add(corner + Eigen::Vector3i(offset(rng), offset(rng), offset(rng)));
   // Tall columns: one voxel in three along 60 voxels of depth, some gaps
   // wider than a bridge.
-  const Eigen::Vector3i tall(300, -200, 0);
   std::uniform_int_distribution<int> depth_step(1, 12);
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 3; ++x)
@@ -679,6 +677,7 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
     const VoxelGrid g = VoxelGrid::build(c, 1.f, 1, nullptr, std::numeric_limits<float>::infinity(), numbering);
     ASSERT_EQ(g.size(), static_cast<int>(truth.size()));
     EXPECT_EQ(g.skippedPoints(), 0u);
+    EXPECT_EQ(g.columnsInBox(), in_box);
     for (const Eigen::Vector3i& corner : probed)
       for (int z = -2; z <= 62; ++z)
         for (int y = -2; y <= box + 1; ++y)
@@ -724,6 +723,19 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
       }
     }
   }
+}
+}  // namespace
+
+TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
+  const int lim = VoxelGrid::kCoordLimit, box = 6;
+  checkColumnIndex({{0, 0, 0},
+                    {-40, -3, 17},
+                    {-lim, -lim, -lim},
+                    {lim - box, 5, -lim},
+                    {lim - box, lim - box, lim - box},
+                    {-3, lim - box, 200}},
+                   Eigen::Vector3i(300, -200, 0), false);
+  checkColumnIndex({{0, 0, 0}, {3, -4, 17}, {-5, 2, -30}}, Eigen::Vector3i(7, 1, 0), true);
 }
 
 // GrowthCylinders answers as testing every cylinder in turn would: a

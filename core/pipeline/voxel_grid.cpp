@@ -444,6 +444,9 @@ void VoxelGrid::indexColumns(const std::uint64_t* sorted_keys, std::size_t n) {
   std::size_t column_count = 0;
   for (std::size_t g = 0; g < n; ++g)
     column_count += g == 0 || columnKeyOf(sorted_keys[g]) != columnKeyOf(sorted_keys[g - 1]);
+  columns_.clear();
+  box_columns_.clear();
+  if (n > 0 && indexColumnsInBox(sorted_keys, n, column_count)) return;
   const std::size_t slots = powerOfTwoAtLeast(2 * column_count);  // at most half full: short probes
   columns_.assign(slots, Column{kEmptyKey, 0, 0});
   column_shift_ = 64;
@@ -462,6 +465,35 @@ void VoxelGrid::indexColumns(const std::uint64_t* sorted_keys, std::size_t n) {
     columns_[s] = {key, static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a)};
     a = b;
   }
+}
+
+bool VoxelGrid::indexColumnsInBox(const std::uint64_t* sorted_keys, std::size_t n, std::size_t column_count) {
+  // Keys sort by x first: the first and last keys hold the box's x; y from all.
+  auto xOf = [](std::uint64_t key) { return static_cast<int>(key >> (2 * kBits)) - kCoordLimit; };
+  auto yOf = [](std::uint64_t key) { return static_cast<int>((key >> kBits) & ((1u << kBits) - 1)) - kCoordLimit; };
+  int y_lo = yOf(sorted_keys[0]), y_hi = y_lo;
+  for (std::size_t g = 1; g < n; ++g) {
+    y_lo = std::min(y_lo, yOf(sorted_keys[g]));
+    y_hi = std::max(y_hi, yOf(sorted_keys[g]));
+  }
+  const auto width = static_cast<std::uint64_t>(xOf(sorted_keys[n - 1]) - xOf(sorted_keys[0]) + 1),
+             height = static_cast<std::uint64_t>(y_hi - y_lo + 1);
+  if (width * height > kBoxCellsPerColumn * column_count) return false;
+  box_x_ = xOf(sorted_keys[0]);
+  box_y_ = y_lo;
+  box_width_ = static_cast<std::uint32_t>(width);
+  box_height_ = static_cast<std::uint32_t>(height);
+  box_columns_.assign(width * height, BoxColumn{0, 0});
+  for (std::size_t a = 0; a < n;) {
+    const std::uint64_t key = columnKeyOf(sorted_keys[a]);
+    std::size_t b = a + 1;
+    while (b < n && columnKeyOf(sorted_keys[b]) == key) ++b;
+    const std::size_t cell = static_cast<std::size_t>(xOf(sorted_keys[a]) - box_x_) * box_height_ +
+                             static_cast<std::size_t>(yOf(sorted_keys[a]) - box_y_);
+    box_columns_[cell] = {static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a)};
+    a = b;
+  }
+  return true;
 }
 
 Eigen::Vector3i VoxelGrid::coordOf(const Eigen::Vector3f& p) const {

@@ -1,8 +1,11 @@
 // Step 1 (paper 3.1): a sparse voxel grid over a cloud. Each voxel knows its
 // integer coordinates, the indices of its points and its mean colour. Voxels
-// are indexed by column: a hash of (x, y) gives the column's voxels sorted
-// by z, so the 26 neighbours are nine column look-ups, not 26 voxel ones,
-// and a look past a depth gap along z reads the same columns.
+// are indexed by column: (x, y) gives the column's voxels sorted by z, so
+// the 26 neighbours are nine column look-ups, not 26 voxel ones, and a look
+// past a depth gap along z reads the same columns. Where the columns fill
+// their (x, y) box well enough, a table over the box finds them (the nine
+// columns of a look-up lie in three runs of it, mostly cached from the
+// voxel before); else a hash of (x, y).
 // All grids share the origin (0,0,0), so a dense voxel lies inside the sparse
 // voxel that contains its centre.
 //
@@ -47,6 +50,7 @@ class VoxelGrid {
   const int* pointsBegin(int v) const { return indices_.data() + offsets_[v]; }
   const int* pointsEnd(int v) const { return indices_.data() + offsets_[v + 1]; }
   std::size_t skippedPoints() const { return skipped_; }
+  bool columnsInBox() const { return !box_columns_.empty(); }  // which column index (tests)
 
   // Index of the voxel at integer coordinates `c`, or -1.
   int find(const Eigen::Vector3i& c) const {
@@ -140,10 +144,28 @@ class VoxelGrid {
     std::uint32_t first, count;  // into cells_
   };
   static constexpr std::uint64_t kEmptyKey = ~0ULL;
+  // The table over the columns' (x, y) box, x-major (a column's neighbours
+  // at dy = -1..1 side by side); an empty column has count 0. Used when the
+  // box has at most kBoxCellsPerColumn cells a column: 8 bytes a cell, so at
+  // most 64 bytes a column against the hash's 32 (on the real frames' and
+  // table1's grids around the clusters the box holds 2 to 8 cells a column;
+  // a whole-cloud grid with a far background may hold hundreds).
+  struct BoxColumn {
+    std::uint32_t first, count;  // into cells_
+  };
+  static constexpr std::uint64_t kBoxCellsPerColumn = 8;
   static std::size_t slotOf(std::uint64_t key, int shift) {
     return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift);
   }
   CellSpan columnAt(int x, int y) const {
+    if (!box_columns_.empty()) {
+      // Unsigned: a coordinate below the box wraps past its end (and any int is safe).
+      const std::uint32_t bx = static_cast<std::uint32_t>(x) - static_cast<std::uint32_t>(box_x_),
+                          by = static_cast<std::uint32_t>(y) - static_cast<std::uint32_t>(box_y_);
+      if (bx >= box_width_ || by >= box_height_) return {nullptr, nullptr};
+      const BoxColumn& column = box_columns_[static_cast<std::size_t>(bx) * box_height_ + by];
+      return {cells_.data() + column.first, cells_.data() + column.first + column.count};
+    }
     if (columns_.empty() || x < -kCoordLimit || x >= kCoordLimit || y < -kCoordLimit || y >= kCoordLimit)
       return {nullptr, nullptr};
     const std::uint64_t key =
@@ -172,6 +194,8 @@ class VoxelGrid {
   // Column index over cells_, already filled in key order (x, y, z) for the
   // voxels whose packed keys are `sorted_keys`.
   void indexColumns(const std::uint64_t* sorted_keys, std::size_t n);
+  // The box table instead of the hash, if the box is small enough (else false, nothing set).
+  bool indexColumnsInBox(const std::uint64_t* sorted_keys, std::size_t n, std::size_t column_count);
   // The two ways to number the voxels (voxel_grid.cpp); both give the same grid.
   static bool buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
                           float max_range);
@@ -184,9 +208,12 @@ class VoxelGrid {
   std::vector<Rgb> colors_;
   std::vector<int> offsets_{0};  // CSR into indices_
   std::vector<int> indices_;
-  std::vector<Cell> cells_;      // by column, each column by z
-  std::vector<Column> columns_;  // power-of-two size, at most half full
-  int column_shift_ = 64;        // 64 - log2(columns_.size())
+  std::vector<Cell> cells_;             // by column, each column by z
+  std::vector<Column> columns_;         // power-of-two size, at most half full; empty with the box table
+  int column_shift_ = 64;               // 64 - log2(columns_.size())
+  std::vector<BoxColumn> box_columns_;  // empty with the hash
+  int box_x_ = 0, box_y_ = 0;           // the box's lowest x and y
+  std::uint32_t box_width_ = 0, box_height_ = 0;
   std::size_t skipped_ = 0;
 };
 
