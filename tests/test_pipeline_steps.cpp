@@ -85,6 +85,39 @@ TEST(VoxelGrid, MinPointsNaNAndNegativeCoordinates) {
   EXPECT_EQ(g.skippedPoints(), 1u);  // 1e30 does not fit a voxel coordinate
 }
 
+// A count for near voxels and another beyond a depth, as the far steps
+// build the dense grid: the same voxels, ids and points as dropping the
+// voxels after a build that keeps every one, with either numbering.
+TEST(VoxelGrid, MinPointsByDepthKeepFarSinglePoints) {
+  Cloud c;
+  const float s = 0.0025f;
+  for (const float z : {0.5f, 0.6999f, 0.7001f, 0.9f})  // voxel centres on either side of 0.7 m
+    for (int x = 0; x < 4; ++x)
+      for (int k = 0; k <= x % 2; ++k)  // one point in even voxels, two in odd ones
+        c.points.emplace_back((static_cast<float>(x) + 0.5f) * s, 0.0001f * static_cast<float>(k), z);
+  c.colors.assign(c.points.size(), kGreen);
+  finish(c);
+  const VoxelGrid::MinPoints rule(2, 0.7f, 1);
+  for (const auto numbering : {VoxelGrid::Numbering::Sort, VoxelGrid::Numbering::Hash}) {
+    const VoxelGrid all = VoxelGrid::build(c, s, 1, nullptr, std::numeric_limits<float>::infinity(), numbering);
+    const VoxelGrid g = VoxelGrid::build(c, s, rule, nullptr, std::numeric_limits<float>::infinity(), numbering);
+    std::vector<Eigen::Vector3i> expected;
+    std::vector<std::vector<int>> expected_points;
+    for (int v = 0; v < all.size(); ++v)
+      if (all.pointCount(v) >= 2 || all.center(v).z() > 0.7f) {
+        expected.push_back(all.coord(v));
+        expected_points.emplace_back(all.pointsBegin(v), all.pointsEnd(v));
+      }
+    EXPECT_EQ(expected.size(), 12u);  // 2 of 4 near voxels on each of two near planes, all 8 far ones
+    ASSERT_EQ(g.size(), static_cast<int>(expected.size()));
+    for (int v = 0; v < g.size(); ++v) {
+      EXPECT_EQ(g.coord(v), expected[v]);
+      EXPECT_EQ(std::vector<int>(g.pointsBegin(v), g.pointsEnd(v)), expected_points[v]);
+      EXPECT_EQ(g.find(g.coord(v)), v);
+    }
+  }
+}
+
 TEST(VoxelGrid, DenseVoxelsLieInsideTheirSparseVoxel) {
   Cloud c = block(12, 0.003f);  // 36 mm cube sampled at 3 mm
   const VoxelGrid sparse = VoxelGrid::build(c, 0.012f, 1);

@@ -61,16 +61,20 @@ std::vector<int> denseRegionPoints(const Trace& t) {
   return subset;
 }
 
-// Leaves in `region` the points of dense voxels with at least
-// min_points_per_dense_voxel points, and of those farther than far_from with
-// fewer: there one view's noise leaves a peduncle's voxels a point each.
-void keepFarSinglePoints(const Cloud& cloud, std::vector<int>& region, const DetectorConfig& c) {
-  const VoxelGrid all = VoxelGrid::build(cloud, c.dense_voxel_size, 1, &region);
-  region.clear();
-  for (int v = 0; v < all.size(); ++v)
-    if (all.pointCount(v) >= c.min_points_per_dense_voxel || all.center(v).z() > c.far_from)
-      region.insert(region.end(), all.pointsBegin(v), all.pointsEnd(v));
-  std::sort(region.begin(), region.end());
+// With the far steps a dense voxel farther than far_from keeps a single
+// point: there one view's noise leaves a peduncle's voxels a point each.
+constexpr int kFarMinPointsPerDenseVoxel = 1;
+
+// `indices` (distinct, each below `count`) in increasing order, through a
+// bit per point: a frame's region is tens of thousands of points, a
+// comparison sort of them cost more than the grid built from them.
+void sortDistinctIndices(std::vector<int>& indices, std::size_t count) {
+  std::vector<std::uint64_t> bits((count + 63) / 64, 0);
+  for (int i : indices) bits[static_cast<std::size_t>(i) >> 6] |= std::uint64_t(1) << (i & 63);
+  indices.clear();
+  for (std::size_t w = 0; w < bits.size(); ++w)
+    for (std::uint64_t b = bits[w]; b != 0; b &= b - 1)
+      indices.push_back(static_cast<int>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(b))));
 }
 
 // A far cut inside a surface (cut_surroundings.h) is rejected.
@@ -135,17 +139,22 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   // Step 1 (dense half), only where step 3 can reach.
   std::vector<int> region = denseRegionPoints(t);
   const bool far = config_.far_from > 0.f && cloud->organized() && anyFartherThan(*cloud, region, config_.far_from);
+  VoxelGrid::MinPoints dense_min_points(config_.min_points_per_dense_voxel);
   if (far) {
+    // In index order: the smoothing then reads the image a few rows at a
+    // time, and the grid numbers its voxels by their lowest point index.
+    sortDistinctIndices(region, cloud->size());
     // The trace reads the points the dense grid holds: from here on the
     // trace's cloud is the smoothed one.
     t.cloud = std::make_shared<const Cloud>(
         smoothFarDepth(*cloud, region, config_.far_from, config_.far_smoothing_tolerance));
-    keepFarSinglePoints(*t.cloud, region, config_);
+    dense_min_points =
+        VoxelGrid::MinPoints(config_.min_points_per_dense_voxel, config_.far_from, kFarMinPointsPerDenseVoxel);
     // Only a far dense voxel can hold a far cut, so only here can the
     // surface test need the projection.
     t.projection = PixelProjection::of(*t.cloud);
   }
-  t.dense = VoxelGrid::build(*t.cloud, config_.dense_voxel_size, far ? 1 : config_.min_points_per_dense_voxel, &region);
+  t.dense = VoxelGrid::build(*t.cloud, config_.dense_voxel_size, dense_min_points, &region);
   t.timings.voxelize += clock.lap();
   t.dense_is_tomato = classifyVoxels(t.dense, color_);
   t.timings.classify += clock.lap();

@@ -525,8 +525,8 @@ std::vector<int> VoxelGrid::neighbours(int v) const {
 // order, while it copies them out. Box order is key order, so the kept
 // voxels index their columns as they come. Returns false, touching nothing of
 // `grid`, when box and point number do not fit in 64 bits together.
-bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
-                            float max_range) {
+bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
+                            std::size_t n, float max_range) {
   if (n > 0xffffffffu) return false;  // point numbers are 32-bit
   const PointKeyer keyer{1.f / grid.size_, static_cast<float>(kCoordLimit), max_range};
   const Eigen::Vector3f* points = cloud.points.data();
@@ -644,11 +644,21 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   std::uint32_t* const voxel_count = s.voxel_count.get(runs);
   const std::uint64_t y_mask = (std::uint64_t(1) << by) - 1, z_mask = (std::uint64_t(1) << bz) - 1;
   std::size_t kept = 0;
-  for (std::size_t r = 0; r < runs; ++r) {  // most runs of a far background are dropped: as little as can be
-    const std::uint32_t a = run_start[r], count = run_start[r + 1] - a;
-    voxel_first[kept] = a;
-    voxel_count[kept] = count;
-    kept += static_cast<std::ptrdiff_t>(count) >= min_points;
+  if (min_points.uniform()) {
+    for (std::size_t r = 0; r < runs; ++r) {  // most runs of a far background are dropped: as little as can be
+      const std::uint32_t a = run_start[r], count = run_start[r + 1] - a;
+      voxel_first[kept] = a;
+      voxel_count[kept] = count;
+      kept += static_cast<std::ptrdiff_t>(count) >= min_points.near;
+    }
+  } else {
+    for (std::size_t r = 0; r < runs; ++r) {  // the same, each run's count by its z (its first word's)
+      const std::uint32_t a = run_start[r], count = run_start[r + 1] - a;
+      const int z = lo.z() + static_cast<int>((sorted[a] >> point_bits) & z_mask);
+      voxel_first[kept] = a;
+      voxel_count[kept] = count;
+      kept += static_cast<std::ptrdiff_t>(count) >= grid.minPointsAt(min_points, z);
+    }
   }
   for (std::size_t k = 0; k < kept; ++k) {
     const std::uint64_t first = sorted[voxel_first[k]], box = first >> point_bits;
@@ -719,8 +729,8 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
 // Hash numbering: provisional ids in first-seen order from an open-addressing
 // table; most points fall in the voxel of the point before them or, on an
 // organized cloud, of the pixel above, and skip the table.
-void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
-                            float max_range) {
+void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
+                            std::size_t n, float max_range) {
   const PointKeyer keyer{1.f / grid.size_, static_cast<float>(kCoordLimit), max_range};
   const Eigen::Vector3f* points = cloud.points.data();
   BuildScratch& s = buildScratch();
@@ -763,7 +773,8 @@ void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const std::size_t provisional = s.keys.size();
   s.final_id.resize(provisional);
   int kept = 0;
-  for (std::size_t v = 0; v < provisional; ++v) s.final_id[v] = s.counts[v] >= min_points ? kept++ : -1;
+  for (std::size_t v = 0; v < provisional; ++v)
+    s.final_id[v] = s.counts[v] >= grid.minPointsAt(min_points, unpack(s.keys[v]).z()) ? kept++ : -1;
   grid.coords_.resize(kept);
   grid.offsets_.assign(kept + 1, 0);
   for (std::size_t v = 0; v < provisional; ++v) {
@@ -820,8 +831,8 @@ void VoxelGrid::fillPointsAndMeans(const Cloud& cloud) {
   }
 }
 
-VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points, const std::vector<int>* point_subset,
-                           float max_range, Numbering numbering) {
+VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, const MinPoints& min_points,
+                           const std::vector<int>* point_subset, float max_range, Numbering numbering) {
   VoxelGrid grid;
   grid.size_ = voxel_size;
   const std::size_t n = point_subset ? point_subset->size() : cloud.points.size();

@@ -33,7 +33,20 @@ class VoxelGrid {
   // `numbering` picks how voxels are found (Auto: a radix sort of packed
   // keys when they fit in 64 bits, else a hash table); the grid is the same.
   enum class Numbering { Auto, Sort, Hash };
-  static VoxelGrid build(const Cloud& cloud, float voxel_size, int min_points,
+  // Fewest points a voxel keeps: `near`, and `far` for a voxel whose centre
+  // lies farther than `far_from` along z (as center(v).z() > far_from): one
+  // view's depth noise grows with range, and where it outgrows a voxel a
+  // surface's voxels hold a point each (the detector's far steps). An int is
+  // one count for every voxel.
+  struct MinPoints {
+    MinPoints(int count) : near(count), far(count) {}  // NOLINT(google-explicit-constructor): one count everywhere
+    MinPoints(int near_count, float far_from_z, int far_count)
+        : near(near_count), far(far_count), far_from(far_from_z) {}
+    bool uniform() const { return near == far; }
+    int near, far;
+    float far_from = std::numeric_limits<float>::infinity();
+  };
+  static VoxelGrid build(const Cloud& cloud, float voxel_size, const MinPoints& min_points,
                          const std::vector<int>* point_subset = nullptr,
                          float max_range = std::numeric_limits<float>::infinity(),
                          Numbering numbering = Numbering::Auto);
@@ -197,10 +210,14 @@ class VoxelGrid {
   // The box table instead of the hash, if the box is small enough (else false, nothing set).
   bool indexColumnsInBox(const std::uint64_t* sorted_keys, std::size_t n, std::size_t column_count);
   // The two ways to number the voxels (voxel_grid.cpp); both give the same grid.
-  static bool buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
-                          float max_range);
-  static void buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
-                          float max_range);
+  static bool buildBySort(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
+                          std::size_t n, float max_range);
+  static void buildByHash(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
+                          std::size_t n, float max_range);
+  // The fewest points a voxel at grid z `z` keeps.
+  int minPointsAt(const MinPoints& min_points, int z) const {
+    return (static_cast<float>(z) + 0.5f) * size_ > min_points.far_from ? min_points.far : min_points.near;
+  }
   void fillPointsAndMeans(const Cloud& cloud);
   float size_ = 0.f;
   std::vector<Eigen::Vector3i> coords_;
