@@ -90,7 +90,7 @@ struct DetectorConfig {
   // (stem_model.h, silhouetteDistance), and a cut inside a surface is
   // rejected (cut_surroundings.h). 0 = never: the steps as near the camera,
   // the default, as they cost more than the 10 ms budget on the real frames
-  // (warm, in-process: 7.4 -> 31 ms at the most); assets/far_fruit.json
+  // (warm, in-process: 5.4 -> 25 ms at the most); assets/far_fruit.json
   // turns them on (0.7 m) with max_target_range 1.0 m.
   float far_from = 0.f;
   float far_smoothing_tolerance = 0.018f;  // neighbours within this times z^2 of a pixel's depth (3 sigma of table1's)
