@@ -136,6 +136,30 @@ TEST(VoxelGrid, DenseVoxelsLieInsideTheirSparseVoxel) {
   EXPECT_EQ(static_cast<int>(seen.size()), dense.size());  // a partition
 }
 
+// forEachInBox gives what find() over the box gives, in the same order, on
+// a grid with holes and gaps along z, boxes larger than its cursors too.
+TEST(VoxelGrid, ForEachInBoxIsFindOverTheBoxInOrder) {
+  Cloud c;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> coordinate(0, 9), depth(0, 30);
+  for (int k = 0; k < 400; ++k)
+    c.points.emplace_back(static_cast<float>(coordinate(rng)) + 0.5f, static_cast<float>(coordinate(rng)) + 0.5f,
+                          static_cast<float>(depth(rng)) + 0.5f);
+  c.colors.assign(c.points.size(), kGreen);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 1.f, 1);
+  for (const auto& [lo, hi] : std::vector<std::pair<Eigen::Vector3i, Eigen::Vector3i>>{
+           {{0, 0, 0}, {5, 5, 5}}, {{-2, 3, 4}, {4, 9, 20}}, {{-1, -1, -1}, {11, 11, 32}}, {{3, 3, 3}, {3, 5, 5}}}) {
+    std::vector<int> expected, got;
+    for (int z = lo.z(); z < hi.z(); ++z)
+      for (int y = lo.y(); y < hi.y(); ++y)
+        for (int x = lo.x(); x < hi.x(); ++x)
+          if (g.find(Eigen::Vector3i(x, y, z)) >= 0) expected.push_back(g.find(Eigen::Vector3i(x, y, z)));
+    g.forEachInBox(lo, hi, [&](int v) { got.push_back(v); });
+    EXPECT_EQ(got, expected) << lo.transpose() << " to " << hi.transpose();
+  }
+}
+
 namespace {
 
 // The grid by its definition, the slow way: voxels in the order their first

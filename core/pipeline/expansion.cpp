@@ -20,12 +20,7 @@ std::vector<int> denseVoxelsOfCluster(const VoxelGrid& sparse, const VoxelGrid& 
       lo[a] = static_cast<int>(std::ceil(c[a] * ratio - 0.5));
       hi[a] = static_cast<int>(std::ceil((c[a] + 1) * ratio - 0.5));  // exclusive
     }
-    for (int z = lo.z(); z < hi.z(); ++z)
-      for (int y = lo.y(); y < hi.y(); ++y)
-        for (int x = lo.x(); x < hi.x(); ++x) {
-          const int d = dense.find(Eigen::Vector3i(x, y, z));
-          if (d >= 0) out.push_back(d);
-        }
+    dense.forEachInBox(lo, hi, [&](int d) { out.push_back(d); });
   }
   return out;
 }

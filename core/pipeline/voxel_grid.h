@@ -71,6 +71,31 @@ class VoxelGrid {
     const Cell* cell = firstAtOrAbove(column, c.z());
     return cell != column.end && cell->z == c.z() ? cell->id : -1;
   }
+  // Calls f(index) for each voxel with lo <= coordinates < hi, in order of
+  // z, then y, then x (as find() over the box would give them), each column
+  // looked up once instead of once per voxel of the box.
+  template <class F>
+  void forEachInBox(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, F&& f) const {
+    const int nx = hi.x() - lo.x(), ny = hi.y() - lo.y();
+    if (nx <= 0 || ny <= 0 || hi.z() <= lo.z()) return;
+    if (nx * ny > kBoxColumnsAtOnce) {  // a larger box than a dense voxel's share of a sparse one: voxel by voxel
+      for (int z = lo.z(); z < hi.z(); ++z)
+        for (int y = lo.y(); y < hi.y(); ++y)
+          for (int x = lo.x(); x < hi.x(); ++x)
+            if (const int v = find(Eigen::Vector3i(x, y, z)); v >= 0) f(v);
+      return;
+    }
+    CellSpan columns[kBoxColumnsAtOnce];  // each a cursor at its next voxel
+    int k = 0;
+    for (int y = lo.y(); y < hi.y(); ++y)
+      for (int x = lo.x(); x < hi.x(); ++x, ++k) {
+        columns[k] = columnAt(x, y);
+        columns[k].begin = firstAtOrAbove(columns[k], lo.z());
+      }
+    for (int z = lo.z(); z < hi.z(); ++z)
+      for (k = 0; k < nx * ny; ++k)
+        if (columns[k].begin != columns[k].end && columns[k].begin->z == z) f((columns[k].begin++)->id);
+  }
   // Voxel holding metric position `p`, or -1.
   int findPoint(const Eigen::Vector3f& p) const;
   Eigen::Vector3i coordOf(const Eigen::Vector3f& p) const;
@@ -125,6 +150,9 @@ class VoxelGrid {
   }
 
   static constexpr int kCoordLimit = 1 << 20;
+  // forEachInBox's most columns at once: a dense voxel's share of a sparse
+  // one is 5 or 6 a side (2.5 mm in 12 mm).
+  static constexpr int kBoxColumnsAtOnce = 64;
 
  private:
   static constexpr int kBits = 21;
