@@ -85,6 +85,39 @@ TEST(VoxelGrid, MinPointsNaNAndNegativeCoordinates) {
   EXPECT_EQ(g.skippedPoints(), 1u);  // 1e30 does not fit a voxel coordinate
 }
 
+// A count for near voxels and another beyond a depth, as the far steps
+// build the dense grid: the same voxels, ids and points as dropping the
+// voxels after a build that keeps every one, with either numbering.
+TEST(VoxelGrid, MinPointsByDepthKeepFarSinglePoints) {
+  Cloud c;
+  const float s = 0.0025f;
+  for (const float z : {0.5f, 0.6999f, 0.7001f, 0.9f})  // voxel centres on either side of 0.7 m
+    for (int x = 0; x < 4; ++x)
+      for (int k = 0; k <= x % 2; ++k)  // one point in even voxels, two in odd ones
+        c.points.emplace_back((static_cast<float>(x) + 0.5f) * s, 0.0001f * static_cast<float>(k), z);
+  c.colors.assign(c.points.size(), kGreen);
+  finish(c);
+  const VoxelGrid::MinPoints rule(2, 0.7f, 1);
+  for (const auto numbering : {VoxelGrid::Numbering::Sort, VoxelGrid::Numbering::Hash}) {
+    const VoxelGrid all = VoxelGrid::build(c, s, 1, nullptr, std::numeric_limits<float>::infinity(), numbering);
+    const VoxelGrid g = VoxelGrid::build(c, s, rule, nullptr, std::numeric_limits<float>::infinity(), numbering);
+    std::vector<Eigen::Vector3i> expected;
+    std::vector<std::vector<int>> expected_points;
+    for (int v = 0; v < all.size(); ++v)
+      if (all.pointCount(v) >= 2 || all.center(v).z() > 0.7f) {
+        expected.push_back(all.coord(v));
+        expected_points.emplace_back(all.pointsBegin(v), all.pointsEnd(v));
+      }
+    EXPECT_EQ(expected.size(), 12u);  // 2 of 4 near voxels on each of two near planes, all 8 far ones
+    ASSERT_EQ(g.size(), static_cast<int>(expected.size()));
+    for (int v = 0; v < g.size(); ++v) {
+      EXPECT_EQ(g.coord(v), expected[v]);
+      EXPECT_EQ(std::vector<int>(g.pointsBegin(v), g.pointsEnd(v)), expected_points[v]);
+      EXPECT_EQ(g.find(g.coord(v)), v);
+    }
+  }
+}
+
 TEST(VoxelGrid, DenseVoxelsLieInsideTheirSparseVoxel) {
   Cloud c = block(12, 0.003f);  // 36 mm cube sampled at 3 mm
   const VoxelGrid sparse = VoxelGrid::build(c, 0.012f, 1);
@@ -101,6 +134,30 @@ TEST(VoxelGrid, DenseVoxelsLieInsideTheirSparseVoxel) {
     }
   }
   EXPECT_EQ(static_cast<int>(seen.size()), dense.size());  // a partition
+}
+
+// forEachInBox gives what find() over the box gives, in the same order, on
+// a grid with holes and gaps along z, boxes larger than its cursors too.
+TEST(VoxelGrid, ForEachInBoxIsFindOverTheBoxInOrder) {
+  Cloud c;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> coordinate(0, 9), depth(0, 30);
+  for (int k = 0; k < 400; ++k)
+    c.points.emplace_back(static_cast<float>(coordinate(rng)) + 0.5f, static_cast<float>(coordinate(rng)) + 0.5f,
+                          static_cast<float>(depth(rng)) + 0.5f);
+  c.colors.assign(c.points.size(), kGreen);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 1.f, 1);
+  for (const auto& [lo, hi] : std::vector<std::pair<Eigen::Vector3i, Eigen::Vector3i>>{
+           {{0, 0, 0}, {5, 5, 5}}, {{-2, 3, 4}, {4, 9, 20}}, {{-1, -1, -1}, {11, 11, 32}}, {{3, 3, 3}, {3, 5, 5}}}) {
+    std::vector<int> expected, got;
+    for (int z = lo.z(); z < hi.z(); ++z)
+      for (int y = lo.y(); y < hi.y(); ++y)
+        for (int x = lo.x(); x < hi.x(); ++x)
+          if (g.find(Eigen::Vector3i(x, y, z)) >= 0) expected.push_back(g.find(Eigen::Vector3i(x, y, z)));
+    g.forEachInBox(lo, hi, [&](int v) { got.push_back(v); });
+    EXPECT_EQ(got, expected) << lo.transpose() << " to " << hi.transpose();
+  }
 }
 
 namespace {
@@ -647,12 +704,11 @@ TEST(VoxelGrid, BridgedNeighboursCrossADepthGapOnlyWhereTheColumnIsEmpty) {
 // of the coordinate range and in tall columns with gaps along z, find()
 // agrees with the set of voxels built, and each neighbourhood (plain and
 // bridged) is the one find() gives offset by offset, in the same order.
-TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
-  const int lim = VoxelGrid::kCoordLimit;
+// Both column indexes: the hash (corners at the coordinate limits) and the
+// table over the columns' box (corners side by side).
+namespace {
+void checkColumnIndex(const std::vector<Eigen::Vector3i>& corners, const Eigen::Vector3i& tall, bool in_box) {
   const int box = 6;  // voxels per axis around each corner
-  const std::vector<Eigen::Vector3i> corners{
-      {0, 0, 0},           {-40, -3, 17}, {-lim, -lim, -lim}, {lim - box, 5, -lim}, {lim - box, lim - box, lim - box},
-      {-3, lim - box, 200}};
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> offset(0, box - 1);
   std::set<std::array<int, 3>> truth;
@@ -667,7 +723,6 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
     for (int k = 0; k < 120; ++k) add(corner + Eigen::Vector3i(offset(rng), offset(rng), offset(rng)));
   // Tall columns: one voxel in three along 60 voxels of depth, some gaps
   // wider than a bridge.
-  const Eigen::Vector3i tall(300, -200, 0);
   std::uniform_int_distribution<int> depth_step(1, 12);
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 3; ++x)
@@ -679,6 +734,7 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
     const VoxelGrid g = VoxelGrid::build(c, 1.f, 1, nullptr, std::numeric_limits<float>::infinity(), numbering);
     ASSERT_EQ(g.size(), static_cast<int>(truth.size()));
     EXPECT_EQ(g.skippedPoints(), 0u);
+    EXPECT_EQ(g.columnsInBox(), in_box);
     for (const Eigen::Vector3i& corner : probed)
       for (int z = -2; z <= 62; ++z)
         for (int y = -2; y <= box + 1; ++y)
@@ -724,6 +780,19 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
       }
     }
   }
+}
+}  // namespace
+
+TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
+  const int lim = VoxelGrid::kCoordLimit, box = 6;
+  checkColumnIndex({{0, 0, 0},
+                    {-40, -3, 17},
+                    {-lim, -lim, -lim},
+                    {lim - box, 5, -lim},
+                    {lim - box, lim - box, lim - box},
+                    {-3, lim - box, 200}},
+                   Eigen::Vector3i(300, -200, 0), false);
+  checkColumnIndex({{0, 0, 0}, {3, -4, 17}, {-5, 2, -30}}, Eigen::Vector3i(7, 1, 0), true);
 }
 
 // GrowthCylinders answers as testing every cylinder in turn would: a

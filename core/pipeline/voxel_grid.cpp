@@ -444,6 +444,9 @@ void VoxelGrid::indexColumns(const std::uint64_t* sorted_keys, std::size_t n) {
   std::size_t column_count = 0;
   for (std::size_t g = 0; g < n; ++g)
     column_count += g == 0 || columnKeyOf(sorted_keys[g]) != columnKeyOf(sorted_keys[g - 1]);
+  columns_.clear();
+  box_columns_.clear();
+  if (n > 0 && indexColumnsInBox(sorted_keys, n, column_count)) return;
   const std::size_t slots = powerOfTwoAtLeast(2 * column_count);  // at most half full: short probes
   columns_.assign(slots, Column{kEmptyKey, 0, 0});
   column_shift_ = 64;
@@ -462,6 +465,35 @@ void VoxelGrid::indexColumns(const std::uint64_t* sorted_keys, std::size_t n) {
     columns_[s] = {key, static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a)};
     a = b;
   }
+}
+
+bool VoxelGrid::indexColumnsInBox(const std::uint64_t* sorted_keys, std::size_t n, std::size_t column_count) {
+  // Keys sort by x first: the first and last keys hold the box's x; y from all.
+  auto xOf = [](std::uint64_t key) { return static_cast<int>(key >> (2 * kBits)) - kCoordLimit; };
+  auto yOf = [](std::uint64_t key) { return static_cast<int>((key >> kBits) & ((1u << kBits) - 1)) - kCoordLimit; };
+  int y_lo = yOf(sorted_keys[0]), y_hi = y_lo;
+  for (std::size_t g = 1; g < n; ++g) {
+    y_lo = std::min(y_lo, yOf(sorted_keys[g]));
+    y_hi = std::max(y_hi, yOf(sorted_keys[g]));
+  }
+  const auto width = static_cast<std::uint64_t>(xOf(sorted_keys[n - 1]) - xOf(sorted_keys[0]) + 1),
+             height = static_cast<std::uint64_t>(y_hi - y_lo + 1);
+  if (width * height > kBoxCellsPerColumn * column_count) return false;
+  box_x_ = xOf(sorted_keys[0]);
+  box_y_ = y_lo;
+  box_width_ = static_cast<std::uint32_t>(width);
+  box_height_ = static_cast<std::uint32_t>(height);
+  box_columns_.assign(width * height, BoxColumn{0, 0});
+  for (std::size_t a = 0; a < n;) {
+    const std::uint64_t key = columnKeyOf(sorted_keys[a]);
+    std::size_t b = a + 1;
+    while (b < n && columnKeyOf(sorted_keys[b]) == key) ++b;
+    const std::size_t cell = static_cast<std::size_t>(xOf(sorted_keys[a]) - box_x_) * box_height_ +
+                             static_cast<std::size_t>(yOf(sorted_keys[a]) - box_y_);
+    box_columns_[cell] = {static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a)};
+    a = b;
+  }
+  return true;
 }
 
 Eigen::Vector3i VoxelGrid::coordOf(const Eigen::Vector3f& p) const {
@@ -493,8 +525,8 @@ std::vector<int> VoxelGrid::neighbours(int v) const {
 // order, while it copies them out. Box order is key order, so the kept
 // voxels index their columns as they come. Returns false, touching nothing of
 // `grid`, when box and point number do not fit in 64 bits together.
-bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
-                            float max_range) {
+bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
+                            std::size_t n, float max_range) {
   if (n > 0xffffffffu) return false;  // point numbers are 32-bit
   const PointKeyer keyer{1.f / grid.size_, static_cast<float>(kCoordLimit), max_range};
   const Eigen::Vector3f* points = cloud.points.data();
@@ -612,11 +644,21 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
   std::uint32_t* const voxel_count = s.voxel_count.get(runs);
   const std::uint64_t y_mask = (std::uint64_t(1) << by) - 1, z_mask = (std::uint64_t(1) << bz) - 1;
   std::size_t kept = 0;
-  for (std::size_t r = 0; r < runs; ++r) {  // most runs of a far background are dropped: as little as can be
-    const std::uint32_t a = run_start[r], count = run_start[r + 1] - a;
-    voxel_first[kept] = a;
-    voxel_count[kept] = count;
-    kept += static_cast<std::ptrdiff_t>(count) >= min_points;
+  if (min_points.uniform()) {
+    for (std::size_t r = 0; r < runs; ++r) {  // most runs of a far background are dropped: as little as can be
+      const std::uint32_t a = run_start[r], count = run_start[r + 1] - a;
+      voxel_first[kept] = a;
+      voxel_count[kept] = count;
+      kept += static_cast<std::ptrdiff_t>(count) >= min_points.near;
+    }
+  } else {
+    for (std::size_t r = 0; r < runs; ++r) {  // the same, each run's count by its z (its first word's)
+      const std::uint32_t a = run_start[r], count = run_start[r + 1] - a;
+      const int z = lo.z() + static_cast<int>((sorted[a] >> point_bits) & z_mask);
+      voxel_first[kept] = a;
+      voxel_count[kept] = count;
+      kept += static_cast<std::ptrdiff_t>(count) >= grid.minPointsAt(min_points, z);
+    }
   }
   for (std::size_t k = 0; k < kept; ++k) {
     const std::uint64_t first = sorted[voxel_first[k]], box = first >> point_bits;
@@ -687,8 +729,8 @@ bool VoxelGrid::buildBySort(VoxelGrid& grid, const Cloud& cloud, int min_points,
 // Hash numbering: provisional ids in first-seen order from an open-addressing
 // table; most points fall in the voxel of the point before them or, on an
 // organized cloud, of the pixel above, and skip the table.
-void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points, const int* subset, std::size_t n,
-                            float max_range) {
+void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
+                            std::size_t n, float max_range) {
   const PointKeyer keyer{1.f / grid.size_, static_cast<float>(kCoordLimit), max_range};
   const Eigen::Vector3f* points = cloud.points.data();
   BuildScratch& s = buildScratch();
@@ -731,7 +773,8 @@ void VoxelGrid::buildByHash(VoxelGrid& grid, const Cloud& cloud, int min_points,
   const std::size_t provisional = s.keys.size();
   s.final_id.resize(provisional);
   int kept = 0;
-  for (std::size_t v = 0; v < provisional; ++v) s.final_id[v] = s.counts[v] >= min_points ? kept++ : -1;
+  for (std::size_t v = 0; v < provisional; ++v)
+    s.final_id[v] = s.counts[v] >= grid.minPointsAt(min_points, unpack(s.keys[v]).z()) ? kept++ : -1;
   grid.coords_.resize(kept);
   grid.offsets_.assign(kept + 1, 0);
   for (std::size_t v = 0; v < provisional; ++v) {
@@ -788,8 +831,8 @@ void VoxelGrid::fillPointsAndMeans(const Cloud& cloud) {
   }
 }
 
-VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, int min_points, const std::vector<int>* point_subset,
-                           float max_range, Numbering numbering) {
+VoxelGrid VoxelGrid::build(const Cloud& cloud, float voxel_size, const MinPoints& min_points,
+                           const std::vector<int>* point_subset, float max_range, Numbering numbering) {
   VoxelGrid grid;
   grid.size_ = voxel_size;
   const std::size_t n = point_subset ? point_subset->size() : cloud.points.size();
