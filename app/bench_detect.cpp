@@ -348,8 +348,9 @@ void ensurePreset(const std::string& preset, const fs::path& dir) {
   if (f) std::fclose(f);
 }
 
-// The bytes of `file`, read whole into a buffer: what "at disk speed" means
-// for a loader (the file in the page cache, as for the loader beside it).
+// The bytes of `file`, read through a 1 MB buffer: what "at disk speed"
+// means for a loader (from the page cache or from disk, as for the load it
+// stands beside).
 std::size_t readBytes(const std::string& file) {
   std::FILE* f = std::fopen(file.c_str(), "rb");
   if (!f) return 0;
@@ -441,11 +442,11 @@ void benchSet(const std::string& name, const std::vector<SetCapture>& files, int
       t0 = wallMs();
       benchmark::DoNotOptimize(readBytes(file.file));
       runs[bytes].push_back(wallMs() - t0);
-      if (r == repeat - 1) {
-        from_disk.add(ours, median(runs[ours]));
-        from_disk.add(bytes, median(runs[bytes]));
-      }
     }
+    if (one_file && !eviction_refused)
+      for (const char* k :
+           {"ours: load the capture (loadCapture), from disk", "reading the file's bytes, from disk, for reference"})
+        from_disk.add(k, median(runs[k]));
     det.run(cloud, up);  // warm-up
     const float inf = std::numeric_limits<float>::infinity();
     for (int r = 0; r < repeat; ++r) {

@@ -1,6 +1,7 @@
-// Capture loading. PCD (pcd_io.cpp) and PLY (ply_io.cpp) are parsed here,
-// from the mapped file, since validating a header already means parsing it;
-// RGB-D images go through OpenCV.
+// Capture loading. PCD (pcd_io.cpp) and PLY (ply_io.cpp) are parsed by our
+// own code (headers and text from the mapped file, binary bodies read a
+// buffer at a time: MappedFile), since validating a header already means
+// parsing it; RGB-D images are decoded once (image_file.cpp).
 #include "cutpoint/io/cloud_io.h"
 
 #include <fcntl.h>

@@ -25,7 +25,8 @@ namespace {
 // Binary bodies: `base` holds the points either interleaved (binary: point i
 // at i * point_step) or one field after another (binary_compressed: field
 // f's block at n * f.offset, PCL's layout). Either way a field is a start and
-// a stride, and each array of the cloud is filled in one pass of its own.
+// a stride, and each array of the cloud is filled in one pass of its own
+// (but for the common interleaved layout, all arrays in one pass).
 struct Column {
   const unsigned char* start;
   std::size_t stride;
@@ -170,11 +171,11 @@ void checkBody(const detail::MappedFile& map, const PcdHeader& h, const std::str
 
 void readCompressed(const detail::MappedFile& map, const PcdHeader& h, const PcdFields& f, const std::string& file,
                     Cloud& cloud) {
-  const std::uint32_t packed = detail::load<std::uint32_t>(map.data() + h.data_offset);
-  std::vector<unsigned char> block(packed);
-  map.read(h.data_offset + 8, packed, block.data());
+  // LZF reads the block once, in order: straight from the mapping.
+  const unsigned char* block = map.data() + h.data_offset;
+  const std::uint32_t packed = detail::load<std::uint32_t>(block);
   std::vector<unsigned char> body(h.points * h.point_step);
-  const unsigned int got = lzf_decompress(block.data(), packed, body.data(), static_cast<unsigned int>(body.size()));
+  const unsigned int got = lzf_decompress(block + 8, packed, body.data(), static_cast<unsigned int>(body.size()));
   if (got != body.size())
     throw InputError(file, "the compressed block is corrupt (LZF unpacked " + bytesText(got) + " of " +
                                bytesText(body.size()) + ")");

@@ -78,12 +78,15 @@ void sortDistinctIndices(std::vector<int>& indices, std::size_t count) {
       indices.push_back(static_cast<int>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(b))));
 }
 
+// An accepted cut the far steps judge: beyond far_from on an organized cloud.
+bool isFarCut(const Trace& t, const DirectionTrace& traced) {
+  return traced.choice.accepted && t.cloud->organized() && beyondFarFrom(t.config, traced.cutting_point);
+}
+
 // A far cut inside a surface (cut_surroundings.h) is rejected.
 void rejectCutInsideSurface(Trace& t, const TargetTrace& target, const PeduncleStats& stats, DirectionTrace& traced) {
   const DetectorConfig& c = t.config;
-  if (!traced.choice.accepted || c.far_from <= 0.f || !t.cloud->organized() ||
-      !(traced.cutting_point.dot(kViewAxis) > c.far_from))
-    return;
+  if (!isFarCut(t, traced)) return;
   const float offset = 0.5f * static_cast<float>(stats.mu_w + c.stem_min_width_sigmas * stats.sigma_w);
   if (surfaceBeside(*t.cloud, t.projection, target.stem, traced.cutting_point, traced.graph.axis,
                     traced.graph.width_axis, offset, c)
@@ -95,10 +98,7 @@ void rejectCutInsideSurface(Trace& t, const TargetTrace& target, const PeduncleS
 
 // A far cut that stands is placed at its free part's depth (far_cut_depth.h).
 void placeFarCutOnAxis(const Trace& t, const PeduncleStats& stats, DirectionTrace& traced) {
-  const DetectorConfig& c = t.config;
-  if (!traced.choice.accepted || !c.far_cut_depth_from_free_part || c.far_from <= 0.f || !t.cloud->organized() ||
-      !(traced.cutting_point.dot(kViewAxis) > c.far_from))
-    return;
+  if (!t.config.far_cut_depth_from_free_part || !isFarCut(t, traced)) return;
   traced.cutting_point = farCutOnAxis(traced, stats);
 }
 

@@ -13,6 +13,12 @@ namespace cutpoint {
 // The viewing axis: the camera looks along +z of its optical frame.
 inline const Eigen::Vector3f kViewAxis = Eigen::Vector3f::UnitZ();
 
+// Whether the far steps (config.h, far_from) apply at `p`: they are on and
+// `p` lies beyond far_from along the viewing axis.
+inline bool beyondFarFrom(const DetectorConfig& config, const Eigen::Vector3f& p) {
+  return config.far_from > 0.f && p.dot(kViewAxis) > config.far_from;
+}
+
 // Search directions for `up` and the end-effector angle (degrees, about the
 // viewing axis): vertical = up, horizontal = +/- the in-image perpendicular.
 struct SearchDirection {

@@ -14,11 +14,6 @@ namespace cutpoint {
 
 namespace {
 
-// Where the far steps run (config.h, far_from).
-bool isFar(const DetectorConfig& config, const Eigen::Vector3f& p) {
-  return config.far_from > 0.f && p.dot(kViewAxis) > config.far_from;
-}
-
 // The clearance a node at `p` keeps from the fitted stem's surface: the
 // configured one, grown in proportion to depth beyond
 // stem_clearance_full_range up to far_from. Beyond far_from it is measured
@@ -41,7 +36,7 @@ float stemClearanceAt(const DetectorConfig& config, const Eigen::Vector3f& p) {
 // the clearance (table1 seed 27: a cut 9 mm clear of the fit in 3D lay on
 // the stem's silhouette, 2 mm in front of its surface).
 float stemClearance(const StemModel& stem, const DetectorConfig& config, const Eigen::Vector3f& p) {
-  return isFar(config, p) ? stem.silhouetteDistance(p) : stem.surfaceDistance(p);
+  return beyondFarFrom(config, p) ? stem.silhouetteDistance(p) : stem.surfaceDistance(p);
 }
 
 // A far node's width: its points' extent runs from the first pixel's centre
@@ -131,7 +126,7 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
                                         : Eigen::Vector3f(in.up.normalized());
     const Eigen::Vector3f width_axis = widthAxisFor(tangent[k], in.view_axis);
     measureCenterAndWidth(grid, *in.cloud, node.voxels, width_axis, node.center, node.width);
-    if (in.projection.valid && isFar(config, node.center))
+    if (in.projection.valid && beyondFarFrom(config, node.center))
       node.width += config.far_width_pixels * pixelPitchAlong(in.projection, node.center, width_axis);
     // Across the line of sight, like the paper's d(n) here: a step across an
     // occlusion gap is mostly depth, not peduncle length.
