@@ -532,6 +532,32 @@ TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
   expectCutOnThePeduncle(s, nullptr, config);
 }
 
+TEST(TracedPeduncle, AJumpOverMissingVoxelsMayLandOnTheStem) {
+  // Where the peduncle joins the stem a thin structure loses its points
+  // (noise, a hole at the junction): the peduncle's last voxels stop short
+  // of the stem, farther than trace_stem_contact from its surface and not
+  // beside a stem voxel. Where no path exists, a jump over missing voxels
+  // onto the stem ends the path as a step onto it would (table1 seeds
+  // 1-29: 10 such peduncles found).
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
+  BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.020f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
+  const float stem_surface_x = 0.026f - 0.006f, missing = 0.0045f;
+  Cloud holed;
+  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+    const Eigen::Vector3f& p = s.cloud.points[i];
+    if (p.x() > stem_surface_x - missing && p.x() < stem_surface_x && p.y() < -0.042f) continue;
+    holed.points.push_back(p);
+    holed.colors.push_back(s.cloud.colors[i]);
+  }
+  finish(holed);
+  s.cloud = holed;
+  DetectorConfig config;
+  config.trace_gap_voxels = 0;
+  expectOneTargetRejected(s, config, "no path");
+  config.trace_gap_voxels = DetectorConfig{}.trace_gap_voxels;
+  expectCutOnThePeduncle(s, nullptr, config);
+}
+
 // A table1 scene made by the generator and read back through its files, as
 // `cutpoint detect` meets it (RGB-D PNGs).
 struct GeneratedCapture {

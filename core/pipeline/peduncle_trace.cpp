@@ -122,11 +122,18 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       bool at_stem = false;
       if (kind[i] == Kind::Free && by_contact)
         at_stem = stem.surfaceDistance(grid.centroid(v)) < config.trace_stem_contact;
-      else if (kind[i] == Kind::Free)
+      else if (kind[i] == Kind::Free) {
         grid.forEachNeighbour(v, [&](int nb) {
           const int j = local.get(nb);
           if (j >= 0 && kind[j] == Kind::Stem) at_stem = true;
         });
+        // A jump over missing voxels may land on the stem too: the
+        // peduncle's junction is where a thin structure loses its voxels.
+        for (std::size_t g = 0; g < gap_offsets.size() && !at_stem; ++g) {
+          const int nb = grid.find(grid.coord(v) + gap_offsets[g]);
+          if (nb >= 0 && local.get(nb) >= 0 && kind[local.get(nb)] == Kind::Stem) at_stem = true;
+        }
+      }
       if (at_stem) {
         touching.push_back(i);
         continue;
