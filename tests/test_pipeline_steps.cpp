@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -1005,6 +1006,36 @@ TEST(DepthSmoothing, AFarPixelTakesItsNeighboursMedianAnEdgeAndANearPixelKeepThe
   unorganized.width = static_cast<int>(c.points.size());
   unorganized.height = 1;
   EXPECT_EQ(smoothFarDepth(unorganized, all, 0.7f, 0.018f).points[pixelIndex(10, 10)].z(), 0.894f);
+}
+
+TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle) {
+  // A compare-exchange network sorts every input if it sorts every input of
+  // zeros and ones (Knuth's 0-1 principle): all 512 of them.
+  for (int bits = 0; bits < (1 << kMedianNeighbourhood); ++bits) {
+    float values[kMedianNeighbourhood];
+    int ones = 0;
+    for (int k = 0; k < kMedianNeighbourhood; ++k) {
+      values[k] = static_cast<float>((bits >> k) & 1);
+      ones += (bits >> k) & 1;
+    }
+    medianOfNine(values, kMedianNeighbourhood);
+    for (int k = 0; k < kMedianNeighbourhood; ++k)
+      ASSERT_EQ(values[k], k >= kMedianNeighbourhood - ones ? 1.f : 0.f) << "pattern " << bits;
+  }
+  // Against nth_element over the finite values, padded with infinities as
+  // the smoothing pads a neighbourhood at an edge or a depth jump; ties too.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> depth_mm(880, 890);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int count = 1 + trial % kMedianNeighbourhood;
+    float values[kMedianNeighbourhood];
+    std::vector<float> finite;
+    for (int k = 0; k < kMedianNeighbourhood; ++k) values[k] = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < count; ++k) finite.push_back(values[k] = 1e-3f * static_cast<float>(depth_mm(rng)));
+    std::shuffle(values, values + kMedianNeighbourhood, rng);
+    std::nth_element(finite.begin(), finite.begin() + count / 2, finite.end());
+    ASSERT_EQ(medianOfNine(values, count), finite[count / 2]) << "trial " << trial;
+  }
 }
 
 TEST(PixelProjection, ReadsThePinholeOfAnOrganizedCloudFromItsPoints) {

@@ -14,26 +14,50 @@ bool anyFartherThan(const Cloud& cloud, const std::vector<int>& indices, float f
 
 namespace {
 
-// The median (the element of rank count / 2) of the `count` finite values
-// among nine, the others +infinity: each value's rank counted without a
-// branch (ties by position), over all nine, whose fixed count the compiler
-// unrolls. The neighbours' depths are noise, so every compare of a sort or
-// nth_element was a coin toss for the branch predictor, the most of a
-// pixel's time. The infinities rank above every finite value, so the finite
-// ones' ranks are their ranks among themselves.
-constexpr int kNeighbourhood = 9;  // 3x3 pixels
-float medianOf(const float (&values)[kNeighbourhood], int count) {
-  float median = values[0];
-  for (int j = 0; j < kNeighbourhood; ++j) {
-    int rank = 0;
-    for (int k = 0; k < kNeighbourhood; ++k)
-      rank += static_cast<int>(values[k] < values[j]) + static_cast<int>((values[k] == values[j]) & (k < j));
-    median = rank == count / 2 ? values[j] : median;
-  }
-  return median;
+// One compare-exchange of a sorting network: the lower value to `low`.
+inline void compareExchange(float& low, float& high) {
+  const float a = low, b = high;
+  low = std::min(a, b);
+  high = std::max(a, b);
 }
 
 }  // namespace
+
+float medianOfNine(float (&values)[kMedianNeighbourhood], int count) {
+  // A sorting network of 25 compare-exchanges (sort the three triples, the
+  // three columns, then the diagonals): each a min and a max with no branch.
+  // The neighbours' depths are noise, so every compare of a sort or
+  // nth_element was a coin toss for the branch predictor; ranking each value
+  // against all nine took 81 compares.
+  compareExchange(values[0], values[1]);
+  compareExchange(values[3], values[4]);
+  compareExchange(values[6], values[7]);
+  compareExchange(values[1], values[2]);
+  compareExchange(values[4], values[5]);
+  compareExchange(values[7], values[8]);
+  compareExchange(values[0], values[1]);
+  compareExchange(values[3], values[4]);
+  compareExchange(values[6], values[7]);
+  compareExchange(values[0], values[3]);
+  compareExchange(values[3], values[6]);
+  compareExchange(values[0], values[3]);
+  compareExchange(values[1], values[4]);
+  compareExchange(values[4], values[7]);
+  compareExchange(values[1], values[4]);
+  compareExchange(values[2], values[5]);
+  compareExchange(values[5], values[8]);
+  compareExchange(values[2], values[5]);
+  compareExchange(values[1], values[3]);
+  compareExchange(values[5], values[7]);
+  compareExchange(values[2], values[6]);
+  compareExchange(values[4], values[6]);
+  compareExchange(values[2], values[4]);
+  compareExchange(values[2], values[3]);
+  compareExchange(values[5], values[6]);
+  // The infinities sort above every finite value, so the finite ones come
+  // first, in order.
+  return values[count / 2];
+}
 
 Cloud smoothFarDepth(const Cloud& cloud, const std::vector<int>& indices, float from_depth, float tolerance_per_m2) {
   Cloud out = cloud;
@@ -45,8 +69,8 @@ Cloud smoothFarDepth(const Cloud& cloud, const std::vector<int>& indices, float 
     if (!(z > from_depth) || !isFinitePoint(p)) continue;
     const int x = i % w, y = i / w;
     const float tolerance = tolerance_per_m2 * z * z;
-    float near[kNeighbourhood];
-    std::fill(near, near + kNeighbourhood, std::numeric_limits<float>::infinity());
+    float near[kMedianNeighbourhood];
+    std::fill(near, near + kMedianNeighbourhood, std::numeric_limits<float>::infinity());
     int count = 0;
     for (int v = std::max(0, y - 1); v <= std::min(h - 1, y + 1); ++v)
       for (int u = std::max(0, x - 1); u <= std::min(w - 1, x + 1); ++u) {
@@ -55,7 +79,7 @@ Cloud smoothFarDepth(const Cloud& cloud, const std::vector<int>& indices, float 
         near[count] = within ? q : near[count];
         count += within;
       }
-    out.points[static_cast<std::size_t>(i)] = p * (medianOf(near, count) / z);
+    out.points[static_cast<std::size_t>(i)] = p * (medianOfNine(near, count) / z);
   }
   return out;
 }

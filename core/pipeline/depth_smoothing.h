@@ -16,6 +16,12 @@ namespace cutpoint {
 // `from_depth` along +z.
 bool anyFartherThan(const Cloud& cloud, const std::vector<int>& indices, float from_depth);
 
+// The median of a pixel's 3x3 neighbourhood: of the `count` finite values
+// among `values`, the others +infinity, the one of rank count / 2 (from 0).
+// `values` is left sorted.
+constexpr int kMedianNeighbourhood = 9;
+float medianOfNine(float (&values)[kMedianNeighbourhood], int count);
+
 // A copy of `cloud` where each of `indices` that is a finite point farther
 // than `from_depth` is moved along its ray to the median depth of the finite
 // points of its 3x3 neighbourhood within `tolerance_per_m2` * z^2 of its own
