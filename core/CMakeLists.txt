@@ -38,6 +38,7 @@ add_library(cutpoint_core
   pipeline/trace.cpp
   pipeline/voxel_chroma.cpp
   pipeline/voxel_grid.cpp
+  pipeline/voxel_neighbours.cpp
   labels/annotation.cpp
   labels/annotation_detection.cpp
   labels/annotation_document.cpp

@@ -26,6 +26,7 @@
 #include "cutpoint/pipeline/stem_model.h"
 #include "cutpoint/pipeline/tomato_clusters.h"
 #include "cutpoint/pipeline/voxel_grid.h"
+#include "cutpoint/pipeline/voxel_neighbours.h"
 #include "scratch_dir.h"
 #include "synthetic_shapes.h"
 
@@ -748,6 +749,8 @@ void checkColumnIndex(const std::vector<Eigen::Vector3i>& corners, const Eigen::
             }
           }
     auto at = [&](const Eigen::Vector3i& q) { return g.find(q); };
+    // The kept lists, asked in turn for every reach up to the widest listed.
+    VoxelNeighbours neighbours(g, 8);
     for (int v = 0; v < g.size(); ++v) {
       const Eigen::Vector3i q = g.coord(v);
       std::vector<int> expected, got;
@@ -778,11 +781,36 @@ void checkColumnIndex(const std::vector<Eigen::Vector3i>& corners, const Eigen::
           }
         g.forEachBridgedNeighbour(v, depth, [&](int n) { got.push_back(n); });
         EXPECT_EQ(got, expected) << q.transpose() << " depth " << depth;
+        got.clear();
+        neighbours.forEachBridged(v, depth, [&](int n) { got.push_back(n); });
+        EXPECT_EQ(got, expected) << q.transpose() << " depth " << depth << " (kept lists)";
       }
     }
   }
 }
 }  // namespace
+
+TEST(VoxelNeighbours, ListsOnceAndRefusesAReachBeyondTheListedOne) {
+  Cloud c;
+  auto at = [&](float x, float z) {
+    c.points.emplace_back(x, 0.5f, z);
+    c.colors.push_back(kGreen);
+  };
+  for (float z : {0.5f, 1.5f, 5.5f}) at(0.5f, z);
+  at(1.5f, 4.5f);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 1.f, 1);
+  VoxelNeighbours neighbours(g, 2);
+  const int v = g.find({0, 0, 1});
+  std::vector<int> first, again;
+  neighbours.forEachBridged(v, 2, [&](int n) { first.push_back(n); });
+  neighbours.forEachBridged(v, 2, [&](int n) { again.push_back(n); });
+  // Its own column's voxel at z 0 is direct; the one beside it, 3 deeper,
+  // is across a gap within 2 steps.
+  EXPECT_EQ(first, (std::vector<int>{g.find({0, 0, 0}), g.find({1, 0, 4})}));
+  EXPECT_EQ(again, first);
+  EXPECT_THROW(neighbours.forEachBridged(v, 3, [](int) {}), std::logic_error);
+}
 
 TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
   const int lim = VoxelGrid::kCoordLimit, box = 6;

@@ -13,6 +13,7 @@
 #include "cutpoint/pipeline/geometry.h"
 #include "cutpoint/pipeline/peduncle_trace.h"
 #include "cutpoint/pipeline/stem_model.h"
+#include "cutpoint/pipeline/voxel_neighbours.h"
 
 namespace cutpoint {
 
@@ -172,14 +173,17 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   // Steps 3-5, one target per cluster (at its highest point), then one per
   // further fruit top: the first t.clusters.size() targets are the clusters'
   // in order. Each target's time goes to its own stages (expand ... select)
-  // inside detectTarget; the loops' lap is not added again.
+  // inside detectTarget; the loops' lap is not added again. The targets'
+  // growths and traces overlap, so the dense voxels' neighbours are listed
+  // once for them all (to the growth's reach, the widest a step asks for).
+  VoxelNeighbours dense_neighbours(t.dense, config_.occlusionBridgeSteps());
   for (std::size_t k = 0; k < t.clusters.size(); ++k) {
-    t.targets.push_back(detectTarget(t, static_cast<int>(k), t.clusters[k].fruit_top));
+    t.targets.push_back(detectTarget(t, dense_neighbours, static_cast<int>(k), t.clusters[k].fruit_top));
     t.targets.back().fruit_top_point = t.clusters[k].fruit_top_point;
   }
   for (std::size_t k = 0; k < t.clusters.size(); ++k)
     for (int p : t.clusters[k].other_top_points) {
-      t.targets.push_back(detectTarget(t, static_cast<int>(k), cloud->points[p]));
+      t.targets.push_back(detectTarget(t, dense_neighbours, static_cast<int>(k), cloud->points[p]));
       t.targets.back().fruit_top_point = p;
       TargetTrace& target = t.targets.back();
       if (target.accepted && leavesNearerAnotherTop(*cloud, t.up, t.clusters[k], target)) {
@@ -193,7 +197,8 @@ Trace Detector::run(std::shared_ptr<const Cloud> cloud, const Eigen::Vector3f& u
   return t;
 }
 
-TargetTrace Detector::detectTarget(Trace& t, int k, const Eigen::Vector3f& fruit_top) const {
+TargetTrace Detector::detectTarget(Trace& t, VoxelNeighbours& dense_neighbours, int k,
+                                   const Eigen::Vector3f& fruit_top) const {
   StageClock clock;
   const TomatoCluster& cluster = t.clusters[k];
   TargetTrace target;
@@ -211,7 +216,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k, const Eigen::Vector3f& fruit
   }
   // Step 3.
   target.cluster_dense_voxels = denseVoxelsOfCluster(t.sparse, t.dense, cluster.sparse_voxels);
-  const Expansion expansion = expandUpward(t.dense, target.cluster_dense_voxels, fruit_top, t.up, config_);
+  const Expansion expansion = expandUpward(dense_neighbours, target.cluster_dense_voxels, fruit_top, t.up, config_);
   target.expanded_voxels = expansion.voxels;
   target.expanded_cluster_count = expansion.cluster_voxel_count;
   t.timings.expand += clock.lap();
@@ -226,6 +231,7 @@ TargetTrace Detector::detectTarget(Trace& t, int k, const Eigen::Vector3f& fruit
     t.timings.graph += clock.lap();
     PeduncleTraceInput in;
     in.dense = &t.dense;
+    in.dense_neighbours = &dense_neighbours;
     in.cloud = t.cloud.get();
     in.dense_is_tomato = &t.dense_is_tomato;
     in.region = target.expanded_voxels;

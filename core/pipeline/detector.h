@@ -13,6 +13,8 @@
 
 namespace cutpoint {
 
+class VoxelNeighbours;
+
 class Detector {
  public:
   Detector(DetectorConfig config, PeduncleStats stats, ColorModel color);
@@ -28,7 +30,9 @@ class Detector {
  private:
   // Steps 3-5 for one cluster: expansion, then the stem and the traced
   // peduncle (cut_search "trace") or the paper's search along each direction.
-  TargetTrace detectTarget(Trace& t, int cluster, const Eigen::Vector3f& fruit_top) const;
+  // `dense_neighbours` lists t.dense's neighbours for all the frame's targets.
+  TargetTrace detectTarget(Trace& t, VoxelNeighbours& dense_neighbours, int cluster,
+                           const Eigen::Vector3f& fruit_top) const;
   // Steps 4-5 of the paper along one search direction.
   DirectionTrace searchDirection(Trace& t, const Eigen::Vector3f& fruit_top, const std::vector<int>& graph_voxels,
                                  const SearchDirection& direction, std::uint32_t seed) const;

@@ -61,11 +61,24 @@ bool GrowthCylinders::contain(const Eigen::Vector3f& p) const {
 
 Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,
                        const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const DetectorConfig& config) {
+  VoxelNeighbours neighbours(dense, config.occlusionBridgeSteps());
+  return expandUpward(neighbours, cluster_dense_voxels, fruit_top, up, config);
+}
+
+Expansion expandUpward(VoxelNeighbours& dense_neighbours, const std::vector<int>& cluster_dense_voxels,
+                       const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const DetectorConfig& config) {
+  const VoxelGrid& dense = dense_neighbours.grid();
   Expansion result;
   result.voxels = cluster_dense_voxels;
   result.cluster_voxel_count = static_cast<int>(cluster_dense_voxels.size());
-  VoxelScratch taken(dense.size(), 0);
-  for (int v : cluster_dense_voxels) taken.set(v, 1);
+  // A voxel's state for this growth: not yet seen, taken, or outside the
+  // growth cylinder. Whether a voxel lies in the cylinder depends on the
+  // voxel alone, so one outside is remembered as such: a leaf's edge voxel
+  // is a neighbour of several taken voxels, and the test cost more than the
+  // look-up.
+  constexpr int kUnseen = 0, kTaken = 1, kOutside = 2;
+  VoxelScratch state(dense.size(), kUnseen);
+  for (int v : cluster_dense_voxels) state.set(v, kTaken);
 
   const float floor_height = -config.growth_floor_below_top;
   const float radius2 = config.max_growth_radius * config.max_growth_radius;
@@ -78,16 +91,20 @@ Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_d
   // Seeds are the cluster's voxels. With growth_steps_never_down a step may
   // go up or sideways but not down (a millionth of a voxel absorbs rounding).
   const float eps = 1e-6f * dense.voxelSize();
+  const int bridge_steps = config.occlusionBridgeSteps();
   std::vector<int> frontier = cluster_dense_voxels;
   while (!frontier.empty()) {
     const int v = frontier.back();
     frontier.pop_back();
     const Eigen::Vector3f cv = dense.center(v);
-    dense.forEachBridgedNeighbour(v, config.occlusionBridgeSteps(), [&](int n) {
-      if (taken.get(n)) return;
+    dense_neighbours.forEachBridged(v, bridge_steps, [&](int n) {
+      if (state.get(n) != kUnseen) return;
       if (config.growth_steps_never_down && (dense.center(n) - cv).dot(up) < -eps) return;
-      if (!admissible(n)) return;
-      taken.set(n, 1);
+      if (!admissible(n)) {
+        state.set(n, kOutside);
+        return;
+      }
+      state.set(n, kTaken);
       result.voxels.push_back(n);
       frontier.push_back(n);
     });

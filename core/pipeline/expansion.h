@@ -7,6 +7,7 @@
 
 #include "cutpoint/pipeline/config.h"
 #include "cutpoint/pipeline/voxel_grid.h"
+#include "cutpoint/pipeline/voxel_neighbours.h"
 
 namespace cutpoint {
 
@@ -45,6 +46,10 @@ class GrowthCylinders {
 };
 
 Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,
+                       const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const DetectorConfig& config);
+// The same, reading the neighbours from lists kept across a frame's targets
+// (listed to at least config.occlusionBridgeSteps()).
+Expansion expandUpward(VoxelNeighbours& dense_neighbours, const std::vector<int>& cluster_dense_voxels,
                        const Eigen::Vector3f& fruit_top, const Eigen::Vector3f& up, const DetectorConfig& config);
 
 }  // namespace cutpoint

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <queue>
 
 #include "cutpoint/pipeline/peduncle_chain.h"
@@ -35,6 +36,13 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // joined).
   const float stem_core = stem.radius + 0.5f * voxel;
 
+  std::optional<VoxelNeighbours> own_neighbours;
+  VoxelNeighbours& neighbours = in.dense_neighbours != nullptr
+                                    ? *in.dense_neighbours
+                                    : own_neighbours.emplace(grid, config.occlusionBridgeSteps());
+  // The 26 neighbours where only which of them matters, not their order.
+  auto forEachAdjacent = [&](int v, auto&& f) { neighbours.forEachBridged(v, 0, f); };
+
   const int n = static_cast<int>(in.region.size());
   VoxelScratch local(grid.size(), -1);
   std::vector<Kind> kind(n);
@@ -53,7 +61,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // the fruit's voxels: there are far fewer of them.
   auto touchesFruit = [&](int i) {  // a fruit voxel, or one beside a fruit voxel
     bool touches = kind[i] == Kind::Fruit;
-    grid.forEachNeighbour(in.region[i], [&](int nb) {
+    forEachAdjacent(in.region[i], [&](int nb) {
       const int j = local.get(nb);
       if (j >= 0 && kind[j] == Kind::Fruit) touches = true;
     });
@@ -68,7 +76,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   while (!grow.empty()) {
     const int i = grow.back();
     grow.pop_back();
-    grid.forEachNeighbour(in.region[i], [&](int nb) {
+    forEachAdjacent(in.region[i], [&](int nb) {
       const int j = local.get(nb);
       if (j >= 0 && kind[j] == Kind::OtherFruit) {
         kind[j] = Kind::Fruit;
@@ -123,7 +131,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       if (kind[i] == Kind::Free && by_contact)
         at_stem = stem.surfaceDistance(grid.centroid(v)) < config.trace_stem_contact;
       else if (kind[i] == Kind::Free)
-        grid.forEachNeighbour(v, [&](int nb) {
+        forEachAdjacent(v, [&](int nb) {
           const int j = local.get(nb);
           if (j >= 0 && kind[j] == Kind::Stem) at_stem = true;
         });
@@ -142,7 +150,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         }
       };
       const int bridge = kind[i] == Kind::Fruit ? config.occlusionBridgeSteps() : config.traceFreeBridgeSteps();
-      grid.forEachBridgedNeighbour(v, bridge, relax);
+      neighbours.forEachBridged(v, bridge, relax);
       for (const Eigen::Vector3i& offset : gap_offsets) {
         const int nb = grid.find(grid.coord(v) + offset);
         if (nb >= 0) relax(nb);

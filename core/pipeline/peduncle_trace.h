@@ -17,11 +17,15 @@
 #include "cutpoint/pipeline/stem_model.h"
 #include "cutpoint/pipeline/trace.h"
 #include "cutpoint/pipeline/voxel_grid.h"
+#include "cutpoint/pipeline/voxel_neighbours.h"
 
 namespace cutpoint {
 
 struct PeduncleTraceInput {
   const VoxelGrid* dense = nullptr;
+  // `dense`'s neighbour lists, kept across a frame's targets (listed to at
+  // least config.occlusionBridgeSteps()); null: the trace lists its own.
+  VoxelNeighbours* dense_neighbours = nullptr;
   const Cloud* cloud = nullptr;
   const std::vector<std::uint8_t>* dense_is_tomato = nullptr;
   std::vector<int> region;      // the target's expanded dense voxels, its cluster's first

@@ -130,6 +130,12 @@ class VoxelGrid {
   // then the one below the gap before the one above it.
   template <class F>
   void forEachBridgedNeighbour(int v, int depth_steps, F&& f) const {
+    forEachBridgedNeighbourAt(v, depth_steps, [&](int id, int /*z*/) { f(id); });
+  }
+  // The same, f(neighbour_index, its grid z): the z from the column walked,
+  // not a look-up of the neighbour's coordinates.
+  template <class F>
+  void forEachBridgedNeighbourAt(int v, int depth_steps, F&& f) const {
     const Eigen::Vector3i c = coords_[v];
     CellSpan columns[kNeighbourColumns];
     neighbourColumns(c, columns);
@@ -141,11 +147,11 @@ class VoxelGrid {
       for (; high != column.end && high->z <= c.z() + 1; ++high) {
         if (k == kOwnColumn && high->z == c.z()) continue;
         direct = true;
-        f(high->id);
+        f(high->id, high->z);
       }
       if (direct || depth_steps <= 0) continue;
-      if (low != column.begin && low[-1].z >= c.z() - 1 - depth_steps) f(low[-1].id);
-      if (high != column.end && high->z <= c.z() + 1 + depth_steps) f(high->id);
+      if (low != column.begin && low[-1].z >= c.z() - 1 - depth_steps) f(low[-1].id, low[-1].z);
+      if (high != column.end && high->z <= c.z() + 1 + depth_steps) f(high->id, high->z);
     }
   }
 
