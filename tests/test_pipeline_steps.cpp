@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -25,6 +26,7 @@
 #include "cutpoint/pipeline/stem_model.h"
 #include "cutpoint/pipeline/tomato_clusters.h"
 #include "cutpoint/pipeline/voxel_grid.h"
+#include "cutpoint/pipeline/voxel_neighbours.h"
 #include "scratch_dir.h"
 #include "synthetic_shapes.h"
 
@@ -747,6 +749,8 @@ void checkColumnIndex(const std::vector<Eigen::Vector3i>& corners, const Eigen::
             }
           }
     auto at = [&](const Eigen::Vector3i& q) { return g.find(q); };
+    // The kept lists, asked in turn for every reach up to the widest listed.
+    VoxelNeighbours neighbours(g, 8);
     for (int v = 0; v < g.size(); ++v) {
       const Eigen::Vector3i q = g.coord(v);
       std::vector<int> expected, got;
@@ -777,11 +781,36 @@ void checkColumnIndex(const std::vector<Eigen::Vector3i>& corners, const Eigen::
           }
         g.forEachBridgedNeighbour(v, depth, [&](int n) { got.push_back(n); });
         EXPECT_EQ(got, expected) << q.transpose() << " depth " << depth;
+        got.clear();
+        neighbours.forEachBridged(v, depth, [&](int n) { got.push_back(n); });
+        EXPECT_EQ(got, expected) << q.transpose() << " depth " << depth << " (kept lists)";
       }
     }
   }
 }
 }  // namespace
+
+TEST(VoxelNeighbours, ListsOnceAndRefusesAReachBeyondTheListedOne) {
+  Cloud c;
+  auto at = [&](float x, float z) {
+    c.points.emplace_back(x, 0.5f, z);
+    c.colors.push_back(kGreen);
+  };
+  for (float z : {0.5f, 1.5f, 5.5f}) at(0.5f, z);
+  at(1.5f, 4.5f);
+  finish(c);
+  const VoxelGrid g = VoxelGrid::build(c, 1.f, 1);
+  VoxelNeighbours neighbours(g, 2);
+  const int v = g.find({0, 0, 1});
+  std::vector<int> first, again;
+  neighbours.forEachBridged(v, 2, [&](int n) { first.push_back(n); });
+  neighbours.forEachBridged(v, 2, [&](int n) { again.push_back(n); });
+  // Its own column's voxel at z 0 is direct; the one beside it, 3 deeper,
+  // is across a gap within 2 steps.
+  EXPECT_EQ(first, (std::vector<int>{g.find({0, 0, 0}), g.find({1, 0, 4})}));
+  EXPECT_EQ(again, first);
+  EXPECT_THROW(neighbours.forEachBridged(v, 3, [](int) {}), std::logic_error);
+}
 
 TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
   const int lim = VoxelGrid::kCoordLimit, box = 6;
@@ -1005,6 +1034,36 @@ TEST(DepthSmoothing, AFarPixelTakesItsNeighboursMedianAnEdgeAndANearPixelKeepThe
   unorganized.width = static_cast<int>(c.points.size());
   unorganized.height = 1;
   EXPECT_EQ(smoothFarDepth(unorganized, all, 0.7f, 0.018f).points[pixelIndex(10, 10)].z(), 0.894f);
+}
+
+TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle) {
+  // A compare-exchange network sorts every input if it sorts every input of
+  // zeros and ones (Knuth's 0-1 principle): all 512 of them.
+  for (int bits = 0; bits < (1 << kMedianNeighbourhood); ++bits) {
+    float values[kMedianNeighbourhood];
+    int ones = 0;
+    for (int k = 0; k < kMedianNeighbourhood; ++k) {
+      values[k] = static_cast<float>((bits >> k) & 1);
+      ones += (bits >> k) & 1;
+    }
+    medianOfNine(values, kMedianNeighbourhood);
+    for (int k = 0; k < kMedianNeighbourhood; ++k)
+      ASSERT_EQ(values[k], k >= kMedianNeighbourhood - ones ? 1.f : 0.f) << "pattern " << bits;
+  }
+  // Against nth_element over the finite values, padded with infinities as
+  // the smoothing pads a neighbourhood at an edge or a depth jump; ties too.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> depth_mm(880, 890);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int count = 1 + trial % kMedianNeighbourhood;
+    float values[kMedianNeighbourhood];
+    std::vector<float> finite;
+    for (int k = 0; k < kMedianNeighbourhood; ++k) values[k] = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < count; ++k) finite.push_back(values[k] = 1e-3f * static_cast<float>(depth_mm(rng)));
+    std::shuffle(values, values + kMedianNeighbourhood, rng);
+    std::nth_element(finite.begin(), finite.begin() + count / 2, finite.end());
+    ASSERT_EQ(medianOfNine(values, count), finite[count / 2]) << "trial " << trial;
+  }
 }
 
 TEST(PixelProjection, ReadsThePinholeOfAnOrganizedCloudFromItsPoints) {
