@@ -1079,3 +1079,16 @@ TEST(StemModel, SilhouetteDistanceIsAcrossTheLineOfSightOnly) {
   EXPECT_NEAR(stem.surfaceDistance(beside), 0.004f, 1e-6f);
   EXPECT_NEAR(stem.silhouetteDistance(beside), 0.004f, 1e-4f);
 }
+
+TEST(StemModel, InFrontOfAxisIsNearerTheCameraAlongTheRay) {
+  StemModel stem;
+  stem.found = true;
+  stem.point = Eigen::Vector3f(0.f, 0.f, 1.f);
+  stem.direction = Eigen::Vector3f::UnitY();
+  stem.radius = 0.005f;
+  EXPECT_TRUE(stem.inFrontOfAxis(Eigen::Vector3f(0.f, 0.02f, 0.99f)));
+  EXPECT_FALSE(stem.inFrontOfAxis(Eigen::Vector3f(0.f, 0.02f, 1.01f)));
+  // Off to the side, the ray's closest approach to the axis decides, not z alone.
+  EXPECT_TRUE(stem.inFrontOfAxis(Eigen::Vector3f(0.02f, 0.f, 0.995f)));
+  EXPECT_FALSE(stem.inFrontOfAxis(Eigen::Vector3f(0.02f, 0.f, 1.005f)));
+}

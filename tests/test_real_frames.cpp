@@ -163,3 +163,17 @@ TEST(RealFrames, TheFarStepsCutNoLeafAndTheSurfaceTestIsWhy) {
   far.surface_open_share = 0.f;
   EXPECT_GT(cutsOnLabels(far).on_leaf_or_fruit, 0);
 }
+
+// A far node in front of the stem counts as clear of it by depth
+// (far_front_clearance) only where the fitted stem spans
+// far_front_min_stem_length: on 20230525_p7 a stem fitted over 43 mm has a
+// leaf's edge 6 to 14 mm in front of it, at 0.88 m, which the depth reading
+// alone would cut.
+TEST(RealFrames, AFarCutInFrontOfAShortStemFitIsNone) {
+  if (!fs::exists(kReal)) GTEST_SKIP() << kReal << " is absent: real-frame test skipped";
+  DetectorConfig far = loadConfig(resolveAsset("far_fruit.json"));
+  ASSERT_GT(far.far_front_clearance, 0.f);
+  EXPECT_EQ(cutsOnLabels(far).on_leaf_or_fruit, 0);
+  far.far_front_min_stem_length = 0.f;
+  EXPECT_GT(cutsOnLabels(far).on_leaf_or_fruit, 0);
+}

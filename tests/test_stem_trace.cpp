@@ -784,3 +784,19 @@ TEST(TracedPeduncle, AFarCutTakesItsFreePartsDepth) {
   EXPECT_EQ(s.changed.count(PointOutcome::FalsePositive), 1);
   EXPECT_FALSE(s.changed.target_detected[1]);
 }
+
+// Table1 seed 14, scene 74, target 1 (at 0.9 m): the fruit hangs against
+// its stem and the peduncle arcs in front of it, over the stem's
+// silhouette, 10 to 17 mm in front of its surface. Across the line of sight
+// no node is clear of the stem ("too short to cut clear of the stem"); in
+// front of the stem by more than the clearance plus far_front_clearance the
+// nodes are, and the middle one is cut. (Made by the generator: if a
+// generator change moves this scene, pick another far target that
+// far_front_clearance 0 rejects that way from `eval --csv`.)
+TEST(TracedPeduncle, AFarPeduncleInFrontOfTheStemIsClearOfIt) {
+  const FarScores s = farScores(14, 74, "far_front", [](DetectorConfig& c) { c.far_front_clearance = 0.f; });
+  EXPECT_EQ(s.far.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(s.far.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(s.far.target_detected[1]);
+  EXPECT_FALSE(s.changed.target_detected[1]);
+}

@@ -52,6 +52,8 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("far_from", c.far_from);
   v("far_smoothing_tolerance", c.far_smoothing_tolerance);
   v("far_width_pixels", c.far_width_pixels);
+  v("far_front_clearance", c.far_front_clearance);
+  v("far_front_min_stem_length", c.far_front_min_stem_length);
   v("far_cut_depth_from_free_part", c.far_cut_depth_from_free_part);
   v("surface_test_band", c.surface_test_band);
   v("surface_depth_gap", c.surface_depth_gap);
@@ -163,6 +165,8 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   nonNegative(c.far_from, "far_from", " (0 = never)");
   positive(c.far_smoothing_tolerance, "far_smoothing_tolerance");
   nonNegative(c.far_width_pixels, "far_width_pixels", " (0 = off)");
+  nonNegative(c.far_front_clearance, "far_front_clearance", " (0 = off)");
+  nonNegative(c.far_front_min_stem_length, "far_front_min_stem_length");
   positive(c.surface_test_band, "surface_test_band");
   nonNegative(c.surface_depth_gap, "surface_depth_gap");
   if (!(std::isfinite(c.surface_open_share) && c.surface_open_share >= 0.f && c.surface_open_share <= 1.f))

@@ -106,6 +106,20 @@ struct DetectorConfig {
   // axis (far_cut_depth.h): the chosen node alone is off by up to 11 mm
   // where the smooth part of the depth noise shifts it.
   bool far_cut_depth_from_free_part = true;
+  // A far node on the stem's silhouette that lies in front of the stem is
+  // clear of it when its distance from the fitted surface in 3D is at least
+  // the clearance plus this margin (a node's depth is one noisy reading; the
+  // margin keeps it off the stem-cut zone, radius + 3 mm), and the fitted
+  // stem spans at least far_front_min_stem_length (a short fit's depth is
+  // not known to a few millimetres: on the real frames a 43 mm fit had a
+  // leaf's edge 10 mm in front of it). Used only for a chain the silhouette
+  // leaves too short to cut clear of the stem: a fruit hanging against its
+  // stem whose peduncle arcs in front of it (table1 seeds 1-29, 0.6 to 1 m:
+  // most of the 70 such misses). Table1 seeds 1-29, far config: 4656 -> 4665
+  // detected, 0 stem cuts, 43 -> 44 false positives (docs/method.md, "Far
+  // fruit"). 0 = off (the silhouette only).
+  float far_front_clearance = 0.003f;
+  float far_front_min_stem_length = 0.06f;
   // The surface test: pixels from the widest peduncle's half width
   // (mu_w + stem_min_width_sigmas sigma_w) / 2 to this much further beside
   // the cut, on both sides; a sample is open when it has no return or lies

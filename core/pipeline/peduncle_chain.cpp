@@ -35,8 +35,15 @@ float stemClearanceAt(const DetectorConfig& config, const Eigen::Vector3f& p) {
 // front of the stem, or the stem's face in front of its fit, by more than
 // the clearance (table1 seed 27: a cut 9 mm clear of the fit in 3D lay on
 // the stem's silhouette, 2 mm in front of its surface).
-float stemClearance(const StemModel& stem, const DetectorConfig& config, const Eigen::Vector3f& p) {
-  return beyondFarFrom(config, p) ? stem.silhouetteDistance(p) : stem.surfaceDistance(p);
+bool clearOfStem(const StemModel& stem, const DetectorConfig& config, const Eigen::Vector3f& p, bool in_front,
+                 bool& by_depth) {
+  const float need = stemClearanceAt(config, p);
+  by_depth = false;
+  if (!beyondFarFrom(config, p)) return stem.surfaceDistance(p) >= need;
+  if (stem.silhouetteDistance(p) >= need) return true;
+  by_depth = in_front && config.far_front_clearance > 0.f && stem.length >= config.far_front_min_stem_length &&
+             stem.inFrontOfAxis(p) && stem.surfaceDistance(p) >= need + config.far_front_clearance;
+  return by_depth;
 }
 
 // A far node's width: its points' extent runs from the first pixel's centre
@@ -62,10 +69,13 @@ DirectionTrace emptyTracedDirection(const PeduncleTraceInput& in) {
   return d;
 }
 
-DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
-                             const DetectorConfig& config, std::uint32_t seed, const std::vector<TraceVoxelKind>& kind,
-                             const VoxelScratch& local, const std::vector<int>& chain,
-                             const Eigen::Vector3f& stem_chromaticity) {
+namespace {
+
+DirectionTrace evaluateChainClearing(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
+                                     const DetectorConfig& config, std::uint32_t seed,
+                                     const std::vector<TraceVoxelKind>& kind, const VoxelScratch& local,
+                                     const std::vector<int>& chain, const Eigen::Vector3f& stem_chromaticity,
+                                     bool clear_in_front) {
   DirectionTrace d = emptyTracedDirection(in);
   const VoxelGrid& grid = *in.dense;
   const float voxel = grid.voxelSize();
@@ -171,8 +181,13 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
   std::vector<bool> clear(m, false);
   int meets = m - 1;
   bool clear_seen = false;
+  std::vector<bool> by_depth(m, false);
   for (int k = 1; k + 1 < m; ++k) {
-    clear[k] = stemClearance(stem, config, g.nodes[k].center) >= stemClearanceAt(config, g.nodes[k].center);
+    bool depth_only = false;
+    clear[k] = clearOfStem(stem, config, g.nodes[k].center, clear_in_front, depth_only);
+    by_depth[k] = depth_only;
+  }
+  for (int k = 1; k + 1 < m; ++k) {
     if (!clear[k] && clear_seen) {
       meets = k;
       break;
@@ -306,6 +321,19 @@ DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem
                 *std::min_element(values.begin(), values.end()));
   d.choice.reason = text;
   return d;
+}
+
+}  // namespace
+
+DirectionTrace evaluateChain(const PeduncleTraceInput& in, const StemModel& stem, const PeduncleStats& stats,
+                             const DetectorConfig& config, std::uint32_t seed, const std::vector<TraceVoxelKind>& kind,
+                             const VoxelScratch& local, const std::vector<int>& chain,
+                             const Eigen::Vector3f& stem_chromaticity) {
+  DirectionTrace d = evaluateChainClearing(in, stem, stats, config, seed, kind, local, chain, stem_chromaticity, false);
+  if (d.choice.accepted || config.far_front_clearance <= 0.f || d.choice.segment_begin >= 0) return d;
+  DirectionTrace in_front =
+      evaluateChainClearing(in, stem, stats, config, seed, kind, local, chain, stem_chromaticity, true);
+  return in_front.choice.accepted ? in_front : d;
 }
 
 }  // namespace cutpoint

@@ -255,6 +255,18 @@ float StemModel::silhouetteDistance(const Eigen::Vector3f& p) const {
   return std::abs((p - point).dot(normal)) / n - radius;
 }
 
+bool StemModel::inFrontOfAxis(const Eigen::Vector3f& p) const {
+  const float range = p.norm();
+  if (range < 1e-9f) return false;
+  const Eigen::Vector3f ray = p / range;
+  const float b = ray.dot(direction);
+  const float denom = 1.f - b * b;
+  if (denom < 1e-9f) return false;   // looking along the axis
+  const Eigen::Vector3f w = -point;  // from the axis's point to the camera
+  const float t = (b * direction.dot(w) - ray.dot(w)) / denom;
+  return range < t;
+}
+
 float StemModel::along(const Eigen::Vector3f& p) const { return (p - point).dot(direction); }
 
 StemModel fitStem(const VoxelGrid& dense, const std::vector<int>& candidates, const Eigen::Vector3f& up,

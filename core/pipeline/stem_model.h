@@ -32,6 +32,9 @@ struct StemModel {
   // less the radius; negative where p lies on the stem's silhouette, in front
   // of it or behind it.
   float silhouetteDistance(const Eigen::Vector3f& p) const;
+  // Whether `p` lies nearer the camera (at the origin) than the axis where
+  // the camera's ray through `p` passes closest to it.
+  bool inFrontOfAxis(const Eigen::Vector3f& p) const;
   // Position of `p` along the axis, from `point`.
   float along(const Eigen::Vector3f& p) const;
 };
