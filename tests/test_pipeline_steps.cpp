@@ -1064,6 +1064,34 @@ TEST(SurfaceBeside, APeduncleStandsFreeALeafsFaceDoesNotAndTheStemBesideItIsLeft
   EXPECT_EQ(s.sampled_left + s.sampled_right, s.open_left + s.open_right);
 }
 
+TEST(SurfaceBeside, ACutInFrontOfTheStemsSilhouetteLeavesTheStemBehindItOut) {
+  // A horizontal strip (rows 29-31) at 0.9 m crossing in front of a
+  // vertical stem (columns 37-43, 4.5 mm either side of the cut) that ends
+  // at the strip: above it the stem's pixels at 0.905 m, 4 mm in front of
+  // the fitted surface (the smooth part of the depth noise), below it
+  // nothing nearer than 1.2 m.
+  const Cloud c = organizedCloud([](int u, int v) {
+    if (v >= 29 && v <= 31) return 0.9f;
+    return v < 29 && std::abs(u - 40) <= 3 ? 0.905f : 1.2f;
+  });
+  const PixelProjection p = PixelProjection::of(c);
+  const Eigen::Vector3f center = c.points[pixelIndex(40, 30)];
+  StemModel stem;
+  stem.found = true;
+  stem.direction = Eigen::Vector3f::UnitY();
+  stem.radius = 0.006f;
+  stem.point = Eigen::Vector3f(center.x(), 0.f, 0.915f);
+  ASSERT_LT(stem.silhouetteDistance(center), 0.f);
+  auto inside = [&](float far_front_clearance) {
+    DetectorConfig config;
+    config.far_front_clearance = far_front_clearance;
+    return surfaceBeside(c, p, stem, center, Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 0.00375f, config)
+        .inside_surface;
+  };
+  EXPECT_FALSE(inside(0.003f));
+  EXPECT_TRUE(inside(0.f));  // the stem's pixels 4 mm off its fit read as a surface above the cut
+}
+
 TEST(StemModel, SilhouetteDistanceIsAcrossTheLineOfSightOnly) {
   StemModel stem;
   stem.found = true;

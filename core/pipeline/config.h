@@ -117,7 +117,10 @@ struct DetectorConfig {
   // stem whose peduncle arcs in front of it (table1 seeds 1-29, 0.6 to 1 m:
   // most of the 70 such misses). Table1 seeds 1-29, far config: 4656 -> 4665
   // detected, 0 stem cuts, 43 -> 44 false positives (docs/method.md, "Far
-  // fruit"). 0 = off (the silhouette only).
+  // fruit"). With it on, the surface test leaves out the samples on the
+  // stem's silhouette beside a cut on it (the stem behind the peduncle, off
+  // its fit by the depth noise, read as a surface beside it: 4665 -> 4673
+  // detected, 44 -> 46 false positives). 0 = off (the silhouette only).
   float far_front_clearance = 0.003f;
   float far_front_min_stem_length = 0.06f;
   // The surface test: pixels from the widest peduncle's half width
@@ -125,7 +128,8 @@ struct DetectorConfig {
   // the cut, on both sides; a sample is open when it has no return or lies
   // more than surface_depth_gap behind the cut; a side with less than
   // surface_open_share open is a surface. Samples within surface_stem_margin
-  // of the fitted stem's surface are left out.
+  // of the fitted stem's surface are left out (and, beside a cut on the
+  // stem's silhouette, with far_front_clearance on, those on the silhouette).
   float surface_test_band = 0.004f;
   float surface_depth_gap = 0.01f;
   float surface_open_share = 0.5f;

@@ -59,6 +59,9 @@ SurfaceBeside surfaceBeside(const Cloud& cloud, const PixelProjection& projectio
   if (!projection.valid || !cloud.organized()) return s;
   const float pitch = center.z() / projection.fx;  // a pixel's width at the cut's depth
   const float band = config.surface_test_band;
+  // A cut on the stem's silhouette (in front of it, far_front_clearance) has
+  // the stem behind it on either side: those samples say nothing of a leaf.
+  const bool on_silhouette = stem.found && config.far_front_clearance > 0.f && stem.silhouetteDistance(center) < 0.f;
   for (int a = -1; a <= 1; ++a)
     for (float o = offset; o <= offset + band; o += pitch)
       for (int side = -1; side <= 1; side += 2) {
@@ -71,6 +74,7 @@ SurfaceBeside surfaceBeside(const Cloud& cloud, const PixelProjection& projectio
             cloud.points[static_cast<std::size_t>(v) * cloud.width + static_cast<std::size_t>(u)];
         const bool finite = isFinitePoint(p);
         if (finite && stem.found && stem.surfaceDistance(p) < config.surface_stem_margin) continue;
+        if (finite && on_silhouette && stem.silhouetteDistance(p) < 0.f) continue;
         const bool open = !finite || p.z() > center.z() + config.surface_depth_gap;
         (side < 0 ? s.sampled_left : s.sampled_right) += 1;
         (side < 0 ? s.open_left : s.open_right) += open;

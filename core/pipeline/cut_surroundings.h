@@ -37,7 +37,10 @@ struct SurfaceBeside {
 // (-band, 0, +band). A sample is open where the sensor has no return or its
 // point lies more than surface_depth_gap behind the cut; samples on the
 // fitted stem (within surface_stem_margin of its surface) are left out, as
-// the stem beside a cut near it is no surface the peduncle lies in. Inside a
+// the stem beside a cut near it is no surface the peduncle lies in; beside a
+// cut on the stem's silhouette (a peduncle crossing in front of it, with
+// far_front_clearance on), so are the samples on the silhouette, the stem
+// behind the peduncle, however far its noisy depth lies off the fit. Inside a
 // surface: either side has less than surface_open_share of its samples open.
 SurfaceBeside surfaceBeside(const Cloud& cloud, const PixelProjection& projection, const StemModel& stem,
                             const Eigen::Vector3f& center, const Eigen::Vector3f& along,
