@@ -214,6 +214,13 @@ const std::vector<Knob>& knobs() {
        "Far depth smoothing: neighbours within this times z^2 of a pixel's depth."},
       {"far_width_pixels", "far width pixels", "6 Stem, trace", FloatKnob{&C::far_width_pixels, 0.f, 3.f, "%.2f", 1.f},
        "A far node's width is its points' extent plus this many pixels (the extent is a pixel short). 0 = off."},
+      {"far_front_clearance", "far front clearance", "6 Stem, trace",
+       FloatKnob{&C::far_front_clearance, 0.f, 0.02f, "%.1f mm", kMm},
+       "A far node in front of the stem's silhouette is clear by depth when this much beyond the clearance (in 3D), "
+       "judged where the silhouette leaves a chain too short. 0 = off."},
+      {"far_front_min_stem_length", "far front min stem length", "6 Stem, trace",
+       FloatKnob{&C::far_front_min_stem_length, 0.f, 0.2f, "%.0f mm", kMm},
+       "The clearance by depth only on a stem fitted over at least this length (a short fit's depth is uncertain)."},
       {"far_cut_depth_from_free_part", "far cut depth from free part", "6 Stem, trace",
        BoolKnob{&C::far_cut_depth_from_free_part},
        "A far cut's depth is its free part's mean, moved back to the peduncle's axis."},
