@@ -1123,6 +1123,34 @@ TEST(SurfaceBeside, APeduncleStandsFreeALeafsFaceDoesNotAndTheStemBesideItIsLeft
   EXPECT_EQ(s.sampled_left + s.sampled_right, s.open_left + s.open_right);
 }
 
+TEST(SurfaceBeside, ACutInFrontOfTheStemsSilhouetteLeavesTheStemBehindItOut) {
+  // A horizontal strip (rows 29-31) at 0.9 m crossing in front of a
+  // vertical stem (columns 37-43, 4.5 mm either side of the cut) that ends
+  // at the strip: above it the stem's pixels at 0.905 m, 4 mm in front of
+  // the fitted surface (the smooth part of the depth noise), below it
+  // nothing nearer than 1.2 m.
+  const Cloud c = organizedCloud([](int u, int v) {
+    if (v >= 29 && v <= 31) return 0.9f;
+    return v < 29 && std::abs(u - 40) <= 3 ? 0.905f : 1.2f;
+  });
+  const PixelProjection p = PixelProjection::of(c);
+  const Eigen::Vector3f center = c.points[pixelIndex(40, 30)];
+  StemModel stem;
+  stem.found = true;
+  stem.direction = Eigen::Vector3f::UnitY();
+  stem.radius = 0.006f;
+  stem.point = Eigen::Vector3f(center.x(), 0.f, 0.915f);
+  ASSERT_LT(stem.silhouetteDistance(center), 0.f);
+  auto inside = [&](float far_front_clearance) {
+    DetectorConfig config;
+    config.far_front_clearance = far_front_clearance;
+    return surfaceBeside(c, p, stem, center, Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 0.00375f, config)
+        .inside_surface;
+  };
+  EXPECT_FALSE(inside(0.003f));
+  EXPECT_TRUE(inside(0.f));  // the stem's pixels 4 mm off its fit read as a surface above the cut
+}
+
 TEST(StemModel, SilhouetteDistanceIsAcrossTheLineOfSightOnly) {
   StemModel stem;
   stem.found = true;
@@ -1137,4 +1165,17 @@ TEST(StemModel, SilhouetteDistanceIsAcrossTheLineOfSightOnly) {
   const Eigen::Vector3f beside(0.009f, 0.02f, 1.f);
   EXPECT_NEAR(stem.surfaceDistance(beside), 0.004f, 1e-6f);
   EXPECT_NEAR(stem.silhouetteDistance(beside), 0.004f, 1e-4f);
+}
+
+TEST(StemModel, InFrontOfAxisIsNearerTheCameraAlongTheRay) {
+  StemModel stem;
+  stem.found = true;
+  stem.point = Eigen::Vector3f(0.f, 0.f, 1.f);
+  stem.direction = Eigen::Vector3f::UnitY();
+  stem.radius = 0.005f;
+  EXPECT_TRUE(stem.inFrontOfAxis(Eigen::Vector3f(0.f, 0.02f, 0.99f)));
+  EXPECT_FALSE(stem.inFrontOfAxis(Eigen::Vector3f(0.f, 0.02f, 1.01f)));
+  // Off to the side, the ray's closest approach to the axis decides, not z alone.
+  EXPECT_TRUE(stem.inFrontOfAxis(Eigen::Vector3f(0.02f, 0.f, 0.995f)));
+  EXPECT_FALSE(stem.inFrontOfAxis(Eigen::Vector3f(0.02f, 0.f, 1.005f)));
 }
