@@ -38,6 +38,9 @@ add_library(cutpoint_core
   pipeline/trace.cpp
   pipeline/voxel_chroma.cpp
   pipeline/voxel_grid.cpp
+  pipeline/voxel_grid_build_hash.cpp
+  pipeline/voxel_grid_build_sort.cpp
+  pipeline/voxel_grid_keys.cpp
   pipeline/voxel_neighbours.cpp
   labels/annotation.cpp
   labels/annotation_detection.cpp

@@ -243,7 +243,8 @@ class VoxelGrid {
   void indexColumns(const std::uint64_t* sorted_keys, std::size_t n);
   // The box table instead of the hash, if the box is small enough (else false, nothing set).
   bool indexColumnsInBox(const std::uint64_t* sorted_keys, std::size_t n, std::size_t column_count);
-  // The two ways to number the voxels (voxel_grid.cpp); both give the same grid.
+  // The two ways to number the voxels (voxel_grid_build_sort.cpp, voxel_grid_build_hash.cpp); both give the
+  // same grid.
   static bool buildBySort(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
                           std::size_t n, float max_range);
   static void buildByHash(VoxelGrid& grid, const Cloud& cloud, const MinPoints& min_points, const int* subset,
