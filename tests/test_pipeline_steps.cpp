@@ -1085,6 +1085,17 @@ TEST(PixelProjection, ReadsThePinholeOfAnOrganizedCloudFromItsPoints) {
   EXPECT_FALSE(PixelProjection::of(unorganized).valid);
 }
 
+// A stem model as a fit would give it: the axis through `point` along
+// `direction`, of `radius`.
+StemModel fittedStem(const Eigen::Vector3f& point, const Eigen::Vector3f& direction, float radius) {
+  StemModel stem;
+  stem.found = true;
+  stem.point = point;
+  stem.direction = direction;
+  stem.radius = radius;
+  return stem;
+}
+
 TEST(SurfaceBeside, APeduncleStandsFreeALeafsFaceDoesNotAndTheStemBesideItIsLeftOut) {
   // A horizontal strip 3 pixels high (rows 29-31, 4.5 mm at 0.9 m) at 0.9 m.
   const auto strip = [](int v) { return v >= 29 && v <= 31; };
@@ -1113,11 +1124,8 @@ TEST(SurfaceBeside, APeduncleStandsFreeALeafsFaceDoesNotAndTheStemBesideItIsLeft
                   .inside_surface);
   // The surface above is the stem's face: those samples are left out.
   const Cloud beside_stem = organizedCloud([&](int, int v) { return strip(v) || v < 29 ? 0.9f : 1.2f; });
-  StemModel stem;
-  stem.found = true;
-  stem.direction = Eigen::Vector3f::UnitX();
-  stem.radius = 0.006f;
-  stem.point = beside_stem.points[pixelIndex(40, 25)] + Eigen::Vector3f(0.f, 0.f, 0.006f);  // axis behind its face
+  const StemModel stem = fittedStem(beside_stem.points[pixelIndex(40, 25)] + Eigen::Vector3f(0.f, 0.f, 0.006f),
+                                    Eigen::Vector3f::UnitX(), 0.006f);  // axis behind its face
   const SurfaceBeside s = test(beside_stem, stem);
   EXPECT_FALSE(s.inside_surface);
   EXPECT_EQ(s.sampled_left + s.sampled_right, s.open_left + s.open_right);
@@ -1135,11 +1143,7 @@ TEST(SurfaceBeside, ACutInFrontOfTheStemsSilhouetteLeavesTheStemBehindItOut) {
   });
   const PixelProjection p = PixelProjection::of(c);
   const Eigen::Vector3f center = c.points[pixelIndex(40, 30)];
-  StemModel stem;
-  stem.found = true;
-  stem.direction = Eigen::Vector3f::UnitY();
-  stem.radius = 0.006f;
-  stem.point = Eigen::Vector3f(center.x(), 0.f, 0.915f);
+  const StemModel stem = fittedStem(Eigen::Vector3f(center.x(), 0.f, 0.915f), Eigen::Vector3f::UnitY(), 0.006f);
   ASSERT_LT(stem.silhouetteDistance(center), 0.f);
   auto inside = [&](float far_front_clearance) {
     DetectorConfig config;
@@ -1152,11 +1156,7 @@ TEST(SurfaceBeside, ACutInFrontOfTheStemsSilhouetteLeavesTheStemBehindItOut) {
 }
 
 TEST(StemModel, SilhouetteDistanceIsAcrossTheLineOfSightOnly) {
-  StemModel stem;
-  stem.found = true;
-  stem.point = Eigen::Vector3f(0.f, 0.f, 1.f);
-  stem.direction = Eigen::Vector3f::UnitY();
-  stem.radius = 0.005f;
+  const StemModel stem = fittedStem(Eigen::Vector3f(0.f, 0.f, 1.f), Eigen::Vector3f::UnitY(), 0.005f);
   // 8 mm in front of the axis, on its line of sight: 3 mm clear in 3D, on the silhouette.
   const Eigen::Vector3f in_front(0.f, 0.02f, 0.992f);
   EXPECT_NEAR(stem.surfaceDistance(in_front), 0.003f, 1e-6f);
@@ -1168,11 +1168,7 @@ TEST(StemModel, SilhouetteDistanceIsAcrossTheLineOfSightOnly) {
 }
 
 TEST(StemModel, InFrontOfAxisIsNearerTheCameraAlongTheRay) {
-  StemModel stem;
-  stem.found = true;
-  stem.point = Eigen::Vector3f(0.f, 0.f, 1.f);
-  stem.direction = Eigen::Vector3f::UnitY();
-  stem.radius = 0.005f;
+  const StemModel stem = fittedStem(Eigen::Vector3f(0.f, 0.f, 1.f), Eigen::Vector3f::UnitY(), 0.005f);
   EXPECT_TRUE(stem.inFrontOfAxis(Eigen::Vector3f(0.f, 0.02f, 0.99f)));
   EXPECT_FALSE(stem.inFrontOfAxis(Eigen::Vector3f(0.f, 0.02f, 1.01f)));
   // Off to the side, the ray's closest approach to the axis decides, not z alone.

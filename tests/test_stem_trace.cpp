@@ -509,6 +509,29 @@ TEST(TracedPeduncle, APeduncleJoiningTheStemJustAboveTheContactIsFoundRoundIt) {
   expectCutOnThePeduncle(s, nullptr, config);
 }
 
+// The scene without the points `missing` says the camera lost.
+template <typename Missing>
+void removePoints(BuiltScene& s, Missing missing) {
+  Cloud kept;
+  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+    if (missing(s.cloud.points[i])) continue;
+    kept.points.push_back(s.cloud.points[i]);
+    kept.colors.push_back(s.cloud.colors[i]);
+  }
+  finish(kept);
+  s.cloud = kept;
+}
+
+// No path from fruit to stem without jumping missing voxels; with the
+// default jump the peduncle is cut.
+void expectFoundOnlyByJumpingGaps(const BuiltScene& s) {
+  DetectorConfig config;
+  config.trace_gap_voxels = 0;
+  expectOneTargetRejected(s, config, "no path");
+  config.trace_gap_voxels = DetectorConfig{}.trace_gap_voxels;
+  expectCutOnThePeduncle(s, nullptr, config);
+}
+
 TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
   // A peduncle 3 to 5 pixels wide loses a voxel's points to noise or a thin
   // occluder: a band across its middle holds no points. Without jumping the
@@ -516,20 +539,9 @@ TEST(TracedPeduncle, AOneVoxelHoleInThePeduncleIsJumpedWhereNoPathExists) {
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.018f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
   const float hole_y = -0.036f, hole_height = 0.003f;
-  Cloud holed;
-  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
-    const Eigen::Vector3f& p = s.cloud.points[i];
-    if (std::abs(p.y() - hole_y) < 0.5f * hole_height && p.x() < 0.012f) continue;
-    holed.points.push_back(p);
-    holed.colors.push_back(s.cloud.colors[i]);
-  }
-  finish(holed);
-  s.cloud = holed;
-  DetectorConfig config;
-  config.trace_gap_voxels = 0;
-  expectOneTargetRejected(s, config, "no path");
-  config.trace_gap_voxels = DetectorConfig{}.trace_gap_voxels;
-  expectCutOnThePeduncle(s, nullptr, config);
+  removePoints(
+      s, [&](const Eigen::Vector3f& p) { return std::abs(p.y() - hole_y) < 0.5f * hole_height && p.x() < 0.012f; });
+  expectFoundOnlyByJumpingGaps(s);
 }
 
 TEST(TracedPeduncle, AJumpOverMissingVoxelsMayLandOnTheStem) {
@@ -542,20 +554,10 @@ TEST(TracedPeduncle, AJumpOverMissingVoxelsMayLandOnTheStem) {
   const Eigen::Vector3f top(0.f, -0.02f, 0.45f);
   BuiltScene s = builtScene({top, {0.004f, -0.046f, 0.45f}, {0.020f, -0.052f, 0.45f}}, {0.026f, 0.f, 0.45f});
   const float stem_surface_x = 0.026f - 0.006f, missing = 0.0045f;
-  Cloud holed;
-  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
-    const Eigen::Vector3f& p = s.cloud.points[i];
-    if (p.x() > stem_surface_x - missing && p.x() < stem_surface_x && p.y() < -0.042f) continue;
-    holed.points.push_back(p);
-    holed.colors.push_back(s.cloud.colors[i]);
-  }
-  finish(holed);
-  s.cloud = holed;
-  DetectorConfig config;
-  config.trace_gap_voxels = 0;
-  expectOneTargetRejected(s, config, "no path");
-  config.trace_gap_voxels = DetectorConfig{}.trace_gap_voxels;
-  expectCutOnThePeduncle(s, nullptr, config);
+  removePoints(s, [&](const Eigen::Vector3f& p) {
+    return p.x() > stem_surface_x - missing && p.x() < stem_surface_x && p.y() < -0.042f;
+  });
+  expectFoundOnlyByJumpingGaps(s);
 }
 
 // A table1 scene made by the generator and read back through its files, as
@@ -778,6 +780,15 @@ FarScores farScores(std::uint64_t seed, std::size_t index, const char* dir_name,
   return out;
 }
 
+// With the far config, `target` is detected cleanly (no stem cut, no false
+// positive); with the far step changed it is not.
+void expectOnlyTheFarStepFinds(const FarScores& s, std::size_t target) {
+  EXPECT_EQ(s.far.count(PointOutcome::StemCut), 0);
+  EXPECT_EQ(s.far.count(PointOutcome::FalsePositive), 0);
+  EXPECT_TRUE(s.far.target_detected[target]);
+  EXPECT_FALSE(s.changed.target_detected[target]);
+}
+
 // Table1 seed 6, scene 106, target 1 (at 0.98 m): a peduncle 3.6 mm wide
 // is 2 to 3 pixels (1.6 mm each) there, and its nodes clear of the stem
 // read 0 to 2 mm (the points' extent, a pixel short of the strip): D(n)
@@ -788,10 +799,7 @@ FarScores farScores(std::uint64_t seed, std::size_t index, const char* dir_name,
 // far_width_pixels 0 rejects that way from `eval --csv`.)
 TEST(TracedPeduncle, AFarNodesWidthCountsItsLastPixel) {
   const FarScores s = farScores(6, 106, "far_width_pixel", [](DetectorConfig& c) { c.far_width_pixels = 0.f; });
-  EXPECT_EQ(s.far.count(PointOutcome::StemCut), 0);
-  EXPECT_EQ(s.far.count(PointOutcome::FalsePositive), 0);
-  EXPECT_TRUE(s.far.target_detected[1]);
-  EXPECT_FALSE(s.changed.target_detected[1]);
+  expectOnlyTheFarStepFinds(s, 1);
 }
 
 // Table1 seed 7, scene 41, target 1 (at 0.86 m): the trace follows the
@@ -804,11 +812,8 @@ TEST(TracedPeduncle, AFarNodesWidthCountsItsLastPixel) {
 TEST(TracedPeduncle, AFarCutTakesItsFreePartsDepth) {
   const FarScores s =
       farScores(7, 41, "far_cut_depth", [](DetectorConfig& c) { c.far_cut_depth_from_free_part = false; });
-  EXPECT_EQ(s.far.count(PointOutcome::StemCut), 0);
-  EXPECT_EQ(s.far.count(PointOutcome::FalsePositive), 0);
-  EXPECT_TRUE(s.far.target_detected[1]);
+  expectOnlyTheFarStepFinds(s, 1);
   EXPECT_EQ(s.changed.count(PointOutcome::FalsePositive), 1);
-  EXPECT_FALSE(s.changed.target_detected[1]);
 }
 
 // Table1 seed 14, scene 74, target 1 (at 0.9 m): the fruit hangs against
@@ -821,8 +826,5 @@ TEST(TracedPeduncle, AFarCutTakesItsFreePartsDepth) {
 // far_front_clearance 0 rejects that way from `eval --csv`.)
 TEST(TracedPeduncle, AFarPeduncleInFrontOfTheStemIsClearOfIt) {
   const FarScores s = farScores(14, 74, "far_front", [](DetectorConfig& c) { c.far_front_clearance = 0.f; });
-  EXPECT_EQ(s.far.count(PointOutcome::StemCut), 0);
-  EXPECT_EQ(s.far.count(PointOutcome::FalsePositive), 0);
-  EXPECT_TRUE(s.far.target_detected[1]);
-  EXPECT_FALSE(s.changed.target_detected[1]);
+  expectOnlyTheFarStepFinds(s, 1);
 }

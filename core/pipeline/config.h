@@ -88,10 +88,12 @@ struct DetectorConfig {
   // smoothed over 3x3 pixels (depth_smoothing.h), its voxels keep a single
   // point, the cut's stem clearance is measured across the line of sight
   // (stem_model.h, silhouetteDistance), a cut inside a surface is
-  // rejected (cut_surroundings.h), a node's width counts its last pixel and
-  // the cut takes its free part's depth (far_cut_depth.h). 0 = never: the
-  // steps as near the camera, the default, as they cost more than the 10 ms
-  // budget on the real frames (warm, in-process: 5.4 -> 25 ms at the most);
+  // rejected (cut_surroundings.h), a node's width counts its last pixel,
+  // the cut takes its free part's depth (far_cut_depth.h) and a node in
+  // front of the stem may be clear of it by depth (far_front_clearance).
+  // 0 = never: the steps as near the camera, the default, as they cost
+  // more than the 10 ms budget on the real frames (warm, in-process: 5.2 ->
+  // 22 ms at the most);
   // assets/far_fruit.json turns them on (0.7 m) with max_target_range 1.0 m.
   float far_from = 0.f;
   float far_smoothing_tolerance = 0.018f;  // neighbours within this times z^2 of a pixel's depth (3 sigma of table1's)

@@ -30,20 +30,19 @@ float stemClearanceAt(const DetectorConfig& config, const Eigen::Vector3f& p) {
   return config.min_stem_clearance * depth / config.stem_clearance_full_range;
 }
 
-// A node's clearance from the fitted stem's surface; for a far one across
-// the line of sight only: there depth noise can put a peduncle's node in
-// front of the stem, or the stem's face in front of its fit, by more than
-// the clearance (table1 seed 27: a cut 9 mm clear of the fit in 3D lay on
-// the stem's silhouette, 2 mm in front of its surface).
-bool clearOfStem(const StemModel& stem, const DetectorConfig& config, const Eigen::Vector3f& p, bool in_front,
-                 bool& by_depth) {
+// Whether a node keeps the clearance from the fitted stem's surface; a far
+// one across the line of sight only: there depth noise can put a
+// peduncle's node in front of the stem, or the stem's face in front of its
+// fit, by more than the clearance (table1 seed 27: a cut 9 mm clear of the
+// fit in 3D lay on the stem's silhouette, 2 mm in front of its surface).
+// With `in_front` (the second try, far_front_clearance) a far node on the
+// silhouette but in front of the stem is clear by depth.
+bool clearOfStem(const StemModel& stem, const DetectorConfig& config, const Eigen::Vector3f& p, bool in_front) {
   const float need = stemClearanceAt(config, p);
-  by_depth = false;
   if (!beyondFarFrom(config, p)) return stem.surfaceDistance(p) >= need;
   if (stem.silhouetteDistance(p) >= need) return true;
-  by_depth = in_front && config.far_front_clearance > 0.f && stem.length >= config.far_front_min_stem_length &&
-             stem.inFrontOfAxis(p) && stem.surfaceDistance(p) >= need + config.far_front_clearance;
-  return by_depth;
+  return in_front && config.far_front_clearance > 0.f && stem.length >= config.far_front_min_stem_length &&
+         stem.inFrontOfAxis(p) && stem.surfaceDistance(p) >= need + config.far_front_clearance;
 }
 
 // A far node's width: its points' extent runs from the first pixel's centre
@@ -181,13 +180,8 @@ DirectionTrace evaluateChainClearing(const PeduncleTraceInput& in, const StemMod
   std::vector<bool> clear(m, false);
   int meets = m - 1;
   bool clear_seen = false;
-  std::vector<bool> by_depth(m, false);
   for (int k = 1; k + 1 < m; ++k) {
-    bool depth_only = false;
-    clear[k] = clearOfStem(stem, config, g.nodes[k].center, clear_in_front, depth_only);
-    by_depth[k] = depth_only;
-  }
-  for (int k = 1; k + 1 < m; ++k) {
+    clear[k] = clearOfStem(stem, config, g.nodes[k].center, clear_in_front);
     if (!clear[k] && clear_seen) {
       meets = k;
       break;
