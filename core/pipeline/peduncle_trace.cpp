@@ -109,6 +109,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // occluder): the offsets beyond the 26-neighbourhood, up to that reach;
   // filled only once no path exists (empty, the search jumps nothing).
   std::vector<Eigen::Vector3i> gap_offsets;
+  std::vector<int> gap_neighbours;  // of the voxel being expanded
   auto searchJunctions = [&](bool by_contact) {
     dist.assign(n, std::numeric_limits<float>::infinity());
     prev.assign(n, -1);
@@ -127,6 +128,11 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       queue.pop();
       if (cost > dist[i]) continue;
       const int v = in.region[i];
+      // The voxels a jump over missing ones reaches (none outside the gap
+      // pass): looked up once, for the stem test and the steps below.
+      gap_neighbours.clear();
+      for (const Eigen::Vector3i& offset : gap_offsets)
+        if (const int nb = grid.find(grid.coord(v) + offset); nb >= 0) gap_neighbours.push_back(nb);
       bool at_stem = false;
       if (kind[i] == Kind::Free && by_contact)
         at_stem = stem.surfaceDistance(grid.centroid(v)) < config.trace_stem_contact;
@@ -137,10 +143,8 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         });
         // A jump over missing voxels may land on the stem too: the
         // peduncle's junction is where a thin structure loses its voxels.
-        for (std::size_t g = 0; g < gap_offsets.size() && !at_stem; ++g) {
-          const int nb = grid.find(grid.coord(v) + gap_offsets[g]);
-          if (nb >= 0 && local.get(nb) >= 0 && kind[local.get(nb)] == Kind::Stem) at_stem = true;
-        }
+        for (int nb : gap_neighbours)
+          if (const int j = local.get(nb); j >= 0 && kind[j] == Kind::Stem) at_stem = true;
       }
       if (at_stem) {
         touching.push_back(i);
@@ -158,10 +162,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       };
       const int bridge = kind[i] == Kind::Fruit ? config.occlusionBridgeSteps() : config.traceFreeBridgeSteps();
       neighbours.forEachBridged(v, bridge, relax);
-      for (const Eigen::Vector3i& offset : gap_offsets) {
-        const int nb = grid.find(grid.coord(v) + offset);
-        if (nb >= 0) relax(nb);
-      }
+      for (int nb : gap_neighbours) relax(nb);
     }
   };
   // A path ends within trace_stem_contact of the stem's surface or, where
