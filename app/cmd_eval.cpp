@@ -160,6 +160,7 @@ std::vector<SceneScore> runScene(const EvalScene& scene, const std::vector<Metho
     return *paper;
   };
   const std::vector<int> fruit_points = fruitPointsInView(scene.gt, cloud->points);
+  const std::vector<double> window_seen = peduncleWindowSeen(scene.gt, *cloud);
   std::vector<SceneScore> scores;
   for (const Method& m : methods) {
     MethodRun run;
@@ -185,6 +186,7 @@ std::vector<SceneScore> runScene(const EvalScene& scene, const std::vector<Metho
     s.rejections = std::move(run.rejections);
     s.clusters = std::move(run.clusters);
     s.target_fruit_points = fruit_points;
+    s.target_window_seen = window_seen;
     s.notes = std::move(run.notes);
     scores.push_back(std::move(s));
   }

@@ -143,6 +143,76 @@ TEST(EvalTable, AFruitOutOfViewIsToldApart) {
   EXPECT_EQ(missReason(seen, 0), "nothing reported at this fruit (no tomato cluster found there)");
 }
 
+// An organized 64x64 view (fx = fy = 500, centre pixel 32) of a wall at
+// 0.45 m with straightTarget's peduncle (x 0, y 0 to -20 mm, z 0.4 m) in
+// front of it, its pixels three columns wide; rows from `occluded_from` down
+// show a leaf 30 mm in front of the peduncle instead.
+Cloud viewOfThePeduncle(int occluded_from) {
+  Cloud c;
+  c.width = c.height = 64;
+  for (int v = 0; v < 64; ++v)
+    for (int u = 0; u < 64; ++u) {
+      float z = 0.45f;
+      if (u >= 31 && u <= 33 && v >= 6 && v <= 32) z = 0.4f;
+      if (u >= 28 && u <= 36 && v >= occluded_from && v <= 40) z = 0.37f;
+      c.points.emplace_back(static_cast<float>(u - 32) * z / 500.f, static_cast<float>(v - 32) * z / 500.f, z);
+    }
+  c.colors.assign(c.points.size(), Rgb{0, 0, 0});
+  return c;
+}
+
+// How much of a peduncle's window the view shows: all of it in plain view,
+// under half behind a leaf whose pixels hide its fruit end (the window's
+// 15 % to 70 %), none with no returns; an unorganized cloud of the same
+// points, with no pixels to look along, gives more but not all; a target
+// with no centerline is unknown.
+TEST(EvalTable, HowMuchOfThePeduncleTheViewShows) {
+  GroundTruth gt = straightTarget("short");
+  GroundTruthTarget no_line = gt.targets[0];
+  no_line.peduncle_centerline.clear();
+  gt.targets.push_back(no_line);
+  const std::vector<double> plain = peduncleWindowSeen(gt, viewOfThePeduncle(64));
+  ASSERT_EQ(plain.size(), 2u);
+  EXPECT_DOUBLE_EQ(plain[0], 1.0);
+  EXPECT_EQ(plain[1], -1.0);
+  // Rows 16 and down are y from -12.8 mm to the fruit: 9.8 of the window's 14 mm.
+  Cloud leaf = viewOfThePeduncle(16);
+  const double behind_leaf = peduncleWindowSeen(gt, leaf)[0];
+  EXPECT_NEAR(behind_leaf, 4.2 / 14.0, 0.1);
+  leaf.height = 1;
+  leaf.width = static_cast<int>(leaf.points.size());
+  const double unorganized = peduncleWindowSeen(gt, leaf)[0];  // no pixels: errs towards seen
+  EXPECT_GE(unorganized, behind_leaf);
+  EXPECT_LT(unorganized, 1.0);
+  Cloud empty = viewOfThePeduncle(64);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < 64; ++v)
+    for (int u = 0; u < 64; ++u)
+      if (u != 0 && u != 63 && v != 32)
+        empty.points[static_cast<std::size_t>(v * 64 + u)] = Eigen::Vector3f(nan, nan, nan);  // keep the projection
+  EXPECT_DOUBLE_EQ(peduncleWindowSeen(gt, empty)[0], 0.0);
+
+  // The reports: a miss with its peduncle hidden is counted in its group,
+  // and the seen rows count only the targets the view shows.
+  GroundTruth two = straightTarget("short");
+  two.targets.push_back(two.targets[0]);
+  SceneScore s = scoreScene(two, {});
+  s.name = "scene_000";
+  s.target_window_seen = {behind_leaf, 1.0};
+  EXPECT_TRUE(s.peduncleHidden(0));
+  EXPECT_TRUE(s.peduncleSeen(1));
+  const EvalReport r = tallyScenes({s}, {}, "proposed");
+  EXPECT_TRUE(r.window_seen_known);
+  EXPECT_EQ(r.seen_depths[0].samples, 1);
+  const std::vector<MissGroup> groups = missSummary(r, 3);
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].count, 2);
+  EXPECT_EQ(groups[0].hidden, 1);
+  const std::string text = table1Text({r}, "t", 3);
+  EXPECT_NE(text.find("Peduncle seen (window >= 50 %)"), std::string::npos) << text;
+  EXPECT_NE(text.find("; 1 with the peduncle hidden)"), std::string::npos) << text;
+}
+
 TEST(EvalCommand, OneTableForEveryMethod) {
   const fs::path root = freshDir("methods"), csv = root / "scenes.csv";
   const auto r = runCli("eval " + quoted(kData.string()) + " --run --jobs 2 --csv " + quoted(csv.string()), root);

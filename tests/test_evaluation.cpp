@@ -420,7 +420,7 @@ std::map<std::string, std::vector<std::string>> tableFromSceneCsv(const std::str
   std::istringstream in(text);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z");
+  EXPECT_EQ(line, "method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z,window_seen");
   const std::vector<std::string> bins{"short", "medium", "long"};
   std::map<std::string, std::vector<int>> counts;
   for (const char* m :
@@ -434,8 +434,8 @@ std::map<std::string, std::vector<std::string>> tableFromSceneCsv(const std::str
   };
   while (std::getline(in, line)) {
     const auto cells = splitCsvLine(line);
-    EXPECT_EQ(cells.size(), 11u) << line;
-    if (cells.size() != 11u) continue;
+    EXPECT_EQ(cells.size(), 12u) << line;
+    if (cells.size() != 12u) continue;
     if (cells[2] == "target") {
       add("samples", cells[4]);
       if (cells[5] == "detected") add("detected", cells[4]);

@@ -30,6 +30,8 @@ std::string fixed(double v, int decimals) {
   return buf;
 }
 std::string percentText(const BinTally& t) { return t.samples > 0 ? fixed(t.percent(), 1) : "-"; }
+// "window >= 50 %": what the seen rows count (kMinWindowSeen).
+std::string seenShareText() { return "window >= " + fixed(kMinWindowSeen * 100, 0) + " %"; }
 
 std::string legend(const MatchRules& r) {
   std::ostringstream s;
@@ -239,22 +241,6 @@ const SceneScore::FoundCluster* clusterHolding(const SceneScore& s, int i) {
 
 }  // namespace
 
-std::vector<int> fruitPointsInView(const GroundTruth& gt, const std::vector<Eigen::Vector3f>& points) {
-  std::vector<int> counts;
-  for (const GroundTruthTarget& t : gt.targets) {
-    if (t.fruit_radius_m <= 0 || t.fruit_center.isZero()) {
-      counts.push_back(-1);
-      continue;
-    }
-    const Eigen::Vector3f center = t.fruit_center.cast<float>();
-    const float reach = static_cast<float>(t.fruit_radius_m);
-    int inside = 0;
-    for (const Eigen::Vector3f& p : points) inside += (p - center).squaredNorm() <= reach * reach;  // NaN: false
-    counts.push_back(inside);
-  }
-  return counts;
-}
-
 std::string missReason(const SceneScore& s, int i, const MatchRules& rules) {
   if (i < 0 || i >= static_cast<int>(s.target_detected.size()) || s.target_detected[i]) return "";
   if (s.prediction_missing) return "no prediction file";
@@ -295,8 +281,9 @@ std::vector<MissGroup> missSummary(const EvalReport& r, std::size_t max_examples
       const std::string reason = missReason(s, i, r.rules);
       if (reason.empty()) continue;
       auto g = std::find_if(groups.begin(), groups.end(), [&](const MissGroup& m) { return m.reason == reason; });
-      if (g == groups.end()) g = groups.insert(groups.end(), MissGroup{reason, 0, {}});
+      if (g == groups.end()) g = groups.insert(groups.end(), MissGroup{reason, 0, 0, {}});
       ++g->count;
+      g->hidden += s.peduncleHidden(static_cast<std::size_t>(i));
       if (g->examples.size() < max_examples &&
           std::find(g->examples.begin(), g->examples.end(), s.name) == g->examples.end())
         g->examples.push_back(s.name);
@@ -342,6 +329,12 @@ std::string table1Text(const std::vector<EvalReport>& methods, const std::string
   depthRow("Targets at that depth", [&](std::size_t b) { return std::to_string(first.depths[b].samples); });
   for (const EvalReport& m : methods)
     depthRow("Detected: " + m.label, [&](std::size_t b) { return cell(m.depths[b]); });
+  if (first.window_seen_known) {
+    depthRow("Peduncle seen (" + seenShareText() + ")",
+             [&](std::size_t b) { return std::to_string(first.seen_depths[b].samples); });
+    for (const EvalReport& m : methods)
+      depthRow("Detected of those: " + m.label, [&](std::size_t b) { return cell(m.seen_depths[b]); });
+  }
   o << "\n";
   for (const EvalReport& m : methods) o << m.label << ": " << countsLine(m) << "\n";
   if (first.gt_cuts_are_stem_cuts > 0 || first.gt_undetectable > 0)
@@ -356,6 +349,7 @@ std::string table1Text(const std::vector<EvalReport>& methods, const std::string
       std::snprintf(line, sizeof line, "  %4d  ", g.count);
       o << line << g.reason << "  (e.g. ";
       for (std::size_t k = 0; k < g.examples.size(); ++k) o << (k ? ", " : "") << g.examples[k];
+      if (m.window_seen_known) o << "; " << g.hidden << " with the peduncle hidden";
       o << ")\n";
     }
   }
@@ -389,12 +383,23 @@ std::string table1Markdown(const std::vector<EvalReport>& methods, const std::st
     for (const BinTally& t : m.depths) o << " | " << cell(t);
     o << " |\n";
   }
+  if (first.window_seen_known) {
+    o << "| Peduncle seen (" << seenShareText() << ")";
+    for (const BinTally& t : first.seen_depths) o << " | " << t.samples;
+    o << " |\n";
+    for (const EvalReport& m : methods) {
+      o << "| Detected of those: " << m.label;
+      for (const BinTally& t : m.seen_depths) o << " | " << cell(t);
+      o << " |\n";
+    }
+  }
   o << "\n";
   for (const EvalReport& m : methods) o << "- " << m.label << ": " << countsLine(m) << "\n";
   for (const EvalReport& m : methods) {
-    o << "\n## Misses of " << m.label << "\n\n| Targets | Reason | Examples |\n|---:|---|---|\n";
+    o << "\n## Misses of " << m.label << "\n\n| Targets | Peduncle hidden | Reason | Examples |\n|---:|---:|---|---|\n";
     for (const MissGroup& g : missSummary(m, max_examples)) {
-      o << "| " << g.count << " | " << g.reason << " | ";
+      o << "| " << g.count << " | " << (m.window_seen_known ? std::to_string(g.hidden) : std::string("-")) << " | "
+        << g.reason << " | ";
       for (std::size_t k = 0; k < g.examples.size(); ++k) o << (k ? ", " : "") << g.examples[k];
       o << " |\n";
     }
@@ -411,12 +416,16 @@ std::string sceneListCsv(const std::vector<EvalReport>& methods) {
     return q + "\"";
   };
   std::ostringstream o;
-  o << "method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z\n";
+  o << "method,scene,kind,target,bin,outcome,reason,distance_mm,x,y,z,window_seen\n";
   for (const EvalReport& m : methods) {
     for (const SceneScore& s : m.scenes) {
       for (int i = 0; i < static_cast<int>(s.target_detected.size()); ++i)
         o << field(m.label) << "," << field(s.name) << ",target," << i << "," << field(s.target_bins[i]) << ","
-          << (s.target_detected[i] ? "detected" : "missed") << "," << field(missReason(s, i, m.rules)) << ",,,,\n";
+          << (s.target_detected[i] ? "detected" : "missed") << "," << field(missReason(s, i, m.rules)) << ",,,,,"
+          << (i < static_cast<int>(s.target_window_seen.size()) && s.target_window_seen[i] >= 0
+                  ? fixed(s.target_window_seen[i], 3)
+                  : std::string())
+          << "\n";
       for (const PointScore& p : s.points) {
         o << field(m.label) << "," << field(s.name) << ",point,";
         if (p.target >= 0)
@@ -425,7 +434,7 @@ std::string sceneListCsv(const std::vector<EvalReport>& methods) {
           o << ",";
         o << "," << outcomeName(p.outcome) << ",,";
         if (p.outcome != PointOutcome::FalsePositive) o << fixed(p.distance_m * 1000, 2);
-        o << "," << fixed(p.point.x(), 5) << "," << fixed(p.point.y(), 5) << "," << fixed(p.point.z(), 5) << "\n";
+        o << "," << fixed(p.point.x(), 5) << "," << fixed(p.point.y(), 5) << "," << fixed(p.point.z(), 5) << ",\n";
       }
     }
   }

@@ -198,7 +198,8 @@ EvalReport tallyScenes(std::vector<SceneScore> scenes, const MatchRules& rules, 
     for (std::size_t i = 0; i < s.target_bins.size(); ++i) {
       const int b = binIndex(s.target_bins[i]);
       BinTally* depth = i < s.target_depths.size() ? &r.depths[EvalReport::depthBand(s.target_depths[i])] : nullptr;
-      for (BinTally* t : {b >= 0 ? &r.bins[b] : nullptr, &all, depth}) {
+      BinTally* seen = depth && s.peduncleSeen(i) ? &r.seen_depths[EvalReport::depthBand(s.target_depths[i])] : nullptr;
+      for (BinTally* t : {b >= 0 ? &r.bins[b] : nullptr, &all, depth, seen}) {
         if (!t) continue;
         ++t->samples;
         if (s.target_detected[i]) ++t->detected;
@@ -216,6 +217,7 @@ EvalReport tallyScenes(std::vector<SceneScore> scenes, const MatchRules& rules, 
       if (p.outcome == PointOutcome::Duplicate) ++r.duplicates;
     }
     if (s.prediction_missing) ++r.missing_predictions;
+    if (!s.target_window_seen.empty()) r.window_seen_known = true;
     for (std::size_t i = 0; i < s.target_bins.size(); ++i) {
       if (i < s.target_gt_cut_is_stem_cut.size() && s.target_gt_cut_is_stem_cut[i]) ++r.gt_cuts_are_stem_cuts;
       if (i < s.target_undetectable.size() && s.target_undetectable[i]) ++r.gt_undetectable;

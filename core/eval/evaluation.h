@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "cutpoint/io/cloud.h"
 #include "cutpoint/io/ground_truth.h"
 
 namespace cutpoint {
@@ -61,6 +62,22 @@ double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, con
 // peduncle points reach into the sphere of a fruit below the frame's edge).
 constexpr int kMinFruitPointsInView = 10;
 std::vector<int> fruitPointsInView(const GroundTruth& gt, const std::vector<Eigen::Vector3f>& points);
+
+// Per target of `gt`, the share of its peduncle's window (rules'
+// min_fraction to max_fraction of the centerline, sampled every
+// kWindowSampleStep of arc) that the view shows: on an organized cloud, a
+// sample whose pixels (the peduncle's width about its projection) hold a
+// point beside it, within the detection tolerance of the centerline
+// (peduncle radius + peduncle_margin_m), so a stretch behind a fruit or a
+// leaf, or outside the image, is not seen; on an unorganized one, a sample with any point within
+// that reach (a fruit's, the stem's or the peduncle's a few mm on, so the
+// share errs towards "seen").
+// -1 for a target with no centerline.
+constexpr double kWindowSampleStep = 0.001;  // metres of arc, a third of a peduncle's width
+std::vector<double> peduncleWindowSeen(const GroundTruth& gt, const Cloud& cloud, const MatchRules& rules = {});
+// A peduncle the view shows less of than this is "hidden" in the reports:
+// most of the stretch a cut must hit has no point to cut at.
+constexpr double kMinWindowSeen = 0.5;
 
 // Reported cutting points of one `cutpoint detect` JSON (targets[].cutting_point).
 // Throws InputError naming `file` when it is unreadable or not that shape.
@@ -113,6 +130,17 @@ struct SceneScore {
   // empty when the cloud was not at hand): a fruit with hardly any is
   // outside the image or hidden, where a fruit-first method cannot start.
   std::vector<int> target_fruit_points;
+  // Per target, the share of its peduncle's window the cloud shows
+  // (peduncleWindowSeen; empty when the cloud was not at hand).
+  std::vector<double> target_window_seen;
+  // Whether target i's peduncle is known to be hidden (seen share under kMinWindowSeen).
+  bool peduncleHidden(std::size_t i) const {
+    return i < target_window_seen.size() && target_window_seen[i] >= 0 && target_window_seen[i] < kMinWindowSeen;
+  }
+  // Whether target i's peduncle is known to be seen (kMinWindowSeen or more).
+  bool peduncleSeen(std::size_t i) const {
+    return i < target_window_seen.size() && target_window_seen[i] >= kMinWindowSeen;
+  }
   int detected() const;
   int count(PointOutcome outcome) const;
 };
@@ -134,6 +162,9 @@ struct EvalReport {
   static constexpr std::array<const char*, 3> kDepthBands{"under 0.6 m", "0.6 to 1 m", "over 1 m"};
   static int depthBand(double depth_m) { return depth_m < 0.6 ? 0 : depth_m < 1.0 ? 1 : 2; }
   std::array<BinTally, 3> depths;  // in kDepthBands order
+  // The targets of each band whose peduncle the view shows (SceneScore::peduncleSeen).
+  std::array<BinTally, 3> seen_depths;
+  bool window_seen_known = false;  // some scene had its cloud at hand
   int stem_cuts = 0, false_positives = 0, duplicates = 0, reported_points = 0;
   int stem_cuts_on_peduncle = 0;                       // stem cuts that were also inside a peduncle's window
   int gt_cuts_are_stem_cuts = 0, gt_undetectable = 0;  // targets failing the ground-truth checks
@@ -167,6 +198,7 @@ std::string missReason(const SceneScore& scene, int target, const MatchRules& ru
 struct MissGroup {
   std::string reason;
   int count = 0;
+  int hidden = 0;                     // of count, targets whose peduncle is hidden (SceneScore::peduncleHidden)
   std::vector<std::string> examples;  // scene names, at most the few asked for
 };
 // Every miss of `report` grouped by reason, the most frequent first.
