@@ -193,23 +193,29 @@ TEST(EvalTable, HowMuchOfThePeduncleTheViewShows) {
   EXPECT_DOUBLE_EQ(peduncleWindowSeen(gt, empty)[0], 0.0);
 
   // The reports: a miss with its peduncle hidden is counted in its group,
-  // and the seen rows count only the targets the view shows.
+  // and the in-view rows count only the targets whose fruit and peduncle
+  // the view shows.
   GroundTruth two = straightTarget("short");
   two.targets.push_back(two.targets[0]);
   SceneScore s = scoreScene(two, {});
   s.name = "scene_000";
   s.target_window_seen = {behind_leaf, 1.0};
   EXPECT_TRUE(s.peduncleHidden(0));
-  EXPECT_TRUE(s.peduncleSeen(1));
+  EXPECT_FALSE(s.inView(0));
+  EXPECT_TRUE(s.inView(1));
   const EvalReport r = tallyScenes({s}, {}, "proposed");
   EXPECT_TRUE(r.window_seen_known);
-  EXPECT_EQ(r.seen_depths[0].samples, 1);
+  EXPECT_EQ(r.in_view_depths[0].samples, 1);
+  SceneScore no_fruit = s;  // the seen peduncle's fruit out of view: not in view
+  no_fruit.target_fruit_points = {kMinFruitPointsInView, kMinFruitPointsInView - 1};
+  EXPECT_FALSE(no_fruit.inView(1));
   const std::vector<MissGroup> groups = missSummary(r, 3);
   ASSERT_EQ(groups.size(), 1u);
   EXPECT_EQ(groups[0].count, 2);
   EXPECT_EQ(groups[0].hidden, 1);
   const std::string text = table1Text({r}, "t", 3);
-  EXPECT_NE(text.find("Peduncle seen (window >= 50 %)"), std::string::npos) << text;
+  EXPECT_NE(text.find("Fruit and peduncle in view"), std::string::npos) << text;
+  EXPECT_NE(text.find("50 % or more of the peduncle's window"), std::string::npos) << text;
   EXPECT_NE(text.find("; 1 with the peduncle hidden)"), std::string::npos) << text;
 }
 

@@ -30,8 +30,13 @@ std::string fixed(double v, int decimals) {
   return buf;
 }
 std::string percentText(const BinTally& t) { return t.samples > 0 ? fixed(t.percent(), 1) : "-"; }
-// "window >= 50 %": what the seen rows count (kMinWindowSeen).
-std::string seenShareText() { return "window >= " + fixed(kMinWindowSeen * 100, 0) + " %"; }
+// What the in-view rows count (SceneScore::inView).
+constexpr const char* kInViewTitle = "Fruit and peduncle in view";
+std::string inViewLegend() {
+  return "In view: the fruit has " + std::to_string(kMinFruitPointsInView) +
+         " or more of the cloud's points inside it and " + fixed(kMinWindowSeen * 100, 0) +
+         " % or more of the peduncle's window has points beside its centerline, within the tolerance.";
+}
 
 std::string legend(const MatchRules& r) {
   std::ostringstream s;
@@ -330,10 +335,10 @@ std::string table1Text(const std::vector<EvalReport>& methods, const std::string
   for (const EvalReport& m : methods)
     depthRow("Detected: " + m.label, [&](std::size_t b) { return cell(m.depths[b]); });
   if (first.window_seen_known) {
-    depthRow("Peduncle seen (" + seenShareText() + ")",
-             [&](std::size_t b) { return std::to_string(first.seen_depths[b].samples); });
+    depthRow(kInViewTitle, [&](std::size_t b) { return std::to_string(first.in_view_depths[b].samples); });
     for (const EvalReport& m : methods)
-      depthRow("Detected of those: " + m.label, [&](std::size_t b) { return cell(m.seen_depths[b]); });
+      depthRow("Detected of those: " + m.label, [&](std::size_t b) { return cell(m.in_view_depths[b]); });
+    o << inViewLegend() << "\n";
   }
   o << "\n";
   for (const EvalReport& m : methods) o << m.label << ": " << countsLine(m) << "\n";
@@ -384,14 +389,15 @@ std::string table1Markdown(const std::vector<EvalReport>& methods, const std::st
     o << " |\n";
   }
   if (first.window_seen_known) {
-    o << "| Peduncle seen (" << seenShareText() << ")";
-    for (const BinTally& t : first.seen_depths) o << " | " << t.samples;
+    o << "| " << kInViewTitle;
+    for (const BinTally& t : first.in_view_depths) o << " | " << t.samples;
     o << " |\n";
     for (const EvalReport& m : methods) {
       o << "| Detected of those: " << m.label;
-      for (const BinTally& t : m.seen_depths) o << " | " << cell(t);
+      for (const BinTally& t : m.in_view_depths) o << " | " << cell(t);
       o << " |\n";
     }
+    o << "\n" << inViewLegend() << "\n";
   }
   o << "\n";
   for (const EvalReport& m : methods) o << "- " << m.label << ": " << countsLine(m) << "\n";

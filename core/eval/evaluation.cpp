@@ -198,8 +198,8 @@ EvalReport tallyScenes(std::vector<SceneScore> scenes, const MatchRules& rules, 
     for (std::size_t i = 0; i < s.target_bins.size(); ++i) {
       const int b = binIndex(s.target_bins[i]);
       BinTally* depth = i < s.target_depths.size() ? &r.depths[EvalReport::depthBand(s.target_depths[i])] : nullptr;
-      BinTally* seen = depth && s.peduncleSeen(i) ? &r.seen_depths[EvalReport::depthBand(s.target_depths[i])] : nullptr;
-      for (BinTally* t : {b >= 0 ? &r.bins[b] : nullptr, &all, depth, seen}) {
+      BinTally* shown = depth && s.inView(i) ? &r.in_view_depths[EvalReport::depthBand(s.target_depths[i])] : nullptr;
+      for (BinTally* t : {b >= 0 ? &r.bins[b] : nullptr, &all, depth, shown}) {
         if (!t) continue;
         ++t->samples;
         if (s.target_detected[i]) ++t->detected;

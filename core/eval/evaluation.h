@@ -137,9 +137,13 @@ struct SceneScore {
   bool peduncleHidden(std::size_t i) const {
     return i < target_window_seen.size() && target_window_seen[i] >= 0 && target_window_seen[i] < kMinWindowSeen;
   }
-  // Whether target i's peduncle is known to be seen (kMinWindowSeen or more).
-  bool peduncleSeen(std::size_t i) const {
-    return i < target_window_seen.size() && target_window_seen[i] >= kMinWindowSeen;
+  // Whether the view is known to show target i: its peduncle seen
+  // (kMinWindowSeen or more) and its fruit not out of view (a fruit with no
+  // sphere counts as shown), what a fruit-first method needs to find it.
+  bool inView(std::size_t i) const {
+    const bool fruit = i >= target_fruit_points.size() || target_fruit_points[i] < 0 ||
+                       target_fruit_points[i] >= kMinFruitPointsInView;
+    return fruit && i < target_window_seen.size() && target_window_seen[i] >= kMinWindowSeen;
   }
   int detected() const;
   int count(PointOutcome outcome) const;
@@ -162,8 +166,8 @@ struct EvalReport {
   static constexpr std::array<const char*, 3> kDepthBands{"under 0.6 m", "0.6 to 1 m", "over 1 m"};
   static int depthBand(double depth_m) { return depth_m < 0.6 ? 0 : depth_m < 1.0 ? 1 : 2; }
   std::array<BinTally, 3> depths;  // in kDepthBands order
-  // The targets of each band whose peduncle the view shows (SceneScore::peduncleSeen).
-  std::array<BinTally, 3> seen_depths;
+  // The targets of each band the view shows (SceneScore::inView).
+  std::array<BinTally, 3> in_view_depths;
   bool window_seen_known = false;  // some scene had its cloud at hand
   int stem_cuts = 0, false_positives = 0, duplicates = 0, reported_points = 0;
   int stem_cuts_on_peduncle = 0;                       // stem cuts that were also inside a peduncle's window
