@@ -380,23 +380,22 @@ std::string table1Markdown(const std::vector<EvalReport>& methods, const std::st
     row("Stem cuts: " + m.label, [&](int b) { return std::to_string(m.bins[b].stem_cuts); });
   o << "\n| Fruit depth";
   for (const char* band : EvalReport::kDepthBands) o << " | " << band;
-  o << " |\n|---|---:|---:|---:|\n| Targets at that depth";
-  for (const BinTally& t : first.depths) o << " | " << t.samples;
-  o << " |\n";
-  for (const EvalReport& m : methods) {
-    o << "| Detected: " << m.label;
-    for (const BinTally& t : m.depths) o << " | " << cell(t);
-    o << " |\n";
-  }
-  if (first.window_seen_known) {
-    o << "| " << kInViewTitle;
-    for (const BinTally& t : first.in_view_depths) o << " | " << t.samples;
+  o << " |\n|---|---:|---:|---:|\n";
+  // A row of the targets per band, then one per method of those it detected.
+  auto bandRows = [&](const std::string& targets, const std::string& detected,
+                      std::array<BinTally, 3> EvalReport::*tallies) {
+    o << "| " << targets;
+    for (const BinTally& t : first.*tallies) o << " | " << t.samples;
     o << " |\n";
     for (const EvalReport& m : methods) {
-      o << "| Detected of those: " << m.label;
-      for (const BinTally& t : m.in_view_depths) o << " | " << cell(t);
+      o << "| " << detected << m.label;
+      for (const BinTally& t : m.*tallies) o << " | " << cell(t);
       o << " |\n";
     }
+  };
+  bandRows("Targets at that depth", "Detected: ", &EvalReport::depths);
+  if (first.window_seen_known) {
+    bandRows(kInViewTitle, "Detected of those: ", &EvalReport::in_view_depths);
     o << "\n" << inViewLegend() << "\n";
   }
   o << "\n";
