@@ -50,6 +50,7 @@ add_library(cutpoint_core
   eval/eval_report.cpp
   eval/evaluation.cpp
   eval/in_view.cpp
+  eval/miss_reasons.cpp
   eval/stats_fit.cpp)
 cutpoint_target_defaults(cutpoint_core)
 target_include_directories(cutpoint_core PUBLIC ${CUTPOINT_INCLUDE_ROOT})
