@@ -18,6 +18,7 @@ add_library(cutpoint_core
   io/pcd_header.cpp
   io/pcd_io.cpp
   io/ply_io.cpp
+  pipeline/band_count.cpp
   pipeline/color_model.cpp
   pipeline/config.cpp
   pipeline/cut_selection.cpp

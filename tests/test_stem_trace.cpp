@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <stdexcept>
 
 #include "cutpoint/eval/evaluation.h"
 #include "cutpoint/io/assets.h"
 #include "cutpoint/io/cloud_io.h"
 #include "cutpoint/io/errors.h"
+#include "cutpoint/pipeline/band_count.h"
 #include "cutpoint/pipeline/detector.h"
 #include "cutpoint/pipeline/peduncle_trace.h"
 #include "cutpoint/pipeline/stem_model.h"
@@ -199,6 +201,52 @@ TEST(StemModel, APeduncleInFrontOfTheStemDoesNotTiltItsAxis) {
     EXPECT_LT(degreesOffUp(refitted), 1.f) << "seed " << seed;
     EXPECT_GT(degreesOffUp(first), 2.5f) << "seed " << seed;
     EXPECT_LT(refitted.distance(Eigen::Vector3f(0.02f, -0.03f, 0.45f)), 0.0025f) << "seed " << seed;
+  }
+}
+
+TEST(BandCount, DotAddsUpAsEigensDotBitForBit) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  int differs = 0;
+  for (int i = 0; i < 10000; ++i) {
+    const Eigen::Vector3f a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    differs += dotAsEigen(a.x(), a.y(), a.z(), b.x(), b.y(), b.z()) != a.dot(b);
+  }
+  EXPECT_EQ(differs, 0);  // left to right, (a0 b0 + a1 b1) + a2 b2, differs for about a third
+}
+
+// Random centroids about a line, with the band's and the depth band's
+// widths taken from centroids' own offsets so some lie exactly on an edge:
+// the counts must be the plain loop's over Eigen vectors.
+TEST(BandCount, CountsAsThePlainLoopOverEigenVectors) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.02f, 0.02f);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int n = 1 + trial * 13;
+    std::vector<Eigen::Vector3f> c;
+    PointColumns columns;
+    for (int k = 0; k < n; ++k) {
+      c.emplace_back(u(rng), u(rng), 0.45f + u(rng));
+      columns.push_back(c.back());
+    }
+    const Eigen::Vector3f p = c[0] + Eigen::Vector3f(u(rng), u(rng), u(rng)) * 0.1f;
+    const Eigen::Vector3f lateral = Eigen::Vector3f(1.f, 0.1f * u(rng), 0.2f).normalized();
+    const Eigen::Vector3f depth = lateral.cross(Eigen::Vector3f(0.f, -1.f, 0.f)).normalized();
+    const float band = std::abs((c[n / 2] - p).dot(lateral)) * 0.5f;  // c[n / 2] on the shell's outer edge
+    const float depth_band = std::abs((c[n / 3] - p).dot(depth));
+    BandCounts plain;
+    for (const Eigen::Vector3f& q : c) {
+      const Eigen::Vector3f r = q - p;
+      if (std::abs(r.dot(depth)) > depth_band) continue;
+      const float l = r.dot(lateral);
+      plain.in += std::abs(l) <= band;
+      plain.right += l > band && l <= 2.f * band;
+      plain.left += l < -band && l >= -2.f * band;
+    }
+    const BandCounts soa = countInBand(columns, p, lateral, depth, band, depth_band);
+    EXPECT_EQ(soa.in, plain.in) << "trial " << trial;
+    EXPECT_EQ(soa.left, plain.left) << "trial " << trial;
+    EXPECT_EQ(soa.right, plain.right) << "trial " << trial;
   }
 }
 

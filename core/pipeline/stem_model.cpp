@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "cutpoint/pipeline/band_count.h"
+
 namespace cutpoint {
 
 namespace {
@@ -62,7 +64,11 @@ class LineSearch {
         band_(config.stem_band_half_width),
         depth_band_(config.stem_band_depth) {
     c_.resize(candidates.size());
-    for (int i = 0; i < n_; ++i) c_[i] = dense.centroid(candidates[i]);
+    for (int i = 0; i < n_; ++i) {
+      c_[i] = dense.centroid(candidates[i]);
+      all_.push_back(c_[i]);
+      if (i % step_ == 0) scored_.push_back(c_[i]);  // the RANSAC's subsample, contiguous for the packed loop
+    }
   }
 
   // One search among the lines within a tilt of `up` (cosine cos_tilt).
@@ -113,24 +119,14 @@ class LineSearch {
  private:
   // Voxels in the band, and twice those in the fuller shell beside it: a
   // band along a leaf's edge (empty on one side only) scores no better than
-  // one inside the leaf.
-  void count(const Eigen::Vector3f& p, const Eigen::Vector3f& d, int stride, int& in, int& shell) const {
+  // one inside the leaf. Over `points`: scored_ (every step_-th) or all_.
+  void count(const Eigen::Vector3f& p, const Eigen::Vector3f& d, const PointColumns& points, int& in,
+             int& shell) const {
     Eigen::Vector3f lateral, depth;
     bandFrame(d, view_axis_, lateral, depth);
-    in = 0;
-    int left = 0, right = 0;
-    // Counted without branches: which band a voxel falls in is a coin toss
-    // to the branch predictor, and this runs for every hypothesis.
-    const float shell_edge = 2.f * band_;
-    for (int k = 0; k < n_; k += stride) {
-      const Eigen::Vector3f r = c_[k] - p;
-      const bool in_depth = !(std::abs(r.dot(depth)) > depth_band_);
-      const float l = r.dot(lateral);
-      in += in_depth & (std::abs(l) <= band_);
-      right += in_depth & (l > band_) & (l <= shell_edge);
-      left += in_depth & (l < -band_) & (l >= -shell_edge);
-    }
-    shell = 2 * std::max(left, right);
+    const BandCounts counts = countInBand(points, p, lateral, depth, band_, depth_band_);
+    in = counts.in;
+    shell = 2 * std::max(counts.left, counts.right);
   }
 
   // RANSAC over lines through pairs of candidates within the tilt; false
@@ -149,7 +145,7 @@ class LineSearch {
       if (d.dot(u_) < 0.f) d = -d;
       if (d.dot(u_) < cos_tilt) continue;
       int in = 0, shell = 0;
-      count(c_[i], d, step_, in, shell);
+      count(c_[i], d, scored_, in, shell);
       if (in - shell > best_score) {
         best_score = in - shell;
         best_p = c_[i];
@@ -199,7 +195,7 @@ class LineSearch {
     // kMaxShellDensity of the band's density or more, over the whole candidate
     // set) make it a strip of a leaf, not a stem.
     int in = 0, shell = 0;
-    count(on_axis, m.direction, 1, in, shell);
+    count(on_axis, m.direction, all_, in, shell);
     if (static_cast<float>(shell) > kMaxShellDensity * static_cast<float>(in) &&
         !freeOverEnoughStretches(on_axis, m.direction, lo, hi))
       return "the most stem-like line of voxels has a surface beside it (a leaf, not a stem)";
@@ -238,6 +234,7 @@ class LineSearch {
   const DetectorConfig& config_;
   std::vector<Eigen::Vector3f> c_;
   int n_, step_;
+  PointColumns all_, scored_;  // c_ as columns: all of it, and the RANSAC's subsample
   float band_, depth_band_;
 };
 
