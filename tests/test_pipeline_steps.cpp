@@ -1036,6 +1036,61 @@ TEST(DepthSmoothing, AFarPixelTakesItsNeighboursMedianAnEdgeAndANearPixelKeepThe
   EXPECT_EQ(smoothFarDepth(unorganized, all, 0.7f, 0.018f).points[pixelIndex(10, 10)].z(), 0.894f);
 }
 
+// Every pixel, the image's edges and corners among them, against the
+// smoothing as its definition reads: the median of the depths within the
+// tolerance in the 3x3 neighbourhood, clipped to the image, bit for bit.
+TEST(DepthSmoothing, EveryPixelAsTheDefinitionReadsInsideAndAtTheEdges) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> noise(-0.01f, 0.01f);
+  std::uniform_int_distribution<int> kind(0, 9);
+  // Planes at 0.9 and 1.2 m with noise, some holes, some near pixels.
+  Cloud c = organizedCloud([&](int u, int v) {
+    const int k = kind(rng);
+    if (k == 0) return 0.f;
+    if (k == 1) return 0.5f;
+    return (u + v) % 17 < 9 ? 0.9f + noise(rng) : 1.2f + noise(rng);
+  });
+  c.labels.assign(c.points.size(), 3);
+  c.source = "noisy planes";
+  c.finite_count = 1234;
+  std::vector<int> all(c.points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  const float from = 0.7f, tolerance_per_m2 = 0.018f;
+  const Cloud s = smoothFarDepth(c, all, from, tolerance_per_m2);
+  // All else copied as it is.
+  EXPECT_EQ(s.colors, c.colors);
+  EXPECT_EQ(s.labels, c.labels);
+  EXPECT_EQ(s.width, c.width);
+  EXPECT_EQ(s.height, c.height);
+  EXPECT_EQ(s.source, c.source);
+  EXPECT_EQ(s.finite_count, c.finite_count);
+  ASSERT_EQ(s.points.size(), c.points.size());
+  int moved = 0;
+  for (int v = 0; v < kHeight; ++v)
+    for (int u = 0; u < kWidth; ++u) {
+      const Eigen::Vector3f& p = c.points[pixelIndex(u, v)];
+      Eigen::Vector3f expected = p;
+      if (p.allFinite() && p.z() > from) {
+        std::vector<float> near;
+        for (int y = std::max(0, v - 1); y <= std::min(kHeight - 1, v + 1); ++y)
+          for (int x = std::max(0, u - 1); x <= std::min(kWidth - 1, u + 1); ++x) {
+            const float q = c.points[pixelIndex(x, y)].z();
+            if (std::abs(q - p.z()) <= tolerance_per_m2 * p.z() * p.z()) near.push_back(q);
+          }
+        std::sort(near.begin(), near.end());
+        expected = p * (near[near.size() / 2] / p.z());
+      }
+      const Eigen::Vector3f& got = s.points[pixelIndex(u, v)];
+      if (!p.allFinite()) {
+        EXPECT_FALSE(got.allFinite()) << u << ", " << v;
+        continue;
+      }
+      EXPECT_EQ(got, expected) << u << ", " << v;
+      moved += got != p;
+    }
+  EXPECT_GT(moved, kWidth * kHeight / 4);  // the noise moves most far pixels
+}
+
 TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle) {
   // A compare-exchange network sorts every input if it sorts every input of
   // zeros and ones (Knuth's 0-1 principle): all 512 of them.

@@ -21,6 +21,30 @@ inline void compareExchange(float& low, float& high) {
   high = std::max(a, b);
 }
 
+// `cloud` as its copy constructor would copy it, but the points as one array
+// of floats: std::vector copies Eigen vectors one at a time (8 instructions
+// each, 7.4 M on a 1280x720 frame, more than the smoothing itself), floats
+// with one memmove.
+Cloud copyOf(const Cloud& cloud) {
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "points lie back to back as floats");
+  static_assert(sizeof(Cloud) == sizeof(cloud.points) + sizeof(cloud.colors) + sizeof(cloud.labels) + 2 * sizeof(int) +
+                                     sizeof(cloud.source) + sizeof(cloud.finite_count),
+                "a field Cloud gained: copy it here too");
+  Cloud out;
+  out.points.resize(cloud.points.size());
+  if (!cloud.points.empty()) {
+    const float* const from = cloud.points.front().data();
+    std::copy(from, from + 3 * cloud.points.size(), out.points.front().data());
+  }
+  out.colors = cloud.colors;
+  out.labels = cloud.labels;
+  out.width = cloud.width;
+  out.height = cloud.height;
+  out.source = cloud.source;
+  out.finite_count = cloud.finite_count;
+  return out;
+}
+
 }  // namespace
 
 float medianOfNine(float (&values)[kMedianNeighbourhood], int count) {
@@ -60,25 +84,41 @@ float medianOfNine(float (&values)[kMedianNeighbourhood], int count) {
 }
 
 Cloud smoothFarDepth(const Cloud& cloud, const std::vector<int>& indices, float from_depth, float tolerance_per_m2) {
-  Cloud out = cloud;
+  Cloud out = copyOf(cloud);
   if (!cloud.organized()) return out;
   const int w = cloud.width, h = cloud.height;
+  const Eigen::Vector3f* const points = cloud.points.data();
+  constexpr float kNone = std::numeric_limits<float>::infinity();  // sorts above every neighbour kept
   for (int i : indices) {
-    const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(i)];
+    const Eigen::Vector3f& p = points[i];
     const float z = p.z();
     if (!(z > from_depth) || !isFinitePoint(p)) continue;
     const int x = i % w, y = i / w;
     const float tolerance = tolerance_per_m2 * z * z;
     float near[kMedianNeighbourhood];
-    std::fill(near, near + kMedianNeighbourhood, std::numeric_limits<float>::infinity());
     int count = 0;
-    for (int v = std::max(0, y - 1); v <= std::min(h - 1, y + 1); ++v)
-      for (int u = std::max(0, x - 1); u <= std::min(w - 1, x + 1); ++u) {
-        const float q = cloud.points[static_cast<std::size_t>(v) * w + u].z();
-        const bool within = std::abs(q - z) <= tolerance;  // NaN fails the test; p itself passes
-        near[count] = within ? q : near[count];
-        count += within;
-      }
+    if (x > 0 && x < w - 1 && y > 0 && y < h - 1) {
+      // Inside the image, the nine neighbours without a bounds check each,
+      // and each in its own slot: the median sorts all nine, so where the
+      // ones kept lie among them does not change it.
+      const Eigen::Vector3f* const rows[3] = {points + (i - w - 1), points + (i - 1), points + (i + w - 1)};
+      for (int r = 0; r < 3; ++r)
+        for (int u = 0; u < 3; ++u) {
+          const float q = rows[r][u].z();
+          const bool within = std::abs(q - z) <= tolerance;  // NaN fails the test; p itself passes
+          near[3 * r + u] = within ? q : kNone;
+          count += within;
+        }
+    } else {
+      std::fill(near, near + kMedianNeighbourhood, kNone);
+      for (int v = std::max(0, y - 1); v <= std::min(h - 1, y + 1); ++v)
+        for (int u = std::max(0, x - 1); u <= std::min(w - 1, x + 1); ++u) {
+          const float q = points[static_cast<std::size_t>(v) * w + u].z();
+          const bool within = std::abs(q - z) <= tolerance;
+          near[count] = within ? q : near[count];
+          count += within;
+        }
+    }
     out.points[static_cast<std::size_t>(i)] = p * (medianOfNine(near, count) / z);
   }
   return out;
