@@ -235,6 +235,20 @@ class VoxelGrid {
   static constexpr int kNeighbourColumns = 9;
   static constexpr int kOwnColumn = 4;  // dx = dy = 0
   void neighbourColumns(const Eigen::Vector3i& c, CellSpan* columns) const {
+    // Within the box table, the nine are three runs of three cells read
+    // directly: one bounds check for all, where columnAt has one each (the
+    // far steps list the neighbours of some 24 thousand voxels a frame).
+    const std::uint32_t bx = static_cast<std::uint32_t>(c.x()) - 1u - static_cast<std::uint32_t>(box_x_),
+                        by = static_cast<std::uint32_t>(c.y()) - 1u - static_cast<std::uint32_t>(box_y_);
+    if (!box_columns_.empty() && box_width_ >= 3 && box_height_ >= 3 && bx <= box_width_ - 3 && by <= box_height_ - 3) {
+      const BoxColumn* const corner = box_columns_.data() + static_cast<std::size_t>(bx) * box_height_ + by;
+      for (std::uint32_t dy = 0; dy < 3; ++dy)
+        for (std::uint32_t dx = 0; dx < 3; ++dx) {
+          const BoxColumn& column = corner[dx * box_height_ + dy];
+          *columns++ = {cells_.data() + column.first, cells_.data() + column.first + column.count};
+        }
+      return;
+    }
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) *columns++ = columnAt(c.x() + dx, c.y() + dy);
   }
