@@ -1119,6 +1119,22 @@ TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle)
     std::nth_element(finite.begin(), finite.begin() + count / 2, finite.end());
     ASSERT_EQ(medianOfNine(values, count), finite[count / 2]) << "trial " << trial;
   }
+  // Nine finite values by the shorter network: every 0-1 pattern (the
+  // principle holds for min-max networks that select, too), and ties.
+  for (int bits = 0; bits < (1 << kMedianNeighbourhood); ++bits) {
+    float values[kMedianNeighbourhood];
+    int ones = 0;
+    for (int k = 0; k < kMedianNeighbourhood; ++k) {
+      values[k] = static_cast<float>((bits >> k) & 1);
+      ones += (bits >> k) & 1;
+    }
+    ASSERT_EQ(medianOfAllNine(values), ones > kMedianNeighbourhood / 2 ? 1.f : 0.f) << "pattern " << bits;
+  }
+  for (int trial = 0; trial < 2000; ++trial) {
+    float values[kMedianNeighbourhood], sorted[kMedianNeighbourhood];
+    for (int k = 0; k < kMedianNeighbourhood; ++k) sorted[k] = values[k] = 1e-3f * static_cast<float>(depth_mm(rng));
+    ASSERT_EQ(medianOfAllNine(values), medianOfNine(sorted, kMedianNeighbourhood)) << "trial " << trial;
+  }
 }
 
 TEST(PixelProjection, ReadsThePinholeOfAnOrganizedCloudFromItsPoints) {

@@ -83,6 +83,26 @@ float medianOfNine(float (&values)[kMedianNeighbourhood], int count) {
   return values[count / 2];
 }
 
+float medianOfAllNine(float (&values)[kMedianNeighbourhood]) {
+  // Each row of three sorted, the median of nine is the median of the
+  // rows' medians, their minima's largest and their maxima's smallest: 30
+  // min and max where sorting all nine takes 50.
+  constexpr int kRow = 3;  // of the 3x3 neighbourhood
+  float* const v = values;
+  for (int row = 0; row < kMedianNeighbourhood; row += kRow) {
+    compareExchange(v[row], v[row + 1]);
+    compareExchange(v[row + 1], v[row + 2]);
+    compareExchange(v[row], v[row + 1]);
+  }
+  const auto medianOfThree = [](float a, float b, float c) {
+    return std::max(std::min(a, b), std::min(std::max(a, b), c));
+  };
+  const float lows = std::max(std::max(v[0], v[3]), v[6]);
+  const float middles = medianOfThree(v[1], v[4], v[7]);
+  const float highs = std::min(std::min(v[2], v[5]), v[8]);
+  return medianOfThree(lows, middles, highs);
+}
+
 Cloud smoothFarDepth(const Cloud& cloud, const std::vector<int>& indices, float from_depth, float tolerance_per_m2) {
   Cloud out = copyOf(cloud);
   if (!cloud.organized()) return out;
@@ -119,7 +139,8 @@ Cloud smoothFarDepth(const Cloud& cloud, const std::vector<int>& indices, float 
           count += within;
         }
     }
-    out.points[static_cast<std::size_t>(i)] = p * (medianOfNine(near, count) / z);
+    const float median = count == kMedianNeighbourhood ? medianOfAllNine(near) : medianOfNine(near, count);
+    out.points[static_cast<std::size_t>(i)] = p * (median / z);
   }
   return out;
 }

@@ -21,6 +21,9 @@ bool anyFartherThan(const Cloud& cloud, const std::vector<int>& indices, float f
 // `values` is left sorted.
 constexpr int kMedianNeighbourhood = 9;
 float medianOfNine(float (&values)[kMedianNeighbourhood], int count);
+// The same of nine finite values (count 9, most pixels of a far surface),
+// by fewer compares; `values` is left in some other order.
+float medianOfAllNine(float (&values)[kMedianNeighbourhood]);
 
 // A copy of `cloud` where each of `indices` that is a finite point farther
 // than `from_depth` is moved along its ray to the median depth of the finite
