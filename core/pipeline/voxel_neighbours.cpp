@@ -17,11 +17,16 @@ VoxelNeighbours::VoxelNeighbours(const VoxelGrid& grid, int max_depth_steps)
 }
 
 void VoxelNeighbours::list(int v) {
-  first_[v] = static_cast<int>(entries_.size());
+  // Gathered on the stack, then appended at once: a push_back each stored
+  // the vector's end and checked its room for every entry.
+  Entry found[kMostEntries];
+  int count = 0;
   const int z = grid_.coord(v).z();
   grid_.forEachBridgedNeighbourAt(v, max_depth_steps_, [&](int n, int n_z) {
-    entries_.push_back({n, std::abs(n_z - z)});
+    found[count++] = {n, std::abs(n_z - z)};
   });
+  first_[v] = static_cast<int>(entries_.size());
+  entries_.insert(entries_.end(), found, found + count);
   end_[v] = static_cast<int>(entries_.size());
 }
 

@@ -32,7 +32,9 @@ class VoxelNeighbours {
     if (depth_steps > max_depth_steps_) throw std::logic_error("VoxelNeighbours: depth_steps beyond the listed reach");
     if (first_[v] < 0) list(v);
     const int reach = 1 + std::max(depth_steps, 0);  // |dz| of a direct voxel is at most 1
-    for (int k = first_[v]; k < end_[v]; ++k)
+    // The bounds held in locals: f writes memory, and end_[v] was read again
+    // after each call (a listed voxel's bounds never change).
+    for (int k = first_[v], end = end_[v]; k < end; ++k)
       if (entries_[k].dz <= reach) f(entries_[k].id);
   }
 
@@ -41,6 +43,9 @@ class VoxelNeighbours {
     int id;
     int dz;  // |z| steps from the voxel: at most 1 for a direct neighbour
   };
+  // A voxel's most entries: three direct voxels in each of eight columns
+  // and two in its own, or two across a gap in a column instead.
+  static constexpr int kMostEntries = 8 * 3 + 2;
   void list(int v);
   const VoxelGrid& grid_;
   int max_depth_steps_;
