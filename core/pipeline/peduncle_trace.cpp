@@ -106,9 +106,10 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   std::vector<char> barred(n, 0);  // free voxels of a contact, out of the search
   // Where no path exists, steps may jump up to trace_gap_voxels missing
   // voxels (a peduncle 3 to 5 pixels wide loses a voxel to noise or a thin
-  // occluder): the offsets beyond the 26-neighbourhood, up to that reach;
-  // filled only once no path exists (empty, the search jumps nothing).
-  std::vector<Eigen::Vector3i> gap_offsets;
+  // occluder): the voxels beyond the 26-neighbourhood, up to that reach
+  // along each axis; set only once no path exists (0, the search jumps
+  // nothing).
+  int gap_reach = 0;
   std::vector<int> gap_neighbours;  // of the voxel being expanded
   auto searchJunctions = [&](bool by_contact) {
     dist.assign(n, std::numeric_limits<float>::infinity());
@@ -130,9 +131,15 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       const int v = in.region[i];
       // The voxels a jump over missing ones reaches (none outside the gap
       // pass): looked up once, for the stem test and the steps below.
+      // The box's voxels in order of z, y, x, its columns looked up once
+      // each (a look-up per offset was most of the gap pass's time).
       gap_neighbours.clear();
-      for (const Eigen::Vector3i& offset : gap_offsets)
-        if (const int nb = grid.find(grid.coord(v) + offset); nb >= 0) gap_neighbours.push_back(nb);
+      if (gap_reach > 0) {
+        const Eigen::Vector3i c = grid.coord(v), r = Eigen::Vector3i::Constant(gap_reach);
+        grid.forEachInBox(c - r, c + r + Eigen::Vector3i::Ones(), [&](int nb) {
+          if ((grid.coord(nb) - c).cwiseAbs().maxCoeff() > 1) gap_neighbours.push_back(nb);
+        });
+      }
       bool at_stem = false;
       if (kind[i] == Kind::Free && by_contact)
         at_stem = stem.surfaceDistance(grid.centroid(v)) < config.trace_stem_contact;
@@ -173,11 +180,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   };
   searchAll();
   if (touching.empty() && config.trace_gap_voxels > 0) {
-    const int reach = 1 + config.trace_gap_voxels;
-    for (int dz = -reach; dz <= reach; ++dz)
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dx = -reach; dx <= reach; ++dx)
-          if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) > 1) gap_offsets.emplace_back(dx, dy, dz);
+    gap_reach = 1 + config.trace_gap_voxels;
     searchAll();
   }
   if (touching.empty()) {
