@@ -16,18 +16,22 @@ BandCounts countInBand(const PointColumns& points, const Eigen::Vector3f& p, con
   const float shell_edge = 2.f * band;
   // Counted without branches: which band a voxel falls in is a coin toss
   // to the branch predictor, and the loop vectorizes only so.
-  int in = 0, left = 0, right = 0;
+  // Either shell by |l| (band < |l| <= 2 band), then the right one by the
+  // sign: for any band the same as band < l <= 2 band and -2 band <= l <
+  // -band (negation is exact, and l = 0 or NaN lies in neither).
+  int in = 0, shell = 0, right = 0;
   for (int k = 0; k < n; ++k) {
     const float rx = xs[k] - px, ry = ys[k] - py, rz = zs[k] - pz;
     const bool in_depth = !(std::abs(dotAsEigen(rx, ry, rz, dx, dy, dz)) > depth_band);
-    const float l = dotAsEigen(rx, ry, rz, lx, ly, lz);
-    in += in_depth & (std::abs(l) <= band);
-    right += in_depth & (l > band) & (l <= shell_edge);
-    left += in_depth & (l < -band) & (l >= -shell_edge);
+    const float l = dotAsEigen(rx, ry, rz, lx, ly, lz), a = std::abs(l);
+    const bool in_shell = in_depth & (a > band) & (a <= shell_edge);
+    in += in_depth & (a <= band);
+    shell += in_shell;
+    right += in_shell & (l > 0.f);
   }
   BandCounts counts;
   counts.in = in;
-  counts.left = left;
+  counts.left = shell - right;
   counts.right = right;
   return counts;
 }
