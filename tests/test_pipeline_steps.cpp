@@ -825,7 +825,7 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
 }
 
 // GrowthCylinders answers as testing every cylinder in turn would: a
-// hundred fruit tops over a real frame's extent, positions scattered over
+// hundred (or three) fruit tops over a real frame's extent, positions scattered over
 // it and placed just inside and just outside each cylinder's top, floor and
 // side, for an up along an axis (real frames: -x) and a tilted one.
 TEST(Expansion, GrowthCylindersMatchTestingEveryCylinder) {
@@ -833,39 +833,42 @@ TEST(Expansion, GrowthCylindersMatchTestingEveryCylinder) {
   const float margin = 0.013f;
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> across(-0.6f, 0.6f), deep(0.3f, 1.8f), unit(-1.f, 1.f);
-  for (const Eigen::Vector3f& up : {Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0.1f, -0.97f, 0.2f).normalized()}) {
-    std::vector<Eigen::Vector3f> tops;
-    for (int k = 0; k < 100; ++k) tops.emplace_back(across(rng), across(rng), deep(rng));
-    const GrowthCylinders cylinders(tops, up, config, margin);
-    auto inAny = [&](const Eigen::Vector3f& p) {
-      for (const Eigen::Vector3f& top : tops) {
-        const Eigen::Vector3f rel = p - top;
-        const float h = rel.dot(up);
-        if (h >= -config.growth_floor_below_top - margin && h <= config.max_growth_height + margin &&
-            (rel - h * up).norm() <= config.max_growth_radius + margin)
-          return true;
+  // Three tops too: most probes then lie outside the box around all
+  // cylinders, some just outside it (the rims of the outermost).
+  for (const int top_count : {100, 3})
+    for (const Eigen::Vector3f& up : {Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0.1f, -0.97f, 0.2f).normalized()}) {
+      std::vector<Eigen::Vector3f> tops;
+      for (int k = 0; k < top_count; ++k) tops.emplace_back(across(rng), across(rng), deep(rng));
+      const GrowthCylinders cylinders(tops, up, config, margin);
+      auto inAny = [&](const Eigen::Vector3f& p) {
+        for (const Eigen::Vector3f& top : tops) {
+          const Eigen::Vector3f rel = p - top;
+          const float h = rel.dot(up);
+          if (h >= -config.growth_floor_below_top - margin && h <= config.max_growth_height + margin &&
+              (rel - h * up).norm() <= config.max_growth_radius + margin)
+            return true;
+        }
+        return false;
+      };
+      std::vector<Eigen::Vector3f> probes;
+      for (int k = 0; k < 20000; ++k) probes.emplace_back(across(rng), across(rng), deep(rng));
+      const Eigen::Vector3f side = up.unitOrthogonal();
+      for (const Eigen::Vector3f& top : tops)
+        for (const float nudge : {-1e-4f, 1e-4f}) {
+          probes.push_back(top + (config.max_growth_height + margin + nudge) * up);
+          probes.push_back(top - (config.growth_floor_below_top + margin + nudge) * up);
+          probes.push_back(top + (config.max_growth_radius + margin + nudge) * side);
+          probes.push_back(top + (config.max_growth_height + margin - 1e-4f) * up +
+                           (config.max_growth_radius + margin + nudge) * side);  // the top rim
+        }
+      int inside = 0;
+      for (const Eigen::Vector3f& p : probes) {
+        const bool expected = inAny(p);
+        inside += expected;
+        EXPECT_EQ(cylinders.contain(p), expected) << p.transpose();
       }
-      return false;
-    };
-    std::vector<Eigen::Vector3f> probes;
-    for (int k = 0; k < 20000; ++k) probes.emplace_back(across(rng), across(rng), deep(rng));
-    const Eigen::Vector3f side = up.unitOrthogonal();
-    for (const Eigen::Vector3f& top : tops)
-      for (const float nudge : {-1e-4f, 1e-4f}) {
-        probes.push_back(top + (config.max_growth_height + margin + nudge) * up);
-        probes.push_back(top - (config.growth_floor_below_top + margin + nudge) * up);
-        probes.push_back(top + (config.max_growth_radius + margin + nudge) * side);
-        probes.push_back(top + (config.max_growth_height + margin - 1e-4f) * up +
-                         (config.max_growth_radius + margin + nudge) * side);  // the top rim
-      }
-    int inside = 0;
-    for (const Eigen::Vector3f& p : probes) {
-      const bool expected = inAny(p);
-      inside += expected;
-      EXPECT_EQ(cylinders.contain(p), expected) << p.transpose();
+      EXPECT_GE(inside, 4 * top_count);  // the probes hit cylinders (four just inside each), not only the space between
     }
-    EXPECT_GT(inside, 400);  // the probes hit cylinders, not only the space between them
-  }
 }
 
 TEST(Expansion, HalfSpaceGrowthFollowsASaggingLandscapePeduncle) {

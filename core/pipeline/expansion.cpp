@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "cutpoint/pipeline/voxel_scratch.h"
 
@@ -42,12 +43,21 @@ GrowthCylinders::GrowthCylinders(const std::vector<Eigen::Vector3f>& fruit_tops,
     if (std::abs(up_[a]) < std::abs(up_[axis_])) axis_ = a;
   const float half_height = 0.5f * (ceiling_ - floor_);
   sphere_radius_ = std::sqrt(half_height * half_height + radius_ * radius_) + kSphereRoundingSlack;
-  for (const Eigen::Vector3f& top : fruit_tops) cylinders_.push_back({top, top + (floor_ + half_height) * up_});
+  box_lo_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  box_hi_ = -box_lo_;
+  for (const Eigen::Vector3f& top : fruit_tops) {
+    cylinders_.push_back({top, top + (floor_ + half_height) * up_});
+    box_lo_ = box_lo_.cwiseMin(cylinders_.back().sphere_center - Eigen::Vector3f::Constant(sphere_radius_));
+    box_hi_ = box_hi_.cwiseMax(cylinders_.back().sphere_center + Eigen::Vector3f::Constant(sphere_radius_));
+  }
   std::sort(cylinders_.begin(), cylinders_.end(),
             [&](const Cylinder& a, const Cylinder& b) { return a.sphere_center[axis_] < b.sphere_center[axis_]; });
 }
 
 bool GrowthCylinders::contain(const Eigen::Vector3f& p) const {
+  // Outside the box is outside every sphere: the spheres' slack (1 mm) is far
+  // above the box's rounding.
+  if ((p.array() < box_lo_.array()).any() || (p.array() > box_hi_.array()).any()) return false;
   const auto first = std::lower_bound(cylinders_.begin(), cylinders_.end(), p[axis_] - sphere_radius_,
                                       [&](const Cylinder& c, float lowest) { return c.sphere_center[axis_] < lowest; });
   for (auto c = first; c != cylinders_.end() && c->sphere_center[axis_] <= p[axis_] + sphere_radius_; ++c) {

@@ -43,6 +43,10 @@ class GrowthCylinders {
   int axis_ = 0;                    // the sort axis
   float sphere_radius_ = 0.f;
   std::vector<Cylinder> cylinders_;  // by sphere_center[axis_]
+  // The box around all the spheres: most of a frame's sparse voxels (its
+  // background) lie outside it, where the window along axis_ alone still
+  // held several cylinders to test.
+  Eigen::Vector3f box_lo_, box_hi_;
 };
 
 Expansion expandUpward(const VoxelGrid& dense, const std::vector<int>& cluster_dense_voxels,
