@@ -825,7 +825,7 @@ TEST(VoxelGrid, ColumnIndexMatchesFindOffsetByOffset) {
 }
 
 // GrowthCylinders answers as testing every cylinder in turn would: a
-// hundred fruit tops over a real frame's extent, positions scattered over
+// hundred (or three) fruit tops over a real frame's extent, positions scattered over
 // it and placed just inside and just outside each cylinder's top, floor and
 // side, for an up along an axis (real frames: -x) and a tilted one.
 TEST(Expansion, GrowthCylindersMatchTestingEveryCylinder) {
@@ -833,39 +833,42 @@ TEST(Expansion, GrowthCylindersMatchTestingEveryCylinder) {
   const float margin = 0.013f;
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> across(-0.6f, 0.6f), deep(0.3f, 1.8f), unit(-1.f, 1.f);
-  for (const Eigen::Vector3f& up : {Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0.1f, -0.97f, 0.2f).normalized()}) {
-    std::vector<Eigen::Vector3f> tops;
-    for (int k = 0; k < 100; ++k) tops.emplace_back(across(rng), across(rng), deep(rng));
-    const GrowthCylinders cylinders(tops, up, config, margin);
-    auto inAny = [&](const Eigen::Vector3f& p) {
-      for (const Eigen::Vector3f& top : tops) {
-        const Eigen::Vector3f rel = p - top;
-        const float h = rel.dot(up);
-        if (h >= -config.growth_floor_below_top - margin && h <= config.max_growth_height + margin &&
-            (rel - h * up).norm() <= config.max_growth_radius + margin)
-          return true;
+  // Three tops too: most probes then lie outside the box around all
+  // cylinders, some just outside it (the rims of the outermost).
+  for (const int top_count : {100, 3})
+    for (const Eigen::Vector3f& up : {Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0.1f, -0.97f, 0.2f).normalized()}) {
+      std::vector<Eigen::Vector3f> tops;
+      for (int k = 0; k < top_count; ++k) tops.emplace_back(across(rng), across(rng), deep(rng));
+      const GrowthCylinders cylinders(tops, up, config, margin);
+      auto inAny = [&](const Eigen::Vector3f& p) {
+        for (const Eigen::Vector3f& top : tops) {
+          const Eigen::Vector3f rel = p - top;
+          const float h = rel.dot(up);
+          if (h >= -config.growth_floor_below_top - margin && h <= config.max_growth_height + margin &&
+              (rel - h * up).norm() <= config.max_growth_radius + margin)
+            return true;
+        }
+        return false;
+      };
+      std::vector<Eigen::Vector3f> probes;
+      for (int k = 0; k < 20000; ++k) probes.emplace_back(across(rng), across(rng), deep(rng));
+      const Eigen::Vector3f side = up.unitOrthogonal();
+      for (const Eigen::Vector3f& top : tops)
+        for (const float nudge : {-1e-4f, 1e-4f}) {
+          probes.push_back(top + (config.max_growth_height + margin + nudge) * up);
+          probes.push_back(top - (config.growth_floor_below_top + margin + nudge) * up);
+          probes.push_back(top + (config.max_growth_radius + margin + nudge) * side);
+          probes.push_back(top + (config.max_growth_height + margin - 1e-4f) * up +
+                           (config.max_growth_radius + margin + nudge) * side);  // the top rim
+        }
+      int inside = 0;
+      for (const Eigen::Vector3f& p : probes) {
+        const bool expected = inAny(p);
+        inside += expected;
+        EXPECT_EQ(cylinders.contain(p), expected) << p.transpose();
       }
-      return false;
-    };
-    std::vector<Eigen::Vector3f> probes;
-    for (int k = 0; k < 20000; ++k) probes.emplace_back(across(rng), across(rng), deep(rng));
-    const Eigen::Vector3f side = up.unitOrthogonal();
-    for (const Eigen::Vector3f& top : tops)
-      for (const float nudge : {-1e-4f, 1e-4f}) {
-        probes.push_back(top + (config.max_growth_height + margin + nudge) * up);
-        probes.push_back(top - (config.growth_floor_below_top + margin + nudge) * up);
-        probes.push_back(top + (config.max_growth_radius + margin + nudge) * side);
-        probes.push_back(top + (config.max_growth_height + margin - 1e-4f) * up +
-                         (config.max_growth_radius + margin + nudge) * side);  // the top rim
-      }
-    int inside = 0;
-    for (const Eigen::Vector3f& p : probes) {
-      const bool expected = inAny(p);
-      inside += expected;
-      EXPECT_EQ(cylinders.contain(p), expected) << p.transpose();
+      EXPECT_GE(inside, 4 * top_count);  // the probes hit cylinders (four just inside each), not only the space between
     }
-    EXPECT_GT(inside, 400);  // the probes hit cylinders, not only the space between them
-  }
 }
 
 TEST(Expansion, HalfSpaceGrowthFollowsASaggingLandscapePeduncle) {
@@ -1036,6 +1039,61 @@ TEST(DepthSmoothing, AFarPixelTakesItsNeighboursMedianAnEdgeAndANearPixelKeepThe
   EXPECT_EQ(smoothFarDepth(unorganized, all, 0.7f, 0.018f).points[pixelIndex(10, 10)].z(), 0.894f);
 }
 
+// Every pixel, the image's edges and corners among them, against the
+// smoothing as its definition reads: the median of the depths within the
+// tolerance in the 3x3 neighbourhood, clipped to the image, bit for bit.
+TEST(DepthSmoothing, EveryPixelAsTheDefinitionReadsInsideAndAtTheEdges) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> noise(-0.01f, 0.01f);
+  std::uniform_int_distribution<int> kind(0, 9);
+  // Planes at 0.9 and 1.2 m with noise, some holes, some near pixels.
+  Cloud c = organizedCloud([&](int u, int v) {
+    const int k = kind(rng);
+    if (k == 0) return 0.f;
+    if (k == 1) return 0.5f;
+    return (u + v) % 17 < 9 ? 0.9f + noise(rng) : 1.2f + noise(rng);
+  });
+  c.labels.assign(c.points.size(), 3);
+  c.source = "noisy planes";
+  c.finite_count = 1234;
+  std::vector<int> all(c.points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  const float from = 0.7f, tolerance_per_m2 = 0.018f;
+  const Cloud s = smoothFarDepth(c, all, from, tolerance_per_m2);
+  // All else copied as it is.
+  EXPECT_EQ(s.colors, c.colors);
+  EXPECT_EQ(s.labels, c.labels);
+  EXPECT_EQ(s.width, c.width);
+  EXPECT_EQ(s.height, c.height);
+  EXPECT_EQ(s.source, c.source);
+  EXPECT_EQ(s.finite_count, c.finite_count);
+  ASSERT_EQ(s.points.size(), c.points.size());
+  int moved = 0;
+  for (int v = 0; v < kHeight; ++v)
+    for (int u = 0; u < kWidth; ++u) {
+      const Eigen::Vector3f& p = c.points[pixelIndex(u, v)];
+      Eigen::Vector3f expected = p;
+      if (p.allFinite() && p.z() > from) {
+        std::vector<float> near;
+        for (int y = std::max(0, v - 1); y <= std::min(kHeight - 1, v + 1); ++y)
+          for (int x = std::max(0, u - 1); x <= std::min(kWidth - 1, u + 1); ++x) {
+            const float q = c.points[pixelIndex(x, y)].z();
+            if (std::abs(q - p.z()) <= tolerance_per_m2 * p.z() * p.z()) near.push_back(q);
+          }
+        std::sort(near.begin(), near.end());
+        expected = p * (near[near.size() / 2] / p.z());
+      }
+      const Eigen::Vector3f& got = s.points[pixelIndex(u, v)];
+      if (!p.allFinite()) {
+        EXPECT_FALSE(got.allFinite()) << u << ", " << v;
+        continue;
+      }
+      EXPECT_EQ(got, expected) << u << ", " << v;
+      moved += got != p;
+    }
+  EXPECT_GT(moved, kWidth * kHeight / 4);  // the noise moves most far pixels
+}
+
 TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle) {
   // A compare-exchange network sorts every input if it sorts every input of
   // zeros and ones (Knuth's 0-1 principle): all 512 of them.
@@ -1063,6 +1121,22 @@ TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle)
     std::shuffle(values, values + kMedianNeighbourhood, rng);
     std::nth_element(finite.begin(), finite.begin() + count / 2, finite.end());
     ASSERT_EQ(medianOfNine(values, count), finite[count / 2]) << "trial " << trial;
+  }
+  // Nine finite values by the shorter network: every 0-1 pattern (the
+  // principle holds for min-max networks that select, too), and ties.
+  for (int bits = 0; bits < (1 << kMedianNeighbourhood); ++bits) {
+    float values[kMedianNeighbourhood];
+    int ones = 0;
+    for (int k = 0; k < kMedianNeighbourhood; ++k) {
+      values[k] = static_cast<float>((bits >> k) & 1);
+      ones += (bits >> k) & 1;
+    }
+    ASSERT_EQ(medianOfAllNine(values), ones > kMedianNeighbourhood / 2 ? 1.f : 0.f) << "pattern " << bits;
+  }
+  for (int trial = 0; trial < 2000; ++trial) {
+    float values[kMedianNeighbourhood], sorted[kMedianNeighbourhood];
+    for (int k = 0; k < kMedianNeighbourhood; ++k) sorted[k] = values[k] = 1e-3f * static_cast<float>(depth_mm(rng));
+    ASSERT_EQ(medianOfAllNine(values), medianOfNine(sorted, kMedianNeighbourhood)) << "trial " << trial;
   }
 }
 
