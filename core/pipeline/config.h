@@ -92,8 +92,8 @@ struct DetectorConfig {
   // the cut takes its free part's depth (far_cut_depth.h) and a node in
   // front of the stem may be clear of it by depth (far_front_clearance).
   // 0 = never: the steps as near the camera, the default, as they cost
-  // more than the 10 ms budget on the real frames (warm, in-process: 5.2 ->
-  // 22 ms at the most);
+  // more than the 10 ms budget on the real frames (warm, in-process: 5.4 ->
+  // 19 ms at the most);
   // assets/far_fruit.json turns them on (0.7 m) with max_target_range 1.0 m.
   float far_from = 0.f;
   float far_smoothing_tolerance = 0.018f;  // neighbours within this times z^2 of a pixel's depth (3 sigma of table1's)
