@@ -1094,16 +1094,22 @@ TEST(DepthSmoothing, EveryPixelAsTheDefinitionReadsInsideAndAtTheEdges) {
   EXPECT_GT(moved, kWidth * kHeight / 4);  // the noise moves most far pixels
 }
 
+// The nine values of 0-1 pattern `bits` (bit k is value k); returns how many are 1.
+static int zeroOnePattern(int bits, float (&values)[kMedianNeighbourhood]) {
+  int ones = 0;
+  for (int k = 0; k < kMedianNeighbourhood; ++k) {
+    values[k] = static_cast<float>((bits >> k) & 1);
+    ones += (bits >> k) & 1;
+  }
+  return ones;
+}
+
 TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle) {
   // A compare-exchange network sorts every input if it sorts every input of
   // zeros and ones (Knuth's 0-1 principle): all 512 of them.
   for (int bits = 0; bits < (1 << kMedianNeighbourhood); ++bits) {
     float values[kMedianNeighbourhood];
-    int ones = 0;
-    for (int k = 0; k < kMedianNeighbourhood; ++k) {
-      values[k] = static_cast<float>((bits >> k) & 1);
-      ones += (bits >> k) & 1;
-    }
+    const int ones = zeroOnePattern(bits, values);
     medianOfNine(values, kMedianNeighbourhood);
     for (int k = 0; k < kMedianNeighbourhood; ++k)
       ASSERT_EQ(values[k], k >= kMedianNeighbourhood - ones ? 1.f : 0.f) << "pattern " << bits;
@@ -1126,11 +1132,7 @@ TEST(DepthSmoothing, MedianOfNineSortsEveryPatternAndPicksTheFiniteValuesMiddle)
   // principle holds for min-max networks that select, too), and ties.
   for (int bits = 0; bits < (1 << kMedianNeighbourhood); ++bits) {
     float values[kMedianNeighbourhood];
-    int ones = 0;
-    for (int k = 0; k < kMedianNeighbourhood; ++k) {
-      values[k] = static_cast<float>((bits >> k) & 1);
-      ones += (bits >> k) & 1;
-    }
+    const int ones = zeroOnePattern(bits, values);
     ASSERT_EQ(medianOfAllNine(values), ones > kMedianNeighbourhood / 2 ? 1.f : 0.f) << "pattern " << bits;
   }
   for (int trial = 0; trial < 2000; ++trial) {
