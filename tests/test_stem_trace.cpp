@@ -701,6 +701,19 @@ TEST(TracedPeduncle, AChainTooShortToCutAtAContactIsBarredLikeTheContact) {
   EXPECT_TRUE(detectedTargetZero(config, reason)) << reason;
 }
 
+// Table1 seed 24, scene 74, target 1: a 36 mm peduncle in plain view beside
+// a stem leaning 20 degrees, its fruit 1.4 mm from the stem. The first
+// search reaches the stem at the contact, needing no jump over missing
+// voxels; the contact passes, with the contact barred, found no way round,
+// for the way round by the peduncle has a hole that only a jump crosses.
+// Once a search has needed no jump, the contact passes jump holes all the
+// same. (Made by the generator: if a generator change moves this scene,
+// pick another target of `eval --csv` that trace_contact_passes 0 leaves
+// "touches the stem" and the default detects.)
+TEST(TracedPeduncle, AContactPassJumpsHolesInTheWayRound) {
+  expectDetectedCleanly(24, 74, "contact_pass_jumps_holes", 1);
+}
+
 // No stem cut and no false positive in generated table1 scene `index` of
 // `seed` (whatever its targets' fate).
 void expectNoWrongCut(std::uint64_t seed, std::size_t index, const char* dir_name) {

@@ -178,11 +178,18 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     searchJunctions(config.trace_stem_contact > 0.f);
     if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
   };
-  searchAll();
-  if (touching.empty() && config.trace_gap_voxels > 0) {
-    gap_reach = 1 + config.trace_gap_voxels;
+  // Jumps over missing voxels, once needed, stay for the searches after: a
+  // contact pass bars the contact's voxels, and the way round by the
+  // peduncle may have a hole the first search did not need to jump (table1
+  // seeds 1-35: 18 more found, 2 more false positives).
+  auto searchJumpingGapsIfNeeded = [&] {
     searchAll();
-  }
+    if (touching.empty() && gap_reach == 0 && config.trace_gap_voxels > 0) {
+      gap_reach = 1 + config.trace_gap_voxels;
+      searchAll();
+    }
+  };
+  searchJumpingGapsIfNeeded();
   if (touching.empty()) {
     d.choice.reason = "peduncle not visible: no path of non-fruit voxels leads from the fruit to the stem";
     return d;
@@ -209,7 +216,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   };
   for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted && !any_judged; ++pass) {
     if (pass > 0) {
-      searchAll();
+      searchJumpingGapsIfNeeded();
       if (touching.empty()) break;
     }
     int tried = 0;
