@@ -41,6 +41,7 @@ TEST(Config, RoundTripsEveryKnob) {
   c.max_paths = 17;
   c.trace_contact_passes = 5;
   c.trace_gap_voxels = 2;
+  c.trace_hidden_contact = 0.01f;
   c.second_top_min_distance = 0.04f;
   c.second_top_max_drop = 0.01f;
   c.trace_max_stem_chroma_gap = 0.05f;
@@ -87,6 +88,7 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"second_top_min_distance": -0.01})", "'second_top_min_distance' must be >= 0");
   expectError(R"({"second_top_max_drop": -0.01})", "'second_top_max_drop' must be >= 0");
   expectError(R"({"trace_max_stem_chroma_gap": -0.1})", "'trace_max_stem_chroma_gap' must be >= 0");
+  expectError(R"({"trace_hidden_contact": -0.001})", "'trace_hidden_contact' must be >= 0");
   expectError(R"({"stem_clearance_full_range": -0.5})", "'stem_clearance_full_range' must be >= 0");
   expectError(R"({"far_from": -1})", "'far_from' must be >= 0");
   expectError(R"({"far_smoothing_tolerance": 0})", "positive");

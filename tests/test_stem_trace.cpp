@@ -608,6 +608,30 @@ TEST(TracedPeduncle, AJumpOverMissingVoxelsMayLandOnTheStem) {
   expectFoundOnlyByJumpingGaps(s);
 }
 
+TEST(TracedPeduncle, APeduncleJoiningTheStemsBackEndsWhereTheStemHidesIt) {
+  // The stem stands 35 mm nearer the camera than the fruit's centre, and the
+  // peduncle runs forward to join the stem's back: its last stretch lies
+  // behind the stem's silhouette, out of view. Its last visible voxels lie
+  // farther than trace_stem_contact from the stem's surface and, in depth,
+  // more than a jump behind the stem's visible (front) voxels: without
+  // trace_hidden_contact no path ends at the stem.
+  const Eigen::Vector3f top(0.f, -0.02f, 0.45f), stem_x(0.024f, 0.f, 0.415f);
+  const float stem_radius = 0.006f, junction_angle = 0.35f;  // from straight behind the axis, in radians
+  BuiltScene s = builtScene({top,
+                             {0.006f, -0.032f, 0.447f},
+                             {stem_x.x() - stem_radius * std::sin(junction_angle), -0.038f,
+                              stem_x.z() + stem_radius * std::cos(junction_angle)}},
+                            stem_x);
+  removePoints(s, [&](const Eigen::Vector3f& p) {  // behind the stem, as the camera at the origin sees it
+    const float ray_to_axis = std::abs(stem_x.x() * p.z() - stem_x.z() * p.x()) / std::hypot(p.x(), p.z());
+    return p.z() > stem_x.z() && ray_to_axis < stem_radius;
+  });
+  DetectorConfig config;
+  config.trace_hidden_contact = 0.f;
+  expectOneTargetRejected(s, config, "no path");
+  expectCutOnThePeduncle(s, nullptr);
+}
+
 // A table1 scene made by the generator and read back through its files, as
 // `cutpoint detect` meets it (RGB-D PNGs).
 struct GeneratedCapture {

@@ -70,6 +70,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("stem_fit_iterations", c.stem_fit_iterations);
   v("trace_min_free_length", c.trace_min_free_length);
   v("trace_stem_contact", c.trace_stem_contact);
+  v("trace_hidden_contact", c.trace_hidden_contact);
   v("trace_free_bridge_depth", c.trace_free_bridge_depth);
   v("trace_max_paths", c.trace_max_paths);
   v("trace_contact_passes", c.trace_contact_passes);
@@ -202,6 +203,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   nonNegative(c.trace_min_free_length, "trace_min_free_length");
   nonNegative(c.trace_free_bridge_depth, "trace_free_bridge_depth");
   nonNegative(c.trace_stem_contact, "trace_stem_contact", " (0 = adjacent to a stem voxel)");
+  nonNegative(c.trace_hidden_contact, "trace_hidden_contact", " (0 = never)");
   if (c.svm_file.empty() || c.stats_file.empty()) throw InputError(origin, "'svm_file' and 'stats_file' must be named");
 }
 

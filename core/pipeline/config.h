@@ -166,6 +166,11 @@ struct DetectorConfig {
   // until it meets it. 0 = where a free voxel is 26-adjacent to a stem voxel
   // (one to two voxels off the surface; such a peduncle then ends at once).
   float trace_stem_contact = 0.003f;
+  // Where no path reaches the stem, a path may end at a free voxel behind
+  // the stem's axis, within this of its surface, whose line of sight passes
+  // within trace_stem_contact of the stem's silhouette: a peduncle joining
+  // the stem's back is hidden by the stem over its last stretch. 0 = never.
+  float trace_hidden_contact = 0.008f;
   // Steps of the trace between two free voxels bridge at most this along the
   // line of sight; steps off the fruit bridge occlusion_bridge_depth (a
   // peduncle often leaves the back of its fruit). A longer bridge between

@@ -111,6 +111,14 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // nothing).
   int gap_reach = 0;
   std::vector<int> gap_neighbours;  // of the voxel being expanded
+  // Whether a free voxel is where the rest of its peduncle is hidden behind
+  // the stem (trace_hidden_contact): the last search, where no other finds
+  // the stem.
+  bool hidden_junctions = false;
+  auto behindTheStemsSilhouette = [&](const Eigen::Vector3f& c, float surface_distance) {
+    return surface_distance < config.trace_hidden_contact && !stem.inFrontOfAxis(c) &&
+           stem.silhouetteDistance(c) < config.trace_stem_contact;
+  };
   auto searchJunctions = [&](bool by_contact) {
     dist.assign(n, std::numeric_limits<float>::infinity());
     prev.assign(n, -1);
@@ -141,9 +149,12 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         });
       }
       bool at_stem = false;
-      if (kind[i] == Kind::Free && by_contact)
-        at_stem = stem.surfaceDistance(grid.centroid(v)) < config.trace_stem_contact;
-      else if (kind[i] == Kind::Free) {
+      if (kind[i] == Kind::Free && by_contact) {
+        const Eigen::Vector3f c = grid.centroid(v);
+        const float surface_distance = stem.surfaceDistance(c);
+        at_stem = surface_distance < config.trace_stem_contact ||
+                  (hidden_junctions && behindTheStemsSilhouette(c, surface_distance));
+      } else if (kind[i] == Kind::Free) {
         forEachAdjacent(v, [&](int nb) {
           const int j = local.get(nb);
           if (j >= 0 && kind[j] == Kind::Stem) at_stem = true;
@@ -173,10 +184,16 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
     }
   };
   // A path ends within trace_stem_contact of the stem's surface or, where
-  // none does, beside a stem voxel; where neither, gaps may be jumped.
+  // none does, beside a stem voxel, or else behind the stem's silhouette;
+  // where none of these, gaps may be jumped.
   auto searchAll = [&] {
     searchJunctions(config.trace_stem_contact > 0.f);
     if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
+    if (touching.empty() && config.trace_hidden_contact > 0.f) {
+      hidden_junctions = true;
+      searchJunctions(true);
+      hidden_junctions = false;
+    }
   };
   // Jumps over missing voxels, once needed, stay for the searches after: a
   // contact pass bars the contact's voxels, and the way round by the

@@ -197,6 +197,10 @@ const std::vector<Knob>& knobs() {
       {"trace_stem_contact", "trace stem contact", "6 Stem, trace",
        FloatKnob{&C::trace_stem_contact, 0.f, 0.02f, "%.1f mm", kMm},
        "A path ends this close to the stem's surface; 0 = beside a stem voxel."},
+      {"trace_hidden_contact", "trace hidden contact", "6 Stem, trace",
+       FloatKnob{&C::trace_hidden_contact, 0.f, 0.03f, "%.1f mm", kMm},
+       "Where no path reaches the stem, one may end behind the stem's silhouette within this of its surface (0 = "
+       "never)."},
       {"trace_free_bridge_depth", "trace free bridge depth", "6 Stem, trace",
        FloatKnob{&C::trace_free_bridge_depth, 0.f, 0.05f, "%.1f mm", kMm},
        "Depth a trace step between free voxels may bridge; steps off the fruit bridge the occlusion depth."},
