@@ -730,8 +730,8 @@ TEST(TracedPeduncle, AChainTooShortToCutAtAContactIsBarredLikeTheContact) {
 // search reaches the stem at the contact, needing no jump over missing
 // voxels; the contact passes, with the contact barred, found no way round,
 // for the way round by the peduncle has a hole that only a jump crosses.
-// Once a search has needed no jump, the contact passes jump holes all the
-// same. (Made by the generator: if a generator change moves this scene,
+// Now any search that finds nothing jumps holes, a contact pass's too.
+// (Made by the generator: if a generator change moves this scene,
 // pick another target of `eval --csv` that trace_contact_passes 0 leaves
 // "touches the stem" and the default detects.)
 TEST(TracedPeduncle, AContactPassJumpsHolesInTheWayRound) {
