@@ -52,6 +52,7 @@ TEST(Config, RoundTripsEveryKnob) {
   c.far_front_clearance = 0.004f;
   c.far_front_min_stem_length = 0.05f;
   c.far_cut_depth_from_free_part = false;
+  c.near_cut_axis_clearance = 0.007f;
   c.surface_test_band = 0.005f;
   c.surface_depth_gap = 0.012f;
   c.surface_open_share = 0.4f;
@@ -95,6 +96,7 @@ TEST(Config, RejectsBadFiles) {
   expectError(R"({"far_width_pixels": -1})", "'far_width_pixels' must be >= 0");
   expectError(R"({"far_front_clearance": -0.001})", "'far_front_clearance' must be >= 0");
   expectError(R"({"far_front_min_stem_length": -0.01})", "'far_front_min_stem_length' must be >= 0");
+  expectError(R"({"near_cut_axis_clearance": -0.001})", "'near_cut_axis_clearance' must be >= 0");
   expectError(R"({"surface_open_share": 1.5})", "'surface_open_share' must be from 0 to 1");
   expectError(R"({"surface_depth_gap": -0.01})", "'surface_depth_gap' must be >= 0");
   expectError(R"({"seed": -3})", "whole number from 0 to 4294967295");

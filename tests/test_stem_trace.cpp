@@ -738,6 +738,32 @@ TEST(TracedPeduncle, AContactPassJumpsHolesInTheWayRound) {
   expectDetectedCleanly(24, 74, "contact_pass_jumps_holes", 1);
 }
 
+// Table1 seed 18, scene 59, target 1: a 36 mm peduncle whose chosen node
+// lies 6.8 mm in front of its centreline, 1.4 mm beside it: off the
+// peduncle by the 6.9 mm tolerance, a false positive. Moved back along its
+// ray to its free part's axis it lies 1.6 mm from the centreline.
+// (Made by the generator: if a generator change moves this scene, pick
+// another target of `eval --csv` that near_cut_axis_clearance 0 leaves
+// "off the peduncle" and the default detects.)
+TEST(TracedPeduncle, ANearCutMovesBackOntoItsFreePartsAxis) {
+  const GeneratedCapture g = generatedTable1Scene(18, 59, "near_cut_on_axis");
+  ASSERT_GT(g.scene.gt.targets.size(), 1u);
+  const auto score = [&](float clearance) {
+    DetectorConfig config;
+    config.near_cut_axis_clearance = clearance;
+    return scoreAccepted(Detector::fromConfig(config).run(std::make_shared<const Cloud>(g.capture.cloud),
+                                                          g.capture.up.value_or(g.scene.up)),
+                         g.scene.gt);
+  };
+  const SceneScore on_face = score(0.f);
+  EXPECT_FALSE(on_face.target_detected[1]);
+  EXPECT_EQ(on_face.count(PointOutcome::FalsePositive), 1);
+  const SceneScore on_axis = score(DetectorConfig{}.near_cut_axis_clearance);
+  EXPECT_TRUE(on_axis.target_detected[1]);
+  EXPECT_EQ(on_axis.count(PointOutcome::FalsePositive), 0);
+  EXPECT_EQ(on_axis.count(PointOutcome::StemCut), 0);
+}
+
 // No stem cut and no false positive in generated table1 scene `index` of
 // `seed` (whatever its targets' fate).
 void expectNoWrongCut(std::uint64_t seed, std::size_t index, const char* dir_name) {

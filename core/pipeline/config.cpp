@@ -55,6 +55,7 @@ void visitFields(DetectorConfig& c, Visitor&& v) {
   v("far_front_clearance", c.far_front_clearance);
   v("far_front_min_stem_length", c.far_front_min_stem_length);
   v("far_cut_depth_from_free_part", c.far_cut_depth_from_free_part);
+  v("near_cut_axis_clearance", c.near_cut_axis_clearance);
   v("surface_test_band", c.surface_test_band);
   v("surface_depth_gap", c.surface_depth_gap);
   v("surface_open_share", c.surface_open_share);
@@ -167,6 +168,7 @@ void validateConfig(const DetectorConfig& c, const std::string& origin) {
   positive(c.far_smoothing_tolerance, "far_smoothing_tolerance");
   nonNegative(c.far_width_pixels, "far_width_pixels", " (0 = off)");
   nonNegative(c.far_front_clearance, "far_front_clearance", " (0 = off)");
+  nonNegative(c.near_cut_axis_clearance, "near_cut_axis_clearance", " (0 = off)");
   nonNegative(c.far_front_min_stem_length, "far_front_min_stem_length");
   positive(c.surface_test_band, "surface_test_band");
   nonNegative(c.surface_depth_gap, "surface_depth_gap");

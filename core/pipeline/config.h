@@ -108,6 +108,14 @@ struct DetectorConfig {
   // axis (far_cut_depth.h): the chosen node alone is off by up to 11 mm
   // where the smooth part of the depth noise shifts it.
   bool far_cut_depth_from_free_part = true;
+  // A nearer cut moves back along its ray to its free part's axis the same
+  // way (far_cut_depth.h, cutOnFreePartAxis), but only where that lies
+  // behind it and at least this far from the fitted stem's surface: a node
+  // pulled in front of the peduncle (a sepal, a leaf's edge, the depth
+  // noise's smooth part) was cut 6 to 11 mm in front of the centreline,
+  // and a move forward or nearer the stem measured worse (docs/method.md,
+  // "The cut on the axis"). 0 = off.
+  float near_cut_axis_clearance = 0.005f;
   // A far node on the stem's silhouette that lies in front of the stem is
   // clear of it when its distance from the fitted surface in 3D is at least
   // the clearance plus this margin (a node's depth is one noisy reading; the

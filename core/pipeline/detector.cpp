@@ -97,10 +97,16 @@ void rejectCutInsideSurface(Trace& t, const TargetTrace& target, const PeduncleS
   }
 }
 
-// A far cut that stands is placed at its free part's depth (far_cut_depth.h).
-void placeFarCutOnAxis(const Trace& t, const PeduncleStats& stats, DirectionTrace& traced) {
-  if (!t.config.far_cut_depth_from_free_part || !isFarCut(t, traced)) return;
-  traced.cutting_point = farCutOnAxis(traced, stats);
+// A cut that stands is placed at its free part's depth (far_cut_depth.h): a
+// far one always, a nearer one where that moves it back and clear of the
+// stem.
+void placeCutOnAxis(const Trace& t, const StemModel& stem, const PeduncleStats& stats, DirectionTrace& traced) {
+  if (!traced.choice.accepted) return;
+  if (isFarCut(t, traced)) {
+    if (t.config.far_cut_depth_from_free_part) traced.cutting_point = cutOnFreePartAxis(traced, stats);
+  } else if (t.config.near_cut_axis_clearance > 0.f) {
+    traced.cutting_point = nearCutOnAxis(traced, stem, stats, t.config.near_cut_axis_clearance);
+  }
 }
 
 std::string combineReasons(const std::vector<DirectionTrace>& directions) {
@@ -242,7 +248,7 @@ TargetTrace Detector::detectTarget(Trace& t, VoxelNeighbours& dense_neighbours, 
     in.projection = t.projection;
     target.directions.push_back(tracePeduncle(in, target.stem, stats_, config_, target_seed ^ 0x165667B1u));
     rejectCutInsideSurface(t, target, stats_, target.directions.back());
-    placeFarCutOnAxis(t, stats_, target.directions.back());
+    placeCutOnAxis(t, target.stem, stats_, target.directions.back());
     t.timings.paths += clock.lap();
   } else {
     // The paper: the graph is built above the fruit top; lower cluster voxels

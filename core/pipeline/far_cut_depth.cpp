@@ -4,7 +4,7 @@
 
 namespace cutpoint {
 
-Eigen::Vector3f farCutOnAxis(const DirectionTrace& traced, const PeduncleStats& stats) {
+Eigen::Vector3f cutOnFreePartAxis(const DirectionTrace& traced, const PeduncleStats& stats) {
   const Eigen::Vector3f& cut = traced.cutting_point;
   const auto& nodes = traced.graph.nodes;
   const int begin = traced.choice.segment_begin, end = traced.choice.segment_end;
@@ -19,6 +19,15 @@ Eigen::Vector3f farCutOnAxis(const DirectionTrace& traced, const PeduncleStats& 
   const double quarter_pi = std::atan(1.0);
   const double axis_behind_face = quarter_pi * 0.5 * stats.mu_w;
   return cut.normalized() * static_cast<float>(range / weight + axis_behind_face);
+}
+
+Eigen::Vector3f nearCutOnAxis(const DirectionTrace& traced, const StemModel& stem, const PeduncleStats& stats,
+                              float stem_clearance) {
+  const Eigen::Vector3f& cut = traced.cutting_point;
+  const Eigen::Vector3f moved = cutOnFreePartAxis(traced, stats);
+  const bool back = moved.norm() > cut.norm();
+  const bool clear = !stem.found || stem.surfaceDistance(moved) >= stem_clearance;
+  return back && clear ? moved : cut;
 }
 
 }  // namespace cutpoint

@@ -228,6 +228,10 @@ const std::vector<Knob>& knobs() {
       {"far_cut_depth_from_free_part", "far cut depth from free part", "6 Stem, trace",
        BoolKnob{&C::far_cut_depth_from_free_part},
        "A far cut's depth is its free part's mean, moved back to the peduncle's axis."},
+      {"near_cut_axis_clearance", "near cut axis clearance", "6 Stem, trace",
+       FloatKnob{&C::near_cut_axis_clearance, 0.f, 0.02f, "%.1f mm", kMm},
+       "A nearer cut moves back to its free part's axis where that lies behind it and at least this far from the "
+       "fitted stem's surface. 0 = off."},
       {"surface_test_band", "surface test band", "6 Stem, trace",
        FloatKnob{&C::surface_test_band, 0.001f, 0.02f, "%.1f mm", kMm},
        "Far cuts: pixels this wide beside the widest peduncle are sampled on both sides."},
