@@ -738,6 +738,20 @@ TEST(TracedPeduncle, AContactPassJumpsHolesInTheWayRound) {
   expectDetectedCleanly(24, 74, "contact_pass_jumps_holes", 1);
 }
 
+// Table1 seed 8, scene 29, target 0: a fruit 1.2 mm from its stem with a
+// 32 mm peduncle in plain view. The first search's chains cross the
+// contact; one of them was long enough to be judged by its width or D and
+// was rejected, and a judged chain ended the contact passes: the target
+// was rejected as "too short to cut clear of the stem" (the first chain's
+// reason). Now such a chain is barred whole and the passes go on round it
+// to the peduncle.
+// (Made by the generator: if a generator change moves this scene, pick
+// another target of `eval --csv` that the detector before 'barred whole'
+// left "too short" and the default detects.)
+TEST(TracedPeduncle, AJudgedChainIsBarredAndThePassesGoRoundIt) {
+  expectDetectedCleanly(8, 29, "judged_chain_barred", 0);
+}
+
 // Table1 seed 18, scene 59, target 1: a 36 mm peduncle whose chosen node
 // lies 6.8 mm in front of its centreline, 1.4 mm beside it: off the
 // peduncle by the 6.9 mm tolerance, a false positive. Moved back along its
@@ -900,16 +914,17 @@ void expectOnlyTheFarStepFinds(const FarScores& s, std::size_t target) {
   EXPECT_FALSE(s.changed.target_detected[target]);
 }
 
-// Table1 seed 6, scene 106, target 1 (at 0.98 m): a peduncle 3.6 mm wide
-// is 2 to 3 pixels (1.6 mm each) there, and its nodes clear of the stem
-// read 0 to 2 mm (the points' extent, a pixel short of the strip): D(n)
-// lies past the limit on every one ("no node ... matches the peduncle
-// statistics"). Read a pixel wider, the node at 30 % of the peduncle is a
-// peduncle's width and is cut. (Made by the generator: if
-// a generator change moves this scene, pick another far target that
-// far_width_pixels 0 rejects that way from `eval --csv`.)
+// Table1 seed 16, scene 81, target 1 (at 0.83 m): a peduncle 4.8 mm wide
+// is 3 to 4 pixels (1.35 mm each) there. Its nodes read as their points'
+// extent, a pixel short of the strip they sample, and none clear of the
+// stem matches the peduncle statistics ("no node ... matches"). Read a
+// pixel wider, one does and is cut. (Made by the generator: if a generator
+// change moves this scene, pick another far target that far_width_pixels 0
+// rejects that way from `eval --csv`. The scene this test had before, seed
+// 6 `scene_106`, is now found either way: a judged chain no longer ends
+// the contact passes.)
 TEST(TracedPeduncle, AFarNodesWidthCountsItsLastPixel) {
-  const FarScores s = farScores(6, 106, "far_width_pixel", [](DetectorConfig& c) { c.far_width_pixels = 0.f; });
+  const FarScores s = farScores(16, 81, "far_width_pixel", [](DetectorConfig& c) { c.far_width_pixels = 0.f; });
   expectOnlyTheFarStepFinds(s, 1);
 }
 

@@ -202,8 +202,9 @@ struct DetectorConfig {
   // Where every path crosses from the fruit to the stem within a step or
   // two, or in a chain too short to cut clear of the stem (a fruit hanging
   // against the stem), the search runs again this many times with those
-  // paths' free voxels at the fruit barred, to find the peduncle's way
-  // round. 0 = the contact ends the trace.
+  // paths' free voxels at the fruit barred (a rejected chain long enough to
+  // be judged by its width or D: all its free voxels), to find the
+  // peduncle's way round. 0 = the contact ends the trace.
   int trace_contact_passes = 2;
   // A cut whose chromaticity (r, g, b over their sum) lies farther than this
   // from the stem's is on another organ: a peduncle is a branch of the stem,

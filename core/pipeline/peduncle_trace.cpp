@@ -226,12 +226,15 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // shortest-path tree gives the peduncle's own junction to the contact too.
   // Barring the contact's free voxels at the fruit and searching again lets
   // the paths go round by the peduncle.
-  bool any_judged = false;  // a chain long enough that its width or D decided
   auto barAtTheFruit = [&](const std::vector<int>& path, int leave) {
     for (int k = 0; k <= std::max(leave, 1) && k < static_cast<int>(path.size()); ++k)
       if (kind[path[k]] == Kind::Free) barred[path[k]] = 1;
   };
-  for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted && !any_judged; ++pass) {
+  auto barWhole = [&](const std::vector<int>& path) {
+    for (int i : path)
+      if (kind[i] == Kind::Free) barred[i] = 1;
+  };
+  for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted; ++pass) {
     if (pass > 0) {
       searchJumpingGapsIfNeeded();
       if (touching.empty()) break;
@@ -262,10 +265,17 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         any_accepted = true;
       } else {
         // Too short to cut clear of the stem: a way across the contact too.
+        // Long enough that its width or D decided: a way that is no
+        // peduncle (across the contact by a sepal or a leaf's edge, or along
+        // the stem's flank), barred whole so the next pass goes round it;
+        // such a chain used to end the passes, which left the peduncle
+        // beside it untried (table1 seeds 1-35: 47 more found, 8 more false
+        // positives; barred only at the fruit, 59 and 7 more, as the next
+        // pass then finds the same way a voxel aside and cuts it).
         if (candidate.choice.segment_begin < 0)
           barAtTheFruit(path, leave);
         else
-          any_judged = true;
+          barWhole(path);
         if (!any_rejected) {
           first_rejected = std::move(candidate);
           any_rejected = true;
