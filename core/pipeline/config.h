@@ -114,7 +114,7 @@ struct DetectorConfig {
   // pulled in front of the peduncle (a sepal, a leaf's edge, the depth
   // noise's smooth part) was cut 6 to 11 mm in front of the centreline,
   // and a move forward or nearer the stem measured worse (docs/method.md,
-  // "The cut on the axis"). 0 = off.
+  // "The cut on the axis, and a judged chain barred"). 0 = off.
   float near_cut_axis_clearance = 0.005f;
   // A far node on the stem's silhouette that lies in front of the stem is
   // clear of it when its distance from the fitted surface in 3D is at least

@@ -9,7 +9,7 @@
 // mean depth is the cut's, moved back from the visible face to the
 // peduncle's axis.
 // Nearer targets: the chosen node's centre lies on the visible face (a
-// median 1.9 mm in front of the centreline) and is sometimes pulled 6 to
+// median 1.7 mm in front of the centreline) and is sometimes pulled 6 to
 // 11 mm in front of it (a sepal or a leaf's edge in the node, the smooth
 // noise): the same move, kept to moves back and clear of the stem.
 #pragma once
