@@ -659,14 +659,19 @@ SceneScore scoreAccepted(const Trace& t, const GroundTruth& gt) {
   return scoreScene(gt, points);
 }
 
+// A generated scene's accepted cutting points with `config`, scored.
+SceneScore scoreGenerated(const GeneratedCapture& g, const DetectorConfig& config) {
+  const Trace t = Detector::fromConfig(config).run(std::make_shared<const Cloud>(g.capture.cloud),
+                                                   g.capture.up.value_or(g.scene.up));
+  return scoreAccepted(t, g.scene.gt);
+}
+
 // The default detector on a generated table1 scene: no stem cut, no false
 // positive, and ground-truth target `target` detected.
 void expectDetectedCleanly(std::uint64_t seed, std::size_t index, const char* dir_name, std::size_t target) {
   const GeneratedCapture g = generatedTable1Scene(seed, index, dir_name);
   ASSERT_GT(g.scene.gt.targets.size(), target);
-  const Trace t = Detector::fromConfig(DetectorConfig{})
-                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
-  const SceneScore score = scoreAccepted(t, g.scene.gt);
+  const SceneScore score = scoreGenerated(g, DetectorConfig{});
   EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
   EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
   EXPECT_TRUE(score.target_detected[target]);
@@ -765,9 +770,7 @@ TEST(TracedPeduncle, ANearCutMovesBackOntoItsFreePartsAxis) {
   const auto score = [&](float clearance) {
     DetectorConfig config;
     config.near_cut_axis_clearance = clearance;
-    return scoreAccepted(Detector::fromConfig(config).run(std::make_shared<const Cloud>(g.capture.cloud),
-                                                          g.capture.up.value_or(g.scene.up)),
-                         g.scene.gt);
+    return scoreGenerated(g, config);
   };
   const SceneScore on_face = score(0.f);
   EXPECT_FALSE(on_face.target_detected[1]);
@@ -782,9 +785,7 @@ TEST(TracedPeduncle, ANearCutMovesBackOntoItsFreePartsAxis) {
 // `seed` (whatever its targets' fate).
 void expectNoWrongCut(std::uint64_t seed, std::size_t index, const char* dir_name) {
   const GeneratedCapture g = generatedTable1Scene(seed, index, dir_name);
-  const Trace t = Detector::fromConfig(DetectorConfig{})
-                      .run(std::make_shared<const Cloud>(g.capture.cloud), g.capture.up.value_or(g.scene.up));
-  const SceneScore score = scoreAccepted(t, g.scene.gt);
+  const SceneScore score = scoreGenerated(g, DetectorConfig{});
   EXPECT_EQ(score.count(PointOutcome::StemCut), 0);
   EXPECT_EQ(score.count(PointOutcome::FalsePositive), 0);
 }
@@ -872,17 +873,13 @@ TEST(TracedPeduncle, AFarFruitIsCutWithTheFarSteps) {
 TEST(TracedPeduncle, ACutOffTheStemsColourIsNoPeduncle) {
   const GeneratedCapture g = generatedTable1Scene(2, 33, "cut_off_stem_colour");
   ASSERT_FALSE(g.scene.gt.targets.empty());
-  const auto cloud = std::make_shared<const Cloud>(g.capture.cloud);
-  auto score = [&](const DetectorConfig& config) {
-    return scoreAccepted(Detector::fromConfig(config).run(cloud, g.capture.up.value_or(g.scene.up)), g.scene.gt);
-  };
-  const SceneScore with = score(DetectorConfig{});
+  const SceneScore with = scoreGenerated(g, DetectorConfig{});
   EXPECT_EQ(with.count(PointOutcome::StemCut), 0);
   EXPECT_EQ(with.count(PointOutcome::FalsePositive), 0);
   EXPECT_TRUE(with.target_detected[0]);
   DetectorConfig no_colour;
   no_colour.trace_max_stem_chroma_gap = 0.f;
-  const SceneScore without = score(no_colour);
+  const SceneScore without = scoreGenerated(g, no_colour);
   EXPECT_EQ(without.count(PointOutcome::FalsePositive), 1);
   EXPECT_FALSE(without.target_detected[0]);
 }

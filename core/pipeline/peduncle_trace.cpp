@@ -114,12 +114,11 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // Whether a free voxel is where the rest of its peduncle is hidden behind
   // the stem (trace_hidden_contact): the last search, where no other finds
   // the stem.
-  bool hidden_junctions = false;
   auto behindTheStemsSilhouette = [&](const Eigen::Vector3f& c, float surface_distance) {
     return surface_distance < config.trace_hidden_contact && !stem.inFrontOfAxis(c) &&
            stem.silhouetteDistance(c) < config.trace_stem_contact;
   };
-  auto searchJunctions = [&](bool by_contact) {
+  auto searchJunctions = [&](bool by_contact, bool behind_silhouette) {
     dist.assign(n, std::numeric_limits<float>::infinity());
     prev.assign(n, -1);
     touching.clear();
@@ -153,7 +152,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         const Eigen::Vector3f c = grid.centroid(v);
         const float surface_distance = stem.surfaceDistance(c);
         at_stem = surface_distance < config.trace_stem_contact ||
-                  (hidden_junctions && behindTheStemsSilhouette(c, surface_distance));
+                  (behind_silhouette && behindTheStemsSilhouette(c, surface_distance));
       } else if (kind[i] == Kind::Free) {
         forEachAdjacent(v, [&](int nb) {
           const int j = local.get(nb);
@@ -187,13 +186,9 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // none does, beside a stem voxel, or else behind the stem's silhouette;
   // where none of these, gaps may be jumped.
   auto searchAll = [&] {
-    searchJunctions(config.trace_stem_contact > 0.f);
-    if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false);
-    if (touching.empty() && config.trace_hidden_contact > 0.f) {
-      hidden_junctions = true;
-      searchJunctions(true);
-      hidden_junctions = false;
-    }
+    searchJunctions(config.trace_stem_contact > 0.f, false);
+    if (touching.empty() && config.trace_stem_contact > 0.f) searchJunctions(false, false);
+    if (touching.empty() && config.trace_hidden_contact > 0.f) searchJunctions(true, true);
   };
   // Jumps over missing voxels, once needed, stay for the searches after: a
   // contact pass bars the contact's voxels, and the way round by the
@@ -226,14 +221,13 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
   // shortest-path tree gives the peduncle's own junction to the contact too.
   // Barring the contact's free voxels at the fruit and searching again lets
   // the paths go round by the peduncle.
-  auto barAtTheFruit = [&](const std::vector<int>& path, int leave) {
-    for (int k = 0; k <= std::max(leave, 1) && k < static_cast<int>(path.size()); ++k)
+  // The free voxels of a path's first `count` voxels (the whole path, or
+  // those at the fruit: up to the attachment, and at least one step off it).
+  auto barFreeVoxels = [&](const std::vector<int>& path, std::size_t count) {
+    for (std::size_t k = 0; k < count && k < path.size(); ++k)
       if (kind[path[k]] == Kind::Free) barred[path[k]] = 1;
   };
-  auto barWhole = [&](const std::vector<int>& path) {
-    for (int i : path)
-      if (kind[i] == Kind::Free) barred[i] = 1;
-  };
+  auto atTheFruit = [](int leave) { return static_cast<std::size_t>(std::max(leave, 1)) + 1; };
   for (int pass = 0; pass <= config.trace_contact_passes && !any_accepted; ++pass) {
     if (pass > 0) {
       searchJumpingGapsIfNeeded();
@@ -251,7 +245,7 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
       for (int k = 0; k < static_cast<int>(path.size()); ++k)
         if (touchesFruit(path[k])) leave = k;
       if (static_cast<int>(path.size()) - leave < 3) {
-        barAtTheFruit(path, leave);
+        barFreeVoxels(path, atTheFruit(leave));
         continue;
       }
       DirectionTrace candidate = evaluateChain(in, stem, stats, config, seed, kind, local,
@@ -273,9 +267,9 @@ DirectionTrace tracePeduncle(const PeduncleTraceInput& in, const StemModel& stem
         // positives; barred only at the fruit, 59 and 7 more, as the next
         // pass then finds the same way a voxel aside and cuts it).
         if (candidate.choice.segment_begin < 0)
-          barAtTheFruit(path, leave);
+          barFreeVoxels(path, atTheFruit(leave));
         else
-          barWhole(path);
+          barFreeVoxels(path, path.size());
         if (!any_rejected) {
           first_rejected = std::move(candidate);
           any_rejected = true;
